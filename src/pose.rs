@@ -168,6 +168,15 @@ pub fn tool_rotation_axis_angle(dir: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 impl Pose {
+    /// `true` if every component of `t` and `R` is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        // `v · 0` is zero for finite `v` and NaN otherwise, and NaN survives
+        // the sum: one branch instead of twelve.
+        let zero = |s: f64, v: &f64| s + v * 0.0;
+        self.t.iter().fold(0.0, zero) + self.r.iter().fold(0.0, zero) == 0.0
+    }
+
     /// The identity pose: origin, no rotation.
     pub fn identity() -> Self {
         Self {

@@ -32,15 +32,19 @@ impl F3<'_> {
     /// The full canonical unknowns `X₂` of reduced unknowns `X₃`.
     #[inline]
     pub fn expand(&self, y: &SVector<f64, 6>) -> SVector<f64, 9> {
-        let mut x = SVector::<f64, 9>::zeros();
-        for (j, &f) in self.red.free.iter().enumerate() {
-            x[f] = y[j];
+        let d = &self.red.d;
+        let mut x = [0.0; 9];
+        for (&f, &v) in self.red.free.iter().zip(y.iter()) {
+            x[f] = v;
         }
-        let e = self.red.d * y + self.offset;
         for (k, &idx) in self.red.elim.iter().enumerate() {
-            x[idx] = e[k];
+            let mut e = self.offset[k];
+            for j in 0..6 {
+                e += d[(k, j)] * y[j];
+            }
+            x[idx] = e;
         }
-        x
+        SVector::from(x)
     }
 }
 
@@ -59,14 +63,16 @@ impl System<6> for F3<'_> {
     #[inline]
     fn residual_jacobian(&self, y: &SVector<f64, 6>) -> (SVector<f64, 6>, SMatrix<f64, 6, 6>) {
         let (r, j2) = self.canon.nonlinear(self.k, &self.expand(y));
-        let [e0, e1, e2] = self.red.elim;
+        let [e0, e1, e2] = self.red.elim.map(|e| j2.column(e).into_owned());
         let d = &self.red.d;
-        let j = SMatrix::<f64, 6, 6>::from_fn(|i, c| {
-            j2[(i, self.red.free[c])]
-                + j2[(i, e0)] * d[(0, c)]
-                + j2[(i, e1)] * d[(1, c)]
-                + j2[(i, e2)] * d[(2, c)]
-        });
+        let mut j = SMatrix::<f64, 6, 6>::zeros();
+        // Column by column: J₃[:, c] = J₂[:, F_c] + Σ_k J₂[:, E_k] D[k, c].
+        for (c, &f) in self.red.free.iter().enumerate() {
+            j.set_column(
+                c,
+                &(j2.column(f) + e0 * d[(0, c)] + e1 * d[(1, c)] + e2 * d[(2, c)]),
+            );
+        }
         (r, j)
     }
 }

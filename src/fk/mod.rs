@@ -318,7 +318,7 @@ impl FkSettings {
     ///
     /// Newton methods also iterate until the step is tiny or stops
     /// shrinking, so they end at machine precision; the minimisers stop as
-    /// soon as `F ≤ tol`. Other fields: `step_tol = 1e-14`,
+    /// soon as `F ≤ tol`. Other fields: `step_tol = 1e-15`,
     /// `singular_tol = 1e-13`, `refresh_ratio = 0.5`, `initial_step = 0.02`
     /// (1 length unit on a design of radius 50), `min_step = 1e-15`,
     /// `line_tol = 1e-10`, `divergence_limit = 1e3`.
@@ -326,7 +326,7 @@ impl FkSettings {
         let base = Self {
             tol: 1e-20,
             max_iter: 50,
-            step_tol: 1e-14,
+            step_tol: 1e-15,
             singular_tol: 1e-13,
             refresh_ratio: 0.5,
             initial_step: 0.02,
@@ -757,7 +757,7 @@ impl Prepared {
             t: t * self.scale,
             r,
         };
-        let finite = pose.t.iter().chain(pose.r.iter()).all(|v| v.is_finite());
+        let finite = pose.is_finite();
         let status = if finite { status } else { FkStatus::Diverged };
         Ok(FkResult {
             pose,
@@ -784,7 +784,7 @@ impl Prepared {
         if self.lengths.is_none() {
             return Err(FkError::LengthsNotSet);
         }
-        if !pose.t.iter().chain(pose.r.iter()).all(|v| v.is_finite()) {
+        if !pose.is_finite() {
             return Err(FkError::NonFinite {
                 what: "guess",
                 index: 0,

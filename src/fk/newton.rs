@@ -4,48 +4,75 @@
 //! Reference: J. M. Ortega and W. C. Rheinboldt, *Iterative Solution of
 //! Nonlinear Equations in Several Variables*, Academic Press, 1970, §7.1.
 //!
-//! Each iteration evaluates `r(x)` and `J(x)`, LU-factorises `J` (partial
-//! pivoting on the fixed-size nalgebra matrix, on the stack) and steps
-//! `x ← x − J⁻¹ r`.
+//! Each iteration evaluates `r(x)` and `J(x)`, inverts `J` (Gauss–Jordan
+//! with partial pivoting on the fixed-size nalgebra matrix, on the stack;
+//! see the `lu` module for why an inverse rather than LU factors) and
+//! steps `x ← x − J⁻¹ r`.
 //!
-//! **Final polishing step.** Once the residual at a new iterate is already
-//! below `tol`, one more step is taken with the *current* LU factors
-//! instead of a fresh Jacobian (a simplified-Newton step). Near the
-//! solution it contracts the error by about `(s_k / s_{k−1})²` (the
-//! Jacobian barely changes over the last step `s_k`), i.e. to rounding
-//! level, at the cost of a residual and two triangular solves. This saves
-//! the last Jacobian evaluation and factorisation of each solve, the
-//! dominant cost in real-time tracking.
+//! **Chord refinement.** After each Newton step the current inverse
+//! is reused for further steps `x ← x − J(x_k)⁻¹ r(x)` (simplified-Newton
+//! or chord steps) for as long as they contract fast: a chord step `c_m`
+//! is accepted while `|c_m| ≤ CHORD_RATIO · |c_{m−1}|` (the first compared
+//! with the Newton step), at most `MAX_CHORD_STEPS` per Newton step. Near the solution the chord iteration contracts
+//! the error by about `|x_k − x*|` per step (the Jacobian barely changes
+//! over the last Newton step), so from a guess within 1e-3 of the solution
+//! one Newton step and three or four chord steps reach rounding level; a
+//! chord step costs a residual and a matrix–vector product instead of a
+//! Jacobian evaluation and inversion. When a chord step contracts too
+//! slowly the Jacobian is re-evaluated at the current point (a plain
+//! Newton step follows), so far from the solution the method is ordinary
+//! Newton–Raphson. This is Shamanskii's variant of Newton's method with an
+//! adaptive refresh (Kelley, *Iterative Methods for Linear and Nonlinear
+//! Equations*, SIAM, 1995, §5.7).
 //!
-//! Termination (with `F = |r|²`, steps `s_k` measured in the max norm,
+//! Termination (with `F = |r|²`, steps `s` measured in the max norm,
 //! `tiny = step_tol · (1 + |x|)`):
 //!
 //! * **Converged** when the objective at the returned point is `≤ tol`
 //!   and the iteration has reached machine precision, detected by one of
-//!   - `F ≤ tol` where the step was computed, and the step was tiny or the
-//!     quadratic rate predicts the next one, `s_k³ / s_{k−1}²`, to be tiny;
-//!   - the polishing step was taken: it is shrinking (`≤ s_k / 2`) and its
-//!     predicted remaining error `(s_k / s_{k−1})² · |polish|` is tiny;
-//!   - `F ≤ tol` and the next step no longer shrinks (is at least half
-//!     the previous one): the rounding-error floor, where further steps are
-//!     noise; the point before that step is returned.
+//!   - `F ≤ tol` where the next (Newton or chord) step was computed and
+//!     that step is tiny (the point is returned without taking it);
+//!   - after a chord step `s` with contraction `ρ` (the larger of the last
+//!     two ratios `s / s_prev`), the predicted remaining error
+//!     `s ρ / (1 − ρ)` is tiny and `F ≤ tol` at the new point;
+//!   - `F ≤ tol` and a fresh Newton step no longer shrinks (is at least
+//!     half the previous step): the rounding-error floor, where further
+//!     steps are noise; the point before that step is returned.
 //!
 //!   So the iteration always runs past `F ≤ tol` to machine precision.
-//! * **SingularJacobian** when the LU factor has a pivot below
+//! * **SingularJacobian** when the elimination meets a pivot below
 //!   `singular_tol` times the largest one (or a non-finite entry).
 //! * **Diverged** when `F` or `x` becomes non-finite or `|x|` exceeds
 //!   `divergence_limit`.
 //! * **IterationLimit** after `max_iter` Newton steps otherwise.
 //!
-//! An iteration is one Jacobian evaluation, factorisation and step.
+//! An iteration is one Jacobian evaluation, inversion and Newton
+//! step, with the chord steps that follow it.
 
 use nalgebra::SVector;
 
-use super::lu::Lu;
-use super::system::{within, Outcome, System};
+use super::lu::Inverse;
+use super::system::{Outcome, System};
 use super::{FkSettings, FkStatus};
 
+/// A chord step is accepted while it is at most this fraction of the step
+/// before it; otherwise the Jacobian is refreshed.
+pub(crate) const CHORD_RATIO: f64 = 0.125;
+
+/// At most this many chord steps follow one Newton step.
+pub(crate) const MAX_CHORD_STEPS: usize = 16;
+
+/// Largest absolute component.
+#[inline(always)]
+fn max_abs<const N: usize>(v: &SVector<f64, N>) -> f64 {
+    v.iter().fold(0.0, |m: f64, e| m.max(e.abs()))
+}
+
 /// Runs Newton–Raphson from `x0`.
+///
+/// Not inlined: one stable copy per formulation (inlining it into
+/// [`super::Prepared::solve`] made the tracking step slower).
+#[inline(never)]
 pub(crate) fn solve<const N: usize, S: System<N>>(
     sys: &S,
     x0: SVector<f64, N>,
@@ -54,61 +81,69 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     let mut x = x0;
     let mut prev_step = f64::INFINITY;
     let (mut r, mut j) = sys.residual_jacobian(&x);
+    let mut f = r.norm_squared();
     let mut iter = 0;
     loop {
-        let f = r.norm_squared();
         if !f.is_finite() {
             return Outcome::new(x, FkStatus::Diverged, iter, f);
         }
         if iter >= s.max_iter {
             return Outcome::new(x, FkStatus::IterationLimit, iter, f);
         }
-        let Some(lu) = Lu::factor(&j, s.singular_tol) else {
+        let Some(lu) = Inverse::factor(&j, s.singular_tol) else {
             return Outcome::new(x, FkStatus::SingularJacobian, iter, f);
         };
         let dx = lu.solve(&(-r));
-        let step = dx.amax();
-        if f <= s.tol && step >= 0.5 * prev_step {
-            // At the rounding floor: further steps are noise.
+        let step = max_abs(&dx);
+        if f <= s.tol && (step >= 0.5 * prev_step || step <= s.step_tol * (1.0 + max_abs(&x))) {
+            // At the rounding floor (further steps are noise), or the step is tiny.
             return Outcome::new(x, FkStatus::Converged, iter, f);
         }
         iter += 1;
         x += dx;
-        if !within(&x, s.divergence_limit) {
+        // A non-finite `x` gives a non-finite residual below.
+        let mut x_max = max_abs(&x);
+        if x_max > s.divergence_limit {
             return Outcome::new(x, FkStatus::Diverged, iter, f);
         }
-        let tiny = s.step_tol * (1.0 + x.amax());
-        // Quadratic convergence: the next step is about `step³ / prev²`,
-        // and a step with the current factors contracts the error by about
-        // `(step / prev)²`.
-        let ratio = step / prev_step;
-        if f <= s.tol && (step <= tiny || step * ratio * ratio <= tiny) {
-            let f_new = sys.objective(&x);
-            if f_new <= s.tol {
-                return Outcome::new(x, FkStatus::Converged, iter, f_new);
+        // Chord steps with the current factors.
+        let mut last = step;
+        let mut rho_prev = 0.0f64;
+        for _ in 0..MAX_CHORD_STEPS {
+            r = sys.residual(&x);
+            f = r.norm_squared();
+            if !f.is_finite() {
+                return Outcome::new(x, FkStatus::Diverged, iter, f);
             }
-        }
-        r = sys.residual(&x);
-        if r.norm_squared() <= s.tol {
-            // Final polishing step with the current LU factors. The chord
-            // step leaves an error of about `sc · (sc / step)` after the
-            // first iteration, `sc · ratio²` after later ones.
             let dc = lu.solve(&(-r));
-            let sc = dc.amax();
-            let remaining = if prev_step.is_finite() {
-                ratio * ratio * sc
-            } else {
-                sc * sc / step
-            };
-            if sc <= 0.5 * step && remaining <= tiny {
-                let xc = x + dc;
-                let fc = sys.objective(&xc);
+            let sc = max_abs(&dc);
+            let tiny = s.step_tol * (1.0 + x_max);
+            if f <= s.tol && sc <= tiny {
+                return Outcome::new(x, FkStatus::Converged, iter, f);
+            }
+            let rho = sc / last;
+            if !(rho <= CHORD_RATIO) {
+                // Too slow: refresh the Jacobian here.
+                break;
+            }
+            x += dc;
+            x_max = max_abs(&x);
+            if x_max > s.divergence_limit {
+                return Outcome::new(x, FkStatus::Diverged, iter, f);
+            }
+            // Conservative contraction estimate: the larger of the last two.
+            let rho_max = rho.max(rho_prev);
+            if sc * rho_max <= tiny * (1.0 - rho_max) {
+                let fc = sys.objective(&x);
                 if fc <= s.tol {
-                    return Outcome::new(xc, FkStatus::Converged, iter, fc);
+                    return Outcome::new(x, FkStatus::Converged, iter, fc);
                 }
             }
+            last = sc;
+            rho_prev = rho;
         }
-        prev_step = step;
+        prev_step = last;
         (r, j) = sys.residual_jacobian(&x);
+        f = r.norm_squared();
     }
 }

@@ -323,7 +323,7 @@ impl Tracker {
         start: &Pose,
     ) -> Result<Self, TrackError> {
         cfg.settings.validate()?;
-        if !start.t.iter().chain(start.r.iter()).all(|v| v.is_finite()) {
+        if !start.is_finite() {
             return Err(TrackError::InvalidConfig {
                 field: "start",
                 reason: "the start pose is not finite".to_string(),
@@ -364,7 +364,7 @@ impl Tracker {
     /// last finite solution stays) and gives `false`.
     pub fn accept(&mut self, result: &FkResult) -> bool {
         let p = &result.pose;
-        if !p.t.iter().chain(p.r.iter()).all(|v| v.is_finite()) {
+        if !p.is_finite() {
             return false;
         }
         self.previous = *p;

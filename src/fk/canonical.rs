@@ -114,6 +114,8 @@ pub(crate) struct Canonical {
     pub b0: Vector3<f64>,
     /// Axes of the platform canonical frame in the platform frame.
     pub rp: Matrix3<f64>,
+    /// `R_pᵀ`.
+    pub rpt: Matrix3<f64>,
     /// Platform joint 0 (origin of the platform canonical frame).
     pub p0: Vector3<f64>,
     /// `|B_i|²`.
@@ -122,6 +124,8 @@ pub(crate) struct Canonical {
     pub pxy: [[f64; 2]; 6],
     /// `A₁, A₂`.
     pub a12: [f64; 2],
+    /// `1 / (2a)` and `1 / (2e)`.
+    pub inv_2a_2e: [f64; 2],
     /// `B₁ … B₆`.
     pub b16: [f64; 6],
     /// Coefficients `C` of the three linear equations (legs 3, 4, 5).
@@ -212,10 +216,12 @@ impl Canonical {
             rb,
             b0,
             rp,
+            rpt: rp.transpose(),
             p0,
             bsq: std::array::from_fn(|i| bc[i].norm_squared()),
             pxy: std::array::from_fn(|i| [pc[i].x, pc[i].y]),
             a12: [a1, a2],
+            inv_2a_2e: [1.0 / (2.0 * a), 1.0 / (2.0 * e)],
             b16,
             lin,
             platform_offset,
@@ -229,8 +235,10 @@ impl Canonical {
         let [d, e] = self.pxy[2];
         let c = self.a12[1];
         let (f, g) = (self.b16[2], self.b16[5]);
-        let ca = (q2[1] - q2[0] - a * a - c * c) / (2.0 * a);
-        let cb = (q2[2] - q2[0] - d * d - e * e - f * f - g * g - 2.0 * d * ca) / (2.0 * e);
+        // Divisions by 2a and 2e as products with their reciprocals (the
+        // tracking loop calls this every cycle).
+        let ca = (q2[1] - q2[0] - a * a - c * c) * self.inv_2a_2e[0];
+        let cb = (q2[2] - q2[0] - d * d - e * e - f * f - g * g - 2.0 * d * ca) * self.inv_2a_2e[1];
         let rhs = Vector3::from_fn(|k, _| {
             let i = k + 3;
             let [px, py] = self.pxy[i];
@@ -298,19 +306,11 @@ impl Canonical {
 
     /// Canonical unknowns `X₂` of a (scaled) pose.
     pub fn unknowns(&self, t: &Vector3<f64>, r: &Matrix3<f64>) -> SVector<f64, 9> {
-        let q = self.rb.tr_mul(&(r * self.rp));
+        // Only the first two columns of Q = R_bᵀ R R_p are unknowns.
+        let n = self.rb.tr_mul(&(r * self.rp.column(0)));
+        let o = self.rb.tr_mul(&(r * self.rp.column(1)));
         let tt = self.rb.tr_mul(&(t + r * self.p0 - self.b0));
-        SVector::<f64, 9>::from_column_slice(&[
-            q[(0, 0)],
-            q[(1, 0)],
-            q[(2, 0)],
-            q[(0, 1)],
-            q[(1, 1)],
-            q[(2, 1)],
-            tt.x,
-            tt.y,
-            tt.z,
-        ])
+        SVector::<f64, 9>::from_column_slice(&[n.x, n.y, n.z, o.x, o.y, o.z, tt.x, tt.y, tt.z])
     }
 
     /// The (scaled) pose of canonical unknowns: `n`, `o` orthonormalised by
@@ -320,23 +320,28 @@ impl Canonical {
         let o = Vector3::new(x[3], x[4], x[5]);
         let tt = Vector3::new(x[6], x[7], x[8]);
         let nn = n.norm();
-        let n = if nn > 0.0 { n / nn } else { Vector3::x() };
+        let n = if nn > 0.0 {
+            n * (1.0 / nn)
+        } else {
+            Vector3::x()
+        };
         let o = o - n * n.dot(&o);
         let on = o.norm();
         let o = if on > 0.0 {
-            o / on
+            o * (1.0 / on)
         } else {
             n.cross(&Vector3::z()).normalize()
         };
-        let q = Matrix3::from_columns(&[n, o, n.cross(&o)]);
-        let r = self.rb * q * self.rp.transpose();
+        // R_b Q, column by column, then R = (R_b Q) R_pᵀ.
+        let rbq = Matrix3::from_columns(&[self.rb * n, self.rb * o, self.rb * n.cross(&o)]);
+        let r = rbq * self.rpt;
         let t = self.b0 + self.rb * tt - r * self.p0;
         (t, r)
     }
 
     /// The six nonlinear residuals (unit `n`, unit `o`, `n·o`, leg 0, leg 1,
     /// leg 2; eq. 8) at `x` and their 6 × 9 Jacobian.
-    #[inline]
+    #[inline(always)]
     pub fn nonlinear(
         &self,
         k: &Constants,
@@ -361,7 +366,7 @@ impl Canonical {
     }
 
     /// The six nonlinear residuals only.
-    #[inline]
+    #[inline(always)]
     pub fn nonlinear_residual(&self, k: &Constants, x: &SVector<f64, 9>) -> SVector<f64, 6> {
         let n = Vector3::new(x[0], x[1], x[2]);
         let o = Vector3::new(x[3], x[4], x[5]);

@@ -30,7 +30,7 @@ pub(crate) struct F3<'a> {
 
 impl F3<'_> {
     /// The full canonical unknowns `X₂` of reduced unknowns `X₃`.
-    #[inline]
+    #[inline(always)]
     pub fn expand(&self, y: &SVector<f64, 6>) -> SVector<f64, 9> {
         let d = &self.red.d;
         let mut x = [0.0; 9];
@@ -55,12 +55,12 @@ pub(crate) fn restrict(red: &Reduction, x: &SVector<f64, 9>) -> SVector<f64, 6> 
 }
 
 impl System<6> for F3<'_> {
-    #[inline]
+    #[inline(always)]
     fn residual(&self, y: &SVector<f64, 6>) -> SVector<f64, 6> {
         self.canon.nonlinear_residual(self.k, &self.expand(y))
     }
 
-    #[inline]
+    #[inline(always)]
     fn residual_jacobian(&self, y: &SVector<f64, 6>) -> (SVector<f64, 6>, SMatrix<f64, 6, 6>) {
         let (r, j2) = self.canon.nonlinear(self.k, &self.expand(y));
         let [e0, e1, e2] = self.red.elim.map(|e| j2.column(e).into_owned());

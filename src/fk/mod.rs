@@ -721,7 +721,7 @@ impl Prepared {
     ) -> Result<FkResult, FkError> {
         self.check_ready(guess)?;
         settings.validate()?;
-        let t = guess.t / self.scale;
+        let t = guess.t * (1.0 / self.scale);
         let r = &guess.r;
         let (t, r, status, iterations, objective) = match &self.model {
             Model::Direct => match self.formulation {

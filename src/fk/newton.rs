@@ -102,10 +102,11 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
         iter += 1;
         x += dx;
         // A non-finite `x` gives a non-finite residual below.
-        let mut x_max = max_abs(&x);
+        let x_max = max_abs(&x);
         if x_max > s.divergence_limit {
             return Outcome::new(x, FkStatus::Diverged, iter, f);
         }
+        let tiny = s.step_tol * (1.0 + x_max);
         // Chord steps with the current factors.
         let mut last = step;
         let mut rho_prev = 0.0f64;
@@ -117,20 +118,18 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
             }
             let dc = lu.solve(&(-r));
             let sc = max_abs(&dc);
-            let tiny = s.step_tol * (1.0 + x_max);
             if f <= s.tol && sc <= tiny {
                 return Outcome::new(x, FkStatus::Converged, iter, f);
             }
             let rho = sc / last;
-            if !(rho <= CHORD_RATIO) {
+            if rho.is_nan() || rho > CHORD_RATIO {
                 // Too slow: refresh the Jacobian here.
                 break;
             }
+            // Contracting chord steps move `x` by less than a seventh of
+            // the Newton step in all, so `|x|` (for `tiny` and the
+            // divergence test) is taken after the Newton step.
             x += dc;
-            x_max = max_abs(&x);
-            if x_max > s.divergence_limit {
-                return Outcome::new(x, FkStatus::Diverged, iter, f);
-            }
             // Conservative contraction estimate: the larger of the last two.
             let rho_max = rho.max(rho_prev);
             if sc * rho_max <= tiny * (1.0 - rho_max) {

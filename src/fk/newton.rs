@@ -13,7 +13,9 @@
 //! is reused for further steps `x ← x − J(x_k)⁻¹ r(x)` (simplified-Newton
 //! or chord steps) for as long as they contract fast: a chord step `c_m`
 //! is accepted while `|c_m| ≤ CHORD_RATIO · |c_{m−1}|` (the first compared
-//! with the Newton step), at most `MAX_CHORD_STEPS` per Newton step. Near the solution the chord iteration contracts
+//! with the Newton step), at most `MAX_CHORD_STEPS` per Newton step. They
+//! are tried after the first Newton step and after any Newton step at most
+//! `CHORD_RATIO` times the one before (Newton already converging fast). Near the solution the chord iteration contracts
 //! the error by about `|x_k − x*|` per step (the Jacobian barely changes
 //! over the last Newton step), so from a guess within 1e-3 of the solution
 //! one Newton step and three or four chord steps reach rounding level; a
@@ -107,10 +109,17 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
             return Outcome::new(x, FkStatus::Diverged, iter, f);
         }
         let tiny = s.step_tol * (1.0 + x_max);
-        // Chord steps with the current factors.
+        // Chord steps with the current inverse, once Newton converges fast
+        // (or from the first step): far from the solution they would not
+        // contract and a fresh Jacobian is cheaper than a rejected step.
         let mut last = step;
         let mut rho_prev = 0.0f64;
-        for _ in 0..MAX_CHORD_STEPS {
+        let chord_steps = if step <= CHORD_RATIO * prev_step {
+            MAX_CHORD_STEPS
+        } else {
+            0
+        };
+        for _ in 0..chord_steps {
             r = sys.residual(&x);
             f = r.norm_squared();
             if !f.is_finite() {

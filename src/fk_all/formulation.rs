@@ -335,6 +335,54 @@ impl super::tracker::Homotopy for ParamSystem {
     }
 }
 
+/// Solves `A z = b` for the 8 × 8 complex systems of the path tracker by
+/// Gaussian elimination with partial pivoting on `[A | b]` (Golub and
+/// Van Loan, §3.4; pivots chosen by `|re| + |im|`, as LAPACK's `izamax`).
+/// `None` when a pivot is zero or not finite. Written out on fixed-size
+/// rows instead of nalgebra's general LU because each factorisation serves
+/// one solve here: eliminating the right-hand side along with the matrix
+/// saves storing the factors and the forward substitution.
+pub(crate) fn solve8(a: &Mat8, b: &Vec8) -> Option<Vec8> {
+    const W: usize = NV + 1;
+    let mut m: [[C; W]; NV] =
+        std::array::from_fn(|i| std::array::from_fn(|j| if j < NV { a[(i, j)] } else { b[i] }));
+    let mag = |c: &C| c.re.abs() + c.im.abs();
+    for k in 0..NV {
+        let mut p = k;
+        let mut best = mag(&m[k][k]);
+        for (i, row) in m.iter().enumerate().skip(k + 1) {
+            let v = mag(&row[k]);
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best.is_finite() && best > 0.0) {
+            return None;
+        }
+        m.swap(k, p);
+        let pivot = m[k];
+        let inv = C::new(1.0, 0.0) / pivot[k];
+        for row in m.iter_mut().skip(k + 1) {
+            let l = row[k] * inv;
+            for j in k + 1..W {
+                row[j] -= l * pivot[j];
+            }
+        }
+    }
+    let mut z = Vec8::zeros();
+    for i in (0..NV).rev() {
+        let mut acc = m[i][NV];
+        for j in i + 1..NV {
+            acc -= m[i][j] * z[j];
+        }
+        z[i] = acc / m[i][i];
+    }
+    z.iter()
+        .all(|c| c.re.is_finite() && c.im.is_finite())
+        .then_some(z)
+}
+
 /// `NR(x) = N·R(x)`: the rotation matrix of quaternion `x` times `N = x·x`.
 pub fn rotation_numerator(x: &[f64; 4]) -> Matrix3<f64> {
     let [a, b, c, d] = *x;
@@ -400,6 +448,22 @@ mod tests {
         let fm = QuadSystem::new(&p0.lerp(&p1, tau - e), &patch).eval(&z).0;
         let fd = (fp - fm) * (dtau / (2.0 * e));
         assert!((fd - ds).norm() < 1e-7 * (1.0 + ds.norm()));
+    }
+
+    #[test]
+    fn solve8_matches_nalgebra_lu() {
+        let mut rng = crate::fk_all::start::SplitMix64::new(17);
+        for _ in 0..50 {
+            let a = Mat8::from_fn(|_, _| rng.complex());
+            let b = crate::fk_all::start::random_patch(&mut rng);
+            let mine = solve8(&a, &b).expect("generic matrix");
+            let reference = a.lu().solve(&b).expect("generic matrix");
+            assert!((mine - reference).norm() <= 1e-10 * (1.0 + reference.norm()));
+            assert!((a * mine - b).norm() <= 1e-11 * (1.0 + b.norm()));
+        }
+        let mut singular = Mat8::identity();
+        singular[(3, 3)] = C::new(0.0, 0.0);
+        assert!(solve8(&singular, &Vec8::zeros()).is_none());
     }
 
     #[test]

@@ -27,6 +27,7 @@
 //! divided by its characteristic length, so all unknowns are O(1).
 
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 use crate::pose::Pose;
 
@@ -158,13 +159,26 @@ pub struct PathCounts {
     pub failed: usize,
 }
 
+/// Parameter homotopy: largest accepted predictor error (relative first
+/// corrector update) and the error the step control aims at. Ten times
+/// the total-degree defaults: the 40 paths from the generic instance are
+/// well separated, and on 60 random real instances (planar and not) these
+/// give the same real and finite counts as the conservative total-degree
+/// run and always contain the pose the lengths came from, with 30 % fewer
+/// steps.
+const ACCEPT: f64 = 1e-2;
+const TARGET: f64 = 1e-3;
+
 fn settings(method: Method) -> TrackSettings {
     match method {
         Method::Parameter => TrackSettings {
             h0: 0.05,
             hmax: 0.25,
-            // Endpoints are polished at s = 1 anyway.
-            tol: 1e-8,
+            // Endpoints are polished at s = 1 anyway, so the corrector
+            // only needs to keep the path.
+            tol: 1e-6,
+            accept_err: ACCEPT,
+            target_err: TARGET,
             ..TrackSettings::default()
         },
         Method::TotalDegree => TrackSettings::default(),
@@ -206,7 +220,7 @@ pub fn generic_complex_counts(seed: u64, method: Method) -> Result<PathCounts, F
             let hom = ParamSystem::new(&sd.params, &target, &sd.patch, gamma);
             let ends: Vec<_> = sd
                 .solutions
-                .iter()
+                .par_iter()
                 .map(|z| classify(&sys, &track(&hom, z, &set)))
                 .collect();
             Ok(count(&ends, sd.solutions.len()))
@@ -343,14 +357,18 @@ pub fn solve_all(
             Method::Parameter => {
                 let sd = start_data().map_err(FkAllError::StartSystem)?;
                 let hom = ParamSystem::new(&sd.params, &target, &sd.patch, gamma);
-                sd.solutions
-                    .iter()
+                // Paths are independent: rayon tracks them in parallel
+                // (order, and so the result, as in a sequential run).
+                let tracked: Vec<(usize, Endpoint)> = sd
+                    .solutions
+                    .par_iter()
                     .map(|z| {
                         let end = track(&hom, z, &set);
-                        steps += end.steps;
-                        classify(&sys, &end)
+                        (end.steps, classify(&sys, &end))
                     })
-                    .collect()
+                    .collect();
+                steps += tracked.iter().map(|(n, _)| n).sum::<usize>();
+                tracked.into_iter().map(|(_, e)| e).collect()
             }
             Method::TotalDegree => {
                 let (ends, n) = run_total_degree(&sys, gamma, &set);

@@ -16,6 +16,7 @@
 use std::sync::OnceLock;
 
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 use super::endgame::{classify, Endpoint};
 use super::formulation::{Mat8, Params, QuadSystem, Vec8, C, NV};
@@ -136,16 +137,17 @@ pub(crate) fn run_total_degree(
     set: &TrackSettings,
 ) -> (Vec<Endpoint>, usize) {
     let hom = TotalDegree { target, gamma };
-    let mut steps = 0;
-    let ends = total_degree_starts()
-        .iter()
+    // Paths are independent: rayon tracks them in parallel (order, and so
+    // the result, as in a sequential run).
+    let tracked: Vec<(usize, Endpoint)> = total_degree_starts()
+        .par_iter()
         .map(|z0| {
             let end = track(&hom, z0, set);
-            steps += end.steps;
-            classify(target, &end)
+            (end.steps, classify(target, &end))
         })
         .collect();
-    (ends, steps)
+    let steps = tracked.iter().map(|(n, _)| n).sum();
+    (tracked.into_iter().map(|(_, e)| e).collect(), steps)
 }
 
 /// The generic instance and its 40 solutions, the start of every parameter homotopy.

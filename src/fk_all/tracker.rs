@@ -11,9 +11,10 @@
 //! A step is accepted when the corrector converges within three iterations
 //! with contracting updates; the next step follows the predictor error
 //! (see [`track`]), a rejected step is halved. Everything is on fixed-size
-//! nalgebra matrices (8×8 complex LU), nothing allocates.
+//! nalgebra matrices (8×8 complex Gaussian elimination, `solve8`), nothing
+//! allocates; the paths of one homotopy are tracked in parallel (rayon).
 
-use super::formulation::{Mat8, Vec8, C};
+use super::formulation::{solve8, Mat8, Vec8, C};
 
 /// A homotopy `H(z, s)`, `s ∈ [0, 1]`.
 pub(crate) trait Homotopy {
@@ -36,6 +37,10 @@ pub(crate) struct TrackSettings {
     pub tol: f64,
     /// `|z|` beyond which the path is declared divergent.
     pub blowup: f64,
+    /// Largest accepted predictor error (relative first corrector update).
+    pub accept_err: f64,
+    /// Predictor error the step-size control aims at.
+    pub target_err: f64,
 }
 
 impl Default for TrackSettings {
@@ -47,6 +52,8 @@ impl Default for TrackSettings {
             max_steps: 3000,
             tol: 1e-10,
             blowup: 1e8,
+            accept_err: 1e-3,
+            target_err: 1e-4,
         }
     }
 }
@@ -77,7 +84,7 @@ pub(crate) struct PathEnd {
 
 fn velocity<H: Homotopy>(h: &H, z: &Vec8, s: f64) -> Option<Vec8> {
     let (_, hz, hs) = h.eval(z, s, true);
-    hz.lu().solve(&(-hs))
+    solve8(&hz, &(-hs))
 }
 
 /// Newton's method on `H(·, s)` from `z`: at most `iters` iterations,
@@ -96,7 +103,7 @@ pub(crate) fn newton<H: Homotopy>(
     let mut first = f64::INFINITY;
     for it in 0..iters {
         let (f, j, _) = h.eval(&z, s, false);
-        let Some(dz) = j.lu().solve(&f) else {
+        let Some(dz) = solve8(&j, &f) else {
             return (z, false, first);
         };
         let n = dz.norm();
@@ -120,7 +127,7 @@ pub(crate) fn newton<H: Homotopy>(
 ///
 /// Step control: a step is accepted when the corrector converges within
 /// three iterations and its first update (the predictor error `e`, relative)
-/// is below `1e-3`; the next step is scaled by `(1e-4 / e)^(1/5)` clamped to
+/// is below `accept_err`; the next step is scaled by `(target_err / e)^(1/5)` clamped to
 /// `[0.5, 2]` (RK4 has local error `O(h⁵)`). A rejected step is halved.
 pub(crate) fn track<H: Homotopy>(h: &H, z0: &Vec8, set: &TrackSettings) -> PathEnd {
     let mut z = *z0;
@@ -151,7 +158,7 @@ pub(crate) fn track<H: Homotopy>(h: &H, z0: &Vec8, set: &TrackSettings) -> PathE
         let ok = pred.map(|zp| {
             let (zc, conv, err) = newton(h, &zp, s1, 3, set.tol);
             // Large corrections are a sign of path jumping.
-            (zc, conv && err <= 1e-3, err)
+            (zc, conv && err <= set.accept_err, err)
         });
         match ok {
             Some((zc, true, err)) => {
@@ -159,7 +166,7 @@ pub(crate) fn track<H: Homotopy>(h: &H, z0: &Vec8, set: &TrackSettings) -> PathE
                 s = s1;
                 steps += 1;
                 let factor = if err > 0.0 {
-                    (1e-4 / err).powf(0.2).clamp(0.5, 2.0)
+                    (set.target_err / err).powf(0.2).clamp(0.5, 2.0)
                 } else {
                     2.0
                 };

@@ -309,7 +309,7 @@ impl FkSettings {
     ///
     /// | method        | max_iter | one iteration                         |
     /// |---------------|----------|---------------------------------------|
-    /// | nr            | 50       | Jacobian + LU solve                   |
+    /// | nr            | 50       | Jacobian + inverse + step, then chord steps |
     /// | nr-const      | 200      | residual + triangular solves, or a refresh |
     /// | powell        | 500      | N + 1 line searches                   |
     /// | hooke-jeeves  | 20 000   | one exploration (≤ 2N evaluations)    |

@@ -43,6 +43,41 @@ fn pivot_row<const N: usize>(rows: &[[f64; N]; N], k: usize) -> (usize, f64) {
     (p, best)
 }
 
+/// Smallest and largest pivot magnitudes of an elimination, for the
+/// singularity test shared by [`Lu`] and [`Inverse`].
+#[derive(Debug, Clone, Copy)]
+struct PivotRange {
+    lo: f64,
+    hi: f64,
+}
+
+impl PivotRange {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            lo: f64::INFINITY,
+            hi: 0.0,
+        }
+    }
+
+    /// Records a pivot magnitude; `false` if it is zero or not finite.
+    #[inline(always)]
+    fn record(&mut self, magnitude: f64) -> bool {
+        if !(magnitude.is_finite() && magnitude > 0.0) {
+            return false;
+        }
+        self.lo = self.lo.min(magnitude);
+        self.hi = self.hi.max(magnitude);
+        true
+    }
+
+    /// No pivot below `singular_tol` times the largest.
+    #[inline(always)]
+    fn regular(&self, singular_tol: f64) -> bool {
+        self.lo > singular_tol * self.hi
+    }
+}
+
 impl<const N: usize> Lu<N> {
     /// Factorises `a`, or `None` if it is numerically singular: a non-finite
     /// entry, or a pivot smaller than `singular_tol` times the largest pivot.
@@ -52,14 +87,12 @@ impl<const N: usize> Lu<N> {
         let mut lower = [[0.0; N]; N];
         let mut inv_pivot = [0.0; N];
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        let mut pivots = PivotRange::new();
         for k in 0..N {
             let (p, best) = pivot_row(&upper, k);
-            if !(best.is_finite() && best > 0.0) {
+            if !pivots.record(best) {
                 return None;
             }
-            lo = lo.min(best);
-            hi = hi.max(best);
             if p != k {
                 upper.swap(k, p);
                 lower.swap(k, p);
@@ -78,7 +111,7 @@ impl<const N: usize> Lu<N> {
                 lower[i][k] = l;
             }
         }
-        (lo > singular_tol * hi).then_some(Self {
+        pivots.regular(singular_tol).then_some(Self {
             upper,
             lower,
             inv_pivot,
@@ -147,14 +180,12 @@ impl<const N: usize> Inverse<N> {
         let mut left: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
         let mut right: [[f64; N]; N] =
             std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        let mut pivots = PivotRange::new();
         for k in 0..N {
             let (p, best) = pivot_row(&left, k);
-            if !(best.is_finite() && best > 0.0) {
+            if !pivots.record(best) {
                 return None;
             }
-            lo = lo.min(best);
-            hi = hi.max(best);
             if p != k {
                 left.swap(k, p);
                 right.swap(k, p);
@@ -176,7 +207,7 @@ impl<const N: usize> Inverse<N> {
                 }
             }
         }
-        (lo > singular_tol * hi).then_some(Self { rows: right })
+        pivots.regular(singular_tol).then_some(Self { rows: right })
     }
 
     /// Solves `A x = b` as `x = A⁻¹ b`.

@@ -63,7 +63,7 @@ pub use design::{
 pub use predictor::Predictor;
 pub use trajectory::{movement_a, movement_b, parse_trajectory_csv, Trajectory, FIELDS};
 
-use predictor::History;
+use predictor::{unwrapped, History};
 
 /// Default sampling period: 2 ms, i.e. 500 Hz (paper §4).
 pub const DEFAULT_PERIOD_S: f64 = 0.002;
@@ -306,7 +306,12 @@ pub struct Tracker {
     settings: FkSettings,
     predictor: Predictor,
     previous: Pose,
+    /// The last solutions as unwrapped pose vectors; kept only when the
+    /// predictor needs them (roll/pitch/yaw cost three arctangents).
     history: History,
+    /// Without a predictor: the unwrapped pose vector last reported by
+    /// [`Tracker::pose_vector_deg`], the reference for the next unwrapping.
+    reported: std::cell::Cell<[f64; 6]>,
 }
 
 impl Tracker {
@@ -336,6 +341,7 @@ impl Tracker {
             predictor: cfg.predictor,
             previous: *start,
             history: History::new(start),
+            reported: std::cell::Cell::new(History::new(start).latest()),
         })
     }
 
@@ -368,7 +374,9 @@ impl Tracker {
             return false;
         }
         self.previous = *p;
-        self.history.push(p);
+        if self.predictor != Predictor::None {
+            self.history.push(p);
+        }
         true
     }
 
@@ -389,7 +397,14 @@ impl Tracker {
     /// degrees, the angles unwrapped along the run (continuous, not
     /// folded into ±180°).
     pub fn pose_vector_deg(&self) -> PoseDeg {
-        let v = self.history.latest();
+        let v = if self.predictor == Predictor::None {
+            // No history is kept: unwrap against the last reported vector.
+            let v = unwrapped(&self.previous, &self.reported.get());
+            self.reported.set(v);
+            v
+        } else {
+            self.history.latest()
+        };
         PoseDeg::from_array([
             v[0],
             v[1],

@@ -134,6 +134,21 @@ pub(crate) fn unwrap_angle(a: f64, reference: f64) -> f64 {
     }
 }
 
+/// The pose vector `(x, y, z, roll, pitch, yaw)` of `pose` (radians), each
+/// angle unwrapped against the same angle of `reference`.
+#[inline]
+pub(crate) fn unwrapped(pose: &Pose, reference: &[f64; 6]) -> [f64; 6] {
+    let rpy = pose.rpy();
+    [
+        pose.t.x,
+        pose.t.y,
+        pose.t.z,
+        unwrap_angle(rpy.roll_rad, reference[3]),
+        unwrap_angle(rpy.pitch_rad, reference[4]),
+        unwrap_angle(rpy.yaw_rad, reference[5]),
+    ]
+}
+
 /// The last three solutions as pose vectors `(x, y, z, roll, pitch, yaw)`,
 /// angles in radians and unwrapped along the history. Fixed size; no
 /// allocation.
@@ -161,16 +176,7 @@ impl History {
     /// Pushes a new solution, unwrapping its angles against the previous
     /// one; returns its pose vector.
     pub fn push(&mut self, pose: &Pose) -> [f64; 6] {
-        let rpy = pose.rpy();
-        let prev = self.p[0];
-        let v = [
-            pose.t.x,
-            pose.t.y,
-            pose.t.z,
-            unwrap_angle(rpy.roll_rad, prev[3]),
-            unwrap_angle(rpy.pitch_rad, prev[4]),
-            unwrap_angle(rpy.yaw_rad, prev[5]),
-        ];
+        let v = unwrapped(pose, &self.p[0]);
         self.p = [v, self.p[0], self.p[1]];
         self.len = (self.len + 1).min(3);
         v

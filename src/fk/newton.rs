@@ -92,10 +92,10 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
         if iter >= s.max_iter {
             return Outcome::new(x, FkStatus::IterationLimit, iter, f);
         }
-        let Some(lu) = Inverse::factor(&j, s.singular_tol) else {
+        let Some(inv) = Inverse::factor(&j, s.singular_tol) else {
             return Outcome::new(x, FkStatus::SingularJacobian, iter, f);
         };
-        let dx = lu.solve(&(-r));
+        let dx = inv.solve(&(-r));
         let step = max_abs(&dx);
         if f <= s.tol && (step >= 0.5 * prev_step || step <= s.step_tol * (1.0 + max_abs(&x))) {
             // At the rounding floor (further steps are noise), or the step is tiny.
@@ -125,7 +125,7 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
             if !f.is_finite() {
                 return Outcome::new(x, FkStatus::Diverged, iter, f);
             }
-            let dc = lu.solve(&(-r));
+            let dc = inv.solve(&(-r));
             let sc = max_abs(&dc);
             if f <= s.tol && sc <= tiny {
                 return Outcome::new(x, FkStatus::Converged, iter, f);

@@ -395,7 +395,10 @@ impl Tracker {
 
     /// The last accepted solution as position and roll/pitch/yaw in
     /// degrees, the angles unwrapped along the run (continuous, not
-    /// folded into ±180°).
+    /// folded into ±180°). With a predictor they come from its history;
+    /// without one each angle is unwrapped against the vector this method
+    /// returned last, so calling it every cycle (as [`run`] does) gives a
+    /// continuous record.
     pub fn pose_vector_deg(&self) -> PoseDeg {
         let v = if self.predictor == Predictor::None {
             // No history is kept: unwrap against the last reported vector.

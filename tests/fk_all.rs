@@ -165,7 +165,7 @@ fn dietmaier_instance_has_forty_real_postures() {
     ]
     .map(v);
     let q = [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071];
-    for method in [Method::Parameter, Method::TotalDegree] {
+    for method in [Method::Lengths, Method::Parameter, Method::TotalDegree] {
         let res = solve_all(
             &b,
             &p,
@@ -194,12 +194,21 @@ fn three_six_platform_has_sixteen_solutions() {
         let (b, p, pose) = random_instance(seed, false);
         let p36 = [p[0], p[0], p[2], p[2], p[4], p[4]];
         let q = lengths_of(&b, &p36, &pose);
-        let res = solve_all(&b, &p36, &q, &HomotopyOptions::default()).unwrap();
-        assert_eq!(res.finite, 16, "{:?}", res.notes);
-        assert_eq!(res.at_infinity, 24);
-        assert!(res.deficient && !res.degenerate);
-        assert!(contains(&res, &pose, 1e-8));
-        check_solutions(&b, &p36, &q, &res);
+        // The length homotopy tracks only the design's 16 paths; the
+        // parameter homotopy tracks 40, of which 24 go to infinity.
+        for (method, paths, at_infinity) in [(Method::Lengths, 16, 0), (Method::Parameter, 40, 24)]
+        {
+            let opts = HomotopyOptions {
+                method,
+                ..Default::default()
+            };
+            let res = solve_all(&b, &p36, &q, &opts).unwrap();
+            assert_eq!(res.finite, 16, "{:?}", res.notes);
+            assert_eq!((res.paths, res.at_infinity), (paths, at_infinity));
+            assert!(res.deficient && !res.degenerate);
+            assert!(contains(&res, &pose, 1e-8));
+            check_solutions(&b, &p36, &q, &res);
+        }
     }
 }
 
@@ -208,7 +217,7 @@ fn three_six_platform_has_sixteen_solutions() {
 #[test]
 fn parallel_strut_design_is_flagged_degenerate() {
     let (b, _, _) = random_instance(41, false);
-    for method in [Method::Parameter, Method::TotalDegree] {
+    for method in [Method::Lengths, Method::Parameter, Method::TotalDegree] {
         let res = solve_all(
             &b,
             &b,

@@ -1,7 +1,8 @@
 //! End game: classification of path endpoints as finite, at infinity or
 //! failed, and the test for positive-dimensional solution sets.
 //!
-//! Items: [`Endpoint`], [`classify`], [`local_dimension`], [`Local`], [`rcond`], [`polish`].
+//! Items: [`Target`], [`Endpoint`], [`classify`], [`local_dimension`], [`Local`], [`rcond`],
+//! [`rcond_bound`], [`polish`].
 //!
 //! Paths are tracked in the affine chart `c·z = 1` of `P⁷` (see
 //! [`super::formulation`]), so no path needs to leave a bounded region: a
@@ -17,7 +18,8 @@
 //!   the tracker stalls at `1 − s ≈ 1e-6…1e-8` with `|x|/|z| ≈ 1e-4`,
 //!   while genuine endpoints have `|x|/|z| = O(1)`;
 //! * Newton at `s = 1` converged (residual `≤ 1e-9`) → finite, with the
-//!   reciprocal condition number `σ_min/σ_max` of the Jacobian;
+//!   reciprocal condition number `σ_min/σ_max` of the Jacobian (or a bound
+//!   within a factor 8 of it when the Jacobian is far from singular);
 //! * `s ≈ 1` reached with a small residual but no Newton convergence →
 //!   finite and singular;
 //! * anything else → failed.
@@ -33,7 +35,8 @@
 
 use nalgebra::SMatrix;
 
-use super::formulation::{Mat8, QuadSystem, Vec8, C, NV};
+use super::formulation::{solve8, Mat8, QuadSystem, Vec8, C, NV};
+use super::lengths::Lu8;
 use super::tracker::{PathEnd, PathStatus};
 
 /// Classified endpoint.
@@ -43,7 +46,8 @@ pub(crate) enum Endpoint {
     Finite {
         /// The point of the chart.
         z: Vec8,
-        /// `σ_min/σ_max` of the Jacobian.
+        /// `σ_min/σ_max` of the Jacobian (a lower bound within a factor 8
+        /// when above `1e-6`, see [`rcond_bound`]).
         rcond: f64,
         /// The path reached `s = 1` (a stalled path ends near a singular point).
         reached: bool,
@@ -52,6 +56,18 @@ pub(crate) enum Endpoint {
     AtInfinity,
     /// Tracking failed.
     Failed,
+}
+
+/// A target system `F(z)` at `s = 1`: value and Jacobian.
+pub(crate) trait Target {
+    /// `F` and `F_z` at `z`.
+    fn eval(&self, z: &Vec8) -> (Vec8, Mat8);
+}
+
+impl Target for QuadSystem {
+    fn eval(&self, z: &Vec8) -> (Vec8, Mat8) {
+        QuadSystem::eval(self, z)
+    }
 }
 
 /// `σ_min/σ_max` of a complex 8×8 matrix.
@@ -77,13 +93,35 @@ fn x_ratio(z: &Vec8) -> f64 {
     x / z.norm().max(f64::MIN_POSITIVE)
 }
 
+/// `σ_min/σ_max` of `j`, or a lower bound within a factor 8 of it when
+/// that bound exceeds `1e-6` (far above every singularity threshold used
+/// here): `1/(|J|_F |J⁻¹|_F)` from one LU factorisation, since
+/// `κ₂ ≤ |J|_F |J⁻¹|_F ≤ 8 κ₂` for 8×8 matrices. The singular values are
+/// computed only for nearly singular Jacobians.
+pub(crate) fn rcond_bound(j: &Mat8) -> f64 {
+    if let Some(lu) = Lu8::factor(j) {
+        let inv2: f64 = (0..NV)
+            .map(|c| {
+                let mut e = Vec8::zeros();
+                e[c] = C::new(1.0, 0.0);
+                lu.solve(&e).norm_squared()
+            })
+            .sum();
+        let est = 1.0 / (j.norm() * inv2.sqrt());
+        if est.is_finite() && est > 1e-6 {
+            return est;
+        }
+    }
+    rcond(j)
+}
+
 /// Newton on the target system; returns the point, its residual and convergence.
-pub(crate) fn polish(sys: &QuadSystem, z: &Vec8, iters: usize) -> (Vec8, f64, bool) {
+pub(crate) fn polish<T: Target>(sys: &T, z: &Vec8, iters: usize) -> (Vec8, f64, bool) {
     let mut z = *z;
     let mut conv = false;
     for _ in 0..iters {
         let (f, j) = sys.eval(&z);
-        let Some(dz) = j.lu().solve(&f) else { break };
+        let Some(dz) = solve8(&j, &f) else { break };
         if !dz.norm().is_finite() {
             break;
         }
@@ -98,7 +136,7 @@ pub(crate) fn polish(sys: &QuadSystem, z: &Vec8, iters: usize) -> (Vec8, f64, bo
 }
 
 /// Classifies a tracked path at the target system `sys`.
-pub(crate) fn classify(sys: &QuadSystem, end: &PathEnd) -> Endpoint {
+pub(crate) fn classify<T: Target>(sys: &T, end: &PathEnd) -> Endpoint {
     let stalled = end.status != PathStatus::Reached;
     if end.status == PathStatus::Diverged || x_ratio(&end.z) < 1e-6 || n_ratio(&end.z) < 1e-8 {
         return Endpoint::AtInfinity;
@@ -115,7 +153,7 @@ pub(crate) fn classify(sys: &QuadSystem, end: &PathEnd) -> Endpoint {
         return Endpoint::AtInfinity;
     }
     if res.is_finite() && res <= 1e-9 * zn && (z - end.z).norm() <= 1e-3 * (1.0 + z.norm()) {
-        let rc = rcond(&sys.eval(&z).1);
+        let rc = rcond_bound(&sys.eval(&z).1);
         return Endpoint::Finite {
             z,
             rcond: rc,

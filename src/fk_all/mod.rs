@@ -31,12 +31,15 @@ use rayon::prelude::*;
 
 use crate::pose::Pose;
 
+mod design;
 mod endgame;
 mod formulation;
+mod lengths;
 mod refine;
 mod start;
 mod tracker;
 
+pub use design::PreparedDesign;
 pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
 pub use refine::{max_length_error, plucker_condition};
 pub use start::{SplitMix64, GENERIC_COUNT};
@@ -49,8 +52,13 @@ use tracker::{track, TrackSettings};
 /// Which homotopy [`solve_all`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// 40 paths from the cached generic instance (default).
+    /// Per-design start solutions (solved once per design with the
+    /// parameter homotopy, cached) and a homotopy in the six squared
+    /// lengths with a Taylor predictor; falls back to [`Method::Parameter`]
+    /// when a path fails (default).
     #[default]
+    Lengths,
+    /// 40 paths from the cached generic instance.
     Parameter,
     /// 128 paths from the total-degree start system (slow; for checking).
     TotalDegree,
@@ -77,7 +85,7 @@ pub struct HomotopyOptions {
 impl Default for HomotopyOptions {
     fn default() -> Self {
         Self {
-            method: Method::Parameter,
+            method: Method::Lengths,
             seed: 0x0005_7E3A_6A7E,
             real_tol: 1e-8,
             length_tol: 1e-10,
@@ -171,7 +179,7 @@ const TARGET: f64 = 1e-3;
 
 fn settings(method: Method) -> TrackSettings {
     match method {
-        Method::Parameter => TrackSettings {
+        Method::Lengths | Method::Parameter => TrackSettings {
             h0: 0.05,
             hmax: 0.25,
             // Endpoints are polished at s = 1 anyway, so the corrector
@@ -214,7 +222,7 @@ pub fn generic_complex_counts(seed: u64, method: Method) -> Result<PathCounts, F
     let gamma = rng.unit_complex();
     let set = settings(method);
     match method {
-        Method::Parameter => {
+        Method::Lengths | Method::Parameter => {
             let sd = start_data().map_err(FkAllError::StartSystem)?;
             let sys = QuadSystem::new(&target, &sd.patch);
             let hom = ParamSystem::new(&sd.params, &target, &sd.patch, gamma);
@@ -300,52 +308,106 @@ fn centroid(v: &[Vector3<f64>; 6]) -> Vector3<f64> {
     v.iter().sum::<Vector3<f64>>() / 6.0
 }
 
+/// A design reduced to the internal units: joints relative to their
+/// centroids, divided by the characteristic length `scale`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Normalized {
+    cb: Vector3<f64>,
+    cp: Vector3<f64>,
+    scale: f64,
+    bn: [Vector3<f64>; 6],
+    pn: [Vector3<f64>; 6],
+}
+
+impl Normalized {
+    fn new(base: &[Vector3<f64>; 6], platform: &[Vector3<f64>; 6]) -> Result<Self, FkAllError> {
+        let finite_in = base
+            .iter()
+            .chain(platform.iter())
+            .all(|v| v.iter().all(|c| c.is_finite()));
+        if !finite_in {
+            return Err(FkAllError::NonFinite);
+        }
+        let cb = centroid(base);
+        let cp = centroid(platform);
+        let scale = base
+            .iter()
+            .map(|b| (b - cb).norm())
+            .chain(platform.iter().map(|p| (p - cp).norm()))
+            .fold(0.0, f64::max);
+        if !scale.is_finite() || scale <= 0.0 {
+            return Err(FkAllError::CoincidentJoints);
+        }
+        Ok(Self {
+            cb,
+            cp,
+            scale,
+            bn: std::array::from_fn(|i| (base[i] - cb) / scale),
+            pn: std::array::from_fn(|i| (platform[i] - cp) / scale),
+        })
+    }
+
+    /// The real target instance of `lengths` in internal units.
+    fn target(&self, lengths: &[f64; 6]) -> Params {
+        let qn: [f64; 6] = std::array::from_fn(|i| lengths[i] / self.scale);
+        Params::from_real(&self.bn, &self.pn, &qn)
+    }
+}
+
+fn check_lengths(lengths: &[f64; 6]) -> Result<(), FkAllError> {
+    if !lengths.iter().all(|q| q.is_finite()) {
+        return Err(FkAllError::NonFinite);
+    }
+    if let Some(i) = lengths.iter().position(|&q| q < 0.0) {
+        return Err(FkAllError::NegativeLength(i));
+    }
+    Ok(())
+}
+
 /// All real assembly modes of the platform with base joints `base`,
 /// platform joints `platform` and strut lengths `lengths`.
 ///
 /// See the module docs for the method. Every returned pose satisfies all six
 /// lengths to `opts.length_tol` (relative), poses are pairwise distinct.
 /// Path counts, the `deficient` and `degenerate` flags and notes tell how
-/// certain the answer is.
+/// certain the answer is. With [`Method::Lengths`] (the default) the
+/// per-design start solutions are computed on the first call for a design
+/// and kept in a small process-wide cache (see [`PreparedDesign`]).
 pub fn solve_all(
     base: &[Vector3<f64>; 6],
     platform: &[Vector3<f64>; 6],
     lengths: &[f64; 6],
     opts: &HomotopyOptions,
 ) -> Result<AllSolutions, FkAllError> {
-    let finite_in = base
-        .iter()
-        .chain(platform.iter())
-        .all(|v| v.iter().all(|c| c.is_finite()))
-        && lengths.iter().all(|q| q.is_finite());
-    if !finite_in {
-        return Err(FkAllError::NonFinite);
+    let norm = Normalized::new(base, platform)?;
+    check_lengths(lengths)?;
+    match opts.method {
+        Method::Lengths => design::cached(base, platform)?.solve(lengths, opts),
+        _ => solve_general(&norm, base, platform, lengths, opts, Vec::new()),
     }
-    if let Some(i) = lengths.iter().position(|&q| q < 0.0) {
-        return Err(FkAllError::NegativeLength(i));
-    }
-    let cb = centroid(base);
-    let cp = centroid(platform);
-    let scale = base
-        .iter()
-        .map(|b| (b - cb).norm())
-        .chain(platform.iter().map(|p| (p - cp).norm()))
-        .fold(0.0, f64::max);
-    if !scale.is_finite() || scale <= 0.0 {
-        return Err(FkAllError::CoincidentJoints);
-    }
-    let bn: [Vector3<f64>; 6] = std::array::from_fn(|i| (base[i] - cb) / scale);
-    let pn: [Vector3<f64>; 6] = std::array::from_fn(|i| (platform[i] - cp) / scale);
-    let qn: [f64; 6] = std::array::from_fn(|i| lengths[i] / scale);
-    let target = Params::from_real(&bn, &pn, &qn);
+}
 
+/// The parameter or total-degree homotopy (`opts.method`; `Lengths` is
+/// read as `Parameter`), with retries.
+pub(crate) fn solve_general(
+    norm: &Normalized,
+    base: &[Vector3<f64>; 6],
+    platform: &[Vector3<f64>; 6],
+    lengths: &[f64; 6],
+    opts: &HomotopyOptions,
+    mut notes: Vec<String>,
+) -> Result<AllSolutions, FkAllError> {
+    let target = norm.target(lengths);
+    let method = match opts.method {
+        Method::TotalDegree => Method::TotalDegree,
+        _ => Method::Parameter,
+    };
     let mut rng = SplitMix64::new(opts.seed);
-    let set = settings(opts.method);
-    let mut notes = Vec::new();
+    let set = settings(method);
     // Chart shared by all runs so that endpoints of different runs compare.
-    let patch = match opts.method {
-        Method::Parameter => start_data().map_err(FkAllError::StartSystem)?.patch,
+    let patch = match method {
         Method::TotalDegree => random_patch(&mut rng),
+        _ => start_data().map_err(FkAllError::StartSystem)?.patch,
     };
     let sys = QuadSystem::new(&target, &patch);
     let mut acc = Collected::default();
@@ -353,8 +415,13 @@ pub fn solve_all(
     let mut last = RunCounts::default();
     for run in 0..=opts.retries {
         let gamma = rng.unit_complex();
-        let ends: Vec<Endpoint> = match opts.method {
-            Method::Parameter => {
+        let ends: Vec<Endpoint> = match method {
+            Method::TotalDegree => {
+                let (ends, n) = run_total_degree(&sys, gamma, &set);
+                steps += n;
+                ends
+            }
+            _ => {
                 let sd = start_data().map_err(FkAllError::StartSystem)?;
                 let hom = ParamSystem::new(&sd.params, &target, &sd.patch, gamma);
                 // Paths are independent: rayon tracks them in parallel
@@ -369,11 +436,6 @@ pub fn solve_all(
                     .collect();
                 steps += tracked.iter().map(|(n, _)| n).sum::<usize>();
                 tracked.into_iter().map(|(_, e)| e).collect()
-            }
-            Method::TotalDegree => {
-                let (ends, n) = run_total_degree(&sys, gamma, &set);
-                steps += n;
-                ends
             }
         };
         runs = run + 1;
@@ -396,8 +458,52 @@ pub fn solve_all(
             last.failed, last.collisions
         ));
     }
-    let degenerate = acc.positive_dim > 0;
+    Ok(finish(
+        norm,
+        base,
+        platform,
+        lengths,
+        opts,
+        Run {
+            acc,
+            last,
+            paths,
+            runs,
+            steps,
+        },
+        notes,
+    ))
+}
 
+/// What the homotopy runs of one problem produced.
+#[derive(Debug, Default)]
+pub(crate) struct Run {
+    acc: Collected,
+    last: RunCounts,
+    paths: usize,
+    runs: usize,
+    steps: usize,
+}
+
+/// Realness test, pose refinement, deduplication and the certainty report.
+fn finish(
+    norm: &Normalized,
+    base: &[Vector3<f64>; 6],
+    platform: &[Vector3<f64>; 6],
+    lengths: &[f64; 6],
+    opts: &HomotopyOptions,
+    run: Run,
+    mut notes: Vec<String>,
+) -> AllSolutions {
+    let Run {
+        acc,
+        last,
+        paths,
+        runs,
+        steps,
+    } = run;
+    let (cb, cp, scale) = (norm.cb, norm.cp, norm.scale);
+    let degenerate = acc.positive_dim > 0;
     let mut solutions: Vec<Assembly> = Vec::new();
     let tol = opts.length_tol * scale.max(1.0);
     let mut rejected = 0;
@@ -464,7 +570,7 @@ pub fn solve_all(
             "only {finite} of {GENERIC_COUNT} isolated finite solutions ({at_inf} paths at infinity, {failed} failed)"
         ));
     }
-    Ok(AllSolutions {
+    AllSolutions {
         real: solutions.len(),
         solutions,
         paths,
@@ -477,5 +583,5 @@ pub fn solve_all(
         runs,
         steps,
         notes,
-    })
+    }
 }

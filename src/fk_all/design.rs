@@ -1,0 +1,274 @@
+//! Per-design start solutions for the length homotopy, and their cache.
+//!
+//! Items: [`PreparedDesign`], [`cached`].
+//!
+//! A design is prepared once: the generic parameter homotopy (40 paths
+//! from the cached generic instance) solves the design at seeded random
+//! **complex** squared lengths `q²₀`. The finite solutions found there are
+//! every isolated solution of the design's family (for a general design
+//! 40; fewer for special ones, e.g. 16 for the 3-6 platform), so each new
+//! set of lengths needs only those paths, tracked along the length
+//! homotopy of [`super::lengths`].
+//!
+//! Certainty of the preparation: a run counts only without failed paths and
+//! without two paths at one root; when fewer than 40 solutions are found a
+//! second run with a fresh gamma must find no new one. A design with a
+//! singular endpoint at generic lengths (a positive-dimensional solution
+//! set, or multiple roots for every length) is not prepared: its problems
+//! go to the parameter homotopy, which reports the degeneracy.
+
+use std::sync::{Arc, Mutex};
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::endgame::{classify, Endpoint};
+use super::formulation::{leg_matrix, ParamSystem, Params, QuadSystem, Vec8, C};
+use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLeg, TaylorSettings};
+use super::start::{start_data, SplitMix64};
+use super::tracker::track;
+use super::{
+    check_lengths, finish, settings, solve_general, AllSolutions, Collected, FkAllError,
+    HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
+};
+
+/// Seed of the start lengths and gammas of a preparation (fixed for
+/// reproducibility; any value works).
+const DESIGN_SEED: u64 = 0xD35_1607_0040;
+
+/// Preparation runs at most.
+const PREP_RUNS: usize = 4;
+
+/// A design with its start solutions: solves many sets of lengths quickly.
+#[derive(Debug, Clone)]
+pub struct PreparedDesign {
+    base: [Vector3<f64>; 6],
+    platform: [Vector3<f64>; 6],
+    norm: Normalized,
+    start: Option<LengthStart>,
+    prep_runs: usize,
+}
+
+/// Start of the length homotopy.
+#[derive(Debug, Clone)]
+struct LengthStart {
+    legs: [RealLeg; 6],
+    q0: [C; 6],
+    patch: Vec8,
+    solutions: Vec<Vec8>,
+}
+
+impl PreparedDesign {
+    /// Prepares the design with base joints `base` and platform joints
+    /// `platform` (see the module docs). Costs about one parameter
+    /// homotopy run (two for special designs).
+    pub fn new(base: &[Vector3<f64>; 6], platform: &[Vector3<f64>; 6]) -> Result<Self, FkAllError> {
+        let norm = Normalized::new(base, platform)?;
+        let sd = start_data().map_err(FkAllError::StartSystem)?;
+        let mut rng = SplitMix64::new(DESIGN_SEED);
+        let q0: [C; 6] = std::array::from_fn(|_| C::new(1.0, 0.0) + rng.complex());
+        let c3 = |v: &Vector3<f64>| v.map(|e| C::new(e, 0.0));
+        let params = Params {
+            b: std::array::from_fn(|i| c3(&norm.bn[i])),
+            p: std::array::from_fn(|i| c3(&norm.pn[i])),
+            q2: q0,
+        };
+        let sys = QuadSystem::new(&params, &sd.patch);
+        let set = settings(Method::Parameter);
+        let mut sols: Vec<Vec8> = Vec::new();
+        let same = |a: &Vec8, b: &Vec8| (a - b).norm() <= 1e-6 * (1.0 + b.norm());
+        let mut clean_runs = 0;
+        let mut start = None;
+        let mut runs = 0;
+        for _ in 0..PREP_RUNS {
+            runs += 1;
+            let hom = ParamSystem::new(&sd.params, &params, &sd.patch, rng.unit_complex());
+            let ends: Vec<Endpoint> = sd
+                .solutions
+                .par_iter()
+                .map(|z| classify(&sys, &track(&hom, z, &set)))
+                .collect();
+            let (mut failed, mut singular, mut collisions, mut new) = (0, 0, 0, 0);
+            let mut this_run: Vec<Vec8> = Vec::new();
+            for e in &ends {
+                match e {
+                    Endpoint::Finite { z, rcond, reached } => {
+                        if !*reached || *rcond <= 1e-8 {
+                            singular += 1;
+                            continue;
+                        }
+                        if this_run.iter().any(|w| same(w, z)) {
+                            collisions += 1;
+                        }
+                        this_run.push(*z);
+                        if !sols.iter().any(|w| same(w, z)) {
+                            sols.push(*z);
+                            new += 1;
+                        }
+                    }
+                    Endpoint::AtInfinity => {}
+                    Endpoint::Failed => failed += 1,
+                }
+            }
+            if singular > 0 {
+                // Special for every length: leave it to the general solver.
+                break;
+            }
+            if failed > 0 || collisions > 0 {
+                continue;
+            }
+            clean_runs += 1;
+            if sols.len() == GENERIC_COUNT || (clean_runs >= 2 && new == 0) {
+                start = Some(LengthStart {
+                    legs: std::array::from_fn(|i| {
+                        RealLeg::from_matrix(&leg_matrix(&params.b[i], &params.p[i], C::default()))
+                    }),
+                    q0,
+                    patch: sd.patch,
+                    solutions: sols,
+                });
+                break;
+            }
+        }
+        Ok(Self {
+            base: *base,
+            platform: *platform,
+            norm,
+            start,
+            prep_runs: runs,
+        })
+    }
+
+    /// Number of start solutions (paths per problem), `None` when the
+    /// design could not be prepared and problems go to the parameter homotopy.
+    pub fn start_solutions(&self) -> Option<usize> {
+        self.start.as_ref().map(|s| s.solutions.len())
+    }
+
+    /// Parameter-homotopy runs the preparation made.
+    pub fn preparation_runs(&self) -> usize {
+        self.prep_runs
+    }
+
+    /// All real assembly modes for `lengths` (as [`super::solve_all`] with
+    /// [`Method::Lengths`]). When a path of the length homotopy fails or two
+    /// paths meet, the problem is solved again with the parameter homotopy
+    /// and a note says so.
+    pub fn solve(
+        &self,
+        lengths: &[f64; 6],
+        opts: &HomotopyOptions,
+    ) -> Result<AllSolutions, FkAllError> {
+        check_lengths(lengths)?;
+        let fallback = HomotopyOptions {
+            method: Method::Parameter,
+            ..*opts
+        };
+        let Some(st) = &self.start else {
+            let note = "design special at generic lengths: solved with the parameter homotopy";
+            return solve_general(
+                &self.norm,
+                &self.base,
+                &self.platform,
+                lengths,
+                &fallback,
+                vec![note.into()],
+            );
+        };
+        let target = self.norm.target(lengths);
+        let hom = LengthSystem {
+            legs: st.legs,
+            q0: st.q0,
+            dq: std::array::from_fn(|i| target.q2[i] - st.q0[i]),
+            patch: st.patch,
+        };
+        let sys = QuadSystem::new(&target, &st.patch);
+        let set = TaylorSettings::default();
+        let tracked: Vec<(usize, Endpoint)> = st
+            .solutions
+            .par_iter()
+            .map(|z| {
+                let end = track_lengths(&hom, z, &set);
+                (end.steps, classify(&AtEnd(&hom), &end))
+            })
+            .collect();
+        let steps = tracked.iter().map(|(n, _)| n).sum::<usize>();
+        let ends: Vec<Endpoint> = tracked.into_iter().map(|(_, e)| e).collect();
+        let mut acc = Collected::default();
+        let last = acc.add(&sys, &ends);
+        if last.failed > 0 || last.collisions > 0 {
+            let note = format!(
+                "length homotopy: {} failed path(s), {} collision(s); solved again with the parameter homotopy",
+                last.failed, last.collisions
+            );
+            return solve_general(
+                &self.norm,
+                &self.base,
+                &self.platform,
+                lengths,
+                &fallback,
+                vec![note],
+            );
+        }
+        Ok(finish(
+            &self.norm,
+            &self.base,
+            &self.platform,
+            lengths,
+            opts,
+            Run {
+                acc,
+                last,
+                paths: ends.len(),
+                runs: 1,
+                steps,
+            },
+            Vec::new(),
+        ))
+    }
+}
+
+type Key = [u64; 36];
+
+fn key(base: &[Vector3<f64>; 6], platform: &[Vector3<f64>; 6]) -> Key {
+    let mut k = [0u64; 36];
+    for (slot, v) in k
+        .iter_mut()
+        .zip(base.iter().chain(platform.iter()).flat_map(|v| v.iter()))
+    {
+        *slot = v.to_bits();
+    }
+    k
+}
+
+/// Designs kept at most.
+const CACHE_SIZE: usize = 16;
+
+static CACHE: Mutex<Vec<(Key, Arc<PreparedDesign>)>> = Mutex::new(Vec::new());
+
+/// The prepared design for `base`/`platform`, from the cache or prepared now
+/// (the oldest entry is dropped when the cache is full).
+pub(crate) fn cached(
+    base: &[Vector3<f64>; 6],
+    platform: &[Vector3<f64>; 6],
+) -> Result<Arc<PreparedDesign>, FkAllError> {
+    let k = key(base, platform);
+    if let Some((_, d)) = CACHE
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .iter()
+        .find(|(kk, _)| *kk == k)
+    {
+        return Ok(Arc::clone(d));
+    }
+    // Prepared outside the lock: other designs are not held up.
+    let d = Arc::new(PreparedDesign::new(base, platform)?);
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if !cache.iter().any(|(kk, _)| *kk == k) {
+        if cache.len() >= CACHE_SIZE {
+            cache.remove(0);
+        }
+        cache.push((k, Arc::clone(&d)));
+    }
+    Ok(d)
+}

@@ -1,0 +1,522 @@
+//! Length homotopy: the assembly modes of one design for many sets of
+//! strut lengths, with a Taylor-series predictor.
+//!
+//! Items: [`Lu8`], [`RealLeg`], [`LengthSystem`], [`AtEnd`], [`Taylor`],
+//! [`TaylorSettings`], [`track_lengths`].
+//!
+//! For a fixed design the leg quadrics of [`super::formulation`] depend on
+//! the squared lengths only through the term `−q²·(x·x)`:
+//!
+//! ```text
+//! L_i(z; q) = zᵀ A_i z − q_i² (x·x),    A_i = leg matrix with q_i = 0,
+//! ```
+//!
+//! so the straight segment `q²(s) = q²₀ + s (q²₁ − q²₀)` from a generic
+//! complex start `q²₀` (solved once per design, see `DesignStart` in the
+//! parent module) to the target `q²₁` is a coefficient-parameter homotopy
+//! (Morgan & Sommese 1989) in six parameters, linear in `s`. Because the
+//! segment is complex and the start generic, it avoids the discriminant
+//! with probability one; no gamma is needed.
+//!
+//! # Taylor predictor
+//!
+//! `H(z, s)` is quadratic in `z` and linear in `s`, so the Taylor
+//! coefficients of the path `z(s + σ) = Σ z_k σ^k` follow exactly from one
+//! factorisation of `J = H_z(z₀, s)`. With the symmetric bilinear forms
+//! `B(u, v)_i = uᵀ A_i v − q_i²(s) u_x·v_x` (legs), `B(u, v)_6 = ½(u_x·v_y +
+//! u_y·v_x)` (Study quadric), `D(u, v)_i = Δq²_i u_x·v_x` and the chart row
+//! zero, the coefficient of `σ^k` in `H(z(s+σ), s+σ) = 0` gives
+//!
+//! ```text
+//! J z_k = −Σ_{a+b=k; a,b≥1} B(z_a, z_b) + Σ_{a+b=k−1} D(z_a, z_b).
+//! ```
+//!
+//! The predictor is the Taylor polynomial of degree 4. Its error at step
+//! `h` is estimated as `|z₅| h⁵` with `|z₅| ≈ |z₄|²/|z₃|` (ratio test; the
+//! same ratio `ρ = |z₃|/|z₄|` estimates the distance to the nearest
+//! singularity of the path in the complex `s`-plane, and steps stay below
+//! `ρ/2`). A rejected step is halved and re-predicted from the same
+//! coefficients, so rejections cost only corrector evaluations. (Cf.
+//! S. Telen, M. Van Barel, J. Verschelde, "A robust numerical path tracking
+//! algorithm for polynomial homotopy continuation", SIAM J. Sci. Comput. 42
+//! (2020), and S. Timme, "Mixed precision path tracking for polynomial
+//! homotopy continuation", Adv. Comput. Math. 47 (2021), who use Padé
+//! approximants on the same coefficients.)
+
+use super::formulation::{Mat8, Vec8, C, NV};
+use super::tracker::{PathEnd, PathStatus};
+
+/// LU factorisation with partial pivoting of an 8×8 complex matrix, kept
+/// for several solves (Golub and Van Loan, §3.4; pivots by `|re| + |im|`).
+#[derive(Debug, Clone)]
+pub(crate) struct Lu8 {
+    /// Row-major factors: `U` on and above the diagonal, multipliers below.
+    m: [[C; NV]; NV],
+    /// Row of the original matrix at each position.
+    perm: [usize; NV],
+}
+
+impl Lu8 {
+    /// Factors `a`; `None` when a pivot is zero or not finite.
+    pub fn factor(a: &Mat8) -> Option<Self> {
+        let mut m: [[C; NV]; NV] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
+        let mut perm: [usize; NV] = std::array::from_fn(|i| i);
+        let mag = |c: &C| c.re.abs() + c.im.abs();
+        for k in 0..NV {
+            let mut p = k;
+            let mut best = mag(&m[k][k]);
+            for (i, row) in m.iter().enumerate().skip(k + 1) {
+                let v = mag(&row[k]);
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if !(best.is_finite() && best > 0.0) {
+                return None;
+            }
+            m.swap(k, p);
+            perm.swap(k, p);
+            let pivot = m[k];
+            let inv = C::new(1.0, 0.0) / pivot[k];
+            for row in m.iter_mut().skip(k + 1) {
+                let l = row[k] * inv;
+                row[k] = l;
+                for j in k + 1..NV {
+                    row[j] -= l * pivot[j];
+                }
+            }
+        }
+        Some(Self { m, perm })
+    }
+
+    /// `A⁻¹ b`.
+    pub fn solve(&self, b: &Vec8) -> Vec8 {
+        let mut y: [C; NV] = std::array::from_fn(|i| b[self.perm[i]]);
+        for i in 1..NV {
+            let mut acc = y[i];
+            for j in 0..i {
+                acc -= self.m[i][j] * y[j];
+            }
+            y[i] = acc;
+        }
+        let mut z = Vec8::zeros();
+        for i in (0..NV).rev() {
+            let mut acc = y[i];
+            for j in i + 1..NV {
+                acc -= self.m[i][j] * z[j];
+            }
+            z[i] = acc / self.m[i][i];
+        }
+        z
+    }
+}
+
+/// `u_x · v_x` (bilinear, no conjugation).
+#[inline(always)]
+fn dot_x(u: &Vec8, v: &Vec8) -> C {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3]
+}
+
+/// A leg quadric of a real design at zero length: the real blocks `S`
+/// (`xᵀ S x`) and `M` (`2 yᵀ M x`) of its matrix (the `y·y` block is `I₄`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RealLeg {
+    s: [[f64; 4]; 4],
+    m: [[f64; 4]; 4],
+}
+
+impl RealLeg {
+    /// The blocks of a leg matrix (real parts: the design is real).
+    pub fn from_matrix(a: &Mat8) -> Self {
+        Self {
+            s: std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)].re)),
+            m: std::array::from_fn(|r| std::array::from_fn(|c| a[(r + 4, c)].re)),
+        }
+    }
+
+    /// `A v − q (v_x, 0)`: half the gradient of `zᵀ A z − q x·x` at `v`.
+    #[inline(always)]
+    fn half_grad(&self, v: &Vec8, q: C) -> Vec8 {
+        let mut w = Vec8::zeros();
+        for r in 0..4 {
+            let mut wx = v[r] * (-q);
+            let mut wy = v[r + 4];
+            for c in 0..4 {
+                wx += v[c] * self.s[r][c] + v[c + 4] * self.m[c][r];
+                wy += v[c] * self.m[r][c];
+            }
+            w[r] = wx;
+            w[r + 4] = wy;
+        }
+        w
+    }
+}
+
+/// The homotopy `H(z, s)`: six legs with `q²(s) = q²₀ + s Δq²`, the Study
+/// quadric and the chart `c·z = 1`.
+#[derive(Debug, Clone)]
+pub(crate) struct LengthSystem {
+    /// Leg quadrics at zero length.
+    pub legs: [RealLeg; 6],
+    /// Start squared lengths.
+    pub q0: [C; 6],
+    /// Target minus start squared lengths.
+    pub dq: [C; 6],
+    /// Chart vector.
+    pub patch: Vec8,
+}
+
+impl LengthSystem {
+    fn q(&self, s: f64) -> [C; 6] {
+        std::array::from_fn(|i| self.q0[i] + self.dq[i] * s)
+    }
+
+    /// `A_i v − q_i² (v_x, 0)` for the six legs.
+    #[inline(always)]
+    fn half_grads(&self, v: &Vec8, q: &[C; 6]) -> [Vec8; 6] {
+        std::array::from_fn(|i| self.legs[i].half_grad(v, q[i]))
+    }
+
+    /// `H` at `(z, s)`.
+    pub fn value(&self, z: &Vec8, s: f64) -> Vec8 {
+        let q = self.q(s);
+        let mut f = Vec8::zeros();
+        for i in 0..6 {
+            f[i] = z.dot(&self.legs[i].half_grad(z, q[i]));
+        }
+        f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
+        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
+        f
+    }
+
+    /// `H` and `H_z` at `(z, s)`.
+    pub fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
+        let q = self.q(s);
+        let w = self.half_grads(z, &q);
+        let mut f = Vec8::zeros();
+        let mut j = Mat8::zeros();
+        for (k, wk) in w.iter().enumerate() {
+            f[k] = z.dot(wk);
+            for c in 0..NV {
+                j[(k, c)] = wk[c] * 2.0;
+            }
+        }
+        f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
+        for i in 0..4 {
+            j[(6, i)] = z[i + 4];
+            j[(6, i + 4)] = z[i];
+        }
+        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
+        for c in 0..NV {
+            j[(7, c)] = self.patch[c];
+        }
+        (f, j)
+    }
+}
+
+/// The target system of a [`LengthSystem`] (`s = 1`), for the end game.
+pub(crate) struct AtEnd<'a>(pub &'a LengthSystem);
+
+impl super::endgame::Target for AtEnd<'_> {
+    fn eval(&self, z: &Vec8) -> (Vec8, Mat8) {
+        self.0.eval(z, 1.0)
+    }
+}
+
+/// Taylor coefficients `z₁ … z₄` of the path through `(z₀, s)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Taylor {
+    /// `z₁ … z₄`.
+    pub c: [Vec8; 4],
+}
+
+impl Taylor {
+    /// The coefficients at a point `z0` of the path (see the module docs),
+    /// with `lu` the factorisation of `H_z` at `z0` or at a point within the
+    /// corrector tolerance of it; `None` if they are not finite.
+    pub fn from_lu(sys: &LengthSystem, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Self> {
+        let q = sys.q(s);
+        // D(u, v) and B(u, v) from the precomputed A_i v products.
+        let d = |u: &Vec8, v: &Vec8| {
+            let uv = dot_x(u, v);
+            let mut r = Vec8::zeros();
+            for i in 0..6 {
+                r[i] = sys.dq[i] * uv;
+            }
+            r
+        };
+        // `v` enters through `av = A_i v − q_i² v_x` (legs) and directly (Study).
+        let b = |u: &Vec8, v: &Vec8, av: &[Vec8; 6]| {
+            let mut r = Vec8::zeros();
+            for i in 0..6 {
+                r[i] = u.dot(&av[i]);
+            }
+            r[6] = (0..4).map(|i| u[i] * v[i + 4] + u[i + 4] * v[i]).sum::<C>() * 0.5;
+            r
+        };
+        let z1 = lu.solve(&d(z0, z0));
+        let a1 = sys.half_grads(&z1, &q);
+        let z2 = lu.solve(&(d(z0, &z1) * C::from(2.0) - b(&z1, &z1, &a1)));
+        let a2 = sys.half_grads(&z2, &q);
+        let z3 = lu
+            .solve(&((d(z0, &z2) * C::from(2.0) + d(&z1, &z1)) - b(&z1, &z2, &a2) * C::from(2.0)));
+        let a3 = sys.half_grads(&z3, &q);
+        let z4 = lu.solve(
+            &((d(z0, &z3) + d(&z1, &z2)) * C::from(2.0)
+                - b(&z1, &z3, &a3) * C::from(2.0)
+                - b(&z2, &z2, &a2)),
+        );
+        let c = [z1, z2, z3, z4];
+        c.iter()
+            .all(|v| v.iter().all(|e| e.re.is_finite() && e.im.is_finite()))
+            .then_some(Self { c })
+    }
+
+    /// `z₀ + Σ z_k h^k`.
+    pub fn predict(&self, z0: &Vec8, h: f64) -> Vec8 {
+        let [z1, z2, z3, z4] = &self.c;
+        let h = C::from(h);
+        z0 + (z1 + (z2 + (z3 + z4 * h) * h) * h) * h
+    }
+}
+
+/// Step control of [`track_lengths`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TaylorSettings {
+    /// Predictor error the step aims at (relative to `1 + |z|`).
+    pub target_err: f64,
+    /// Largest accepted first corrector update (relative).
+    pub accept_err: f64,
+    /// Relative corrector tolerance.
+    pub tol: f64,
+    /// Steps at most this fraction of the estimated convergence radius.
+    pub radius_frac: f64,
+    /// Smallest step before the path is declared stalled.
+    pub hmin: f64,
+    /// Step budget (accepted and rejected).
+    pub max_tries: usize,
+    /// `|z|` beyond which the path is declared divergent.
+    pub blowup: f64,
+}
+
+impl Default for TaylorSettings {
+    fn default() -> Self {
+        Self {
+            target_err: 1e-4,
+            accept_err: 1e-3,
+            tol: 1e-8,
+            radius_frac: 0.5,
+            hmin: 1e-12,
+            max_tries: 2000,
+            blowup: 1e8,
+        }
+    }
+}
+
+/// Corrector at fixed `s` from the predicted point `z`: one Newton step,
+/// then at most two chord steps with the same factorisation while the
+/// updates contract. Returns the point, the factorisation (for the next
+/// Taylor coefficients) and the first update relative to `1 + |z|` (the
+/// predictor error), or `None` when it does not converge to `tol`.
+fn correct(sys: &LengthSystem, z: &Vec8, s: f64, tol: f64) -> (Option<(Vec8, Lu8)>, f64) {
+    let (f, j) = sys.eval(z, s);
+    let Some(lu) = Lu8::factor(&j) else {
+        return (None, f64::INFINITY);
+    };
+    let dz = lu.solve(&f);
+    let mut z = z - dz;
+    let mut last = dz.norm();
+    let first = last / (1.0 + z.norm());
+    if !first.is_finite() {
+        return (None, f64::INFINITY);
+    }
+    if first <= tol {
+        return (Some((z, lu)), first);
+    }
+    for _ in 0..2 {
+        let dz = lu.solve(&sys.value(&z, s));
+        let n = dz.norm();
+        if !n.is_finite() || n > 0.25 * last {
+            return (None, first);
+        }
+        z -= dz;
+        if n <= tol * (1.0 + z.norm()) {
+            return (Some((z, lu)), first);
+        }
+        last = n;
+    }
+    (None, first)
+}
+
+/// Tracks the path from `(z0, 0)` to `s = 1` (see the module docs).
+pub(crate) fn track_lengths(sys: &LengthSystem, z0: &Vec8, set: &TaylorSettings) -> PathEnd {
+    let mut z = *z0;
+    let mut s = 0.0f64;
+    let mut steps = 0usize;
+    let mut tries = 0usize;
+    let end = |z, s, status, steps| PathEnd {
+        z,
+        s,
+        status,
+        steps,
+    };
+    let Some(mut lu) = Lu8::factor(&sys.eval(&z, s).1) else {
+        return end(z, s, PathStatus::Stalled, steps);
+    };
+    while s < 1.0 {
+        let Some(tay) = Taylor::from_lu(sys, &lu, &z, s) else {
+            return end(z, s, PathStatus::Stalled, steps);
+        };
+        let zn = 1.0 + z.norm();
+        let n3 = tay.c[2].norm();
+        let n4 = tay.c[3].norm();
+        let mut h = if n4 > 0.0 && n3 > 0.0 {
+            let radius = n3 / n4;
+            let err_h = (set.target_err * zn * n3 / (n4 * n4)).powf(0.2);
+            err_h.min(set.radius_frac * radius)
+        } else {
+            1.0
+        };
+        loop {
+            if tries >= set.max_tries || h < set.hmin {
+                return end(z, s, PathStatus::Stalled, steps);
+            }
+            tries += 1;
+            let last = h >= 1.0 - s;
+            let s1 = if last { 1.0 } else { s + h };
+            let zp = tay.predict(&z, s1 - s);
+            match correct(sys, &zp, s1, set.tol) {
+                (Some((zc, lc)), err) if err <= set.accept_err => {
+                    z = zc;
+                    lu = lc;
+                    s = s1;
+                    steps += 1;
+                    break;
+                }
+                _ => h *= 0.5,
+            }
+        }
+        if z.norm() > set.blowup {
+            return end(z, s, PathStatus::Diverged, steps);
+        }
+    }
+    end(z, 1.0, PathStatus::Reached, steps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk_all::start::{random_patch, SplitMix64};
+
+    /// A random real design with complex start and target squared lengths,
+    /// and its leg matrices.
+    fn random_system(rng: &mut SplitMix64) -> (LengthSystem, [Mat8; 6]) {
+        let mut v =
+            || nalgebra::Vector3::new(rng.normal(), rng.normal(), rng.normal()).map(C::from);
+        let b: [_; 6] = std::array::from_fn(|_| v());
+        let p: [_; 6] = std::array::from_fn(|_| v());
+        let a: [Mat8; 6] = std::array::from_fn(|i| {
+            crate::fk_all::formulation::leg_matrix(&b[i], &p[i], C::default())
+        });
+        let sys = LengthSystem {
+            legs: std::array::from_fn(|i| RealLeg::from_matrix(&a[i])),
+            q0: std::array::from_fn(|_| rng.complex()),
+            dq: std::array::from_fn(|_| rng.complex()),
+            patch: random_patch(rng),
+        };
+        (sys, a)
+    }
+
+    #[test]
+    fn lu8_solves() {
+        let mut rng = SplitMix64::new(3);
+        for _ in 0..20 {
+            let a = Mat8::from_fn(|_, _| rng.complex());
+            let b = random_patch(&mut rng);
+            let x = Lu8::factor(&a).expect("generic").solve(&b);
+            assert!((a * x - b).norm() <= 1e-11 * (1.0 + b.norm()));
+        }
+        let mut singular = Mat8::identity();
+        singular[(5, 5)] = C::default();
+        assert!(Lu8::factor(&singular).is_none());
+    }
+
+    #[test]
+    fn eval_matches_quadrics_and_jacobian_matches_differences() {
+        let mut rng = SplitMix64::new(5);
+        let (sys, a) = random_system(&mut rng);
+        let z = random_patch(&mut rng);
+        let s = 0.3;
+        let (f, j) = sys.eval(&z, s);
+        let q = sys.q(s);
+        for i in 0..6 {
+            let direct = z.dot(&(a[i] * z)) - q[i] * dot_x(&z, &z);
+            assert!((direct - f[i]).norm() < 1e-12);
+        }
+        let e = 1e-6;
+        for c in 0..NV {
+            let mut zp = z;
+            let mut zm = z;
+            zp[c] += C::from(e);
+            zm[c] -= C::from(e);
+            let fd = (sys.eval(&zp, s).0 - sys.eval(&zm, s).0) / C::from(2.0 * e);
+            assert!((fd - j.column(c)).norm() < 1e-7);
+        }
+    }
+
+    /// Newton's method to full precision, `None` without convergence.
+    fn newton(sys: &LengthSystem, z: &Vec8, s: f64) -> Option<Vec8> {
+        let mut z = *z;
+        for _ in 0..40 {
+            let (f, j) = sys.eval(&z, s);
+            let dz = Lu8::factor(&j)?.solve(&f);
+            z -= dz;
+            if dz.norm() <= 1e-15 * (1.0 + z.norm()) {
+                return Some(z);
+            }
+        }
+        (sys.value(&z, s).norm() <= 1e-13).then_some(z)
+    }
+
+    fn taylor_at(sys: &LengthSystem, z: &Vec8, s: f64) -> Taylor {
+        let lu = Lu8::factor(&sys.eval(z, s).1).unwrap();
+        Taylor::from_lu(sys, &lu, z, s).unwrap()
+    }
+
+    /// The Taylor coefficients against derivatives of the path computed by
+    /// Newton at nearby `s` (finite differences of order 2 and 4).
+    #[test]
+    fn taylor_coefficients_match_the_path() {
+        let mut rng = SplitMix64::new(11);
+        let (sys, _) = random_system(&mut rng);
+        // A point on the path: Newton on H(·, s) from random starts.
+        let s = 0.4;
+        let z0 = (0..200)
+            .find_map(|_| newton(&sys, &random_patch(&mut rng), s))
+            .expect("a solution of the random system");
+        let tay = taylor_at(&sys, &z0, s);
+        let on_path = |t: f64| newton(&sys, &tay.predict(&z0, t - s), t).expect("converges");
+        let e = 1e-3;
+        let (zp, zm) = (on_path(s + e), on_path(s - e));
+        let (zp2, zm2) = (on_path(s + 2.0 * e), on_path(s - 2.0 * e));
+        let d1 = (zp - zm) / C::from(2.0 * e);
+        let d2 = (zp - z0 * C::from(2.0) + zm) / C::from(2.0 * e * e);
+        let d3 = (zp2 - zp * C::from(2.0) + zm * C::from(2.0) - zm2) / C::from(12.0 * e * e * e);
+        let scale = 1.0 + z0.norm();
+        assert!((d1 - tay.c[0]).norm() < 1e-5 * scale, "z1");
+        assert!((d2 - tay.c[1]).norm() < 1e-4 * scale, "z2");
+        // d3 = z'''/6 = z3.
+        assert!((d3 - tay.c[2]).norm() < 1e-2 * scale, "z3");
+        // The degree-4 prediction beats the degree-3 one at a small step.
+        let h = 0.02;
+        let exact = on_path(s + h);
+        let p4 = tay.predict(&z0, h);
+        let p3 = {
+            let [z1, z2, z3, _] = &tay.c;
+            let hc = C::from(h);
+            z0 + (z1 + (z2 + z3 * hc) * hc) * hc
+        };
+        assert!((exact - p4).norm() < (exact - p3).norm());
+    }
+}

@@ -1,10 +1,14 @@
-//! Time to compute all assembly modes of one 6-6 instance: parameter
-//! homotopy (40 paths, start solutions cached) versus total degree (128 paths).
+//! Time to compute all assembly modes of one 6-6 instance: the length
+//! homotopy of a prepared design (the default; on all cores and on one),
+//! the preparation itself, the generic parameter homotopy (40 paths, start
+//! solutions cached) and total degree (128 paths).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use std::hint::black_box;
-use stewart::fk_all::{solve_all, start_system_info, HomotopyOptions, Method, SplitMix64};
+use stewart::fk_all::{
+    solve_all, start_system_info, HomotopyOptions, Method, PreparedDesign, SplitMix64,
+};
 use stewart::pose::{rot_rpy, Pose};
 
 fn instance() -> ([Vector3<f64>; 6], [Vector3<f64>; 6], [f64; 6]) {
@@ -27,7 +31,26 @@ fn bench(c: &mut Criterion) {
     let _ = start_system_info();
     let mut g = c.benchmark_group("fk_all");
     g.sample_size(20);
-    let ph = HomotopyOptions::default();
+    let lh = HomotopyOptions::default();
+    let prepared = PreparedDesign::new(&b, &p).expect("valid design");
+    assert_eq!(prepared.start_solutions(), Some(40));
+    g.bench_function("lengths_homotopy_prepared", |bch| {
+        bch.iter(|| prepared.solve(black_box(&q), &lh))
+    });
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("thread pool");
+    g.bench_function("lengths_homotopy_prepared_one_thread", |bch| {
+        bch.iter(|| one.install(|| prepared.solve(black_box(&q), &lh)))
+    });
+    g.bench_function("prepare_design", |bch| {
+        bch.iter(|| PreparedDesign::new(black_box(&b), black_box(&p)))
+    });
+    let ph = HomotopyOptions {
+        method: Method::Parameter,
+        ..HomotopyOptions::default()
+    };
     g.bench_function("parameter_homotopy_40_paths", |bch| {
         bch.iter(|| solve_all(black_box(&b), black_box(&p), black_box(&q), &ph))
     });

@@ -23,8 +23,8 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::endgame::{classify, Endpoint};
-use super::formulation::{leg_matrix, ParamSystem, Params, QuadSystem, Vec8, C};
-use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLeg, TaylorSettings};
+use super::formulation::{ParamSystem, Params, QuadSystem, Vec8, C};
+use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLegs, TaylorSettings};
 use super::start::{start_data, SplitMix64};
 use super::tracker::track;
 use super::{
@@ -52,7 +52,7 @@ pub struct PreparedDesign {
 /// Start of the length homotopy.
 #[derive(Debug, Clone)]
 struct LengthStart {
-    legs: [RealLeg; 6],
+    legs: RealLegs,
     q0: [C; 6],
     patch: Vec8,
     solutions: Vec<Vec8>,
@@ -120,9 +120,7 @@ impl PreparedDesign {
             clean_runs += 1;
             if sols.len() == GENERIC_COUNT || (clean_runs >= 2 && new == 0) {
                 start = Some(LengthStart {
-                    legs: std::array::from_fn(|i| {
-                        RealLeg::from_matrix(&leg_matrix(&params.b[i], &params.p[i], C::default()))
-                    }),
+                    legs: RealLegs::new(&norm.bn, &norm.pn),
                     q0,
                     patch: sd.patch,
                     solutions: sols,

@@ -1,7 +1,7 @@
 //! Length homotopy: the assembly modes of one design for many sets of
 //! strut lengths, with a Taylor-series predictor.
 //!
-//! Items: [`Lu8`], [`RealLeg`], [`LengthSystem`], [`AtEnd`], [`Taylor`],
+//! Items: [`Lu8`], [`RealLegs`], [`LengthSystem`], [`AtEnd`], [`Taylor`],
 //! [`TaylorSettings`], [`track_lengths`].
 //!
 //! For a fixed design the leg quadrics of [`super::formulation`] depend on
@@ -11,7 +11,11 @@
 //! L_i(z; q) = zᵀ A_i z − q_i² (x·x),    A_i = leg matrix with q_i = 0,
 //! ```
 //!
-//! so the straight segment `q²(s) = q²₀ + s (q²₁ − q²₀)` from a generic
+//! and, with the leg quaternion `r_i(z) = y + x p_i − b_i x` (linear in
+//! `z`; `zᵀ A_i z = r_i·r_i`, see the derivation in
+//! [`super::formulation`]), `L_i = r_i·r_i − q_i² (x·x)`: evaluating a leg
+//! costs two sparse 4×4 products instead of a dense 8×8 one. The straight
+//! segment `q²(s) = q²₀ + s (q²₁ − q²₀)` from a generic
 //! complex start `q²₀` (solved once per design, see `DesignStart` in the
 //! parent module) to the target `q²₁` is a coefficient-parameter homotopy
 //! (Morgan & Sommese 1989) in six parameters, linear in `s`. Because the
@@ -23,7 +27,7 @@
 //! `H(z, s)` is quadratic in `z` and linear in `s`, so the Taylor
 //! coefficients of the path `z(s + σ) = Σ z_k σ^k` follow exactly from one
 //! factorisation of `J = H_z(z₀, s)`. With the symmetric bilinear forms
-//! `B(u, v)_i = uᵀ A_i v − q_i²(s) u_x·v_x` (legs), `B(u, v)_6 = ½(u_x·v_y +
+//! `B(u, v)_i = r_i(u)·r_i(v) − q_i²(s) u_x·v_x` (legs), `B(u, v)_6 = ½(u_x·v_y +
 //! u_y·v_x)` (Study quadric), `D(u, v)_i = Δq²_i u_x·v_x` and the chart row
 //! zero, the coefficient of `σ^k` in `H(z(s+σ), s+σ) = 0` gives
 //!
@@ -43,6 +47,8 @@
 //! homotopy continuation", Adv. Comput. Math. 47 (2021), who use Padé
 //! approximants on the same coefficients.)
 
+use nalgebra::Vector3;
+
 use super::formulation::{Mat8, Vec8, C, NV};
 use super::tracker::{PathEnd, PathStatus};
 
@@ -50,7 +56,8 @@ use super::tracker::{PathEnd, PathStatus};
 /// for several solves (Golub and Van Loan, §3.4; pivots by `|re| + |im|`).
 #[derive(Debug, Clone)]
 pub(crate) struct Lu8 {
-    /// Row-major factors: `U` on and above the diagonal, multipliers below.
+    /// Row-major factors: `U` above the diagonal, multipliers below, and
+    /// the reciprocals of the pivots on the diagonal.
     m: [[C; NV]; NV],
     /// Row of the original matrix at each position.
     perm: [usize; NV],
@@ -59,56 +66,97 @@ pub(crate) struct Lu8 {
 impl Lu8 {
     /// Factors `a`; `None` when a pivot is zero or not finite.
     pub fn factor(a: &Mat8) -> Option<Self> {
-        let mut m: [[C; NV]; NV] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
-        let mut perm: [usize; NV] = std::array::from_fn(|i| i);
+        let mut lu = Self {
+            m: std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)])),
+            perm: std::array::from_fn(|i| i),
+        };
+        // One call per column with a constant `K`: every loop has a fixed
+        // trip count and is unrolled.
+        let ok = lu.eliminate::<0>()
+            && lu.eliminate::<1>()
+            && lu.eliminate::<2>()
+            && lu.eliminate::<3>()
+            && lu.eliminate::<4>()
+            && lu.eliminate::<5>()
+            && lu.eliminate::<6>()
+            && lu.eliminate::<7>();
+        ok.then_some(lu)
+    }
+
+    /// Elimination step `K`: pivot search in column `K`, row exchange,
+    /// multipliers and update of the trailing rows.
+    #[inline(always)]
+    fn eliminate<const K: usize>(&mut self) -> bool {
         let mag = |c: &C| c.re.abs() + c.im.abs();
-        for k in 0..NV {
-            let mut p = k;
-            let mut best = mag(&m[k][k]);
-            for (i, row) in m.iter().enumerate().skip(k + 1) {
-                let v = mag(&row[k]);
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if !(best.is_finite() && best > 0.0) {
-                return None;
-            }
-            m.swap(k, p);
-            perm.swap(k, p);
-            let pivot = m[k];
-            let inv = C::new(1.0, 0.0) / pivot[k];
-            for row in m.iter_mut().skip(k + 1) {
-                let l = row[k] * inv;
-                row[k] = l;
-                for j in k + 1..NV {
-                    row[j] -= l * pivot[j];
-                }
+        let m = &mut self.m;
+        let mut p = K;
+        let mut best = mag(&m[K][K]);
+        for (i, row) in m.iter().enumerate().skip(K + 1) {
+            let v = mag(&row[K]);
+            if v > best {
+                best = v;
+                p = i;
             }
         }
-        Some(Self { m, perm })
+        if !(best.is_finite() && best > 0.0) {
+            return false;
+        }
+        m.swap(K, p);
+        self.perm.swap(K, p);
+        let (top, rest) = m.split_at_mut(K + 1);
+        let inv = C::new(1.0, 0.0) / top[K][K];
+        top[K][K] = inv;
+        let pivot = &top[K];
+        for row in rest.iter_mut() {
+            let l = row[K] * inv;
+            row[K] = l;
+            for j in K + 1..NV {
+                row[j] -= l * pivot[j];
+            }
+        }
+        true
     }
 
     /// `A⁻¹ b`.
     pub fn solve(&self, b: &Vec8) -> Vec8 {
         let mut y: [C; NV] = std::array::from_fn(|i| b[self.perm[i]]);
-        for i in 1..NV {
-            let mut acc = y[i];
-            for j in 0..i {
-                acc -= self.m[i][j] * y[j];
-            }
-            y[i] = acc;
+        // Rows with constant indices (unrolled loops), as in `factor`.
+        self.forward::<1>(&mut y);
+        self.forward::<2>(&mut y);
+        self.forward::<3>(&mut y);
+        self.forward::<4>(&mut y);
+        self.forward::<5>(&mut y);
+        self.forward::<6>(&mut y);
+        self.forward::<7>(&mut y);
+        self.backward::<7>(&mut y);
+        self.backward::<6>(&mut y);
+        self.backward::<5>(&mut y);
+        self.backward::<4>(&mut y);
+        self.backward::<3>(&mut y);
+        self.backward::<2>(&mut y);
+        self.backward::<1>(&mut y);
+        self.backward::<0>(&mut y);
+        Vec8::from_fn(|i, _| y[i])
+    }
+
+    /// Row `I` of `L y = P b` (unit diagonal).
+    #[inline(always)]
+    fn forward<const I: usize>(&self, y: &mut [C; NV]) {
+        let mut acc = y[I];
+        for j in 0..I {
+            acc -= self.m[I][j] * y[j];
         }
-        let mut z = Vec8::zeros();
-        for i in (0..NV).rev() {
-            let mut acc = y[i];
-            for j in i + 1..NV {
-                acc -= self.m[i][j] * z[j];
-            }
-            z[i] = acc / self.m[i][i];
+        y[I] = acc;
+    }
+
+    /// Row `I` of `U z = y`, in place (rows below `I` already solved).
+    #[inline(always)]
+    fn backward<const I: usize>(&self, y: &mut [C; NV]) {
+        let mut acc = y[I];
+        for j in I + 1..NV {
+            acc -= self.m[I][j] * y[j];
         }
-        z
+        y[I] = acc * self.m[I][I];
     }
 }
 
@@ -118,39 +166,61 @@ fn dot_x(u: &Vec8, v: &Vec8) -> C {
     u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3]
 }
 
-/// A leg quadric of a real design at zero length: the real blocks `S`
-/// (`xᵀ S x`) and `M` (`2 yᵀ M x`) of its matrix (the `y·y` block is `I₄`).
+/// The legs of a real design (internal units): `d_i = b_i − p_i` and
+/// `e_i = b_i + p_i`, so that `r_i(v) = v_y + M_i v_x` with
+/// `M_i x = x p_i − b_i x = (d_i·x_v, −d_i x₀ − e_i × x_v)`; `M_i` is
+/// antisymmetric.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct RealLeg {
-    s: [[f64; 4]; 4],
-    m: [[f64; 4]; 4],
+pub(crate) struct RealLegs {
+    d: [[f64; 3]; 6],
+    e: [[f64; 3]; 6],
 }
 
-impl RealLeg {
-    /// The blocks of a leg matrix (real parts: the design is real).
-    pub fn from_matrix(a: &Mat8) -> Self {
+impl RealLegs {
+    /// Legs with base joints `b` and platform joints `p`.
+    pub fn new(b: &[Vector3<f64>; 6], p: &[Vector3<f64>; 6]) -> Self {
         Self {
-            s: std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)].re)),
-            m: std::array::from_fn(|r| std::array::from_fn(|c| a[(r + 4, c)].re)),
+            d: std::array::from_fn(|i| std::array::from_fn(|k| b[i][k] - p[i][k])),
+            e: std::array::from_fn(|i| std::array::from_fn(|k| b[i][k] + p[i][k])),
         }
     }
 
-    /// `A v − q (v_x, 0)`: half the gradient of `zᵀ A z − q x·x` at `v`.
+    /// `r_i(v) = v_y + M_i v_x`.
     #[inline(always)]
-    fn half_grad(&self, v: &Vec8, q: C) -> Vec8 {
-        let mut w = Vec8::zeros();
-        for r in 0..4 {
-            let mut wx = v[r] * (-q);
-            let mut wy = v[r + 4];
-            for c in 0..4 {
-                wx += v[c] * self.s[r][c] + v[c + 4] * self.m[c][r];
-                wy += v[c] * self.m[r][c];
-            }
-            w[r] = wx;
-            w[r + 4] = wy;
-        }
-        w
+    fn r(&self, i: usize, v: &Vec8) -> [C; 4] {
+        let (d, e) = (&self.d[i], &self.e[i]);
+        let (x0, x1, x2, x3) = (v[0], v[1], v[2], v[3]);
+        [
+            v[4] + x1 * d[0] + x2 * d[1] + x3 * d[2],
+            v[5] - x0 * d[0] - (x3 * e[1] - x2 * e[2]),
+            v[6] - x0 * d[1] - (x1 * e[2] - x3 * e[0]),
+            v[7] - x0 * d[2] - (x2 * e[0] - x1 * e[1]),
+        ]
     }
+
+    /// `M_iᵀ w = −M_i w`.
+    #[inline(always)]
+    fn mt(&self, i: usize, w: &[C; 4]) -> [C; 4] {
+        let (d, e) = (&self.d[i], &self.e[i]);
+        let [w0, w1, w2, w3] = *w;
+        [
+            -(w1 * d[0] + w2 * d[1] + w3 * d[2]),
+            w0 * d[0] + (w3 * e[1] - w2 * e[2]),
+            w0 * d[1] + (w1 * e[2] - w3 * e[0]),
+            w0 * d[2] + (w2 * e[0] - w1 * e[1]),
+        ]
+    }
+
+    /// `r_i(v)` for the six legs.
+    #[inline(always)]
+    fn rs(&self, v: &Vec8) -> [[C; 4]; 6] {
+        std::array::from_fn(|i| self.r(i, v))
+    }
+}
+
+#[inline(always)]
+fn dot4(a: &[C; 4], b: &[C; 4]) -> C {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
 /// The homotopy `H(z, s)`: six legs with `q²(s) = q²₀ + s Δq²`, the Study
@@ -158,7 +228,7 @@ impl RealLeg {
 #[derive(Debug, Clone)]
 pub(crate) struct LengthSystem {
     /// Leg quadrics at zero length.
-    pub legs: [RealLeg; 6],
+    pub legs: RealLegs,
     /// Start squared lengths.
     pub q0: [C; 6],
     /// Target minus start squared lengths.
@@ -172,34 +242,33 @@ impl LengthSystem {
         std::array::from_fn(|i| self.q0[i] + self.dq[i] * s)
     }
 
-    /// `A_i v − q_i² (v_x, 0)` for the six legs.
-    #[inline(always)]
-    fn half_grads(&self, v: &Vec8, q: &[C; 6]) -> [Vec8; 6] {
-        std::array::from_fn(|i| self.legs[i].half_grad(v, q[i]))
-    }
-
     /// `H` at `(z, s)`.
     pub fn value(&self, z: &Vec8, s: f64) -> Vec8 {
         let q = self.q(s);
+        let xx = dot_x(z, z);
         let mut f = Vec8::zeros();
         for i in 0..6 {
-            f[i] = z.dot(&self.legs[i].half_grad(z, q[i]));
+            let r = self.legs.r(i, z);
+            f[i] = dot4(&r, &r) - q[i] * xx;
         }
         f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
         f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
         f
     }
 
-    /// `H` and `H_z` at `(z, s)`.
+    /// `H` and `H_z` at `(z, s)`: leg row `i` is `2 (M_iᵀ r_i − q_i² x, r_i)`.
     pub fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
         let q = self.q(s);
-        let w = self.half_grads(z, &q);
+        let xx = dot_x(z, z);
         let mut f = Vec8::zeros();
         let mut j = Mat8::zeros();
-        for (k, wk) in w.iter().enumerate() {
-            f[k] = z.dot(wk);
-            for c in 0..NV {
-                j[(k, c)] = wk[c] * 2.0;
+        for i in 0..6 {
+            let r = self.legs.r(i, z);
+            let g = self.legs.mt(i, &r);
+            f[i] = dot4(&r, &r) - q[i] * xx;
+            for c in 0..4 {
+                j[(i, c)] = (g[c] - q[i] * z[c]) * 2.0;
+                j[(i, c + 4)] = r[c] * 2.0;
             }
         }
         f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
@@ -237,7 +306,6 @@ impl Taylor {
     /// corrector tolerance of it; `None` if they are not finite.
     pub fn from_lu(sys: &LengthSystem, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Self> {
         let q = sys.q(s);
-        // D(u, v) and B(u, v) from the precomputed A_i v products.
         let d = |u: &Vec8, v: &Vec8| {
             let uv = dot_x(u, v);
             let mut r = Vec8::zeros();
@@ -246,26 +314,27 @@ impl Taylor {
             }
             r
         };
-        // `v` enters through `av = A_i v − q_i² v_x` (legs) and directly (Study).
-        let b = |u: &Vec8, v: &Vec8, av: &[Vec8; 6]| {
+        // `B(u, v)` with `ru = r_i(u)`, `rv = r_i(v)`.
+        let b = |u: &Vec8, v: &Vec8, ru: &[[C; 4]; 6], rv: &[[C; 4]; 6]| {
+            let uv = dot_x(u, v);
             let mut r = Vec8::zeros();
             for i in 0..6 {
-                r[i] = u.dot(&av[i]);
+                r[i] = dot4(&ru[i], &rv[i]) - q[i] * uv;
             }
             r[6] = (0..4).map(|i| u[i] * v[i + 4] + u[i + 4] * v[i]).sum::<C>() * 0.5;
             r
         };
+        let two = C::from(2.0);
         let z1 = lu.solve(&d(z0, z0));
-        let a1 = sys.half_grads(&z1, &q);
-        let z2 = lu.solve(&(d(z0, &z1) * C::from(2.0) - b(&z1, &z1, &a1)));
-        let a2 = sys.half_grads(&z2, &q);
-        let z3 = lu
-            .solve(&((d(z0, &z2) * C::from(2.0) + d(&z1, &z1)) - b(&z1, &z2, &a2) * C::from(2.0)));
-        let a3 = sys.half_grads(&z3, &q);
+        let r1 = sys.legs.rs(&z1);
+        let z2 = lu.solve(&(d(z0, &z1) * two - b(&z1, &z1, &r1, &r1)));
+        let r2 = sys.legs.rs(&z2);
+        let z3 = lu.solve(&((d(z0, &z2) * two + d(&z1, &z1)) - b(&z1, &z2, &r1, &r2) * two));
+        let r3 = sys.legs.rs(&z3);
         let z4 = lu.solve(
-            &((d(z0, &z3) + d(&z1, &z2)) * C::from(2.0)
-                - b(&z1, &z3, &a3) * C::from(2.0)
-                - b(&z2, &z2, &a2)),
+            &((d(z0, &z3) + d(&z1, &z2)) * two
+                - b(&z1, &z3, &r1, &r3) * two
+                - b(&z2, &z2, &r2, &r2)),
         );
         let c = [z1, z2, z3, z4];
         c.iter()
@@ -412,15 +481,18 @@ mod tests {
     /// A random real design with complex start and target squared lengths,
     /// and its leg matrices.
     fn random_system(rng: &mut SplitMix64) -> (LengthSystem, [Mat8; 6]) {
-        let mut v =
-            || nalgebra::Vector3::new(rng.normal(), rng.normal(), rng.normal()).map(C::from);
-        let b: [_; 6] = std::array::from_fn(|_| v());
-        let p: [_; 6] = std::array::from_fn(|_| v());
+        let mut v = || Vector3::new(rng.normal(), rng.normal(), rng.normal());
+        let b: [Vector3<f64>; 6] = std::array::from_fn(|_| v());
+        let p: [Vector3<f64>; 6] = std::array::from_fn(|_| v());
         let a: [Mat8; 6] = std::array::from_fn(|i| {
-            crate::fk_all::formulation::leg_matrix(&b[i], &p[i], C::default())
+            crate::fk_all::formulation::leg_matrix(
+                &b[i].map(C::from),
+                &p[i].map(C::from),
+                C::default(),
+            )
         });
         let sys = LengthSystem {
-            legs: std::array::from_fn(|i| RealLeg::from_matrix(&a[i])),
+            legs: RealLegs::new(&b, &p),
             q0: std::array::from_fn(|_| rng.complex()),
             dq: std::array::from_fn(|_| rng.complex()),
             patch: random_patch(rng),

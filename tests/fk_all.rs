@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use stewart::fk_all::{
     generic_complex_counts, max_length_error, solve_all, start_system_info, AllSolutions,
-    FkAllError, HomotopyOptions, Method, SplitMix64, GENERIC_COUNT,
+    FkAllError, HomotopyOptions, Method, PreparedDesign, SplitMix64, GENERIC_COUNT,
 };
 use stewart::pose::{rot_rpy, rotation_distance, Pose};
 
@@ -251,6 +251,49 @@ fn bad_input_is_rejected() {
         solve_all(&z, &z, &[1.0; 6], &o),
         Err(FkAllError::CoincidentJoints)
     );
+}
+
+/// The length homotopy of a prepared design (one preparation, several
+/// length sets) finds exactly the solutions of the generic parameter
+/// homotopy, for general and planar designs, without falling back.
+#[test]
+fn length_homotopy_agrees_with_parameter_homotopy() {
+    let ph = HomotopyOptions {
+        method: Method::Parameter,
+        ..Default::default()
+    };
+    for seed in 61..=66u64 {
+        let (b, p, _) = random_instance(seed, seed % 2 == 0);
+        let design = PreparedDesign::new(&b, &p).unwrap();
+        assert_eq!(design.start_solutions(), Some(GENERIC_COUNT), "seed {seed}");
+        for k in 0..3u64 {
+            let (_, _, pose) = random_instance(1000 * seed + k, false);
+            let q = lengths_of(&b, &p, &pose);
+            let lh = design.solve(&q, &HomotopyOptions::default()).unwrap();
+            assert!(lh.notes.is_empty(), "seed {seed}/{k}: {:?}", lh.notes);
+            assert_eq!((lh.paths, lh.finite, lh.failed), (40, 40, 0));
+            let gen = solve_all(&b, &p, &q, &ph).unwrap();
+            assert_eq!(lh.real, gen.real, "seed {seed}/{k}");
+            for a in &gen.solutions {
+                assert!(contains(&lh, &a.pose, 1e-8), "seed {seed}/{k}");
+            }
+            assert!(contains(&lh, &pose, 1e-8));
+            check_solutions(&b, &p, &q, &lh);
+        }
+    }
+}
+
+/// `solve_all` keeps prepared designs: a second call gives the same answer.
+#[test]
+fn cached_design_gives_the_same_answer() {
+    let (b, p, pose) = random_instance(71, false);
+    let q = lengths_of(&b, &p, &pose);
+    let o = HomotopyOptions::default();
+    let first = solve_all(&b, &p, &q, &o).unwrap();
+    let again = solve_all(&b, &p, &q, &o).unwrap();
+    let fresh = PreparedDesign::new(&b, &p).unwrap().solve(&q, &o).unwrap();
+    assert_eq!(first, again);
+    assert_eq!(first, fresh);
 }
 
 proptest! {

@@ -157,6 +157,16 @@ impl PreparedDesign {
         lengths: &[f64; 6],
         opts: &HomotopyOptions,
     ) -> Result<AllSolutions, FkAllError> {
+        self.solve_with(lengths, opts, &TaylorSettings::default())
+    }
+
+    /// [`Self::solve`] with the given step control.
+    fn solve_with(
+        &self,
+        lengths: &[f64; 6],
+        opts: &HomotopyOptions,
+        set: &TaylorSettings,
+    ) -> Result<AllSolutions, FkAllError> {
         check_lengths(lengths)?;
         let fallback = HomotopyOptions {
             method: Method::Parameter,
@@ -181,12 +191,11 @@ impl PreparedDesign {
             patch: st.patch,
         };
         let sys = QuadSystem::new(&target, &st.patch);
-        let set = TaylorSettings::default();
         let tracked: Vec<(usize, Endpoint)> = st
             .solutions
             .par_iter()
             .map(|z| {
-                let end = track_lengths(&hom, z, &set);
+                let end = track_lengths(&hom, z, set);
                 (end.steps, classify(&AtEnd(&hom), &end))
             })
             .collect();
@@ -194,6 +203,14 @@ impl PreparedDesign {
         let ends: Vec<Endpoint> = tracked.into_iter().map(|(_, e)| e).collect();
         let mut acc = Collected::default();
         let last = acc.add(&sys, &ends);
+        let mut notes = Vec::new();
+        if st.solutions.len() < GENERIC_COUNT {
+            notes.push(format!(
+                "special design: {} complex solutions for generic lengths (a general 6-6 platform has {GENERIC_COUNT}), so {} paths were tracked",
+                st.solutions.len(),
+                st.solutions.len()
+            ));
+        }
         if last.failed > 0 || last.collisions > 0 {
             let note = format!(
                 "length homotopy: {} failed path(s), {} collision(s); solved again with the parameter homotopy",
@@ -221,7 +238,7 @@ impl PreparedDesign {
                 runs: 1,
                 steps,
             },
-            Vec::new(),
+            notes,
         ))
     }
 }
@@ -269,4 +286,48 @@ pub(crate) fn cached(
         cache.push((k, Arc::clone(&d)));
     }
     Ok(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::{rot_rpy, Pose};
+
+    /// When the length homotopy fails (here: a step budget of one try per
+    /// path), the problem is solved again by the parameter homotopy.
+    #[test]
+    fn failed_length_homotopy_falls_back_to_the_parameter_homotopy() {
+        let mut rng = SplitMix64::new(77);
+        let mut pt =
+            |r: f64| Vector3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-0.3, 0.3) * r);
+        let b: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(1.0));
+        let p: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(0.6));
+        let pose = Pose {
+            t: Vector3::new(0.1, -0.05, 1.2),
+            r: rot_rpy(0.1, 0.2, -0.3),
+        };
+        let q: [f64; 6] = std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm());
+        let design = PreparedDesign::new(&b, &p).unwrap();
+        let opts = HomotopyOptions::default();
+        let starved = TaylorSettings {
+            max_tries: 1,
+            ..TaylorSettings::default()
+        };
+        let res = design.solve_with(&q, &opts, &starved).unwrap();
+        assert!(
+            res.notes
+                .iter()
+                .any(|n| n.contains("solved again with the parameter homotopy")),
+            "{:?}",
+            res.notes
+        );
+        let normal = design.solve(&q, &opts).unwrap();
+        assert!(normal.notes.is_empty());
+        assert_eq!((res.finite, res.real), (normal.finite, normal.real));
+        for a in &normal.solutions {
+            assert!(res.solutions.iter().any(
+                |c| (c.pose.t - a.pose.t).norm() < 1e-8 && (c.pose.r - a.pose.r).norm() < 1e-8
+            ));
+        }
+    }
 }

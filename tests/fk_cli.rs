@@ -306,3 +306,83 @@ fn non_convergence_is_reported_not_hidden() {
         .code(2)
         .stderr(predicate::str::contains("hooke-jeeves"));
 }
+
+/// `stewart fk --all --json`: every real assembly mode of the Table 1
+/// design at the IK lengths of a tilted pose, sorted by distance to the
+/// guess; the pose itself comes first. The Table 1 design is special (28
+/// complex solutions for generic lengths), and the output says so.
+#[test]
+fn all_assembly_modes_from_the_cli() {
+    let design = Design::Stewart(StewartDesign::table1());
+    let truth = PoseDeg {
+        x: 1.5,
+        y: -2.0,
+        z: design.home_pose().t.z + 3.0,
+        roll: 4.0,
+        pitch: -3.0,
+        yaw: 6.0,
+    };
+    let r = ik(&design, &truth.to_pose());
+    let lengths: Vec<f64> = r.struts.iter().map(|s| s.length).collect();
+    let guess = list(&[
+        truth.x,
+        truth.y,
+        truth.z,
+        truth.roll,
+        truth.pitch,
+        truth.yaw,
+    ]);
+    let out = stewart()
+        .args([
+            "fk",
+            "--all",
+            "--preset",
+            "table1",
+            "--lengths",
+            &list(&lengths),
+        ])
+        .args(["--guess", &guess, "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(v["real"].as_u64().unwrap() as usize, sols.len());
+    assert!(!sols.is_empty());
+    assert_eq!(v["finite"], 28);
+    assert_eq!(v["paths"], 28);
+    assert_eq!(v["failed"], 0);
+    assert_eq!(v["deficient"], true);
+    assert_eq!(v["degenerate"], false);
+    let d: Vec<f64> = sols
+        .iter()
+        .map(|s| s["distance"].as_f64().unwrap())
+        .collect();
+    assert!(d.windows(2).all(|w| w[0] <= w[1]), "sorted by distance");
+    assert!(d[0] < 1e-8, "the true pose first: {}", d[0]);
+    for s in sols {
+        assert!(s["max_length_error"].as_f64().unwrap() <= 1e-10 * 60.0);
+        assert!(s["condition"].as_f64().is_none_or(|c| c >= 1.0));
+    }
+    assert!(v["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|n| n.as_str().unwrap().contains("28 complex solutions")));
+    stewart()
+        .args([
+            "fk",
+            "--all",
+            "--preset",
+            "table1",
+            "--lengths",
+            "60,80,-1,80,60,80",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("value 3 is -1 (allowed: a length > 0)"));
+}

@@ -384,5 +384,7 @@ fn all_assembly_modes_from_the_cli() {
         ])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("value 3 is -1 (allowed: a length > 0)"));
+        .stderr(predicate::str::contains(
+            "value 3 is -1 (allowed: a length > 0)",
+        ));
 }

@@ -1,7 +1,8 @@
 //! Study-parameter formulation of the 6-6 forward kinematics: seven
 //! homogeneous quadrics in eight complex unknowns plus one linear patch.
 //!
-//! Items: [`Params`], [`leg_matrix`], [`study_matrix`], [`QuadSystem`],
+//! Items: [`Params`], [`leg_r`], [`leg_mt`], [`QuadSystem`], [`leg_matrix`]
+//! and [`study_matrix`] (the matrix form, kept for the tests),
 //! [`ParamSystem`], [`pose_to_study`], [`rotation_numerator`].
 //!
 //! References: M. L. Husty, "An algorithm for solving the direct kinematics
@@ -39,6 +40,16 @@
 //! has off-diagonal identity blocks ½). All products are bilinear (no complex
 //! conjugation), so the same formulas serve complex parameters.
 //!
+//! # Quaternion form (what is evaluated)
+//!
+//! With `N = x·x`, `N (t + R p − b) = (y + x p − b x) x̄`, so the leg
+//! equation is also `L = r·r − q² (x·x)` with the leg quaternion
+//! `r = y + x p − b x = y + M x`, linear in `z` ([`leg_r`]). Its gradient is
+//! `2 (Mᵀ r − q² x, r)`, and `M` is antisymmetric with six entries
+//! (`d = b − p`, `e = b + p`), so a leg costs two sparse 4×4 products
+//! instead of the dense 8×8 product of the matrix form; the test
+//! `quaternion_form_matches_the_quadric_matrices` checks that both agree.
+//!
 //! # Normalisation
 //!
 //! The seven quadrics live in `P⁷`. Their common zeros are the 40 assembly
@@ -61,6 +72,7 @@ pub(crate) const NV: usize = 8;
 pub(crate) type Vec8 = SVector<C, NV>;
 /// Jacobians and quadric matrices.
 pub(crate) type Mat8 = SMatrix<C, NV, NV>;
+#[cfg(test)]
 type Mat4 = SMatrix<C, 4, 4>;
 
 /// Complex parameters of an instance: base and platform joints and squared lengths.
@@ -86,6 +98,7 @@ impl Params {
     }
 
     /// `(1 − τ)·self + τ·other`.
+    #[cfg(test)]
     pub fn lerp(&self, other: &Params, tau: C) -> Params {
         let one = C::new(1.0, 0.0) - tau;
         Params {
@@ -97,6 +110,7 @@ impl Params {
 }
 
 /// Symmetric `K` with `xᵀ K x = bᵀ · NR(x) · p` (see the module docs).
+#[cfg(test)]
 fn rotation_form(b: &Vector3<C>, p: &Vector3<C>) -> Mat4 {
     let mut k = Mat4::zeros();
     // Adds `c · x_i x_j` to the quadratic form.
@@ -150,6 +164,7 @@ fn rotation_form(b: &Vector3<C>, p: &Vector3<C>) -> Mat4 {
 }
 
 /// The matrix `A` of leg equation `zᵀ A z = 0` for joints `b`, `p` and squared length `q2`.
+#[cfg(test)]
 pub(crate) fn leg_matrix(b: &Vector3<C>, p: &Vector3<C>, q2: C) -> Mat8 {
     let k = rotation_form(b, p);
     let cst = p.dot(p) + b.dot(b) - q2;
@@ -188,6 +203,7 @@ pub(crate) fn leg_matrix(b: &Vector3<C>, p: &Vector3<C>, q2: C) -> Mat8 {
 }
 
 /// The matrix of the Study quadric `x·y = zᵀ A z`.
+#[cfg(test)]
 pub(crate) fn study_matrix() -> Mat8 {
     let mut a = Mat8::zeros();
     for i in 0..4 {
@@ -198,6 +214,7 @@ pub(crate) fn study_matrix() -> Mat8 {
 }
 
 /// The seven quadric matrices (six legs, then the Study quadric) of `params`.
+#[cfg(test)]
 pub(crate) fn quadrics(params: &Params) -> [Mat8; 7] {
     std::array::from_fn(|j| {
         if j < 6 {
@@ -208,11 +225,16 @@ pub(crate) fn quadrics(params: &Params) -> [Mat8; 7] {
     })
 }
 
-/// The target system `F(z) = (zᵀ A_j z, j < 7; c·z − 1)` at fixed parameters.
+/// The target system `F(z) = (zᵀ A_j z, j < 7; c·z − 1)` at fixed
+/// parameters, evaluated in the quaternion form of [`leg_r`].
 #[derive(Debug, Clone)]
 pub(crate) struct QuadSystem {
-    /// Quadric matrices.
-    pub a: [Mat8; 7],
+    /// `d_i = b_i − p_i`.
+    d: [[C; 3]; 6],
+    /// `e_i = b_i + p_i`.
+    e: [[C; 3]; 6],
+    /// Squared lengths.
+    q: [C; 6],
     /// Patch vector `c`.
     pub patch: Vec8,
 }
@@ -220,42 +242,110 @@ pub(crate) struct QuadSystem {
 impl QuadSystem {
     /// The system of `params` in the chart `patch·z = 1`.
     pub fn new(params: &Params, patch: &Vec8) -> Self {
+        let (d, e) = leg_data(params);
         Self {
-            a: quadrics(params),
+            d,
+            e,
+            q: params.q2,
             patch: *patch,
         }
     }
 
     /// Value and Jacobian at `z`.
     pub fn eval(&self, z: &Vec8) -> (Vec8, Mat8) {
-        let mut f = Vec8::zeros();
-        let mut j = Mat8::zeros();
-        for (k, a) in self.a.iter().enumerate() {
-            let w = a * z;
-            f[k] = z.dot(&w);
-            for c in 0..NV {
-                j[(k, c)] = w[c] * 2.0;
-            }
-        }
-        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
-        for c in 0..NV {
-            j[(7, c)] = self.patch[c];
-        }
-        (f, j)
+        eval_legs(&self.d, &self.e, &self.q, &self.patch, z)
     }
+}
+
+/// `d_i = b_i − p_i` and `e_i = b_i + p_i` of every leg.
+fn leg_data(p: &Params) -> ([[C; 3]; 6], [[C; 3]; 6]) {
+    (
+        std::array::from_fn(|i| std::array::from_fn(|k| p.b[i][k] - p.p[i][k])),
+        std::array::from_fn(|i| std::array::from_fn(|k| p.b[i][k] + p.p[i][k])),
+    )
+}
+
+/// Value and Jacobian of the system with leg data `d`, `e`, `q`: leg row
+/// `i` is `2 (M_iᵀ r_i − q_i x, r_i)`, then the Study quadric and the chart.
+#[inline(always)]
+fn eval_legs(d: &[[C; 3]; 6], e: &[[C; 3]; 6], q: &[C; 6], patch: &Vec8, z: &Vec8) -> (Vec8, Mat8) {
+    let xx: C = (0..4).map(|i| z[i] * z[i]).sum();
+    let mut f = Vec8::zeros();
+    let mut j = Mat8::zeros();
+    for k in 0..6 {
+        let r = leg_r(&d[k], &e[k], z);
+        let g = leg_mt(&d[k], &e[k], &r);
+        f[k] = dot4(&r, &r) - q[k] * xx;
+        for c in 0..4 {
+            j[(k, c)] = (g[c] - q[k] * z[c]) * 2.0;
+            j[(k, c + 4)] = r[c] * 2.0;
+        }
+    }
+    // Study quadric x·y.
+    f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
+    for i in 0..4 {
+        j[(6, i)] = z[i + 4];
+        j[(6, i + 4)] = z[i];
+    }
+    f[7] = patch.dot(z) - C::new(1.0, 0.0);
+    for c in 0..NV {
+        j[(7, c)] = patch[c];
+    }
+    (f, j)
+}
+
+/// The leg quaternion `r = v_y + M v_x`, with `M x = x p − b x =
+/// (d·x_v, −d x₀ − e × x_v)` for `d = b − p`, `e = b + p` (real or complex
+/// joints). The leg quadric is `zᵀ A z = r·r − q²(x·x)` with `r = r(z)`:
+/// multiplying out `|y + x p − b x|²` gives the blocks of [`leg_matrix`]
+/// (a polynomial identity, so it holds for complex joints too).
+#[inline(always)]
+pub(crate) fn leg_r<T: Copy>(d: &[T; 3], e: &[T; 3], v: &Vec8) -> [C; 4]
+where
+    C: std::ops::Mul<T, Output = C>,
+{
+    let (x0, x1, x2, x3) = (v[0], v[1], v[2], v[3]);
+    [
+        v[4] + x1 * d[0] + x2 * d[1] + x3 * d[2],
+        v[5] - x0 * d[0] - (x3 * e[1] - x2 * e[2]),
+        v[6] - x0 * d[1] - (x1 * e[2] - x3 * e[0]),
+        v[7] - x0 * d[2] - (x2 * e[0] - x1 * e[1]),
+    ]
+}
+
+/// `Mᵀ w = −M w` for the `M` of [`leg_r`] (antisymmetric).
+#[inline(always)]
+pub(crate) fn leg_mt<T: Copy>(d: &[T; 3], e: &[T; 3], w: &[C; 4]) -> [C; 4]
+where
+    C: std::ops::Mul<T, Output = C>,
+{
+    let [w0, w1, w2, w3] = *w;
+    [
+        -(w1 * d[0] + w2 * d[1] + w3 * d[2]),
+        w0 * d[0] + (w3 * e[1] - w2 * e[2]),
+        w0 * d[1] + (w1 * e[2] - w3 * e[0]),
+        w0 * d[2] + (w2 * e[0] - w1 * e[1]),
+    ]
+}
+
+/// `a·b` of two quaternions (bilinear).
+#[inline(always)]
+pub(crate) fn dot4(a: &[C; 4], b: &[C; 4]) -> C {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
 /// The parameter homotopy `H(z, s) = F(z; (1 − τ) P0 + τ P1)` with the
 /// complex reparametrisation `τ(s) = γ s / (1 + (γ − 1) s)` (τ(0) = 0, τ(1) = 1).
 ///
-/// The leg matrices are polynomials of degree ≤ 2 in the parameters, so
-/// along the segment `S(τ) = S0 + τ S1 + τ² S2` and `M(τ) = M0 + τ M1`
-/// exactly (`M` is linear in the joints; the `y·y` block is constant), and
-/// `L = xᵀ S x + 2 yᵀ M x + y·y` is evaluated blockwise.
+/// Along the segment the leg data are linear in `τ`: `d(τ) = d₀ + τ d₁`,
+/// `e(τ) = e₀ + τ e₁` (see [`leg_r`]) and `q²(τ) = q²₀ + τ q²₁`, so a leg is
+/// `L = r·r − q²(τ) x·x` with `r = y + M(τ) x`, and
+/// `∂L/∂τ = 2 r·(M₁ x) − q²₁ x·x`.
 #[derive(Debug, Clone)]
 pub(crate) struct ParamSystem {
-    s: [[Mat4; 3]; 6],
-    m: [[Mat4; 2]; 6],
+    d: [[[C; 3]; 6]; 2],
+    e: [[[C; 3]; 6]; 2],
+    q: [[C; 6]; 2],
     patch: Vec8,
     gamma: C,
 }
@@ -263,25 +353,18 @@ pub(crate) struct ParamSystem {
 impl ParamSystem {
     /// Homotopy from `start` to `target` parameters in the chart `patch·z = 1`.
     pub fn new(start: &Params, target: &Params, patch: &Vec8, gamma: C) -> Self {
-        let one = C::new(1.0, 0.0);
-        let q0 = quadrics(start);
-        let qp = quadrics(&start.lerp(target, one));
-        let qm = quadrics(&start.lerp(target, -one));
-        let half = C::from(0.5);
-        let blk =
-            |a: &Mat8, r: usize, c: usize| -> Mat4 { a.fixed_view::<4, 4>(r, c).into_owned() };
-        let s = std::array::from_fn(|j| {
-            let a1 = (qp[j] - qm[j]) * half;
-            let a2 = (qp[j] + qm[j]) * half - q0[j];
-            [blk(&q0[j], 0, 0), blk(&a1, 0, 0), blk(&a2, 0, 0)]
-        });
-        let m = std::array::from_fn(|j| {
-            let a1 = (qp[j] - qm[j]) * half;
-            [blk(&q0[j], 4, 0), blk(&a1, 4, 0)]
-        });
+        let (d0, e0) = leg_data(start);
+        let (dt, et) = leg_data(target);
+        let diff = |a: &[[C; 3]; 6], b: &[[C; 3]; 6]| -> [[C; 3]; 6] {
+            std::array::from_fn(|i| std::array::from_fn(|k| b[i][k] - a[i][k]))
+        };
         Self {
-            s,
-            m,
+            d: [d0, diff(&d0, &dt)],
+            e: [e0, diff(&e0, &et)],
+            q: [
+                start.q2,
+                std::array::from_fn(|i| target.q2[i] - start.q2[i]),
+            ],
             patch: *patch,
             gamma,
         }
@@ -296,40 +379,24 @@ impl ParamSystem {
 impl super::tracker::Homotopy for ParamSystem {
     fn eval(&self, z: &Vec8, s: f64, want_ds: bool) -> (Vec8, Mat8, Vec8) {
         let (tau, dtau) = self.tau(s);
-        let x = z.fixed_rows::<4>(0).into_owned();
-        let y = z.fixed_rows::<4>(4).into_owned();
-        let mut f = Vec8::zeros();
-        let mut j = Mat8::zeros();
+        let lerp = |a: &[[[C; 3]; 6]; 2]| -> [[C; 3]; 6] {
+            std::array::from_fn(|k| std::array::from_fn(|m| a[0][k][m] + a[1][k][m] * tau))
+        };
+        let (d, e) = (lerp(&self.d), lerp(&self.e));
+        let q: [C; 6] = std::array::from_fn(|k| self.q[0][k] + self.q[1][k] * tau);
+        let (f, j) = eval_legs(&d, &e, &q, &self.patch, z);
         let mut ds = Vec8::zeros();
-        let yy = y.dot(&y);
-        for k in 0..6 {
-            let [s0, s1, s2] = &self.s[k];
-            let [m0, m1] = &self.m[k];
-            let sm = s0 + (s1 + s2 * tau) * tau;
-            let mm = m0 + m1 * tau;
-            let sx = sm * x;
-            let mx = mm * x;
-            let wx = sx + mm.tr_mul(&y);
-            let wy = mx + y;
-            f[k] = x.dot(&sx) + y.dot(&mx) * 2.0 + yy;
-            for c in 0..4 {
-                j[(k, c)] = wx[c] * 2.0;
-                j[(k, c + 4)] = wy[c] * 2.0;
+        if want_ds {
+            let xx: C = (0..4).map(|i| z[i] * z[i]).sum();
+            let mut x_only = *z;
+            for c in 4..NV {
+                x_only[c] = C::default();
             }
-            if want_ds {
-                let dsx = (s1 + s2 * (tau * 2.0)) * x;
-                ds[k] = (x.dot(&dsx) + y.dot(&(m1 * x)) * 2.0) * dtau;
+            for k in 0..6 {
+                let r = leg_r(&d[k], &e[k], z);
+                let m1x = leg_r(&self.d[1][k], &self.e[1][k], &x_only);
+                ds[k] = (dot4(&r, &m1x) * 2.0 - self.q[1][k] * xx) * dtau;
             }
-        }
-        // Study quadric x·y.
-        f[6] = x.dot(&y);
-        for i in 0..4 {
-            j[(6, i)] = y[i];
-            j[(6, i + 4)] = x[i];
-        }
-        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
-        for c in 0..NV {
-            j[(7, c)] = self.patch[c];
         }
         (f, j, ds)
     }
@@ -448,6 +515,29 @@ mod tests {
         let fm = QuadSystem::new(&p0.lerp(&p1, tau - e), &patch).eval(&z).0;
         let fd = (fp - fm) * (dtau / (2.0 * e));
         assert!((fd - ds).norm() < 1e-7 * (1.0 + ds.norm()));
+    }
+
+    /// The quaternion form `r·r − q²(x·x)` of [`QuadSystem`] equals the
+    /// matrix form `zᵀ A z` of [`leg_matrix`] for complex joints, and its
+    /// Jacobian matches central differences.
+    #[test]
+    fn quaternion_form_matches_the_quadric_matrices() {
+        let mut rng = crate::fk_all::start::SplitMix64::new(23);
+        for _ in 0..5 {
+            let params = crate::fk_all::start::generic_params(&mut rng);
+            let patch = crate::fk_all::start::random_patch(&mut rng);
+            let sys = QuadSystem::new(&params, &patch);
+            let z = crate::fk_all::start::random_patch(&mut rng);
+            let (f, j) = sys.eval(&z);
+            for (k, a) in quadrics(&params).iter().enumerate() {
+                let w = a * z;
+                assert!((z.dot(&w) - f[k]).norm() < 1e-11 * (1.0 + f[k].norm()));
+                for c in 0..NV {
+                    assert!((w[c] * 2.0 - j[(k, c)]).norm() < 1e-11 * (1.0 + w[c].norm()));
+                }
+            }
+            assert!((patch.dot(&z) - C::new(1.0, 0.0) - f[7]).norm() < 1e-12);
+        }
     }
 
     #[test]

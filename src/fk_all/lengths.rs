@@ -49,7 +49,7 @@
 
 use nalgebra::Vector3;
 
-use super::formulation::{Mat8, Vec8, C, NV};
+use super::formulation::{dot4, leg_mt, leg_r, Mat8, Vec8, C, NV};
 use super::tracker::{PathEnd, PathStatus};
 
 /// LU factorisation with partial pivoting of an 8×8 complex matrix, kept
@@ -188,27 +188,13 @@ impl RealLegs {
     /// `r_i(v) = v_y + M_i v_x`.
     #[inline(always)]
     fn r(&self, i: usize, v: &Vec8) -> [C; 4] {
-        let (d, e) = (&self.d[i], &self.e[i]);
-        let (x0, x1, x2, x3) = (v[0], v[1], v[2], v[3]);
-        [
-            v[4] + x1 * d[0] + x2 * d[1] + x3 * d[2],
-            v[5] - x0 * d[0] - (x3 * e[1] - x2 * e[2]),
-            v[6] - x0 * d[1] - (x1 * e[2] - x3 * e[0]),
-            v[7] - x0 * d[2] - (x2 * e[0] - x1 * e[1]),
-        ]
+        leg_r(&self.d[i], &self.e[i], v)
     }
 
     /// `M_iᵀ w = −M_i w`.
     #[inline(always)]
     fn mt(&self, i: usize, w: &[C; 4]) -> [C; 4] {
-        let (d, e) = (&self.d[i], &self.e[i]);
-        let [w0, w1, w2, w3] = *w;
-        [
-            -(w1 * d[0] + w2 * d[1] + w3 * d[2]),
-            w0 * d[0] + (w3 * e[1] - w2 * e[2]),
-            w0 * d[1] + (w1 * e[2] - w3 * e[0]),
-            w0 * d[2] + (w2 * e[0] - w1 * e[1]),
-        ]
+        leg_mt(&self.d[i], &self.e[i], w)
     }
 
     /// `r_i(v)` for the six legs.
@@ -216,11 +202,6 @@ impl RealLegs {
     fn rs(&self, v: &Vec8) -> [[C; 4]; 6] {
         std::array::from_fn(|i| self.r(i, v))
     }
-}
-
-#[inline(always)]
-fn dot4(a: &[C; 4], b: &[C; 4]) -> C {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
 /// The homotopy `H(z, s)`: six legs with `q²(s) = q²₀ + s Δq²`, the Study

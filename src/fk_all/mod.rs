@@ -4,7 +4,7 @@
 //! Items: [`solve_all`], [`plucker_condition`], [`max_length_error`],
 //! [`generic_complex_counts`], [`start_system_info`], [`HomotopyOptions`],
 //! [`Method`], [`AllSolutions`], [`Assembly`], [`PathCounts`],
-//! [`FkAllError`], [`SplitMix64`], [`GENERIC_COUNT`].
+//! [`FkAllError`], [`PreparedDesign`], [`SplitMix64`], [`GENERIC_COUNT`].
 //!
 //! A general 6-6 platform has 40 complex assembly modes (Raghavan 1993;
 //! Husty 1996; Wampler 1996). The pipeline:
@@ -14,14 +14,28 @@
 //! 2. `start`: once per process, a total-degree homotopy (128 paths,
 //!    gamma trick) solves one seeded random complex instance; its 40
 //!    solutions are cached;
-//! 3. for each real problem a parameter homotopy tracks those 40 paths from
-//!    the generic parameters to the target along
-//!    `P(τ) = (1 − τ) P0 + τ P1`, `τ = γ s / (1 + (γ − 1) s)` (`tracker`);
-//! 4. `endgame`: endpoints are polished and classified (finite, at
+//! 3. `design`: once per design (cached), a parameter homotopy tracks those
+//!    40 paths from the generic parameters to the design's joints with
+//!    seeded random complex squared lengths, along
+//!    `P(τ) = (1 − τ) P0 + τ P1`, `τ = γ s / (1 + (γ − 1) s)` (`tracker`,
+//!    RK4 predictor); its finite solutions (40 for a general design, fewer
+//!    for special ones) start every problem of that design;
+//! 4. `lengths`: for each set of strut lengths the length homotopy tracks
+//!    the design's paths from the start lengths to the target (only the
+//!    squared lengths move, linearly), with a degree-4 Taylor predictor
+//!    whose coefficients follow exactly from one factorisation per step.
+//!    If a path fails or two paths meet, the problem is solved again with
+//!    the parameter homotopy of step 3 applied to the target itself
+//!    ([`Method::Parameter`], with retries under fresh gammas);
+//! 5. `endgame`: endpoints are polished and classified (finite, at
 //!    infinity, failed), singular finite endpoints are tested for
 //!    positive-dimensional solution sets (self-motion → `degenerate`);
-//! 5. `refine`: realness test, pose recovery and real Newton refinement
+//! 6. `refine`: realness test, pose recovery and real Newton refinement
 //!    on the strut lengths, Plücker condition numbers, deduplication.
+//!
+//! [`Method::Parameter`] runs steps 1–3 on the target itself (40 paths per
+//! problem, no per-design cache) and [`Method::TotalDegree`] 128 paths from
+//! the total-degree start system: both are slower and serve as checks.
 //!
 //! Internally the problem is centred (base and platform centroids) and
 //! divided by its characteristic length, so all unknowns are O(1).

@@ -32,6 +32,17 @@ fn list(v: &[f64]) -> String {
         .join(",")
 }
 
+/// Runs `cmd`, checks that it succeeds and parses its standard output as JSON.
+fn json_output(cmd: &mut Command) -> serde_json::Value {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// Runs `stewart fk` and returns the pose error against the truth.
 fn recover(
     design_args: &[&str],
@@ -41,19 +52,13 @@ fn recover(
 ) -> (f64, f64, serde_json::Value) {
     let r = ik(design, &truth.to_pose());
     let lengths: Vec<f64> = r.struts.iter().map(|s| s.length).collect();
-    let out = stewart()
-        .arg("fk")
-        .args(design_args)
-        .args(["--lengths", &list(&lengths), "--json"])
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_output(
+        stewart()
+            .arg("fk")
+            .args(design_args)
+            .args(["--lengths", &list(&lengths), "--json"])
+            .args(extra),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let p = &v["pose"];
     let got = PoseDeg {
         x: p["x"].as_f64().unwrap(),
@@ -332,24 +337,18 @@ fn all_assembly_modes_from_the_cli() {
         truth.pitch,
         truth.yaw,
     ]);
-    let out = stewart()
-        .args([
-            "fk",
-            "--all",
-            "--preset",
-            "table1",
-            "--lengths",
-            &list(&lengths),
-        ])
-        .args(["--guess", &guess, "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_output(
+        stewart()
+            .args([
+                "fk",
+                "--all",
+                "--preset",
+                "table1",
+                "--lengths",
+                &list(&lengths),
+            ])
+            .args(["--guess", &guess, "--json"]),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let sols = v["solutions"].as_array().unwrap();
     assert_eq!(v["real"].as_u64().unwrap() as usize, sols.len());
     assert!(!sols.is_empty());

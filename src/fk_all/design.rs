@@ -168,19 +168,23 @@ impl PreparedDesign {
         set: &TaylorSettings,
     ) -> Result<AllSolutions, FkAllError> {
         check_lengths(lengths)?;
-        let fallback = HomotopyOptions {
-            method: Method::Parameter,
-            ..*opts
-        };
-        let Some(st) = &self.start else {
-            let note = "design special at generic lengths: solved with the parameter homotopy";
-            return solve_general(
+        let fallback = |note: String| {
+            let opts = HomotopyOptions {
+                method: Method::Parameter,
+                ..*opts
+            };
+            solve_general(
                 &self.norm,
                 &self.base,
                 &self.platform,
                 lengths,
-                &fallback,
-                vec![note.into()],
+                &opts,
+                vec![note],
+            )
+        };
+        let Some(st) = &self.start else {
+            return fallback(
+                "design special at generic lengths: solved with the parameter homotopy".into(),
             );
         };
         let target = self.norm.target(lengths);
@@ -212,18 +216,10 @@ impl PreparedDesign {
             ));
         }
         if last.failed > 0 || last.collisions > 0 {
-            let note = format!(
+            return fallback(format!(
                 "length homotopy: {} failed path(s), {} collision(s); solved again with the parameter homotopy",
                 last.failed, last.collisions
-            );
-            return solve_general(
-                &self.norm,
-                &self.base,
-                &self.platform,
-                lengths,
-                &fallback,
-                vec![note],
-            );
+            ));
         }
         Ok(finish(
             &self.norm,

@@ -268,21 +268,33 @@ fn leg_data(p: &Params) -> ([[C; 3]; 6], [[C; 3]; 6]) {
 /// Value and Jacobian of the system with leg data `d`, `e`, `q`: leg row
 /// `i` is `2 (M_iᵀ r_i − q_i x, r_i)`, then the Study quadric and the chart.
 #[inline(always)]
-fn eval_legs(d: &[[C; 3]; 6], e: &[[C; 3]; 6], q: &[C; 6], patch: &Vec8, z: &Vec8) -> (Vec8, Mat8) {
-    let xx: C = (0..4).map(|i| z[i] * z[i]).sum();
+pub(crate) fn eval_legs<T: Copy>(
+    d: &[[T; 3]; 6],
+    e: &[[T; 3]; 6],
+    q: &[C; 6],
+    patch: &Vec8,
+    z: &Vec8,
+) -> (Vec8, Mat8)
+where
+    C: std::ops::Mul<T, Output = C>,
+{
+    // (Products of two complex numbers go through `cmul`: inside this
+    // function `*` on `C` resolves to the `Mul<T>` of the bound.)
+    let xx: C = (0..4).map(|i| cmul(z[i], z[i])).sum();
     let mut f = Vec8::zeros();
     let mut j = Mat8::zeros();
     for k in 0..6 {
         let r = leg_r(&d[k], &e[k], z);
         let g = leg_mt(&d[k], &e[k], &r);
-        f[k] = dot4(&r, &r) - q[k] * xx;
+        f[k] = dot4(&r, &r) - cmul(q[k], xx);
         for c in 0..4 {
-            j[(k, c)] = (g[c] - q[k] * z[c]) * 2.0;
-            j[(k, c + 4)] = r[c] * 2.0;
+            let gx = g[c] - cmul(q[k], z[c]);
+            j[(k, c)] = gx + gx;
+            j[(k, c + 4)] = r[c] + r[c];
         }
     }
     // Study quadric x·y.
-    f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
+    f[6] = (0..4).map(|i| cmul(z[i], z[i + 4])).sum();
     for i in 0..4 {
         j[(6, i)] = z[i + 4];
         j[(6, i + 4)] = z[i];
@@ -326,6 +338,12 @@ where
         w0 * d[1] + (w1 * e[2] - w3 * e[0]),
         w0 * d[2] + (w2 * e[0] - w1 * e[1]),
     ]
+}
+
+/// `a b`.
+#[inline(always)]
+fn cmul(a: C, b: C) -> C {
+    a * b
 }
 
 /// `a·b` of two quaternions (bilinear).
@@ -402,49 +420,11 @@ impl super::tracker::Homotopy for ParamSystem {
     }
 }
 
-/// Solves `A z = b` for the 8 × 8 complex systems of the path tracker by
-/// Gaussian elimination with partial pivoting on `[A | b]` (Golub and
-/// Van Loan, §3.4; pivots chosen by `|re| + |im|`, as LAPACK's `izamax`).
-/// `None` when a pivot is zero or not finite. Written out on fixed-size
-/// rows instead of nalgebra's general LU because each factorisation serves
-/// one solve here: eliminating the right-hand side along with the matrix
-/// saves storing the factors and the forward substitution.
+/// Solves `A z = b` for the 8 × 8 complex systems of the path trackers
+/// (LU with partial pivoting, [`super::lengths::Lu8`]); `None` when a pivot
+/// is zero or a component of the solution is not finite.
 pub(crate) fn solve8(a: &Mat8, b: &Vec8) -> Option<Vec8> {
-    const W: usize = NV + 1;
-    let mut m: [[C; W]; NV] =
-        std::array::from_fn(|i| std::array::from_fn(|j| if j < NV { a[(i, j)] } else { b[i] }));
-    let mag = |c: &C| c.re.abs() + c.im.abs();
-    for k in 0..NV {
-        let mut p = k;
-        let mut best = mag(&m[k][k]);
-        for (i, row) in m.iter().enumerate().skip(k + 1) {
-            let v = mag(&row[k]);
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if !(best.is_finite() && best > 0.0) {
-            return None;
-        }
-        m.swap(k, p);
-        let pivot = m[k];
-        let inv = C::new(1.0, 0.0) / pivot[k];
-        for row in m.iter_mut().skip(k + 1) {
-            let l = row[k] * inv;
-            for j in k + 1..W {
-                row[j] -= l * pivot[j];
-            }
-        }
-    }
-    let mut z = Vec8::zeros();
-    for i in (0..NV).rev() {
-        let mut acc = m[i][NV];
-        for j in i + 1..NV {
-            acc -= m[i][j] * z[j];
-        }
-        z[i] = acc / m[i][i];
-    }
+    let z = super::lengths::Lu8::factor(a)?.solve(b);
     z.iter()
         .all(|c| c.re.is_finite() && c.im.is_finite())
         .then_some(z)

@@ -49,7 +49,7 @@
 
 use nalgebra::Vector3;
 
-use super::formulation::{dot4, leg_mt, leg_r, Mat8, Vec8, C, NV};
+use super::formulation::{dot4, eval_legs, leg_r, Mat8, Vec8, C, NV};
 use super::tracker::{PathEnd, PathStatus};
 
 /// LU factorisation with partial pivoting of an 8×8 complex matrix, kept
@@ -191,12 +191,6 @@ impl RealLegs {
         leg_r(&self.d[i], &self.e[i], v)
     }
 
-    /// `M_iᵀ w = −M_i w`.
-    #[inline(always)]
-    fn mt(&self, i: usize, w: &[C; 4]) -> [C; 4] {
-        leg_mt(&self.d[i], &self.e[i], w)
-    }
-
     /// `r_i(v)` for the six legs.
     #[inline(always)]
     fn rs(&self, v: &Vec8) -> [[C; 4]; 6] {
@@ -239,29 +233,7 @@ impl LengthSystem {
 
     /// `H` and `H_z` at `(z, s)`: leg row `i` is `2 (M_iᵀ r_i − q_i² x, r_i)`.
     pub fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
-        let q = self.q(s);
-        let xx = dot_x(z, z);
-        let mut f = Vec8::zeros();
-        let mut j = Mat8::zeros();
-        for i in 0..6 {
-            let r = self.legs.r(i, z);
-            let g = self.legs.mt(i, &r);
-            f[i] = dot4(&r, &r) - q[i] * xx;
-            for c in 0..4 {
-                j[(i, c)] = (g[c] - q[i] * z[c]) * 2.0;
-                j[(i, c + 4)] = r[c] * 2.0;
-            }
-        }
-        f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
-        for i in 0..4 {
-            j[(6, i)] = z[i + 4];
-            j[(6, i + 4)] = z[i];
-        }
-        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
-        for c in 0..NV {
-            j[(7, c)] = self.patch[c];
-        }
-        (f, j)
+        eval_legs(&self.legs.d, &self.legs.e, &self.q(s), &self.patch, z)
     }
 }
 

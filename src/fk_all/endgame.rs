@@ -36,7 +36,7 @@
 use nalgebra::SMatrix;
 
 use super::formulation::{solve8, Mat8, QuadSystem, Vec8, C, NV};
-use super::lengths::Lu8;
+use super::lu8::Lu8;
 use super::tracker::{PathEnd, PathStatus};
 
 /// Classified endpoint.

@@ -421,10 +421,10 @@ impl super::tracker::Homotopy for ParamSystem {
 }
 
 /// Solves `A z = b` for the 8 × 8 complex systems of the path trackers
-/// (LU with partial pivoting, [`super::lengths::Lu8`]); `None` when a pivot
+/// (LU with partial pivoting, [`super::lu8::Lu8`]); `None` when a pivot
 /// is zero or a component of the solution is not finite.
 pub(crate) fn solve8(a: &Mat8, b: &Vec8) -> Option<Vec8> {
-    let z = super::lengths::Lu8::factor(a)?.solve(b);
+    let z = super::lu8::Lu8::factor(a)?.solve(b);
     z.iter()
         .all(|c| c.re.is_finite() && c.im.is_finite())
         .then_some(z)

@@ -49,6 +49,7 @@ mod design;
 mod endgame;
 mod formulation;
 mod lengths;
+mod lu8;
 mod refine;
 mod start;
 mod tracker;

@@ -254,8 +254,9 @@ fn bad_input_is_rejected() {
 }
 
 /// The length homotopy of a prepared design (one preparation, several
-/// length sets) finds exactly the solutions of the generic parameter
-/// homotopy, for general and planar designs, without falling back.
+/// length sets, from poses and random) finds exactly the solutions of the
+/// generic parameter homotopy, for general and planar designs, without
+/// falling back.
 #[test]
 fn length_homotopy_agrees_with_parameter_homotopy() {
     let ph = HomotopyOptions {
@@ -266,9 +267,15 @@ fn length_homotopy_agrees_with_parameter_homotopy() {
         let (b, p, _) = random_instance(seed, seed % 2 == 0);
         let design = PreparedDesign::new(&b, &p).unwrap();
         assert_eq!(design.start_solutions(), Some(GENERIC_COUNT), "seed {seed}");
-        for k in 0..3u64 {
+        for k in 0..4u64 {
             let (_, _, pose) = random_instance(1000 * seed + k, false);
-            let q = lengths_of(&b, &p, &pose);
+            // Three length sets of known poses, one of random lengths.
+            let q = if k < 3 {
+                lengths_of(&b, &p, &pose)
+            } else {
+                let mut rng = SplitMix64::new(seed);
+                std::array::from_fn(|_| rng.range(0.5, 2.0))
+            };
             let lh = design.solve(&q, &HomotopyOptions::default()).unwrap();
             assert!(lh.notes.is_empty(), "seed {seed}/{k}: {:?}", lh.notes);
             assert_eq!((lh.paths, lh.finite, lh.failed), (40, 40, 0));
@@ -277,7 +284,7 @@ fn length_homotopy_agrees_with_parameter_homotopy() {
             for a in &gen.solutions {
                 assert!(contains(&lh, &a.pose, 1e-8), "seed {seed}/{k}");
             }
-            assert!(contains(&lh, &pose, 1e-8));
+            assert!(k == 3 || contains(&lh, &pose, 1e-8));
             check_solutions(&b, &p, &q, &lh);
         }
     }

@@ -20,6 +20,6 @@ track:
   trajectories: [B]
   speeds: [1]
   predictors: [none, linear, damped, midpoint]
-  modes_every: 25            # all assembly modes every 50 ms (the margin plot)
+  modes_every: 1             # all assembly modes at every 2 ms sample (the margin plot)
 output:
   dir: results/track_B_switching

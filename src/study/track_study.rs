@@ -98,7 +98,8 @@ pub fn modes_along(
     samples: &[TrackSample],
     every: usize,
 ) -> Result<ModesAlong> {
-    use crate::fk_all::{solve_all, HomotopyOptions};
+    use crate::fk_all::{HomotopyOptions, PreparedDesign};
+    use rayon::prelude::*;
     let mut out = ModesAlong::default();
     if every == 0 {
         return Ok(out);
@@ -108,37 +109,53 @@ pub fn modes_along(
         .map(|p| p.norm())
         .fold(0.0, f64::max)
         .max(1e-12);
+    // One preparation for the whole run: every sample only moves the lengths.
+    let design = PreparedDesign::new(base, platform)
+        .map_err(|e| Error::Unsupported(format!("assembly modes: {e}")))?;
     let t0 = cfg.trajectory.start_time();
-    for (i, s) in samples.iter().enumerate().filter(|(i, _)| i % every == 0) {
-        let truth = cfg.trajectory.pose_at(t0 + cfg.speed * s.t).to_pose();
-        let lengths = crate::fk::strut_lengths(base, platform, &truth);
-        let all = solve_all(base, platform, &lengths, &HomotopyOptions::default())
-            .map_err(|e| Error::Unsupported(format!("assembly modes at t = {}: {e}", s.t)))?;
-        if all.deficient || all.degenerate {
+    let picked: Vec<(usize, &TrackSample)> = samples
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % every == 0)
+        .collect();
+    // Samples are independent: solved in parallel, collected in order.
+    let solved: Vec<(usize, f64, usize, bool, Option<f64>)> = picked
+        .par_iter()
+        .map(|&(i, s)| {
+            let truth = cfg.trajectory.pose_at(t0 + cfg.speed * s.t).to_pose();
+            let lengths = crate::fk::strut_lengths(base, platform, &truth);
+            let all = design
+                .solve(&lengths, &HomotopyOptions::default())
+                .map_err(|e| Error::Unsupported(format!("assembly modes at t = {}: {e}", s.t)))?;
+            let mut d: Vec<f64> = all
+                .solutions
+                .iter()
+                .map(|a| {
+                    let (dp, da) = crate::fk::pose_error(&a.pose, &truth);
+                    dp + da * radius
+                })
+                .collect();
+            d.sort_by(f64::total_cmp);
+            // The nearest solution is the true pose itself (distance ~0).
+            let margin = if d.first().is_some_and(|&x| x < 1e-6) {
+                d.get(1).copied()
+            } else {
+                d.first().copied()
+            };
+            Ok((i, s.t, all.real, all.deficient || all.degenerate, margin))
+        })
+        .collect::<Result<_>>()?;
+    for (i, t, real, flagged, margin) in solved {
+        if flagged {
             out.deficient += 1;
         }
-        let mut d: Vec<f64> = all
-            .solutions
-            .iter()
-            .map(|a| {
-                let (dp, da) = crate::fk::pose_error(&a.pose, &truth);
-                dp + da * radius
-            })
-            .collect();
-        d.sort_by(f64::total_cmp);
-        // The nearest solution is the true pose itself (distance ~0).
-        let margin = if d.first().is_some_and(|&x| x < 1e-6) {
-            d.get(1).copied()
-        } else {
-            d.first().copied()
-        };
         if let Some(&prev) = out.real.last() {
-            if prev != all.real {
-                out.changes.push((s.t, prev, all.real));
+            if prev != real {
+                out.changes.push((t, prev, real));
             }
         }
         out.index.push(i);
-        out.real.push(all.real);
+        out.real.push(real);
         out.margin.push(margin);
     }
     Ok(out)
@@ -209,6 +226,8 @@ pub fn run_all(
     for tname in &s.trajectories {
         let traj = trajectory(tname, base_dir)?;
         for &speed in &s.speeds {
+            // The modes depend on the true poses only: once per trajectory and speed.
+            let mut modes_cache: Option<ModesAlong> = None;
             for &formulation in &s.formulations {
                 for &method in &s.methods {
                     for &predictor in &s.predictors {
@@ -223,7 +242,15 @@ pub fn run_all(
                         };
                         let (samples, summary) = run(&base, &platform, &cfg)
                             .map_err(|e| Error::Unsupported(format!("tracking run {id}: {e}")))?;
-                        let modes = modes_along(&base, &platform, &cfg, &samples, s.modes_every)?;
+                        let modes = match &modes_cache {
+                            Some(m) => m.clone(),
+                            None => {
+                                let m =
+                                    modes_along(&base, &platform, &cfg, &samples, s.modes_every)?;
+                                modes_cache = Some(m.clone());
+                                m
+                            }
+                        };
                         out.push((
                             RunInfo {
                                 run_id: id,

@@ -75,8 +75,7 @@ impl PreparedDesign {
         };
         let sys = QuadSystem::new(&params, &sd.patch);
         let set = settings(Method::Parameter);
-        let mut sols: Vec<Vec8> = Vec::new();
-        let same = |a: &Vec8, b: &Vec8| (a - b).norm() <= 1e-6 * (1.0 + b.norm());
+        let mut acc = Collected::default();
         let mut clean_runs = 0;
         let mut start = None;
         let mut runs = 0;
@@ -88,42 +87,24 @@ impl PreparedDesign {
                 .par_iter()
                 .map(|z| classify(&sys, &track(&hom, z, &set)))
                 .collect();
-            let (mut failed, mut singular, mut collisions, mut new) = (0, 0, 0, 0);
-            let mut this_run: Vec<Vec8> = Vec::new();
-            for e in &ends {
-                match e {
-                    Endpoint::Finite { z, rcond, reached } => {
-                        if !*reached || *rcond <= 1e-8 {
-                            singular += 1;
-                            continue;
-                        }
-                        if this_run.iter().any(|w| same(w, z)) {
-                            collisions += 1;
-                        }
-                        this_run.push(*z);
-                        if !sols.iter().any(|w| same(w, z)) {
-                            sols.push(*z);
-                            new += 1;
-                        }
-                    }
-                    Endpoint::AtInfinity => {}
-                    Endpoint::Failed => failed += 1,
-                }
-            }
-            if singular > 0 {
-                // Special for every length: leave it to the general solver.
+            let before = acc.isolated.len();
+            let rc = acc.add(&sys, &ends);
+            if acc.multiple + acc.positive_dim + acc.unresolved > 0 {
+                // Singular endpoints at generic lengths: special for every
+                // length, left to the general solver.
                 break;
             }
-            if failed > 0 || collisions > 0 {
+            if rc.failed > 0 || rc.collisions > 0 {
                 continue;
             }
+            let new = acc.isolated.len() - before;
             clean_runs += 1;
-            if sols.len() == GENERIC_COUNT || (clean_runs >= 2 && new == 0) {
+            if acc.isolated.len() == GENERIC_COUNT || (clean_runs >= 2 && new == 0) {
                 start = Some(LengthStart {
                     legs: RealLegs::new(&norm.bn, &norm.pn),
                     q0,
                     patch: sd.patch,
-                    solutions: sols,
+                    solutions: acc.isolated,
                 });
                 break;
             }

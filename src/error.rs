@@ -1,6 +1,12 @@
-//! The library's error type.
+//! The library's one error type, and its mapping to an exit status.
+//!
+//! Every module error converts into [`Error`] (`?` works everywhere), I/O
+//! errors carry the path they concern, and [`Error::exit_code`] decides the
+//! process status from the variant alone: 2 for bad input (the user can fix
+//! it), 1 for an internal failure.
 
 use std::fmt;
+use std::path::{Path, PathBuf};
 
 /// Result with the library's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
@@ -8,7 +14,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Everything that can go wrong in the library. Input errors name the field,
 /// the offending value and the allowed range, and where known the line of
 /// the input file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A value is outside its allowed range.
     #[error("{}", fmt_invalid(field, value, allowed, *line))]
@@ -39,6 +45,75 @@ pub enum Error {
     /// formulation for a non-planar platform).
     #[error("{0}")]
     Unsupported(String),
+    /// An input file (design, study, trajectory, results) is missing,
+    /// unreadable or not what it should be.
+    #[error("{}: {reason}", path.display())]
+    Input {
+        /// The file or directory.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A study journal that cannot be trusted (a duplicated, foreign or
+    /// garbled line before the last one).
+    #[error("{}, line {line}: {reason}", path.display())]
+    Journal {
+        /// The journal file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong with the line.
+        reason: String,
+    },
+    /// The output directory is held by another run.
+    #[error("{} is in use by another run ({holder}); wait for it to finish or use another --out", dir.display())]
+    Locked {
+        /// The output directory.
+        dir: PathBuf,
+        /// Who holds the lock, as written in the lock file.
+        holder: String,
+    },
+    /// Shard outputs that do not add up to the study.
+    #[error("cannot merge: {0}")]
+    Merge(String),
+    /// Reading or writing a file failed (an internal failure: disk full,
+    /// permissions, …).
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        /// What was being done (`write`, `create`, `read`, …).
+        action: &'static str,
+        /// The file or directory.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A table could not be built or written.
+    #[error("table {}: {message}", path.display())]
+    Table {
+        /// The table file.
+        path: PathBuf,
+        /// What the table library said.
+        message: String,
+    },
+    /// Forward kinematics rejected its input.
+    #[error(transparent)]
+    Fk(#[from] crate::fk::FkError),
+    /// The all-modes solver rejected its input.
+    #[error(transparent)]
+    FkAll(#[from] crate::fk_all::FkAllError),
+    /// A tracking run rejected its input.
+    #[error(transparent)]
+    Track(#[from] crate::track::TrackError),
+    /// A picture or export file could not be made.
+    #[error(transparent)]
+    Plot(#[from] crate::output::plots::PlotError),
+    /// The reference distance solver failed.
+    #[error(transparent)]
+    Distance(#[from] crate::constraints::distance::DistanceError),
+    /// A failure that is nobody's input (a worker panicked, a poisoned lock).
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 fn fmt_invalid(field: &str, value: &str, allowed: &str, line: Option<usize>) -> String {
@@ -58,6 +133,23 @@ impl Error {
             value: value.to_string(),
             allowed: allowed.into(),
             line: None,
+        }
+    }
+
+    /// An [`Error::Io`] for `path`.
+    pub fn io(action: &'static str, path: &Path, source: std::io::Error) -> Self {
+        Error::Io {
+            action,
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    /// An [`Error::Input`] for `path`.
+    pub fn input(path: &Path, reason: impl fmt::Display) -> Self {
+        Error::Input {
+            path: path.to_path_buf(),
+            reason: reason.to_string(),
         }
     }
 
@@ -89,5 +181,50 @@ impl Error {
             Error::Invalid { field, .. } => Some(field),
             _ => None,
         }
+    }
+
+    /// The process exit status for this error: 2 when the input is at fault
+    /// (the user can fix it), 1 for an internal failure. Decided by the
+    /// variant alone; the match is exhaustive, so a new variant must choose.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Invalid { .. }
+            | Error::Parse { .. }
+            | Error::Infeasible(_)
+            | Error::Unsupported(_)
+            | Error::Input { .. }
+            | Error::Journal { .. }
+            | Error::Locked { .. }
+            | Error::Merge(_)
+            | Error::Fk(_)
+            | Error::FkAll(_)
+            | Error::Track(_) => 2,
+            Error::Io { .. }
+            | Error::Table { .. }
+            | Error::Plot(_)
+            | Error::Distance(_)
+            | Error::Internal(_) => 1,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exit_codes_follow_the_variant() {
+        assert_eq!(Error::invalid("r1", 3, "(0, 1)").exit_code(), 2);
+        assert_eq!(Error::input(Path::new("x.yaml"), "missing").exit_code(), 2);
+        let io = std::io::Error::other("disk full");
+        assert_eq!(Error::io("write", Path::new("t.parquet"), io).exit_code(), 1);
+        assert_eq!(Error::Internal("worker panicked".into()).exit_code(), 1);
+    }
+
+    #[test]
+    fn io_errors_name_the_path_once() {
+        let io = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
+        let e = Error::io("write", Path::new("out/designs.csv"), io).to_string();
+        assert_eq!(e, "cannot write out/designs.csv: permission denied");
     }
 }

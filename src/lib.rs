@@ -33,6 +33,7 @@ pub mod ik;
 pub mod output;
 pub mod pose;
 pub mod study;
+pub mod table;
 pub mod track;
 pub mod workspace;
 

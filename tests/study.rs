@@ -263,10 +263,11 @@ fn shards_merge_to_the_unsharded_run() {
     let s = write_study(&d, SWEEP);
     let full = d.join("full");
     run(&s, &full, &[]);
+    // Shards of one --out go into their own folders inside it.
     let mut dirs = Vec::new();
     for k in 0..3 {
-        let out = d.join(format!("shard{k}"));
-        run(&s, &out, &["--shard", &format!("{k}/3")]);
+        run(&s, &d.join("sharded"), &["--shard", &format!("{k}/3")]);
+        let out = d.join(format!("sharded/shard-{k}-of-3"));
         assert_eq!(table(&out).height(), 2);
         dirs.push(out);
     }
@@ -291,7 +292,7 @@ fn shards_merge_to_the_unsharded_run() {
         .env("SLURM_ARRAY_TASK_COUNT", "3")
         .assert()
         .success();
-    assert!(table(&env).equals_missing(&table(&dirs[1])));
+    assert!(table(&env.join("shard-1-of-3")).equals_missing(&table(&dirs[1])));
     // Merging a shard twice is an error.
     stewart()
         .arg("merge")
@@ -300,7 +301,24 @@ fn shards_merge_to_the_unsharded_run() {
         .arg(d.join("bad"))
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("more than one shard"));
+        .stderr(predicate::str::contains("given twice"));
+    // A missing shard is refused unless the merge is partial.
+    stewart()
+        .arg("merge")
+        .args(&dirs[..2])
+        .arg("--out")
+        .arg(d.join("two"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("shard 2/3 is missing"));
+    stewart()
+        .arg("merge")
+        .args(&dirs[..2])
+        .args(["--partial", "--out"])
+        .arg(d.join("two"))
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("merged 4 of 6 units"));
 }
 
 #[test]

@@ -467,3 +467,33 @@ pub fn margin_plot(
     out.push(p);
     Ok(out)
 }
+
+/// The pictures of one tracking run into `dir`: the error plots
+/// ([`track_plots`], windowed over [`crate::track::PLOT_WINDOW_S`]) and,
+/// when the assembly modes were counted, the margin plot ([`margin_plot`]).
+pub fn track_run_plots(
+    dir: &Path,
+    run: &crate::study::kinds::track::TrackRun,
+    period_s: f64,
+) -> crate::Result<Vec<PathBuf>> {
+    use crate::track::{window_samples, windowed_max, PLOT_WINDOW_S};
+    let draw_error = |e: PolarsError| crate::Error::Table {
+        path: dir.to_path_buf(),
+        message: format!("drawing the plots of run {}: {e}", run.info.run_id),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io("create", dir, e))?;
+    let stem = format!("run_{}", run.info.run_id);
+    let title = crate::study::kinds::track::run_title(&run.info);
+    let errors: Vec<[f64; 6]> = run.samples.iter().map(|s| s.error).collect();
+    let w = windowed_max(&errors, window_samples(PLOT_WINDOW_S, period_s));
+    let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+    let mut files = track_plots(dir, &stem, &title, &t, &w).map_err(draw_error)?;
+    let modes = &run.modes;
+    if !modes.index.is_empty() {
+        let mt: Vec<f64> = modes.index.iter().map(|&i| run.samples[i].t).collect();
+        let margin: Vec<f64> = modes.margin.iter().map(|m| m.unwrap_or(f64::NAN)).collect();
+        let count: Vec<f64> = modes.real.iter().map(|&c| c as f64).collect();
+        files.extend(margin_plot(dir, &stem, &title, &mt, &margin, &count).map_err(draw_error)?);
+    }
+    Ok(files)
+}

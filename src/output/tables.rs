@@ -1,24 +1,20 @@
-//! Parquet and CSV tables (polars), written atomically.
+//! Parquet and CSV tables (polars), written atomically, and the conversion
+//! of the library's plain [`Table`]s into polars frames.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-/// Temporary path next to `path` for an atomic write.
-fn tmp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    dir.join(format!(".{name}.tmp{}", std::process::id()))
-}
+use super::write_atomic_with;
+use crate::error::{Error, Result};
+use crate::study::Format;
+use crate::table::{Table, Values};
 
-fn ensure_dir(path: &Path) -> std::io::Result<()> {
-    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        Some(d) => std::fs::create_dir_all(d),
-        None => Ok(()),
+fn to_io(e: PolarsError) -> std::io::Error {
+    match e {
+        PolarsError::IO { error, .. } => std::io::Error::new(error.kind(), error.to_string()),
+        e => std::io::Error::other(e.to_string()),
     }
 }
 
@@ -29,35 +25,77 @@ pub fn write_parquet(
     df: &mut DataFrame,
     metadata: &[(String, String)],
 ) -> PolarsResult<()> {
-    ensure_dir(path)?;
-    let tmp = tmp_path(path);
-    {
-        let f = File::create(&tmp)?;
+    write_atomic_with(path, |w| {
         let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
-        ParquetWriter::new(f)
+        ParquetWriter::new(w)
             .with_key_value_metadata(kv)
-            .finish(df)?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+            .finish(df)
+            .map(|_| ())
+            .map_err(to_io)
+    })
+    .map_err(PolarsError::from)
 }
 
 /// Writes `df` as CSV with a header, atomically.
 pub fn write_csv(path: &Path, df: &mut DataFrame) -> PolarsResult<()> {
-    ensure_dir(path)?;
-    let tmp = tmp_path(path);
-    {
-        let mut f = File::create(&tmp)?;
-        CsvWriter::new(&mut f).include_header(true).finish(df)?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+    write_atomic_with(path, |w| {
+        CsvWriter::new(w)
+            .include_header(true)
+            .finish(df)
+            .map_err(to_io)
+    })
+    .map_err(PolarsError::from)
 }
 
 /// Reads a Parquet file into a DataFrame.
 pub fn read_parquet(path: &Path) -> PolarsResult<DataFrame> {
     let f = File::open(path)?;
     ParquetReader::new(f).finish()
+}
+
+/// The polars frame of a [`Table`].
+pub fn frame(t: &Table) -> PolarsResult<DataFrame> {
+    let cols = t
+        .columns
+        .iter()
+        .map(|(name, v)| {
+            let name = PlSmallStr::from(name.as_str());
+            match v {
+                Values::U64(v) => Column::new(name, v),
+                Values::U32(v) => Column::new(name, v),
+                Values::F64(v) => Column::new(name, v),
+                Values::Bool(v) => Column::new(name, v),
+                Values::Str(v) => Column::new(name, v),
+            }
+        })
+        .collect();
+    DataFrame::new_infer_height(cols)
+}
+
+/// Writes a table as `dir/NAME.parquet` (with `metadata`) and/or
+/// `dir/NAME.csv`, per `formats`; returns the files written.
+pub fn write_table(
+    dir: &Path,
+    table: &Table,
+    formats: &[Format],
+    metadata: &[(String, String)],
+) -> Result<Vec<PathBuf>> {
+    let table_error = |path: &Path, e: PolarsError| Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut df = frame(table).map_err(|e| table_error(&dir.join(&table.name), e))?;
+    let mut files = Vec::new();
+    for f in formats {
+        let path = dir.join(format!("{}.{}", table.name, f.extension()));
+        match f {
+            Format::Parquet => write_parquet(&path, &mut df, metadata),
+            Format::Csv => write_csv(&path, &mut df),
+        }
+        .map_err(|e| table_error(&path, e))?;
+        files.push(path);
+    }
+    Ok(files)
 }
 
 /// A Parquet file written one row group at a time (bounded memory), to a
@@ -75,8 +113,8 @@ impl StreamingParquet {
         schema: &Schema,
         metadata: &[(String, String)],
     ) -> PolarsResult<Self> {
-        ensure_dir(path)?;
-        let tmp = tmp_path(path);
+        std::fs::create_dir_all(super::parent_dir(path))?;
+        let tmp = super::tmp_path(path)?;
         let f = File::create(&tmp)?;
         let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
         let writer = ParquetWriter::new(f)

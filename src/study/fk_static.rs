@@ -12,6 +12,7 @@ use crate::fk::{pose_error, FkSettings, Formulation, Method, Prepared};
 use crate::geometry::Design;
 use crate::ik::ik;
 use crate::pose::{Pose, PoseDeg};
+use crate::study::derive_seed;
 
 /// The `fk_static:` section of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -125,9 +126,12 @@ pub struct FkStaticRow {
 }
 
 /// Tiny deterministic generator (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
+struct SplitMix64(u64);
+impl SplitMix64 {
+    fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -135,7 +139,7 @@ impl Rng {
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
     fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next() - 1.0)
+        a * (2.0 * self.uniform() - 1.0)
     }
 }
 
@@ -152,7 +156,7 @@ pub fn fk_inputs(design: &Design, pose: &Pose) -> Option<([Vector3<f64>; 6], [f6
 /// Random reachable poses around the home pose (at most 1000 tries per pose).
 pub fn random_poses(design: &Design, s: &FkStaticSettings, seed: u64) -> Vec<Pose> {
     let home = design.home_pose();
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut out = Vec::with_capacity(s.poses);
     let mut tries = 0;
     while out.len() < s.poses && tries < 1000 * s.poses {
@@ -173,9 +177,8 @@ pub fn random_poses(design: &Design, s: &FkStaticSettings, seed: u64) -> Vec<Pos
     out
 }
 
-/// Runs the comparison for one design. Combinations that a design cannot
-/// use (F2/F3 on a non-planar platform) are skipped and named in the
-/// returned notes.
+/// Runs the comparison for one design: [`random_poses`], then
+/// [`solve_pose`] for each (in parallel), with [`design_notes`].
 pub fn run(
     design: &Design,
     design_id: usize,
@@ -183,90 +186,104 @@ pub fn run(
     seed: u64,
 ) -> (Vec<FkStaticRow>, Vec<String>) {
     let poses = random_poses(design, s, seed);
+    let rows = poses
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(pose_id, truth)| solve_pose(design, design_id, s, seed, pose_id, truth))
+        .collect();
+    (rows, design_notes(design, s, poses.len()))
+}
+
+/// What a user should know about a design's comparison: too few reachable
+/// poses (`found` of the requested), formulations it cannot use.
+pub fn design_notes(design: &Design, s: &FkStaticSettings, found: usize) -> Vec<String> {
     let mut notes = Vec::new();
-    if poses.len() < s.poses {
+    if found < s.poses {
         notes.push(format!(
-            "only {} of {} random poses were reachable",
-            poses.len(),
+            "only {found} of {} random poses were reachable",
             s.poses
         ));
     }
     let platform = *design.platform_joints();
-    let home = design.home_pose();
-    let mut rows: Vec<FkStaticRow> = poses
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(pose_id, truth)| {
-            let mut rng = Rng(crate::study::derive_seed(seed, pose_id as u64 + 1));
-            let (base, lengths) = fk_inputs(design, truth).expect("sampled reachable");
-            let dir = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0)).normalize();
-            let t = truth.to_deg();
-            let sgn = |r: &mut Rng| if r.next() < 0.5 { -1.0 } else { 1.0 };
-            let a = s.perturb_angle_deg;
-            let perturbed = PoseDeg {
-                x: t.x + dir.x * s.perturb_position,
-                y: t.y + dir.y * s.perturb_position,
-                z: t.z + dir.z * s.perturb_position,
-                roll: t.roll + sgn(&mut rng) * a,
-                pitch: t.pitch + sgn(&mut rng) * a,
-                yaw: t.yaw + sgn(&mut rng) * a,
-            }
-            .to_pose();
-            let mut out = Vec::new();
-            for &f in &s.formulations {
-                let Ok(mut prep) = Prepared::new(&base, &platform, f) else {
-                    continue;
-                };
-                if prep.set_lengths(&lengths).is_err() {
-                    continue;
-                }
-                for &m in &s.methods {
-                    let mut set = FkSettings::for_method(m);
-                    if let Some(mi) = s.max_iter {
-                        set.max_iter = mi;
-                    }
-                    for (start, guess) in [("home", &home), ("perturbed", &perturbed)] {
-                        let t0 = std::time::Instant::now();
-                        let r = prep.solve(guess, m, &set);
-                        let ns = t0.elapsed().as_nanos() as u64;
-                        let Ok(r) = r else { continue };
-                        let (pe, ae) = pose_error(&r.pose, truth);
-                        let converged = r.converged();
-                        out.push(FkStaticRow {
-                            design_id,
-                            pose_id,
-                            formulation: f.name().to_string(),
-                            method: m.name().to_string(),
-                            start: start.to_string(),
-                            status: r.status.to_string(),
-                            converged,
-                            iterations: r.iterations as u64,
-                            solve_ns: ns,
-                            objective: r.objective,
-                            position_error: pe,
-                            angle_error_deg: ae.to_degrees(),
-                            wrong_mode: converged && (pe > 1e-6 || ae.to_degrees() > 1e-6),
-                        });
-                    }
-                }
-            }
-            out
-        })
-        .collect();
-    rows.sort_by(|a, b| {
-        (a.pose_id, &a.formulation, &a.method, &a.start).cmp(&(
-            b.pose_id,
-            &b.formulation,
-            &b.method,
-            &b.start,
-        ))
-    });
     for &f in &s.formulations {
         if Prepared::new(&design_base_any(design), &platform, f).is_err() {
             notes.push(format!("{} skipped: needs a planar platform", f.name()));
         }
     }
-    (rows, notes)
+    notes
+}
+
+/// Every formulation × method × start for one true pose (number `pose_id`
+/// of the design's [`random_poses`]), sorted by formulation, method and
+/// start. Combinations the design cannot use (F2/F3 on a non-planar
+/// platform) give no rows.
+pub fn solve_pose(
+    design: &Design,
+    design_id: usize,
+    s: &FkStaticSettings,
+    seed: u64,
+    pose_id: usize,
+    truth: &Pose,
+) -> Vec<FkStaticRow> {
+    let platform = *design.platform_joints();
+    let home = design.home_pose();
+    let mut rng = SplitMix64::new(derive_seed(seed, pose_id as u64 + 1));
+    let Some((base, lengths)) = fk_inputs(design, truth) else {
+        return Vec::new();
+    };
+    let dir = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0)).normalize();
+    let t = truth.to_deg();
+    let sgn = |r: &mut SplitMix64| if r.uniform() < 0.5 { -1.0 } else { 1.0 };
+    let a = s.perturb_angle_deg;
+    let perturbed = PoseDeg {
+        x: t.x + dir.x * s.perturb_position,
+        y: t.y + dir.y * s.perturb_position,
+        z: t.z + dir.z * s.perturb_position,
+        roll: t.roll + sgn(&mut rng) * a,
+        pitch: t.pitch + sgn(&mut rng) * a,
+        yaw: t.yaw + sgn(&mut rng) * a,
+    }
+    .to_pose();
+    let mut out = Vec::new();
+    for &f in &s.formulations {
+        let Ok(mut prep) = Prepared::new(&base, &platform, f) else {
+            continue;
+        };
+        if prep.set_lengths(&lengths).is_err() {
+            continue;
+        }
+        for &m in &s.methods {
+            let mut set = FkSettings::for_method(m);
+            if let Some(mi) = s.max_iter {
+                set.max_iter = mi;
+            }
+            for (start, guess) in [("home", &home), ("perturbed", &perturbed)] {
+                let t0 = std::time::Instant::now();
+                let r = prep.solve(guess, m, &set);
+                let ns = t0.elapsed().as_nanos() as u64;
+                let Ok(r) = r else { continue };
+                let (pe, ae) = pose_error(&r.pose, truth);
+                let converged = r.converged();
+                out.push(FkStaticRow {
+                    design_id,
+                    pose_id,
+                    formulation: f.name().to_string(),
+                    method: m.name().to_string(),
+                    start: start.to_string(),
+                    status: r.status.to_string(),
+                    converged,
+                    iterations: r.iterations as u64,
+                    solve_ns: ns,
+                    objective: r.objective,
+                    position_error: pe,
+                    angle_error_deg: ae.to_degrees(),
+                    wrong_mode: converged && (pe > 1e-6 || ae.to_degrees() > 1e-6),
+                });
+            }
+        }
+    }
+    out.sort_by(|a, b| (&a.formulation, &a.method, &a.start).cmp(&(&b.formulation, &b.method, &b.start)));
+    out
 }
 
 fn design_base_any(design: &Design) -> [Vector3<f64>; 6] {

@@ -8,7 +8,10 @@
 
 pub mod design;
 pub mod fk_static;
-pub mod run;
+pub mod journal;
+pub mod kinds;
+pub mod reproduce;
+pub mod runner;
 pub mod track_study;
 
 use serde::{Deserialize, Serialize};
@@ -49,6 +52,16 @@ pub enum Format {
     Parquet,
     /// Comma-separated values.
     Csv,
+}
+
+impl Format {
+    /// The file extension (`parquet`, `csv`).
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Parquet => "parquet",
+            Format::Csv => "csv",
+        }
+    }
 }
 
 /// The `output` section.

@@ -5,9 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::fk::{FkSettings, Formulation, Method};
-use crate::geometry::Design;
-use crate::track::{run, Predictor, TrackConfig, TrackSample, TrackSummary, Trajectory};
+use crate::fk::{Formulation, Method};
+use crate::track::{Predictor, TrackConfig, TrackSample, Trajectory};
 
 /// The `track:` section of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,7 +72,7 @@ impl TrackSettings {
 }
 
 /// The assembly modes along a run, at every `modes_every`-th sample.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct ModesAlong {
     /// Sample index (into the run's samples).
     pub index: Vec<usize>,
@@ -162,7 +161,7 @@ pub fn modes_along(
 }
 
 /// One tracking run's description.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
     /// Run id, in expansion order.
     pub run_id: usize,
@@ -199,77 +198,4 @@ pub fn trajectory(name: &str, base_dir: &std::path::Path) -> Result<Trajectory> 
             })
         }
     }
-}
-
-/// Runs every combination for one design, in order (runs are sequential so
-/// that the solve times are not disturbed by other runs).
-#[allow(clippy::type_complexity)]
-pub fn run_all(
-    design: &Design,
-    design_id: usize,
-    s: &TrackSettings,
-    base_dir: &std::path::Path,
-    first_run_id: usize,
-) -> Result<Vec<(RunInfo, Vec<TrackSample>, TrackSummary, ModesAlong)>> {
-    let platform = *design.platform_joints();
-    let base = match design {
-        Design::Stewart(d) => d.base,
-        Design::Guideway(_) => {
-            return Err(Error::Unsupported(
-                "tracking studies need model stewart (a guideway hexapod's base joints move)"
-                    .into(),
-            ))
-        }
-    };
-    let mut out = Vec::new();
-    let mut id = first_run_id;
-    for tname in &s.trajectories {
-        let traj = trajectory(tname, base_dir)?;
-        for &speed in &s.speeds {
-            // The modes depend on the true poses only: once per trajectory and speed.
-            let mut modes_cache: Option<ModesAlong> = None;
-            for &formulation in &s.formulations {
-                for &method in &s.methods {
-                    for &predictor in &s.predictors {
-                        let cfg = TrackConfig {
-                            trajectory: traj.clone(),
-                            speed,
-                            period_s: s.period_s,
-                            formulation,
-                            method,
-                            predictor,
-                            settings: FkSettings::for_method(method),
-                        };
-                        let (samples, summary) = run(&base, &platform, &cfg)
-                            .map_err(|e| Error::Unsupported(format!("tracking run {id}: {e}")))?;
-                        let modes = match &modes_cache {
-                            Some(m) => m.clone(),
-                            None => {
-                                let m =
-                                    modes_along(&base, &platform, &cfg, &samples, s.modes_every)?;
-                                modes_cache = Some(m.clone());
-                                m
-                            }
-                        };
-                        out.push((
-                            RunInfo {
-                                run_id: id,
-                                design_id,
-                                trajectory: tname.clone(),
-                                speed,
-                                formulation,
-                                method,
-                                predictor,
-                            },
-                            samples,
-                            summary,
-                            modes,
-                        ));
-                        id += 1;
-                    }
-                }
-            }
-        }
-    }
-    Ok(out)
 }

@@ -5,9 +5,76 @@
 //! could not be written); 2 bad input (usage, unreadable or invalid design or
 //! study file, malformed values), with the message on stderr.
 
+mod kinematics;
+mod studies;
+mod workspace;
+
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use stewart::geometry::Design;
+use stewart::study::DesignSpec;
+use stewart::{Error, Result};
+
+/// Runs a parsed command line.
+pub fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Ik(a) => kinematics::ik(&a),
+        Command::Show(a) => kinematics::show(&a.source, a.json),
+        Command::Fk(a) => kinematics::fk(&a),
+        Command::Workspace(a) => workspace::workspace(&a),
+        Command::Validate(a) => studies::validate(&a),
+        Command::Expand(a) => studies::expand(&a),
+        Command::Run(a) => studies::run(&a),
+        Command::Merge(a) => studies::merge(&a),
+        Command::Plot(a) => studies::plot(&a),
+        Command::Reproduce(a) => studies::reproduce(&a),
+    }
+}
+
+/// An input error with a ready message (exit status 2).
+pub fn bad(message: impl Into<String>) -> Error {
+    Error::Parse {
+        message: message.into(),
+        line: None,
+    }
+}
+
+/// Prints a JSON value, pretty.
+pub fn print_json(v: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(v).map_err(|e| Error::Internal(e.to_string()))?;
+    println!("{text}");
+    Ok(())
+}
+
+/// Loads the design named on the command line: its name and the design.
+pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
+    if let Some(p) = &src.preset {
+        let spec = DesignSpec::preset(p).map_err(|e| bad(format!("--preset: {e}")))?;
+        let d = spec.build(None)?;
+        return Ok((spec.display_name(), d));
+    }
+    let path = src.design.as_ref().ok_or_else(|| bad("give --design FILE or --preset NAME"))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("cannot read design file {}: {e}", path.display())))?;
+    let spec = DesignSpec::from_yaml(&text).map_err(|e| Error::input(path, e))?;
+    let d = spec.build(Some(&text)).map_err(|e| Error::input(path, e))?;
+    let name = spec.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("design")
+            .to_string()
+    });
+    Ok((name, d))
+}
+
+/// Parses exactly `N` comma-separated finite numbers for `--what`.
+pub fn parse_array<const N: usize>(what: &str, s: &str) -> Result<[f64; N]> {
+    let v = parse_list(what, s, N).map_err(bad)?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(&v);
+    Ok(out)
+}
 
 /// Batch design exploration for Stewart–Gough hexapods.
 #[derive(Debug, Parser)]
@@ -246,6 +313,9 @@ pub struct MergeArgs {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Merge what is there even if shards are missing or unfinished.
+    #[arg(long)]
+    pub partial: bool,
 }
 
 /// `stewart reproduce`.

@@ -1,0 +1,374 @@
+//! `stewart ik`, `fk` (one solve or every assembly mode) and `show`.
+
+use nalgebra::Vector3;
+use serde_json::json;
+use stewart::geometry::Design;
+use stewart::pose::PoseDeg;
+use stewart::Result;
+
+use super::{bad, load_design, parse_array, print_json, DesignSource, FkArgs, IkArgs};
+
+fn v3(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+pub fn ik(a: &IkArgs) -> Result<()> {
+    let (name, design) = load_design(&a.source)?;
+    let p = parse_array::<6>("pose", &a.pose)?;
+    let pose = PoseDeg::from_array(p).to_pose();
+    let r = stewart::ik::ik(&design, &pose);
+    let guideway = matches!(design, Design::Guideway(_));
+    if a.json {
+        let struts: Vec<_> = r
+            .struts
+            .iter()
+            .map(|s| {
+                let mut o = json!({
+                    "length": s.length,
+                    "direction": v3(&s.direction),
+                    "base_joint": v3(&s.base_joint),
+                    "platform_joint": v3(&s.platform_joint),
+                    "in_range": s.in_range,
+                });
+                if guideway {
+                    o["s"] = json!(s.s);
+                    o["s_roots"] = json!(s.s_roots.map(|(a, b)| [a, b]));
+                }
+                o
+            })
+            .collect();
+        let out = json!({
+            "design": name,
+            "model": design.model_name(),
+            "pose": {"x": p[0], "y": p[1], "z": p[2], "roll": p[3], "pitch": p[4], "yaw": p[5]},
+            "reachable": r.reachable,
+            "struts": struts,
+        });
+        print_json(&out)?;
+        return Ok(());
+    }
+    println!(
+        "{name} ({}), pose x={} y={} z={} roll={}° pitch={}° yaw={}°",
+        design.model_name(),
+        p[0],
+        p[1],
+        p[2],
+        p[3],
+        p[4],
+        p[5]
+    );
+    if guideway {
+        println!(
+            "{:>5} {:>12} {:>12} {:>12} {:>27} {:>27} {:>8}",
+            "strut", "s", "s_low", "s_high", "slider (base joint)", "platform joint", "in range"
+        );
+    } else {
+        println!(
+            "{:>5} {:>12} {:>27} {:>27} {:>27} {:>8}",
+            "strut", "length", "direction", "base joint", "platform joint", "in range"
+        );
+    }
+    let f3 = |v: &Vector3<f64>| format!("{:8.3} {:8.3} {:8.3}", v.x, v.y, v.z);
+    let opt = |v: Option<f64>| {
+        v.map(|x| format!("{x:12.6}"))
+            .unwrap_or_else(|| format!("{:>12}", "none"))
+    };
+    for (i, s) in r.struts.iter().enumerate() {
+        if guideway {
+            println!(
+                "{:>5} {} {} {} {:>27} {:>27} {:>8}",
+                i + 1,
+                opt(s.s),
+                opt(s.s_roots.map(|r| r.0)),
+                opt(s.s_roots.map(|r| r.1)),
+                f3(&s.base_joint),
+                f3(&s.platform_joint),
+                if s.in_range { "yes" } else { "NO" }
+            );
+        } else {
+            println!(
+                "{:>5} {:12.6} {:>27} {:>27} {:>27} {:>8}",
+                i + 1,
+                s.length,
+                f3(&s.direction),
+                f3(&s.base_joint),
+                f3(&s.platform_joint),
+                if s.in_range { "yes" } else { "NO" }
+            );
+        }
+    }
+    println!("reachable: {}", if r.reachable { "yes" } else { "no" });
+    Ok(())
+}
+
+pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
+    let (name, design) = load_design(src)?;
+    let home = design.home_pose();
+    let axes = design.joint_axes();
+    let base: Vec<[f64; 3]> = match &design {
+        Design::Stewart(d) => d.base.iter().map(v3).collect(),
+        Design::Guideway(d) => d.bp.iter().map(v3).collect(),
+    };
+    let plat: Vec<[f64; 3]> = design.platform_joints().iter().map(v3).collect();
+    if json_out {
+        let mut o = json!({
+            "design": name,
+            "model": design.model_name(),
+            "platform_joints": plat,
+            "home_pose": {"x": home.t.x, "y": home.t.y, "z": home.t.z, "roll": 0.0, "pitch": 0.0, "yaw": 0.0},
+            "base_axes": axes.base.iter().map(v3).collect::<Vec<_>>(),
+            "platform_axes": axes.platform.iter().map(v3).collect::<Vec<_>>(),
+        });
+        match &design {
+            Design::Stewart(d) => {
+                o["base_joints"] = json!(base);
+                o["lmin"] = json!(d.lmin);
+                o["lmax"] = json!(d.lmax);
+            }
+            Design::Guideway(d) => {
+                o["guideway_start"] = json!(base);
+                o["guideway_end"] = json!(d.bk.iter().map(v3).collect::<Vec<_>>());
+                o["l"] = json!(d.l);
+                o["root"] = json!(d.root.name());
+            }
+        }
+        o["psi_deg"] = json!(design.psi_rad().map(f64::to_degrees));
+        print_json(&o)?;
+        return Ok(());
+    }
+    println!("{name} ({})", design.model_name());
+    let f3 = |v: &[f64; 3]| format!("{:9.4} {:9.4} {:9.4}", v[0], v[1], v[2]);
+    let start = if matches!(design, Design::Guideway(_)) {
+        "guideway start B_p"
+    } else {
+        "base joint"
+    };
+    println!(
+        "{:>5} {:>29} {:>29}",
+        "joint", start, "platform joint (platform frame)"
+    );
+    for i in 0..6 {
+        println!("{:>5} {:>29} {:>29}", i + 1, f3(&base[i]), f3(&plat[i]));
+    }
+    if let Design::Guideway(d) = &design {
+        println!("guideway ends B_k:");
+        for (i, b) in d.bk.iter().enumerate() {
+            println!("{:>5} {:>29}", i + 1, f3(&v3(b)));
+        }
+        println!("strut length l = {}, root rule {}", d.l, d.root.name());
+    }
+    if let Design::Stewart(d) = &design {
+        println!("strut length range [{}, {}]", d.lmin, d.lmax);
+    }
+    println!(
+        "joint cone ψ = {}",
+        design
+            .psi_rad()
+            .map(|p| format!("{}°", p.to_degrees()))
+            .unwrap_or_else(|| "unlimited".into())
+    );
+    println!("home pose: tool at (0, 0, {:.6}), level", home.t.z);
+    Ok(())
+}
+
+pub fn fk(a: &FkArgs) -> Result<()> {
+    use stewart::fk::{FkSettings, Formulation, Method, Prepared};
+    let (name, design) = load_design(&a.source)?;
+    let (base, lengths) = match (&design, &a.lengths, &a.sliders) {
+        (Design::Stewart(d), Some(l), None) => {
+            let v = parse_array::<6>("lengths", l)?;
+            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| **x <= 0.0) {
+                return Err(bad(format!(
+                    "invalid value for `--lengths`: value {} is {x} (allowed: a length > 0)",
+                    i + 1
+                )));
+            }
+            (d.base, v)
+        }
+        (Design::Guideway(g), None, Some(s)) => {
+            let s6 = parse_array::<6>("sliders", s)?;
+            (g.slider_positions(&s6), [g.l; 6])
+        }
+        (Design::Stewart(_), _, _) => {
+            return Err(bad(
+                "model stewart needs `--lengths \"l1,...,l6\"` (and no `--sliders`)",
+            ))
+        }
+        (Design::Guideway(_), _, _) => {
+            return Err(bad(
+                "model guideway needs `--sliders \"s1,...,s6\"` (and no `--lengths`)",
+            ))
+        }
+    };
+    let platform = *design.platform_joints();
+    if a.all {
+        return fk_all(&name, &base, &platform, &lengths, &a.guess, &design, a.json);
+    }
+    let formulation = match &a.formulation {
+        Some(f) => f.parse::<Formulation>().map_err(|_| {
+            bad(format!(
+                "invalid value for `--formulation`: {f} (allowed: f1, f2, f3, f5)"
+            ))
+        })?,
+        None if stewart::fk::is_planar(&platform, 1e-9) => Formulation::F3,
+        None => Formulation::F1,
+    };
+    let method = a.method.parse::<Method>().map_err(|_| {
+        bad(format!(
+            "invalid value for `--method`: {} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)",
+            a.method
+        ))
+    })?;
+    let guess = match &a.guess {
+        Some(g) => {
+            PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose()
+        }
+        None => design.home_pose(),
+    };
+    let mut settings = FkSettings::for_method(method);
+    if let Some(t) = a.tol {
+        settings.tol = t;
+    }
+    if let Some(m) = a.max_iter {
+        settings.max_iter = m;
+    }
+    settings
+        .validate()
+        .map_err(|e| bad(format!("invalid FK settings: {e}")))?;
+    let mut prep = Prepared::new(&base, &platform, formulation)?;
+    prep.set_lengths(&lengths)?;
+    let r = prep
+        .solve(&guess, method, &settings)
+        ?;
+    let p = r.pose.to_deg();
+    if a.json {
+        let out = json!({
+            "design": name,
+            "formulation": formulation.name(),
+            "method": method.name(),
+            "pose": {"x": p.x, "y": p.y, "z": p.z, "roll": p.roll, "pitch": p.pitch, "yaw": p.yaw},
+            "converged": r.converged(),
+            "status": r.status.to_string(),
+            "iterations": r.iterations,
+            "objective": r.objective,
+            "max_length_error": r.max_length_error,
+        });
+        print_json(&out)?;
+        return Ok(());
+    }
+    println!(
+        "{name}: forward kinematics with {} and {}",
+        formulation.name(),
+        method.name()
+    );
+    println!(
+        "pose: x={:.12} y={:.12} z={:.12} roll={:.12}° pitch={:.12}° yaw={:.12}°",
+        p.x, p.y, p.z, p.roll, p.pitch, p.yaw
+    );
+    println!(
+        "status: {} after {} iterations, objective {:.3e}, max length error {:.3e}",
+        r.status, r.iterations, r.objective, r.max_length_error
+    );
+    Ok(())
+}
+
+/// `stewart fk --all`: every real assembly mode, sorted by distance to the
+/// guess (or home) pose.
+fn fk_all(
+    name: &str,
+    base: &[Vector3<f64>; 6],
+    platform: &[Vector3<f64>; 6],
+    lengths: &[f64; 6],
+    guess: &Option<String>,
+    design: &Design,
+    json_out: bool,
+) -> Result<()> {
+    use stewart::fk_all::{solve_all, HomotopyOptions};
+    let reference = match guess {
+        Some(g) => {
+            PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose()
+        }
+        None => design.home_pose(),
+    };
+    let all = solve_all(base, platform, lengths, &HomotopyOptions::default())
+        ?;
+    // Distance to the reference: position distance plus the rotation angle
+    // times the platform radius (a length), so both count alike.
+    let radius = platform
+        .iter()
+        .map(|p| p.norm())
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    let mut sols: Vec<_> = all
+        .solutions
+        .iter()
+        .map(|s| {
+            let (dp, da) = stewart::fk::pose_error(&s.pose, &reference);
+            (dp + da * radius, dp, da.to_degrees(), s)
+        })
+        .collect();
+    sols.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if json_out {
+        let items: Vec<_> = sols
+            .iter()
+            .map(|(d, dp, da, s)| {
+                let p = s.pose.to_deg();
+                json!({
+                    "pose": {"x": p.x, "y": p.y, "z": p.z, "roll": p.roll, "pitch": p.pitch, "yaw": p.yaw},
+                    "condition": if s.condition.is_finite() { json!(s.condition) } else { json!(null) },
+                    "distance": d,
+                    "position_distance": dp,
+                    "angle_distance_deg": da,
+                    "max_length_error": s.max_length_error,
+                })
+            })
+            .collect();
+        let out = json!({
+            "design": name,
+            "solutions": items,
+            "real": all.real,
+            "finite": all.finite,
+            "paths": all.paths,
+            "at_infinity": all.at_infinity,
+            "failed": all.failed,
+            "generic_count": all.generic_count,
+            "deficient": all.deficient,
+            "degenerate": all.degenerate,
+            "notes": all.notes,
+        });
+        print_json(&out)?;
+        return Ok(());
+    }
+    println!(
+        "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",
+        all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
+    );
+    if all.degenerate {
+        println!("WARNING: the design has a positive-dimensional solution set (self-motion); its poses are not isolated and are not listed");
+    } else if all.deficient {
+        println!("note: fewer finite solutions than the generic count: the design is special, or solutions were missed");
+    }
+    for n in &all.notes {
+        println!("note: {n}");
+    }
+    println!(
+        "{:>3} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10} {:>11} {:>10}",
+        "#", "x", "y", "z", "roll°", "pitch°", "yaw°", "condition", "distance"
+    );
+    for (i, (d, _, _, s)) in sols.iter().enumerate() {
+        let p = s.pose.to_deg();
+        println!(
+            "{:>3} {:>12.6} {:>12.6} {:>12.6} {:>10.4} {:>10.4} {:>10.4} {:>11.3e} {:>10.4}",
+            i + 1,
+            p.x,
+            p.y,
+            p.z,
+            p.roll,
+            p.pitch,
+            p.yaw,
+            s.condition,
+            d
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,127 @@
+//! `stewart validate`, `expand`, `run`, `merge`, `plot` and `reproduce`:
+//! each turns its arguments into calls of the study engine and prints the
+//! result.
+
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::Duration;
+
+use stewart::output::progress::{BarProgress, LogProgress};
+use stewart::study::runner::{self, NoProgress, Progress, RunOptions, Shard};
+use stewart::study::Study;
+use stewart::{Error, Result};
+
+use super::{bad, MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
+
+/// Reads and validates a study file.
+fn load_study(path: &Path) -> Result<Study> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("cannot read study file {}: {e}", path.display())))?;
+    Study::from_yaml(&text).map_err(|e| Error::input(path, e))
+}
+
+pub fn validate(a: &StudyArgs) -> Result<()> {
+    let s = load_study(&a.study)?;
+    println!(
+        "{}: ok ({} study \"{}\", {} design{})",
+        a.study.display(),
+        s.file.kind.name(),
+        s.file.name,
+        s.designs.len(),
+        if s.designs.len() == 1 { "" } else { "s" }
+    );
+    Ok(())
+}
+
+pub fn expand(a: &StudyArgs) -> Result<()> {
+    let s = load_study(&a.study)?;
+    print!("{:>9}", "design_id");
+    for k in s.swept_keys() {
+        print!(" {k:>12}");
+    }
+    println!();
+    for d in &s.designs {
+        print!("{:>9}", d.design_id);
+        for (_, v) in &d.values {
+            print!(" {v:>12}");
+        }
+        println!();
+    }
+    Ok(())
+}
+
+/// The observer for `--progress`.
+fn progress(mode: ProgressArg) -> Box<dyn Progress> {
+    let terminal = std::io::stderr().is_terminal();
+    match mode {
+        ProgressArg::Bar => Box::new(BarProgress::new()),
+        ProgressArg::Auto if terminal => Box::new(BarProgress::new()),
+        ProgressArg::Auto | ProgressArg::Plain => {
+            Box::new(LogProgress::new(Duration::from_secs(30)))
+        }
+        ProgressArg::None => Box::new(NoProgress),
+    }
+}
+
+pub fn run(a: &RunArgs) -> Result<()> {
+    let study = load_study(&a.study)?;
+    let shard = match &a.shard {
+        Some(s) => Some(Shard::parse(s, "--shard")?),
+        None => Shard::from_env()?,
+    };
+    if a.threads == Some(0) {
+        return Err(bad("invalid value for `--threads`: 0 (allowed: 1 or more)"));
+    }
+    let opts = RunOptions {
+        out: a.out.clone(),
+        shard,
+        threads: a.threads,
+        base_dir: a.study.parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    let report = runner::run_study(&study, &opts, progress(a.progress).as_ref())?;
+    print!("{}", report.summary);
+    eprintln!(
+        "{} {} ({} evaluated now, {} failed) in {:.2} s; tables in {}",
+        report.units,
+        report.unit_label,
+        report.evaluated,
+        report.failed,
+        report.elapsed_s,
+        report.dir.display()
+    );
+    Ok(())
+}
+
+pub fn merge(a: &MergeArgs) -> Result<()> {
+    let r = runner::merge(&a.dirs, &a.out, a.partial)?;
+    println!(
+        "merged {} of {} units ({} rows, {} study) from {} directories into {}",
+        r.units,
+        r.study_units,
+        r.rows,
+        r.kind,
+        a.dirs.len(),
+        r.dir.display()
+    );
+    Ok(())
+}
+
+pub fn plot(a: &PlotArgs) -> Result<()> {
+    let n = stewart::output::redraw::redraw(&a.dir)?;
+    println!("redrew {n} picture files in {}", a.dir.display());
+    Ok(())
+}
+
+pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
+    let lines = stewart::study::reproduce::reproduce(&a.out, &NoProgress)?;
+    println!();
+    println!("{:<42} {:<36} {:<40}", "figure", "paper", "ours");
+    for l in &lines {
+        println!("{:<42} {:<36} {:<40} {}", l.figure, l.paper, l.ours, l.verdict);
+    }
+    println!(
+        "(Table 2: no reading consistent with the text reaches the paper's figure; see README and results/table2-readings.csv)"
+    );
+    println!("outputs, pictures and tables in {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,213 @@
+//! `stewart workspace`: one design's workspace volume for every ϑ level,
+//! optionally with the per-point table and the pictures.
+
+use serde_json::json;
+use stewart::geometry::Design;
+use stewart::output::pictures::WorkspacePictures;
+use stewart::output::points::PointsWriter;
+use stewart::workspace::{DistanceSolver, Evaluator, Tilt, WorkspaceSettings, WorkspaceSummary};
+use stewart::{Error, Result};
+
+use super::{bad, load_design, parse_list, print_json, DistanceSolverArg, TiltArg, WorkspaceArgs};
+
+/// The settings from the command line, validated (messages name the flags).
+fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
+    let spins = match &a.spin_search {
+        Some(s) => parse_list("spin-search", s, s.split(',').count()).map_err(bad)?,
+        None => Vec::new(),
+    };
+    let settings = WorkspaceSettings {
+        grid_step: a.grid_step,
+        theta_max_deg: a.theta_max,
+        theta_step_deg: a.theta_step,
+        azimuths: a.azimuths,
+        strut_diameter: a.strut_diameter,
+        distance_solver: match a.distance_solver {
+            DistanceSolverArg::ClosedForm => DistanceSolver::ClosedForm,
+            DistanceSolverArg::Clarabel => DistanceSolver::Clarabel,
+        },
+        spin_search_deg: spins,
+        tilt: match a.tilt {
+            TiltArg::Rpy => Tilt::Rpy,
+            TiltArg::AxisAngle => Tilt::AxisAngle,
+        },
+        condition: a.condition,
+        max_condition: a.max_condition,
+    };
+    settings
+        .validate()
+        .map_err(|e| bad(e.to_string().replace('`', "`--").replace('_', "-")))?;
+    Ok(settings)
+}
+
+/// The section plane from `--section x=V`.
+fn section(a: &WorkspaceArgs) -> Result<(char, f64)> {
+    let parsed = a.section.split_once('=').and_then(|(ax, v)| {
+        let ax = ax.trim();
+        let v = v.trim().parse::<f64>().ok().filter(|v| v.is_finite())?;
+        matches!(ax, "x" | "y" | "z").then(|| (ax.chars().next().unwrap_or('x'), v))
+    });
+    parsed.ok_or_else(|| {
+        bad(format!(
+            "invalid value for `--section`: {:?} (allowed: x=V, y=V or z=V with a finite V)",
+            a.section
+        ))
+    })
+}
+
+/// An indicatif bar on stderr when it is a terminal, else `None`.
+fn points_bar() -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(0);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points {per_sec} ETA {eta}")
+    {
+        b.set_style(style);
+    }
+    Some(b)
+}
+
+pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
+    let (name, design) = load_design(&a.source)?;
+    let settings = settings(a)?;
+    let (axis, value) = section(a)?;
+    if let Some(n) = a.threads {
+        if n == 0 {
+            return Err(bad("invalid value for `--threads`: 0 (allowed: 1 or more)"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .ok();
+    }
+    let t0 = std::time::Instant::now();
+    let summary = evaluate(a, &name, &design, &settings, (axis, value))?;
+    let secs = t0.elapsed().as_secs_f64();
+    if a.json {
+        return print_json(&summary_json(&name, &summary, secs));
+    }
+    print_summary(&name, &design, &settings, &summary, secs);
+    Ok(())
+}
+
+/// Evaluates the workspace, streaming slabs into the points file and the
+/// pictures when asked for.
+fn evaluate(
+    a: &WorkspaceArgs,
+    name: &str,
+    design: &Design,
+    settings: &WorkspaceSettings,
+    (axis, value): (char, f64),
+) -> Result<WorkspaceSummary> {
+    let ev = Evaluator::new(design, settings)?;
+    let mut writer = match &a.points {
+        Some(p) => {
+            let meta = vec![
+                ("stewart_version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+                ("design".to_string(), name.to_string()),
+                ("grid_step".to_string(), settings.grid_step.to_string()),
+            ];
+            let w = PointsWriter::create(p, ev.grid(), ev.cone().rings_deg.clone(), &meta)
+                .map_err(|e| Error::Table {
+                    path: p.clone(),
+                    message: e.to_string(),
+                })?;
+            Some((w, p))
+        }
+        None => None,
+    };
+    let mut pics = a
+        .pictures
+        .as_ref()
+        .map(|_| WorkspacePictures::new(ev.grid(), axis, value));
+    let bar = points_bar();
+    let summary = stewart::workspace::evaluate(
+        design,
+        settings,
+        |slab| {
+            if let Some(p) = pics.as_mut() {
+                p.push(slab);
+            }
+            if let Some((w, _)) = writer.as_mut() {
+                w.push(slab)
+                    .map_err(|e| Error::Internal(format!("writing points: {e}")))?;
+            }
+            Ok(())
+        },
+        |done, total| {
+            if let Some(b) = &bar {
+                b.set_length(total);
+                b.set_position(done);
+            }
+        },
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some((w, p)) = writer {
+        w.finish().map_err(|e| Error::Table {
+            path: p.clone(),
+            message: e.to_string(),
+        })?;
+    }
+    if let (Some(p), Some(dir)) = (pics, &a.pictures) {
+        let files = p
+            .finish(dir, design, &summary, name)
+            .map_err(|e| Error::Table {
+                path: dir.clone(),
+                message: format!("drawing the pictures: {e}"),
+            })?;
+        eprintln!("{} picture files in {}", files.len(), dir.display());
+    }
+    Ok(summary)
+}
+
+fn summary_json(name: &str, s: &WorkspaceSummary, secs: f64) -> serde_json::Value {
+    let levels: Vec<_> = s
+        .rings_deg
+        .iter()
+        .zip(&s.volumes)
+        .map(|(t, v)| json!({"theta_deg": t, "volume": v}))
+        .collect();
+    json!({
+        "design": name,
+        "volume": s.volume,
+        "levels": levels,
+        "grid_points": s.grid_points,
+        "seconds": secs,
+        "condition": s.condition.map(|c| json!({"min": c[0], "median": c[1], "max": c[2]})),
+    })
+}
+
+fn print_summary(
+    name: &str,
+    design: &Design,
+    settings: &WorkspaceSettings,
+    s: &WorkspaceSummary,
+    secs: f64,
+) {
+    println!(
+        "{name} ({}): workspace on a grid of step {}",
+        design.model_name(),
+        settings.grid_step
+    );
+    println!("{:>10} {:>14} {:>12}", "theta_deg", "volume", "points");
+    for ((t, v), c) in s.rings_deg.iter().zip(&s.volumes).zip(&s.counts) {
+        println!("{t:>10} {v:>14} {c:>12}");
+    }
+    println!("V = {} (ϑmax = {}°)", s.volume, settings.theta_max_deg);
+    if let Some(c) = s.condition {
+        println!(
+            "condition number at the vertical direction: min {:.3}, median {:.3}, max {:.3}",
+            c[0], c[1], c[2]
+        );
+    }
+    println!(
+        "{} grid points in {secs:.3} s ({:.2} M points/s)",
+        s.grid_points,
+        s.grid_points as f64 / secs / 1e6
+    );
+}

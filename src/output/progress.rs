@@ -1,0 +1,190 @@
+//! Two observers of a study run ([`Progress`]): a terminal bar (indicatif)
+//! and plain log lines for cluster logs. Both write to stderr only.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use crate::study::runner::Progress;
+
+/// Counts shared by both observers.
+struct Counts {
+    t0: Instant,
+    total: AtomicU64,
+    done: AtomicU64,
+    work: AtomicU64,
+    labels: Mutex<(String, String)>,
+}
+
+impl Counts {
+    fn new() -> Self {
+        Self {
+            t0: Instant::now(),
+            total: AtomicU64::new(0),
+            done: AtomicU64::new(0),
+            work: AtomicU64::new(0),
+            labels: Mutex::new((String::new(), String::new())),
+        }
+    }
+
+    fn start(&self, unit: &str, work: &str, total: u64, done: u64) {
+        self.total.store(total, Ordering::Relaxed);
+        self.done.store(done, Ordering::Relaxed);
+        if let Ok(mut l) = self.labels.lock() {
+            *l = (unit.to_string(), work.to_string());
+        }
+    }
+
+    fn secs(&self) -> f64 {
+        self.t0.elapsed().as_secs_f64().max(1e-9)
+    }
+
+    /// `1.23 M points/s` (or `k`/plain units for slower work).
+    fn rate(&self) -> String {
+        let r = self.work.load(Ordering::Relaxed) as f64 / self.secs();
+        let work = self.labels.lock().map(|l| l.1.clone()).unwrap_or_default();
+        if r >= 1e6 {
+            format!("{:.2} M {work}/s", r / 1e6)
+        } else if r >= 1e3 {
+            format!("{:.1} k {work}/s", r / 1e3)
+        } else {
+            format!("{r:.0} {work}/s")
+        }
+    }
+}
+
+/// A bar on stderr: units done of the total, work rate and ETA.
+pub struct BarProgress {
+    bar: indicatif::ProgressBar,
+    counts: Counts,
+    last_ms: AtomicU64,
+}
+
+impl BarProgress {
+    /// A bar (drawn only where stderr is a terminal).
+    pub fn new() -> Self {
+        Self {
+            bar: indicatif::ProgressBar::new(0),
+            counts: Counts::new(),
+            last_ms: AtomicU64::new(0),
+        }
+    }
+}
+
+impl Default for BarProgress {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Progress for BarProgress {
+    fn start(&self, unit: &str, work: &str, total: u64, done: u64) {
+        self.counts.start(unit, work, total, done);
+        let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} ETA {{eta}}");
+        if let Ok(st) = indicatif::ProgressStyle::with_template(&template) {
+            self.bar.set_style(st);
+        }
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+    }
+
+    fn work(&self, n: u64) {
+        self.counts.work.fetch_add(n, Ordering::Relaxed);
+        let ms = self.counts.t0.elapsed().as_millis() as u64;
+        let last = self.last_ms.load(Ordering::Relaxed);
+        if ms >= last + 200
+            && self
+                .last_ms
+                .compare_exchange(last, ms, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+        {
+            self.bar.set_message(self.counts.rate());
+        }
+    }
+
+    fn unit_done(&self) {
+        self.counts.done.fetch_add(1, Ordering::Relaxed);
+        self.bar.inc(1);
+    }
+
+    fn note(&self, message: &str) {
+        self.bar.suspend(|| eprintln!("note: {message}"));
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// Plain lines on stderr, one at the start, one every `every` and one at
+/// the end: `progress: 12/40 designs, 3.10 M points/s, 31 s elapsed, ETA 72 s`.
+pub struct LogProgress {
+    counts: Counts,
+    every: Duration,
+    last_ms: AtomicU64,
+}
+
+impl LogProgress {
+    /// Lines every `every` (30 s suits a cluster log).
+    pub fn new(every: Duration) -> Self {
+        Self {
+            counts: Counts::new(),
+            every,
+            last_ms: AtomicU64::new(0),
+        }
+    }
+
+    fn line(&self) {
+        let c = &self.counts;
+        let (done, total) = (c.done.load(Ordering::Relaxed), c.total.load(Ordering::Relaxed));
+        let unit = c.labels.lock().map(|l| l.0.clone()).unwrap_or_default();
+        let secs = c.secs();
+        let eta = if done > 0 {
+            format!("{:.0} s", secs / done as f64 * total.saturating_sub(done) as f64)
+        } else {
+            "unknown".into()
+        };
+        eprintln!(
+            "progress: {done}/{total} {unit}, {}, {secs:.0} s elapsed, ETA {eta}",
+            c.rate()
+        );
+    }
+
+    fn maybe_line(&self) {
+        let ms = self.counts.t0.elapsed().as_millis() as u64;
+        let last = self.last_ms.load(Ordering::Relaxed);
+        if ms >= last + self.every.as_millis() as u64
+            && self
+                .last_ms
+                .compare_exchange(last, ms, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+        {
+            self.line();
+        }
+    }
+}
+
+impl Progress for LogProgress {
+    fn start(&self, unit: &str, work: &str, total: u64, done: u64) {
+        self.counts.start(unit, work, total, done);
+        self.line();
+    }
+
+    fn work(&self, n: u64) {
+        self.counts.work.fetch_add(n, Ordering::Relaxed);
+        self.maybe_line();
+    }
+
+    fn unit_done(&self) {
+        self.counts.done.fetch_add(1, Ordering::Relaxed);
+        self.maybe_line();
+    }
+
+    fn note(&self, message: &str) {
+        eprintln!("note: {message}");
+    }
+
+    fn finish(&self) {
+        self.line();
+    }
+}

@@ -1,0 +1,381 @@
+//! Tracking studies (paper §4, dynamic conditions): a work unit is one run,
+//! a design × trajectory × speed × formulation × method × predictor, in
+//! that order (the last fastest). Runs are evaluated one after the other so
+//! that their solve times are not disturbed by each other. Tables: one row
+//! per sample (`track_samples`) and one per run (`track_summary`);
+//! pictures: the error plots of each run and, with `modes_every`, the
+//! assembly-mode margin.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::fk::{FkSettings, Formulation, Method};
+use crate::geometry::Design;
+use crate::study::runner::{Kind, UnitContext};
+use crate::study::track_study::{modes_along, trajectory, ModesAlong, RunInfo, TrackSettings};
+use crate::study::Study;
+use crate::table::Table;
+use crate::track::{Predictor, TrackConfig, TrackSample, TrackSummary, Trajectory};
+
+/// The error columns of a tracking sample, in order.
+pub const ERROR_COLUMNS: [&str; 6] = [
+    "err_x",
+    "err_y",
+    "err_z",
+    "err_roll_deg",
+    "err_pitch_deg",
+    "err_yaw_deg",
+];
+
+/// One tracking run: what was run and what came of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackRun {
+    /// The run.
+    pub info: RunInfo,
+    /// Every sample.
+    pub samples: Vec<TrackSample>,
+    /// The run's summary.
+    pub summary: TrackSummary,
+    /// Assembly modes along the run (empty without `modes_every`).
+    pub modes: ModesAlong,
+}
+
+/// A run's place in the study: indices into the settings' lists.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    design: usize,
+    trajectory: usize,
+    speed: usize,
+    formulation: Formulation,
+    method: Method,
+    predictor: Predictor,
+}
+
+/// The tracking study kind.
+pub struct TrackKind {
+    settings: TrackSettings,
+    plans: Vec<Plan>,
+    /// Per design: base and platform joints (model 1 only).
+    joints: Vec<([Vector3<f64>; 6], [Vector3<f64>; 6])>,
+    /// The trajectories, loaded and checked (empty for [`TrackKind::plan`]).
+    trajectories: Vec<Trajectory>,
+    /// Assembly modes per design × trajectory × speed: they depend on the
+    /// true poses only, so the runs of one group share them.
+    modes: Mutex<HashMap<(usize, usize, usize), ModesAlong>>,
+}
+
+impl TrackKind {
+    /// The kind for a tracking study: every design is built and every
+    /// trajectory read and checked (files relative to `base_dir`) before any
+    /// work starts.
+    pub fn new(study: &Study, base_dir: &Path) -> Result<Self> {
+        let mut kind = Self::plan(study)?;
+        kind.trajectories = kind
+            .settings
+            .trajectories
+            .iter()
+            .map(|name| trajectory(name, base_dir))
+            .collect::<Result<_>>()?;
+        for t in &kind.trajectories {
+            for &speed in &kind.settings.speeds {
+                let mut cfg = TrackConfig::new(t.clone()).with_speed(speed);
+                cfg.period_s = kind.settings.period_s;
+                cfg.sample_count()?;
+            }
+        }
+        Ok(kind)
+    }
+
+    /// The runs of a tracking study, without reading its trajectories (for
+    /// tables and pictures of finished runs, e.g. a merge).
+    pub fn plan(study: &Study) -> Result<Self> {
+        let settings = study.file.track.clone().unwrap_or_default();
+        settings.validate()?;
+        let joints = study
+            .designs
+            .iter()
+            .map(|d| match d.spec.build(None)? {
+                Design::Stewart(s) => Ok((s.base, s.platform)),
+                Design::Guideway(_) => Err(Error::invalid(
+                    "design.model",
+                    "guideway",
+                    "stewart: a tracking study needs fixed base joints",
+                )),
+            })
+            .collect::<Result<_>>()?;
+        let mut plans = Vec::new();
+        for design in 0..study.designs.len() {
+            for trajectory in 0..settings.trajectories.len() {
+                for speed in 0..settings.speeds.len() {
+                    for &formulation in &settings.formulations {
+                        for &method in &settings.methods {
+                            for &predictor in &settings.predictors {
+                                plans.push(Plan {
+                                    design,
+                                    trajectory,
+                                    speed,
+                                    formulation,
+                                    method,
+                                    predictor,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            settings,
+            plans,
+            joints,
+            trajectories: Vec::new(),
+            modes: Mutex::new(HashMap::new()),
+        })
+    }
+
+    /// The modes of a run's group, computed by its first run.
+    fn modes(&self, p: &Plan, cfg: &TrackConfig, samples: &[TrackSample]) -> Result<ModesAlong> {
+        let key = (p.design, p.trajectory, p.speed);
+        let poisoned = || Error::Internal("the modes cache lock is poisoned".into());
+        if let Some(m) = self.modes.lock().map_err(|_| poisoned())?.get(&key) {
+            return Ok(m.clone());
+        }
+        let (base, platform) = &self.joints[p.design];
+        let m = modes_along(base, platform, cfg, samples, self.settings.modes_every)?;
+        self.modes
+            .lock()
+            .map_err(|_| poisoned())?
+            .insert(key, m.clone());
+        Ok(m)
+    }
+}
+
+impl Kind for TrackKind {
+    type Row = TrackRun;
+
+    fn name(&self) -> &'static str {
+        "track"
+    }
+
+    fn unit_count(&self) -> usize {
+        self.plans.len()
+    }
+
+    fn labels(&self) -> (&'static str, &'static str) {
+        ("runs", "samples")
+    }
+
+    fn parallel_units(&self) -> bool {
+        false
+    }
+
+    fn evaluate(&self, unit: usize, ctx: &UnitContext) -> Result<Vec<TrackRun>> {
+        let p = self.plans[unit];
+        let traj = self.trajectories.get(p.trajectory).ok_or_else(|| {
+            Error::Internal("tracking runs evaluated without their trajectories".into())
+        })?;
+        let speed = self.settings.speeds[p.speed];
+        let cfg = TrackConfig {
+            trajectory: traj.clone(),
+            speed,
+            period_s: self.settings.period_s,
+            formulation: p.formulation,
+            method: p.method,
+            predictor: p.predictor,
+            settings: FkSettings::for_method(p.method),
+        };
+        let (base, platform) = &self.joints[p.design];
+        let (samples, summary) = crate::track::run(base, platform, &cfg)
+            .map_err(|e| Error::Unsupported(format!("tracking run {unit}: {e}")))?;
+        ctx.work(samples.len() as u64);
+        let modes = self.modes(&p, &cfg, &samples)?;
+        let info = RunInfo {
+            run_id: unit,
+            design_id: p.design,
+            trajectory: self.settings.trajectories[p.trajectory].clone(),
+            speed,
+            formulation: p.formulation,
+            method: p.method,
+            predictor: p.predictor,
+        };
+        Ok(vec![TrackRun {
+            info,
+            samples,
+            summary,
+            modes,
+        }])
+    }
+
+    fn tables(&self, runs: &[TrackRun]) -> Vec<Table> {
+        vec![samples_table(runs), summary_table(runs)]
+    }
+
+    fn pictures(
+        &self,
+        runs: &[TrackRun],
+        _: &[Table],
+        dir: &Path,
+        _partial: bool,
+    ) -> Result<Vec<PathBuf>> {
+        let pdir = dir.join("pictures");
+        let mut files = Vec::new();
+        for r in runs {
+            files.extend(crate::output::pictures::track_run_plots(
+                &pdir,
+                r,
+                self.settings.period_s,
+            )?);
+        }
+        Ok(files)
+    }
+
+    fn summary(&self, runs: &[TrackRun]) -> String {
+        use std::fmt::Write;
+        let mut out = format!(
+            "{:>4} {:>5} {:>5} {:>4} {:>8} {:<9} {:>10} {:>10} {:>7} {:>8} {:>8} {:>8}\n",
+            "run", "traj", "speed", "form", "method", "predictor", "max_pos", "max_ang°", "mean_it",
+            "med_ns", "p99_ns", "switches"
+        );
+        for r in runs {
+            let (info, s) = (&r.info, &r.summary);
+            let (mp, ma) = max_errors(s);
+            let _ = writeln!(
+                out,
+                "{:>4} {:>5} {:>5} {:>4} {:>8} {:<9} {:>10.2e} {:>10.2e} {:>7.2} {:>8} {:>8} {:>8}",
+                info.run_id,
+                info.trajectory,
+                info.speed,
+                info.formulation.name(),
+                info.method.name(),
+                info.predictor.name(),
+                mp,
+                ma,
+                s.mean_iterations,
+                s.median_solve_ns,
+                s.p99_solve_ns,
+                s.branch_switches
+            );
+        }
+        out
+    }
+}
+
+/// A run's largest position error and largest angle error (degrees).
+pub fn max_errors(s: &TrackSummary) -> (f64, f64) {
+    (
+        s.max_error[..3].iter().cloned().fold(0.0, f64::max),
+        s.max_error[3..].iter().cloned().fold(0.0, f64::max),
+    )
+}
+
+/// The title of a run's plots.
+pub fn run_title(info: &RunInfo) -> String {
+    format!(
+        "movement {}, ×{}, {} + {}, predictor {}",
+        info.trajectory,
+        info.speed,
+        info.method.name().to_uppercase(),
+        info.formulation.name().to_uppercase(),
+        info.predictor.name()
+    )
+}
+
+/// The run-description columns shared by both tables.
+fn info_columns<'r>(t: &mut Table, infos: impl Iterator<Item = &'r RunInfo> + Clone) {
+    t.col("run_id", infos.clone().map(|i| i.run_id));
+    t.col("design_id", infos.clone().map(|i| i.design_id));
+    t.col("trajectory", infos.clone().map(|i| i.trajectory.as_str()));
+    t.col("speed", infos.clone().map(|i| i.speed));
+    t.col("formulation", infos.clone().map(|i| i.formulation.name()));
+    t.col("method", infos.clone().map(|i| i.method.name()));
+    t.col("predictor", infos.map(|i| i.predictor.name()));
+}
+
+/// `track_samples`: one row per sample of every run.
+fn samples_table(runs: &[TrackRun]) -> Table {
+    let samples = || runs.iter().flat_map(|r| r.samples.iter());
+    let mut t = Table::new("track_samples");
+    info_columns(
+        &mut t,
+        runs.iter().flat_map(|r| std::iter::repeat_n(&r.info, r.samples.len())),
+    );
+    t.col("t", samples().map(|s| s.t));
+    t.col("iterations", samples().map(|s| s.iterations));
+    t.col("objective", samples().map(|s| s.objective));
+    t.col("converged", samples().map(|s| s.converged));
+    t.col("off_branch", samples().map(|s| s.off_branch));
+    for (k, name) in ERROR_COLUMNS.iter().enumerate() {
+        t.col(*name, samples().map(|s| s.error[k]));
+    }
+    t.col("solve_ns", samples().map(|s| s.solve_ns));
+    // The modes, at the samples where they were computed.
+    let mut real = Vec::new();
+    let mut margin = Vec::new();
+    for r in runs {
+        let mut at = vec![None; r.samples.len()];
+        for (k, &i) in r.modes.index.iter().enumerate() {
+            at[i] = Some((r.modes.real[k] as u32, r.modes.margin[k]));
+        }
+        real.extend(at.iter().map(|m| m.map(|m| m.0)));
+        margin.extend(at.iter().map(|m| m.and_then(|m| m.1)));
+    }
+    t.col("real_modes", real);
+    t.col("mode_margin", margin);
+    t
+}
+
+/// `track_summary`: one row per run.
+fn summary_table(runs: &[TrackRun]) -> Table {
+    let s = || runs.iter().map(|r| &r.summary);
+    let mut t = Table::new("track_summary");
+    info_columns(&mut t, runs.iter().map(|r| &r.info));
+    t.col("samples", s().map(|s| s.samples));
+    t.col("converged_samples", s().map(|s| s.converged));
+    for (k, name) in ERROR_COLUMNS.iter().enumerate() {
+        t.col(format!("max_{name}"), s().map(|s| s.max_error[k]));
+    }
+    t.col("mean_iterations", s().map(|s| s.mean_iterations));
+    t.col("max_iterations", s().map(|s| s.max_iterations));
+    t.col("median_solve_ns", s().map(|s| s.median_solve_ns));
+    t.col("p99_solve_ns", s().map(|s| s.p99_solve_ns));
+    t.col("branch_switches", s().map(|s| s.branch_switches));
+    t.col("off_branch_samples", s().map(|s| s.off_branch_samples));
+    t.col(
+        "mode_count_changes",
+        runs.iter().map(|r| {
+            r.modes
+                .changes
+                .iter()
+                .map(|(t, a, b)| format!("t={t:.3}: {a}→{b}"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        }),
+    );
+    t.col(
+        "min_mode_margin",
+        runs.iter()
+            .map(|r| r.modes.margin.iter().flatten().cloned().reduce(f64::min)),
+    );
+    t.col(
+        "switches",
+        s().map(|s| {
+            s.switches
+                .iter()
+                .map(|w| {
+                    let p = w.true_pose;
+                    format!(
+                        "t={:.3} at ({:.4}, {:.4}, {:.4}, {:.3}°, {:.3}°, {:.3}°)",
+                        w.t, p.x, p.y, p.z, p.roll, p.pitch, p.yaw
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        }),
+    );
+    t
+}

@@ -1,0 +1,353 @@
+//! Workspace studies (paper §6): one work unit per design, one tidy row
+//! per design (volumes per ϑ level, limiting constraints, conditioning),
+//! with the section pictures of each design and the sweep plots.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::constraints::Failure;
+use crate::error::{Error, Result};
+use crate::study::runner::{Kind, UnitContext};
+use crate::study::{DesignPoint, Model, Study};
+use crate::table::Table;
+use crate::workspace::{evaluate, Cone, WorkspaceSettings};
+
+/// The parameter columns of each model, in table order.
+pub fn param_columns(model: Model) -> &'static [&'static str] {
+    match model {
+        Model::Stewart => &[
+            "r1",
+            "r2",
+            "phi_deg",
+            "theta_deg",
+            "lmin",
+            "lmax",
+            "psi_deg",
+            "l_tool",
+        ],
+        Model::Guideway => &[
+            "d",
+            "r11",
+            "r12",
+            "h",
+            "r2",
+            "l",
+            "theta_deg",
+            "psi_deg",
+            "l_tool",
+            "platform_offset_deg",
+        ],
+    }
+}
+
+/// One design's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignRow {
+    /// Position in expansion order.
+    pub design_id: usize,
+    /// Design name.
+    pub name: String,
+    /// `stewart` or `guideway`.
+    pub model: String,
+    /// The model's parameters (see [`param_columns`]); `None` for explicit designs.
+    pub params: Vec<Option<f64>>,
+    /// Joint-axis convention.
+    pub joint_axis: String,
+    /// V(ϑ_k) per ring (empty on error).
+    pub volumes: Vec<f64>,
+    /// V(ϑmax).
+    pub volume: Option<f64>,
+    /// Grid nodes evaluated.
+    pub grid_points: u64,
+    /// Grid points below ϑmax by first failed constraint (index = failure code).
+    pub limits: [u64; 7],
+    /// Lowest full-level workspace point.
+    pub lowest_point: Option<[f64; 3]>,
+    /// Condition number over the workspace: min, median, max (when computed).
+    #[serde(default)]
+    pub condition: Option<[f64; 3]>,
+    /// `ok` or `error`.
+    pub status: String,
+    /// The error, when `status` is `error`.
+    pub error: Option<String>,
+    /// Wall time of the evaluation, seconds.
+    pub eval_seconds: f64,
+}
+
+/// Evaluates one design of a workspace study. Never panics on a bad
+/// design: the error becomes the row's `error`. Every slab is shown to
+/// `on_slab` (e.g. to draw pictures); the built design and the evaluation
+/// summary are returned with the row when the evaluation succeeded.
+pub fn workspace_row(
+    point: &DesignPoint,
+    settings: &WorkspaceSettings,
+    points_done: &dyn Fn(u64),
+    on_slab: &mut dyn FnMut(&crate::workspace::Slab),
+) -> (
+    DesignRow,
+    Option<(crate::geometry::Design, crate::workspace::WorkspaceSummary)>,
+) {
+    let t0 = std::time::Instant::now();
+    let spec = &point.spec;
+    let filled = spec.resolved();
+    let model = filled.model.unwrap_or(Model::Stewart);
+    let params = param_columns(model)
+        .iter()
+        .map(|k| match (*k, filled.get(k)) {
+            ("platform_offset_deg", None) if filled.guideway_start.is_none() => Some(60.0),
+            (_, v) => v,
+        })
+        .collect();
+    let joint_axis = match &spec.joint_axis {
+        None => "home-strut".to_string(),
+        Some(crate::study::design::JointAxisSpec::Named(n)) => n.clone(),
+        Some(crate::study::design::JointAxisSpec::Explicit { .. }) => "explicit".to_string(),
+    };
+    let mut row = DesignRow {
+        design_id: point.design_id,
+        name: spec.display_name(),
+        model: match model {
+            Model::Stewart => "stewart".into(),
+            Model::Guideway => "guideway".into(),
+        },
+        params,
+        joint_axis,
+        volumes: Vec::new(),
+        volume: None,
+        grid_points: 0,
+        limits: [0; 7],
+        lowest_point: None,
+        condition: None,
+        status: "ok".into(),
+        error: None,
+        eval_seconds: 0.0,
+    };
+    let result = spec.build(None).and_then(|design| {
+        evaluate(
+            &design,
+            settings,
+            |s| {
+                points_done(s.levels.len() as u64);
+                on_slab(s);
+                Ok(())
+            },
+            |_, _| {},
+        )
+        .map(|s| (design, s))
+    });
+    let extra = match result {
+        Ok((design, s)) => {
+            row.volumes = s.volumes.clone();
+            row.volume = Some(s.volume);
+            row.grid_points = s.grid_points;
+            row.limits = s.failure_counts;
+            row.lowest_point = s.lowest_point;
+            row.condition = s.condition;
+            Some((design, s))
+        }
+        Err(e) => {
+            row.status = "error".into();
+            row.error = Some(e.to_string());
+            None
+        }
+    };
+    row.eval_seconds = t0.elapsed().as_secs_f64();
+    (row, extra)
+}
+
+/// Column name of the volume at ring angle `deg`: `volume_theta_5_deg`,
+/// `volume_theta_2p5_deg`.
+pub fn volume_column(deg: f64) -> String {
+    let s = format!("{deg}");
+    format!("volume_theta_{}_deg", s.replace('.', "p"))
+}
+
+/// Column name of a limiting-constraint count.
+pub fn limit_column(f: Failure) -> String {
+    format!("limit_{}", f.name())
+}
+
+/// The workspace study kind.
+pub struct WorkspaceKind<'a> {
+    study: &'a Study,
+    settings: WorkspaceSettings,
+    rings_deg: Vec<f64>,
+    model: Model,
+}
+
+impl<'a> WorkspaceKind<'a> {
+    /// The kind for a workspace study.
+    pub fn new(study: &'a Study) -> Result<Self> {
+        let settings = study.workspace_settings();
+        settings.validate()?;
+        let rings_deg = Cone::new(
+            settings.theta_max_deg,
+            settings.theta_step_deg,
+            1,
+            settings.tilt,
+            &[],
+        )
+        .rings_deg;
+        let model = study
+            .designs
+            .first()
+            .and_then(|d| d.spec.resolved().model)
+            .unwrap_or(Model::Stewart);
+        Ok(Self {
+            study,
+            settings,
+            rings_deg,
+            model,
+        })
+    }
+
+    /// Evaluates one design, drawing its section pictures into `pictures`.
+    fn design_row(&self, d: &DesignPoint, ctx: &UnitContext) -> Result<DesignRow> {
+        let out = &self.study.file.output;
+        let mut pics = None;
+        let (row, extra) = workspace_row(d, &self.settings, &|n| ctx.work(n), &mut |slab| {
+            let Some(_) = ctx.pictures_dir else { return };
+            let p = pics.get_or_insert_with(|| {
+                let grid = d
+                    .spec
+                    .build(None)
+                    .ok()
+                    .and_then(|des| crate::workspace::Evaluator::new(&des, &self.settings).ok())
+                    .map(|e| e.grid());
+                grid.map(|g| {
+                    crate::output::pictures::WorkspacePictures::new(
+                        g,
+                        out.section_axis,
+                        out.section_value,
+                    )
+                })
+            });
+            if let Some(p) = p {
+                p.push(slab);
+            }
+        });
+        if let (Some(Some(p)), Some((design, summary)), Some(dir)) = (pics, extra, ctx.pictures_dir)
+        {
+            let pdir = dir.join(format!("design_{}", d.design_id));
+            p.finish(&pdir, &design, &summary, &row.name)
+                .map_err(|e| Error::Table {
+                    path: pdir.clone(),
+                    message: format!("drawing the pictures: {e}"),
+                })?;
+        }
+        Ok(row)
+    }
+}
+
+impl Kind for WorkspaceKind<'_> {
+    type Row = DesignRow;
+
+    fn name(&self) -> &'static str {
+        "workspace"
+    }
+
+    fn unit_count(&self) -> usize {
+        self.study.designs.len()
+    }
+
+    fn labels(&self) -> (&'static str, &'static str) {
+        ("designs", "points")
+    }
+
+    fn evaluate(&self, unit: usize, ctx: &UnitContext) -> Result<Vec<DesignRow>> {
+        Ok(vec![self.design_row(&self.study.designs[unit], ctx)?])
+    }
+
+    fn failed(&self, row: &DesignRow) -> bool {
+        row.status != "ok"
+    }
+
+    fn tables(&self, rows: &[DesignRow]) -> Vec<Table> {
+        vec![design_table(rows, self.model, &self.rings_deg)]
+    }
+
+    fn pictures(
+        &self,
+        _rows: &[DesignRow],
+        tables: &[Table],
+        dir: &Path,
+        partial: bool,
+    ) -> Result<Vec<PathBuf>> {
+        let keys = self.study.swept_keys();
+        if partial || keys.is_empty() {
+            return Ok(Vec::new());
+        }
+        let plot_error = |e: polars::prelude::PolarsError| Error::Table {
+            path: dir.to_path_buf(),
+            message: format!("drawing the sweep plots: {e}"),
+        };
+        let df = crate::output::tables::frame(&tables[0]).map_err(plot_error)?;
+        crate::output::pictures::sweep_plots(dir, &df, &keys).map_err(plot_error)
+    }
+
+    fn summary(&self, rows: &[DesignRow]) -> String {
+        use std::fmt::Write;
+        let keys = self.study.swept_keys();
+        let mut s = format!("{:>9}", "design_id");
+        for k in &keys {
+            let _ = write!(s, " {k:>12}");
+        }
+        let _ = writeln!(s, " {:>12} {:>8}", "volume", "status");
+        for r in rows {
+            let _ = write!(s, "{:>9}", r.design_id);
+            for (_, v) in &self.study.designs[r.design_id].values {
+                let _ = write!(s, " {v:>12}");
+            }
+            let _ = match (&r.volume, &r.error) {
+                (Some(v), _) => writeln!(s, " {v:>12} {:>8}", r.status),
+                (None, e) => writeln!(
+                    s,
+                    " {:>12} {:>8} {}",
+                    "-",
+                    r.status,
+                    e.as_deref().unwrap_or_default()
+                ),
+            };
+        }
+        s
+    }
+}
+
+/// The tidy per-design table `designs`. `rings_deg` names the volume columns.
+pub fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) -> Table {
+    let mut t = Table::new("designs");
+    t.col("design_id", rows.iter().map(|r| r.design_id));
+    t.col("name", rows.iter().map(|r| r.name.as_str()));
+    t.col("model", rows.iter().map(|r| r.model.as_str()));
+    for (c, key) in param_columns(model).iter().enumerate() {
+        t.col(*key, rows.iter().map(|r| r.params.get(c).copied().flatten()));
+    }
+    t.col("joint_axis", rows.iter().map(|r| r.joint_axis.as_str()));
+    t.col("volume", rows.iter().map(|r| r.volume));
+    for (k, deg) in rings_deg.iter().enumerate() {
+        t.col(volume_column(*deg), rows.iter().map(|r| r.volumes.get(k).copied()));
+    }
+    t.col("grid_points", rows.iter().map(|r| r.grid_points));
+    for f in Failure::ALL {
+        let name = if f == Failure::None {
+            "points_full".to_string()
+        } else {
+            limit_column(f)
+        };
+        t.col(name, rows.iter().map(|r| r.limits[f as usize]));
+    }
+    for (c, name) in ["lowest_x", "lowest_y", "lowest_z"].iter().enumerate() {
+        t.col(*name, rows.iter().map(|r| r.lowest_point.map(|p| p[c])));
+    }
+    for (c, name) in ["condition_min", "condition_median", "condition_max"]
+        .iter()
+        .enumerate()
+    {
+        t.col(*name, rows.iter().map(|r| r.condition.map(|p| p[c])));
+    }
+    t.col("status", rows.iter().map(|r| r.status.as_str()));
+    t.col("error", rows.iter().map(|r| r.error.clone()));
+    t.col("eval_seconds", rows.iter().map(|r| r.eval_seconds));
+    t
+}

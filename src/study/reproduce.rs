@@ -1,0 +1,121 @@
+//! The paper's studies, embedded, and the comparison of their results with
+//! the paper's figures: Table 1 and Table 2 volumes (§6) and the tracking
+//! errors of movements A and B (§4, Figs. 2–5).
+
+use std::path::Path;
+
+use super::kinds::track::{max_errors, TrackKind, TrackRun};
+use super::kinds::workspace::WorkspaceKind;
+use super::runner::{run_kind, Progress, RunOptions};
+use super::Study;
+use crate::error::{Error, Result};
+
+/// The embedded paper studies: (file name, text).
+pub const PAPER_STUDIES: [(&str, &str); 5] = [
+    ("table1.yaml", include_str!("../../studies/table1.yaml")),
+    ("table2.yaml", include_str!("../../studies/table2.yaml")),
+    ("track_A.yaml", include_str!("../../studies/track_A.yaml")),
+    ("track_B.yaml", include_str!("../../studies/track_B.yaml")),
+    ("track_B_accel.yaml", include_str!("../../studies/track_B_accel.yaml")),
+];
+
+/// The published volumes: Table 1 (model 1) and Table 2 (model 2).
+const PAPER_VOLUMES: [(&str, f64); 2] = [("Table 1: volume V", 30099.0), ("Table 2: volume V", 108060.0)];
+
+/// One line of the comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// The figure or table.
+    pub figure: String,
+    /// What the paper reports.
+    pub paper: String,
+    /// What we get.
+    pub ours: String,
+    /// How they compare.
+    pub verdict: String,
+}
+
+fn embedded(i: usize) -> Result<Study> {
+    let (name, text) = PAPER_STUDIES[i];
+    Study::from_yaml(text).map_err(|e| Error::Internal(format!("embedded study {name}: {e}")))
+}
+
+/// Runs the embedded studies into `out/NAME` and compares them with the paper.
+pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>> {
+    let mut lines = Vec::new();
+    for (i, (label, paper)) in PAPER_VOLUMES.iter().enumerate() {
+        let study = embedded(i)?;
+        let opts = RunOptions {
+            out: Some(out.join(&study.file.name)),
+            ..RunOptions::default()
+        };
+        let (_, rows) = run_kind(&WorkspaceKind::new(&study)?, &study, &opts, progress)?;
+        let ours = rows.first().and_then(|r| r.volume).unwrap_or(f64::NAN);
+        lines.push(Comparison {
+            figure: (*label).into(),
+            paper: format!("{paper}"),
+            ours: format!("{ours}"),
+            verdict: format!("{:+.1} %", 100.0 * (ours - paper) / paper),
+        });
+    }
+    for i in 2..PAPER_STUDIES.len() {
+        let study = embedded(i)?;
+        let opts = RunOptions {
+            out: Some(out.join(PAPER_STUDIES[i].0.trim_end_matches(".yaml"))),
+            ..RunOptions::default()
+        };
+        let kind = TrackKind::new(&study, Path::new("."))?;
+        let (_, runs) = run_kind(&kind, &study, &opts, progress)?;
+        lines.extend(runs.iter().filter_map(track_comparison));
+    }
+    Ok(lines)
+}
+
+/// The paper's statement for a tracking run, and ours.
+fn track_comparison(run: &TrackRun) -> Option<Comparison> {
+    let (info, s) = (&run.info, &run.summary);
+    let (p, ang) = max_errors(s);
+    let worst = p.max(ang);
+    let (figure, paper, ok) = match (info.trajectory.as_str(), info.predictor.name(), info.speed) {
+        ("A", "none", _) => (
+            "movement A, NR+F3: max abs error".to_string(),
+            "≤ 1e-12",
+            worst <= 1e-12,
+        ),
+        ("B", "none", k) if k == 1.0 => (
+            "movement B, NR+F3, no predictor".to_string(),
+            "may follow an equivalent trajectory",
+            true,
+        ),
+        ("B", "none", _) => return None,
+        ("B", pred, k) if k < 8.0 => (
+            format!("movement B ×{k}, predictor {pred}"),
+            "< 1e-11, right branch",
+            worst < 1e-11 && s.branch_switches == 0,
+        ),
+        ("B", pred, k) => (
+            format!("movement B ×{k}, predictor {pred}"),
+            "significant errors, right branch",
+            s.branch_switches == 0,
+        ),
+        _ => return None,
+    };
+    let verdict = match (info.predictor.name(), info.speed) {
+        ("none", _) if info.trajectory == "B" => match s.switches.first() {
+            None => "no switch on this design".to_string(),
+            Some(w) => format!("switches at t = {:.3} s", w.t),
+        },
+        (_, k) if k >= 8.0 && worst < 1e-11 => "right branch; errors stay small".to_string(),
+        _ if ok => "agrees".to_string(),
+        _ => "differs".to_string(),
+    };
+    Some(Comparison {
+        figure,
+        paper: paper.into(),
+        ours: format!(
+            "pos {p:.1e}, angle {ang:.1e}°, {} switches",
+            s.branch_switches
+        ),
+        verdict,
+    })
+}

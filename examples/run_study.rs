@@ -67,11 +67,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         report.elapsed_s,
         report.dir.display()
     );
-    let df = ParquetReader::new(std::fs::File::open(report.dir.join("designs.parquet"))?).finish()?;
+    let df =
+        ParquetReader::new(std::fs::File::open(report.dir.join("designs.parquet"))?).finish()?;
     let best = df.sort(
         ["volume"],
         SortMultipleOptions::default().with_order_descending(true),
     )?;
-    println!("{}", best.select(["design_id", "r2", "phi_deg", "volume"])?.head(Some(3)));
+    println!(
+        "{}",
+        best.select(["design_id", "r2", "phi_deg", "volume"])?
+            .head(Some(3))
+    );
     Ok(())
 }

@@ -217,7 +217,10 @@ mod tests {
         assert_eq!(Error::invalid("r1", 3, "(0, 1)").exit_code(), 2);
         assert_eq!(Error::input(Path::new("x.yaml"), "missing").exit_code(), 2);
         let io = std::io::Error::other("disk full");
-        assert_eq!(Error::io("write", Path::new("t.parquet"), io).exit_code(), 1);
+        assert_eq!(
+            Error::io("write", Path::new("t.parquet"), io).exit_code(),
+            1
+        );
         assert_eq!(Error::Internal("worker panicked".into()).exit_code(), 1);
     }
 

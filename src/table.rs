@@ -121,7 +121,10 @@ mod tests {
         t.col("v", [Some(1.5), None, Some(2.0)]);
         t.col("name", ["a", "b", "c"]);
         assert_eq!(t.height(), 3);
-        assert_eq!(t.column("id"), Some(&Values::U64(vec![Some(0), Some(1), Some(2)])));
+        assert_eq!(
+            t.column("id"),
+            Some(&Values::U64(vec![Some(0), Some(1), Some(2)]))
+        );
         assert_eq!(t.f64s("v").unwrap()[2], 2.0);
         assert!(t.f64s("v").unwrap()[1].is_nan());
         assert_eq!(t.columns[2].0, "name");

@@ -109,7 +109,10 @@ fn read(path: &Path) -> DataFrame {
 /// Asserts that two output directories hold the same tables (but timings).
 fn same_tables(name: &str, a: &Path, b: &Path) {
     for t in table_names(name) {
-        let (x, y) = (read(&a.join(format!("{t}.parquet"))), read(&b.join(format!("{t}.parquet"))));
+        let (x, y) = (
+            read(&a.join(format!("{t}.parquet"))),
+            read(&b.join(format!("{t}.parquet"))),
+        );
         assert!(x.height() > 0, "{t} is empty");
         assert!(x.equals_missing(&y), "{t} differs:\n{x}\n{y}");
     }
@@ -124,7 +127,14 @@ fn every_kind_shards_and_merges_into_the_unsharded_tables() {
         let s = study(text);
         let full = run_into(&s, &d.join("full"), None, None);
         let dirs: Vec<PathBuf> = (0..3)
-            .map(|k| run_into(&s, &d.join("sharded"), Some(Shard::new(k, 3, "shard").unwrap()), None))
+            .map(|k| {
+                run_into(
+                    &s,
+                    &d.join("sharded"),
+                    Some(Shard::new(k, 3, "shard").unwrap()),
+                    None,
+                )
+            })
             .collect();
         assert_eq!(dirs[1], d.join("sharded/shard-1-of-3"));
         let r = merge(&dirs, &d.join("merged"), false).expect("merge");
@@ -191,11 +201,16 @@ fn every_kind_writes_only_the_formats_asked_for() {
     for (name, text) in ALL {
         let d = tmpdir(&format!("engine-formats-{name}"));
         let text = text.replace("output:\n  pictures: false\n", "");
-        let s = study(&format!("{text}output:\n  formats: [csv]\n  pictures: false\n"));
+        let s = study(&format!(
+            "{text}output:\n  formats: [csv]\n  pictures: false\n"
+        ));
         let out = run_into(&s, &d.join("csv"), None, None);
         for t in table_names(name) {
             assert!(out.join(format!("{t}.csv")).exists(), "{name}: {t}.csv");
-            assert!(!out.join(format!("{t}.parquet")).exists(), "{name}: {t}.parquet");
+            assert!(
+                !out.join(format!("{t}.parquet")).exists(),
+                "{name}: {t}.parquet"
+            );
         }
         assert!(out.join("run.json").exists());
     }
@@ -226,11 +241,24 @@ fn an_untrustworthy_journal_is_refused_naming_the_line() {
     let full = run_into(&s, &d.join("full"), None, None);
     let journal = std::fs::read_to_string(full.join("journal.jsonl")).unwrap();
     let lines: Vec<&str> = journal.lines().collect();
-    let foreign = lines[1].replacen("\"unit\":0", "\"unit\":9999", 1);
+    let rest = lines[1].split_once(',').expect("an entry").1;
+    let foreign = format!("{{\"unit\":9999,{rest}");
     let cases = [
-        (format!("{}\n{}\n{}\n", lines[0], lines[1], lines[1]), "line 3", "appears twice"),
-        (format!("{}\n{foreign}\n", lines[0]), "line 2", "not in the study"),
-        (format!("{}\ngarbage\n{}\n", lines[0], lines[2]), "line 2", "not a journal entry"),
+        (
+            format!("{}\n{}\n{}\n", lines[0], lines[1], lines[1]),
+            "line 3",
+            "appears twice",
+        ),
+        (
+            format!("{}\n{foreign}\n", lines[0]),
+            "line 2",
+            "not in the study",
+        ),
+        (
+            format!("{}\ngarbage\n{}\n", lines[0], lines[2]),
+            "line 2",
+            "not a journal entry",
+        ),
     ];
     for (i, (text, line, what)) in cases.iter().enumerate() {
         let out = d.join(format!("case{i}"));
@@ -245,6 +273,9 @@ fn an_untrustworthy_journal_is_refused_naming_the_line() {
         let msg = e.to_string();
         assert!(msg.contains(line) && msg.contains(what), "{msg}");
         // The journal is left as it was.
-        assert_eq!(&std::fs::read_to_string(out.join("journal.jsonl")).unwrap(), text);
+        assert_eq!(
+            &std::fs::read_to_string(out.join("journal.jsonl")).unwrap(),
+            text
+        );
     }
 }

@@ -220,9 +220,7 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         ))
     })?;
     let guess = match &a.guess {
-        Some(g) => {
-            PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose()
-        }
+        Some(g) => PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose(),
         None => design.home_pose(),
     };
     let mut settings = FkSettings::for_method(method);
@@ -237,9 +235,7 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         .map_err(|e| bad(format!("invalid FK settings: {e}")))?;
     let mut prep = Prepared::new(&base, &platform, formulation)?;
     prep.set_lengths(&lengths)?;
-    let r = prep
-        .solve(&guess, method, &settings)
-        ?;
+    let r = prep.solve(&guess, method, &settings)?;
     let p = r.pose.to_deg();
     if a.json {
         let out = json!({
@@ -285,13 +281,10 @@ fn fk_all(
 ) -> Result<()> {
     use stewart::fk_all::{solve_all, HomotopyOptions};
     let reference = match guess {
-        Some(g) => {
-            PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose()
-        }
+        Some(g) => PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose(),
         None => design.home_pose(),
     };
-    let all = solve_all(base, platform, lengths, &HomotopyOptions::default())
-        ?;
+    let all = solve_all(base, platform, lengths, &HomotopyOptions::default())?;
     // Distance to the reference: position distance plus the rotation angle
     // times the platform radius (a length), so both count alike.
     let radius = platform

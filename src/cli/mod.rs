@@ -54,7 +54,10 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
         let d = spec.build(None)?;
         return Ok((spec.display_name(), d));
     }
-    let path = src.design.as_ref().ok_or_else(|| bad("give --design FILE or --preset NAME"))?;
+    let path = src
+        .design
+        .as_ref()
+        .ok_or_else(|| bad("give --design FILE or --preset NAME"))?;
     let text = std::fs::read_to_string(path)
         .map_err(|e| bad(format!("cannot read design file {}: {e}", path.display())))?;
     let spec = DesignSpec::from_yaml(&text).map_err(|e| Error::input(path, e))?;

@@ -79,6 +79,12 @@ pub fn run(a: &RunArgs) -> Result<()> {
         base_dir: a.study.parent().map(Path::to_path_buf).unwrap_or_default(),
     };
     let report = runner::run_study(&study, &opts, progress(a.progress).as_ref())?;
+    if a.progress == ProgressArg::None {
+        // The observers show notes as they come; without one, show them now.
+        for n in &report.notes {
+            eprintln!("note: {n}");
+        }
+    }
     print!("{}", report.summary);
     eprintln!(
         "{} {} ({} evaluated now, {} failed) in {:.2} s; tables in {}",
@@ -117,7 +123,10 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
     println!();
     println!("{:<42} {:<36} {:<40}", "figure", "paper", "ours");
     for l in &lines {
-        println!("{:<42} {:<36} {:<40} {}", l.figure, l.paper, l.ours, l.verdict);
+        println!(
+            "{:<42} {:<36} {:<40} {}",
+            l.figure, l.paper, l.ours, l.verdict
+        );
     }
     println!(
         "(Table 2: no reading consistent with the text reaches the paper's figure; see README and results/table2-readings.csv)"

@@ -106,7 +106,10 @@ fn evaluate(
     let mut writer = match &a.points {
         Some(p) => {
             let meta = vec![
-                ("stewart_version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+                (
+                    "stewart_version".to_string(),
+                    env!("CARGO_PKG_VERSION").to_string(),
+                ),
                 ("design".to_string(), name.to_string()),
                 ("grid_step".to_string(), settings.grid_step.to_string()),
             ];

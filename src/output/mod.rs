@@ -25,7 +25,10 @@ pub const TMP_SUFFIX: &str = ".tmp";
 fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path has no file name")
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the path has no file name",
+        )
     })?;
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     Ok(parent_dir(path).join(format!(".{name}.{}.{n}{TMP_SUFFIX}", std::process::id())))

@@ -136,11 +136,17 @@ impl LogProgress {
 
     fn line(&self) {
         let c = &self.counts;
-        let (done, total) = (c.done.load(Ordering::Relaxed), c.total.load(Ordering::Relaxed));
+        let (done, total) = (
+            c.done.load(Ordering::Relaxed),
+            c.total.load(Ordering::Relaxed),
+        );
         let unit = c.labels.lock().map(|l| l.0.clone()).unwrap_or_default();
         let secs = c.secs();
         let eta = if done > 0 {
-            format!("{:.0} s", secs / done as f64 * total.saturating_sub(done) as f64)
+            format!(
+                "{:.0} s",
+                secs / done as f64 * total.saturating_sub(done) as f64
+            )
         } else {
             "unknown".into()
         };

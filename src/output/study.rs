@@ -100,9 +100,15 @@ impl RunMeta {
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(RUN_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| {
-            Error::input(&path, format!("cannot read it ({e}); is {} a study output directory?", dir.display()))
+            Error::input(
+                &path,
+                format!(
+                    "cannot read it ({e}); is {} a study output directory?",
+                    dir.display()
+                ),
+            )
         })?;
-        serde_json::from_str(&text).map_err(|e| Error::input(&path, format!("not a run description: {e}")))
+        serde_json::from_str(&text)
+            .map_err(|e| Error::input(&path, format!("not a run description: {e}")))
     }
 }
-

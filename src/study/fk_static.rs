@@ -282,7 +282,9 @@ pub fn solve_pose(
             }
         }
     }
-    out.sort_by(|a, b| (&a.formulation, &a.method, &a.start).cmp(&(&b.formulation, &b.method, &b.start)));
+    out.sort_by(|a, b| {
+        (&a.formulation, &a.method, &a.start).cmp(&(&b.formulation, &b.method, &b.start))
+    });
     out
 }
 

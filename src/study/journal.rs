@@ -153,8 +153,8 @@ fn read_lines<R: DeserializeOwned>(
         if len == 0 || buf.last() != Some(&b'\n') {
             break; // the end, or a torn last line: cut off, its unit runs again
         }
-        let text = std::str::from_utf8(&buf[..len - 1])
-            .map_err(|_| bad(n, "not UTF-8 text".into()))?;
+        let text =
+            std::str::from_utf8(&buf[..len - 1]).map_err(|_| bad(n, "not UTF-8 text".into()))?;
         if let Some(h) = &header {
             let line: Line = serde_json::from_str(text)
                 .map_err(|e| bad(n, format!("not a journal entry ({e})")))?;
@@ -175,7 +175,7 @@ fn read_lines<R: DeserializeOwned>(
             if !ours {
                 return Err(bad(
                     n,
-                    format!("unit {} is not in shard {}", line.unit, h.shard),
+                    format!("unit {} is not in this shard ({})", line.unit, h.shard),
                 ));
             }
             let rows: Vec<R> = decode_rows(line.rows)
@@ -288,7 +288,9 @@ fn json_to_yaml(v: Json) -> std::result::Result<Yaml, String> {
             }
         }
         Json::String(s) => Yaml::String(s),
-        Json::Array(a) => Yaml::Sequence(a.into_iter().map(json_to_yaml).collect::<Result<_, _>>()?),
+        Json::Array(a) => {
+            Yaml::Sequence(a.into_iter().map(json_to_yaml).collect::<Result<_, _>>()?)
+        }
         Json::Object(mut o) => {
             if o.len() == 1 {
                 if let Some(Json::String(s)) = o.get("$f") {
@@ -302,7 +304,8 @@ fn json_to_yaml(v: Json) -> std::result::Result<Yaml, String> {
                 }
             }
             if o.len() == 2 && o.contains_key("$tag") {
-                if let (Some(Json::String(tag)), Some(value)) = (o.remove("$tag"), o.remove("value"))
+                if let (Some(Json::String(tag)), Some(value)) =
+                    (o.remove("$tag"), o.remove("value"))
                 {
                     return Ok(Yaml::Tagged(Box::new(serde_yaml::value::TaggedValue {
                         tag: serde_yaml::value::Tag::new(tag),
@@ -354,7 +357,14 @@ mod tests {
         let rows = vec![Row {
             id: 3,
             x: 0.1 + 0.2,
-            v: vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 1e-300, 5.0],
+            v: vec![
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                -0.0,
+                1e-300,
+                5.0,
+            ],
             o: None,
             name: "$f".into(),
         }];
@@ -412,20 +422,40 @@ mod tests {
         let entry = good.lines().nth(1).unwrap().to_string();
         let cases = [
             (format!("{good}{entry}\n"), 3, "twice"),
-            (format!("{good}{}\n", entry.replacen("\"unit\":0", "\"unit\":9999", 1)), 3, "not in the study"),
-            (format!("{good}garbage\n{entry}\n"), 3, "not a journal entry"),
-            (format!("{good}{}\n", entry.replace("\"x\":1.0", "\"x\":\"one\"")), 3, "rows of unit"),
+            (
+                format!(
+                    "{good}{}\n",
+                    entry.replacen("\"unit\":0", "\"unit\":9999", 1)
+                ),
+                3,
+                "not in the study",
+            ),
+            (
+                format!("{good}garbage\n{entry}\n"),
+                3,
+                "not a journal entry",
+            ),
+            (
+                format!("{good}{}\n", entry.replace("\"x\":1.0", "\"x\":\"one\"")),
+                3,
+                "rows of unit",
+            ),
         ];
         for (text, line, what) in cases {
             std::fs::write(&path, &text).unwrap();
             let e = Journal::open::<Row>(&dir, &header(), &all).err().unwrap();
             assert_eq!(e.exit_code(), 2);
             let msg = e.to_string();
-            assert!(msg.contains(&format!("line {line}")) && msg.contains(what), "{msg}");
+            assert!(
+                msg.contains(&format!("line {line}")) && msg.contains(what),
+                "{msg}"
+            );
         }
         // Not in this shard.
         std::fs::write(&path, &good).unwrap();
-        let e = Journal::open::<Row>(&dir, &header(), &|u| u % 2 == 1).err().unwrap();
+        let e = Journal::open::<Row>(&dir, &header(), &|u| u % 2 == 1)
+            .err()
+            .unwrap();
         assert!(e.to_string().contains("not in this shard"), "{e}");
         // Another study.
         let mut other = header();

@@ -16,11 +16,17 @@ pub const PAPER_STUDIES: [(&str, &str); 5] = [
     ("table2.yaml", include_str!("../../studies/table2.yaml")),
     ("track_A.yaml", include_str!("../../studies/track_A.yaml")),
     ("track_B.yaml", include_str!("../../studies/track_B.yaml")),
-    ("track_B_accel.yaml", include_str!("../../studies/track_B_accel.yaml")),
+    (
+        "track_B_accel.yaml",
+        include_str!("../../studies/track_B_accel.yaml"),
+    ),
 ];
 
 /// The published volumes: Table 1 (model 1) and Table 2 (model 2).
-const PAPER_VOLUMES: [(&str, f64); 2] = [("Table 1: volume V", 30099.0), ("Table 2: volume V", 108060.0)];
+const PAPER_VOLUMES: [(&str, f64); 2] = [
+    ("Table 1: volume V", 30099.0),
+    ("Table 2: volume V", 108060.0),
+];
 
 /// One line of the comparison.
 #[derive(Debug, Clone, PartialEq)]

@@ -40,7 +40,11 @@ impl Shard {
     /// Shard `k` of `n`; `0 ≤ k < n` or an error naming `what`.
     pub fn new(k: usize, n: usize, what: &str) -> Result<Self> {
         if n == 0 || k >= n {
-            return Err(Error::invalid(what, format!("{k}/{n}"), "K/N with 0 ≤ K < N"));
+            return Err(Error::invalid(
+                what,
+                format!("{k}/{n}"),
+                "K/N with 0 ≤ K < N",
+            ));
         }
         Ok(Self { index: k, count: n })
     }
@@ -92,7 +96,8 @@ impl Shard {
         };
         if let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT"))
         {
-            let min = var("SLURM_ARRAY_TASK_MIN").map_or(Ok(0), |m| parse(&m, "SLURM_ARRAY_TASK_MIN"))?;
+            let min =
+                var("SLURM_ARRAY_TASK_MIN").map_or(Ok(0), |m| parse(&m, "SLURM_ARRAY_TASK_MIN"))?;
             let k = parse(&id, "SLURM_ARRAY_TASK_ID")?.saturating_sub(min);
             let n = parse(&count, "SLURM_ARRAY_TASK_COUNT")?;
             return Self::new(k, n, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT").map(Some);
@@ -264,7 +269,13 @@ pub fn run_study(study: &Study, opts: &RunOptions, progress: &dyn Progress) -> R
         StudyKind::Workspace => run_kind(&WorkspaceKind::new(study)?, study, opts, progress)?.0,
         StudyKind::FkStatic => run_kind(&FkStaticKind::new(study)?, study, opts, progress)?.0,
         StudyKind::Track => {
-            run_kind(&TrackKind::new(study, &opts.base_dir)?, study, opts, progress)?.0
+            run_kind(
+                &TrackKind::new(study, &opts.base_dir)?,
+                study,
+                opts,
+                progress,
+            )?
+            .0
         }
     })
 }
@@ -302,7 +313,9 @@ pub fn run_kind<K: Kind>(
     let stale = crate::output::remove_stale_temporaries(&dir)
         .map_err(|e| Error::io("clean up", &dir, e))?;
     if stale > 0 {
-        ctx_note(format!("removed {stale} temporary files of an interrupted run"));
+        ctx_note(format!(
+            "removed {stale} temporary files of an interrupted run"
+        ));
     }
     let in_shard = |u: usize| opts.shard.is_none_or(|s| s.contains(u));
     let header = JournalHeader {
@@ -311,8 +324,7 @@ pub fn run_kind<K: Kind>(
         shard: Shard::label(opts.shard),
         units: kind.unit_count(),
     };
-    let (journal, finished): (Journal, Finished<K::Row>) =
-        Journal::open(&dir, &header, &in_shard)?;
+    let (journal, finished): (Journal, Finished<K::Row>) = Journal::open(&dir, &header, &in_shard)?;
     let units: Vec<usize> = (0..kind.unit_count()).filter(|&u| in_shard(u)).collect();
     let todo: Vec<usize> = units
         .iter()
@@ -328,7 +340,12 @@ pub fn run_kind<K: Kind>(
             units.len()
         ));
     }
-    progress.start(unit_label, work_label, units.len() as u64, finished.len() as u64);
+    progress.start(
+        unit_label,
+        work_label,
+        units.len() as u64,
+        finished.len() as u64,
+    );
     let pictures_dir = study.file.output.pictures.then(|| dir.join("pictures"));
     let journal = Mutex::new(journal);
     let ctx = UnitContext {
@@ -488,7 +505,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport>
     let study = Study::from_yaml(&meta.study_yaml)
         .map_err(|e| Error::input(&first.join(RUN_FILE), format!("its study: {e}")))?;
     match study.file.kind {
-        StudyKind::Workspace => merge_kind(&WorkspaceKind::new(&study)?, &study, dirs, out, partial),
+        StudyKind::Workspace => {
+            merge_kind(&WorkspaceKind::new(&study)?, &study, dirs, out, partial)
+        }
         StudyKind::FkStatic => merge_kind(&FkStaticKind::new(&study)?, &study, dirs, out, partial),
         StudyKind::Track => merge_kind(&TrackKind::plan(&study)?, &study, dirs, out, partial),
     }
@@ -556,7 +575,11 @@ fn merge_kind<K: Kind>(
     if !missing.is_empty() && !partial {
         return Err(Error::Merge(format!(
             "{} {} {} missing; merge every shard, or pass --partial",
-            if missing.len() == 1 { "shard" } else { "shards" },
+            if missing.len() == 1 {
+                "shard"
+            } else {
+                "shards"
+            },
             missing.join(", "),
             if missing.len() == 1 { "is" } else { "are" }
         )));
@@ -659,7 +682,11 @@ mod tests {
         let held = DirLock::acquire(&dir).unwrap();
         let e = DirLock::acquire(&dir).err().unwrap();
         assert_eq!(e.exit_code(), 2);
-        assert!(e.to_string().contains(&format!("process {}", std::process::id())), "{e}");
+        assert!(
+            e.to_string()
+                .contains(&format!("process {}", std::process::id())),
+            "{e}"
+        );
         drop(held);
         DirLock::acquire(&dir).unwrap();
         let _ = std::fs::remove_dir_all(&dir);

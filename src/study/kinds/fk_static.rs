@@ -89,7 +89,14 @@ impl Kind for FkStaticKind<'_> {
         let first = batch * POSES_PER_UNIT;
         let mut rows = Vec::new();
         for (k, truth) in poses.iter().enumerate().skip(first).take(POSES_PER_UNIT) {
-            let r = solve_pose(design, design_id, &self.settings, self.seed(design_id), k, truth);
+            let r = solve_pose(
+                design,
+                design_id,
+                &self.settings,
+                self.seed(design_id),
+                k,
+                truth,
+            );
             ctx.work(r.len() as u64);
             rows.extend(r);
         }
@@ -123,8 +130,14 @@ impl Kind for FkStaticKind<'_> {
         s.col("p99_iterations", sum.iter().map(|s| s.p99_iterations));
         s.col("median_us", sum.iter().map(|s| s.median_us));
         s.col("p99_us", sum.iter().map(|s| s.p99_us));
-        s.col("max_position_error", sum.iter().map(|s| s.max_position_error));
-        s.col("max_angle_error_deg", sum.iter().map(|s| s.max_angle_error_deg));
+        s.col(
+            "max_position_error",
+            sum.iter().map(|s| s.max_position_error),
+        );
+        s.col(
+            "max_angle_error_deg",
+            sum.iter().map(|s| s.max_angle_error_deg),
+        );
         vec![t, s]
     }
 
@@ -136,8 +149,18 @@ impl Kind for FkStaticKind<'_> {
         use std::fmt::Write;
         let mut out = format!(
             "{:<4} {:<13} {:<9} {:>6} {:>8} {:>8} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10}\n",
-            "form", "method", "start", "solves", "success", "wrong", "med_it", "p99_it", "med_us",
-            "p99_us", "max_pos", "max_ang°"
+            "form",
+            "method",
+            "start",
+            "solves",
+            "success",
+            "wrong",
+            "med_it",
+            "p99_it",
+            "med_us",
+            "p99_us",
+            "max_pos",
+            "max_ang°"
         );
         for s in summarise(rows) {
             let _ = writeln!(

@@ -238,8 +238,18 @@ impl Kind for TrackKind {
         use std::fmt::Write;
         let mut out = format!(
             "{:>4} {:>5} {:>5} {:>4} {:>8} {:<9} {:>10} {:>10} {:>7} {:>8} {:>8} {:>8}\n",
-            "run", "traj", "speed", "form", "method", "predictor", "max_pos", "max_ang°", "mean_it",
-            "med_ns", "p99_ns", "switches"
+            "run",
+            "traj",
+            "speed",
+            "form",
+            "method",
+            "predictor",
+            "max_pos",
+            "max_ang°",
+            "mean_it",
+            "med_ns",
+            "p99_ns",
+            "switches"
         );
         for r in runs {
             let (info, s) = (&r.info, &r.summary);
@@ -302,7 +312,8 @@ fn samples_table(runs: &[TrackRun]) -> Table {
     let mut t = Table::new("track_samples");
     info_columns(
         &mut t,
-        runs.iter().flat_map(|r| std::iter::repeat_n(&r.info, r.samples.len())),
+        runs.iter()
+            .flat_map(|r| std::iter::repeat_n(&r.info, r.samples.len())),
     );
     t.col("t", samples().map(|s| s.t));
     t.col("iterations", samples().map(|s| s.iterations));

@@ -321,12 +321,18 @@ pub fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) -> Tabl
     t.col("name", rows.iter().map(|r| r.name.as_str()));
     t.col("model", rows.iter().map(|r| r.model.as_str()));
     for (c, key) in param_columns(model).iter().enumerate() {
-        t.col(*key, rows.iter().map(|r| r.params.get(c).copied().flatten()));
+        t.col(
+            *key,
+            rows.iter().map(|r| r.params.get(c).copied().flatten()),
+        );
     }
     t.col("joint_axis", rows.iter().map(|r| r.joint_axis.as_str()));
     t.col("volume", rows.iter().map(|r| r.volume));
     for (k, deg) in rings_deg.iter().enumerate() {
-        t.col(volume_column(*deg), rows.iter().map(|r| r.volumes.get(k).copied()));
+        t.col(
+            volume_column(*deg),
+            rows.iter().map(|r| r.volumes.get(k).copied()),
+        );
     }
     t.col("grid_points", rows.iter().map(|r| r.grid_points));
     for f in Failure::ALL {

@@ -352,3 +352,109 @@ fn an_infeasible_design_is_a_row_not_a_crash() {
     );
     assert!(df.column("volume").unwrap().f64().unwrap().get(2).is_none());
 }
+
+/// Every input a tracking study names is read and checked by `validate`,
+/// before any work: `run` never starts on what `validate` accepts and then
+/// fails.
+#[test]
+fn validate_checks_every_input_a_study_names() {
+    let d = tmpdir("inputs");
+    std::fs::write(
+        d.join("bad_row.csv"),
+        "t,x,y,z,roll,pitch,yaw\n0,0,0,70,0,0,0\n0.1,0,zero,70,0,0,0\n",
+    )
+    .unwrap();
+    let base = "schema: 1\nname: tr\nkind: track\ndesign:\n  preset: track\ntrack:\n";
+    for (track, what) in [
+        ("  trajectories: [missing.csv]\n", "missing.csv"),
+        ("  trajectories: [C]\n", "`trajectories`: C"),
+        ("  trajectories: [bad_row.csv]\n", "bad_row.csv"),
+        ("  trajectories: [A]\n  period_s: 1e-9\n", "period_s"),
+    ] {
+        let s = d.join("study.yaml");
+        std::fs::write(&s, format!("{base}{track}")).unwrap();
+        let runs = [
+            stewart().arg("validate").arg(&s).output().unwrap(),
+            stewart()
+                .arg("run")
+                .arg(&s)
+                .arg("--out")
+                .arg(d.join("out"))
+                .output()
+                .unwrap(),
+        ];
+        for (cmd, out) in ["validate", "run"].iter().zip(runs) {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {track}: {err}");
+            assert!(err.contains(what), "{cmd} {track}: {err}");
+        }
+        assert!(
+            !d.join("out/journal.jsonl").exists(),
+            "work started: {track}"
+        );
+    }
+}
+
+/// Two runs on one output directory: the second is refused (exit 2, naming
+/// the holder) and the first finishes with a clean journal.
+#[test]
+fn a_second_run_on_the_same_directory_is_refused() {
+    let d = tmpdir("concurrent");
+    let slow = SWEEP
+        .replace("grid_step: 4.0", "grid_step: 1.0")
+        .replace("r2: [20, 25, 30]", "r2: [20, 22, 24, 26, 28, 30]");
+    let s = write_study(&d, &slow);
+    let out = d.join("out");
+    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_stewart"))
+        .arg("run")
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .args(["--progress", "none", "--threads", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = out.join(".stewart.lock");
+    for _ in 0..500 {
+        if std::fs::read_to_string(&lock).is_ok_and(|t| t.contains("process")) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    stewart()
+        .arg("run")
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .args(["--progress", "none"])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("in use by another run")
+                .and(predicate::str::contains(format!("process {}", first.id()))),
+        );
+    assert!(first.wait().unwrap().success());
+    let journal = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    assert_eq!(journal.lines().count(), 1 + 12, "{journal}");
+    let mut ids: Vec<u64> = journal
+        .lines()
+        .skip(1)
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["unit"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect();
+    ids.sort();
+    assert_eq!(ids, (0..12).collect::<Vec<_>>());
+    // The finished directory is free again and complete.
+    stewart()
+        .arg("run")
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("12 of 12 designs already done"));
+}

@@ -20,10 +20,16 @@ fn load_study(path: &Path) -> Result<Study> {
     Study::from_yaml(&text).map_err(|e| Error::input(path, e))
 }
 
+/// The directory a study's relative paths are resolved against.
+fn base_dir(study: &Path) -> std::path::PathBuf {
+    study.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
 pub fn validate(a: &StudyArgs) -> Result<()> {
     let s = load_study(&a.study)?;
+    let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
     println!(
-        "{}: ok ({} study \"{}\", {} design{})",
+        "{}: ok ({} study \"{}\", {} design{}, {units} work units)",
         a.study.display(),
         s.file.kind.name(),
         s.file.name,
@@ -76,7 +82,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         out: a.out.clone(),
         shard,
         threads: a.threads,
-        base_dir: a.study.parent().map(Path::to_path_buf).unwrap_or_default(),
+        base_dir: base_dir(&a.study),
     };
     let report = runner::run_study(&study, &opts, progress(a.progress).as_ref())?;
     if a.progress == ProgressArg::None {

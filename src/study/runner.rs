@@ -280,6 +280,17 @@ pub fn run_study(study: &Study, opts: &RunOptions, progress: &dyn Progress) -> R
     })
 }
 
+/// Checks a study as a run would before any work: the kind's settings and
+/// every input it names (e.g. trajectory files, relative to `base_dir`).
+/// Returns the number of work units.
+pub fn check(study: &Study, base_dir: &Path) -> Result<usize> {
+    Ok(match study.file.kind {
+        StudyKind::Workspace => WorkspaceKind::new(study)?.unit_count(),
+        StudyKind::FkStatic => FkStaticKind::new(study)?.unit_count(),
+        StudyKind::Track => TrackKind::new(study, base_dir)?.unit_count(),
+    })
+}
+
 /// Runs `f` on a pool of `threads` workers (or the global pool).
 fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {

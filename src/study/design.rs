@@ -344,17 +344,27 @@ impl DesignSpec {
         let model = s.model.ok_or_else(|| {
             Error::invalid("model", "(missing)", "stewart, guideway (or a preset)")
         })?;
+        s.check_keys_of(model)?;
+        let axis = s.joint_axis()?;
+        match model {
+            Model::Stewart => s.build_stewart(axis),
+            Model::Guideway => s.build_guideway(axis),
+        }
+    }
+
+    /// No key of the other model is set, and every number is finite.
+    fn check_keys_of(&self, model: Model) -> Result<()> {
         let foreign = match model {
             Model::Stewart => GUIDEWAY_ONLY,
             Model::Guideway => STEWART_ONLY,
         };
         for &k in foreign {
             let set = match k {
-                "base_joints" => s.base_joints.is_some(),
-                "guideway_start" => s.guideway_start.is_some(),
-                "guideway_end" => s.guideway_end.is_some(),
-                "root" => s.root.is_some(),
-                _ => s.get(k).is_some(),
+                "base_joints" => self.base_joints.is_some(),
+                "guideway_start" => self.guideway_start.is_some(),
+                "guideway_end" => self.guideway_end.is_some(),
+                "root" => self.root.is_some(),
+                _ => self.get(k).is_some(),
             };
             if set {
                 let other = if model == Model::Stewart {
@@ -373,13 +383,18 @@ impl DesignSpec {
             }
         }
         for &k in SWEEPABLE {
-            if let Some(v) = s.get(k) {
+            if let Some(v) = self.get(k) {
                 if !v.is_finite() {
                     return Err(Error::invalid(k, v, "a finite number"));
                 }
             }
         }
-        let axis = match &s.joint_axis {
+        Ok(())
+    }
+
+    /// The joint-axis convention.
+    fn joint_axis(&self) -> Result<JointAxis> {
+        Ok(match &self.joint_axis {
             None => JointAxis::HomeStrut,
             Some(JointAxisSpec::Named(n)) => match n.as_str() {
                 "home-strut" => JointAxis::HomeStrut,
@@ -396,116 +411,104 @@ impl DesignSpec {
                 base: joints("joint_axis.base", &Some(base.clone()))?.expect("some"),
                 platform: joints("joint_axis.platform", &Some(platform.clone()))?.expect("some"),
             },
-        };
-        let need = |k: &str, v: Option<f64>| {
-            v.ok_or_else(|| Error::invalid(k, "(missing)", "a number (required for this design)"))
-        };
-        match model {
-            Model::Stewart => {
-                if let Some(base) = joints("base_joints", &s.base_joints)? {
-                    for k in ["r1", "r2", "phi_deg", "theta_deg", "l_tool"] {
-                        if s.get(k).is_some() {
-                            return Err(Error::invalid(
-                                k,
-                                "(set)",
-                                "not with explicit base_joints/platform_joints",
-                            ));
-                        }
-                    }
-                    let platform =
-                        joints("platform_joints", &s.platform_joints)?.ok_or_else(|| {
-                            Error::invalid("platform_joints", "(missing)", "six [x, y, z] points")
-                        })?;
-                    let d = StewartDesign::from_joints(
-                        base,
-                        platform,
-                        need("lmin", s.lmin)?,
-                        need("lmax", s.lmax)?,
-                        s.psi_deg,
-                        axis,
-                    )?;
-                    Ok(Design::Stewart(d))
-                } else {
-                    if s.platform_joints.is_some() {
-                        return Err(Error::invalid(
-                            "base_joints",
-                            "(missing)",
-                            "six [x, y, z] points",
-                        ));
-                    }
-                    let p = StewartParams {
-                        r1: need("r1", s.r1)?,
-                        r2: need("r2", s.r2)?,
-                        phi_deg: need("phi_deg", s.phi_deg)?,
-                        theta_deg: need("theta_deg", s.theta_deg)?,
-                        lmin: need("lmin", s.lmin)?,
-                        lmax: need("lmax", s.lmax)?,
-                        psi_deg: need("psi_deg", s.psi_deg)?,
-                        l_tool: need("l_tool", s.l_tool)?,
-                    };
-                    Ok(Design::Stewart(StewartDesign::from_params(&p, axis)?))
-                }
-            }
-            Model::Guideway => {
-                let root = s.root.unwrap_or_default();
-                if let Some(bp) = joints("guideway_start", &s.guideway_start)? {
-                    for k in [
-                        "d",
-                        "r11",
-                        "r12",
-                        "h",
-                        "r2",
-                        "theta_deg",
-                        "l_tool",
-                        "platform_offset_deg",
-                    ] {
-                        if s.get(k).is_some() {
-                            return Err(Error::invalid(k, "(set)", "not with explicit guideways"));
-                        }
-                    }
-                    let bk = joints("guideway_end", &s.guideway_end)?.ok_or_else(|| {
-                        Error::invalid("guideway_end", "(missing)", "six [x, y, z] points")
-                    })?;
-                    let platform =
-                        joints("platform_joints", &s.platform_joints)?.ok_or_else(|| {
-                            Error::invalid("platform_joints", "(missing)", "six [x, y, z] points")
-                        })?;
-                    let d = GuidewayDesign::from_joints(
-                        bp,
-                        bk,
-                        platform,
-                        need("l", s.l)?,
-                        s.psi_deg,
-                        root,
-                        axis,
-                    )?;
-                    Ok(Design::Guideway(d))
-                } else {
-                    if s.guideway_end.is_some() || s.platform_joints.is_some() {
-                        return Err(Error::invalid(
-                            "guideway_start",
-                            "(missing)",
-                            "six [x, y, z] points",
-                        ));
-                    }
-                    let p = GuidewayParams {
-                        d: need("d", s.d)?,
-                        r11: need("r11", s.r11)?,
-                        r12: need("r12", s.r12)?,
-                        h: need("h", s.h)?,
-                        r2: need("r2", s.r2)?,
-                        l: need("l", s.l)?,
-                        theta_deg: need("theta_deg", s.theta_deg)?,
-                        psi_deg: need("psi_deg", s.psi_deg)?,
-                        l_tool: need("l_tool", s.l_tool)?,
-                        platform_offset_deg: s.platform_offset_deg.unwrap_or(60.0),
-                    };
-                    Ok(Design::Guideway(GuidewayDesign::from_params(
-                        &p, root, axis,
-                    )?))
-                }
-            }
+        })
+    }
+
+    /// Fails for each of `keys` that is set (`why` says what excludes it).
+    fn refuse_set(&self, keys: &[&str], why: &str) -> Result<()> {
+        match keys.iter().find(|k| self.get(k).is_some()) {
+            Some(k) => Err(Error::invalid(*k, "(set)", why)),
+            None => Ok(()),
         }
+    }
+
+    /// Model 1, from explicit joints or from the paper's parameters.
+    fn build_stewart(&self, axis: JointAxis) -> Result<Design> {
+        let s = self;
+        if let Some(base) = joints("base_joints", &s.base_joints)? {
+            s.refuse_set(
+                &["r1", "r2", "phi_deg", "theta_deg", "l_tool"],
+                "not with explicit base_joints/platform_joints",
+            )?;
+            let platform = joints("platform_joints", &s.platform_joints)?
+                .ok_or_else(|| Error::invalid("platform_joints", "(missing)", SIX_POINTS))?;
+            let d = StewartDesign::from_joints(
+                base,
+                platform,
+                need("lmin", s.lmin)?,
+                need("lmax", s.lmax)?,
+                s.psi_deg,
+                axis,
+            )?;
+            return Ok(Design::Stewart(d));
+        }
+        if s.platform_joints.is_some() {
+            return Err(Error::invalid("base_joints", "(missing)", SIX_POINTS));
+        }
+        let p = StewartParams {
+            r1: need("r1", s.r1)?,
+            r2: need("r2", s.r2)?,
+            phi_deg: need("phi_deg", s.phi_deg)?,
+            theta_deg: need("theta_deg", s.theta_deg)?,
+            lmin: need("lmin", s.lmin)?,
+            lmax: need("lmax", s.lmax)?,
+            psi_deg: need("psi_deg", s.psi_deg)?,
+            l_tool: need("l_tool", s.l_tool)?,
+        };
+        Ok(Design::Stewart(StewartDesign::from_params(&p, axis)?))
+    }
+
+    /// Model 2, from explicit guideways or from the paper's parameters.
+    fn build_guideway(&self, axis: JointAxis) -> Result<Design> {
+        let s = self;
+        let root = s.root.unwrap_or_default();
+        if let Some(bp) = joints("guideway_start", &s.guideway_start)? {
+            s.refuse_set(
+                &[
+                    "d",
+                    "r11",
+                    "r12",
+                    "h",
+                    "r2",
+                    "theta_deg",
+                    "l_tool",
+                    "platform_offset_deg",
+                ],
+                "not with explicit guideways",
+            )?;
+            let bk = joints("guideway_end", &s.guideway_end)?
+                .ok_or_else(|| Error::invalid("guideway_end", "(missing)", SIX_POINTS))?;
+            let platform = joints("platform_joints", &s.platform_joints)?
+                .ok_or_else(|| Error::invalid("platform_joints", "(missing)", SIX_POINTS))?;
+            let d = GuidewayDesign::from_joints(
+                bp,
+                bk,
+                platform,
+                need("l", s.l)?,
+                s.psi_deg,
+                root,
+                axis,
+            )?;
+            return Ok(Design::Guideway(d));
+        }
+        if s.guideway_end.is_some() || s.platform_joints.is_some() {
+            return Err(Error::invalid("guideway_start", "(missing)", SIX_POINTS));
+        }
+        let p = GuidewayParams {
+            d: need("d", s.d)?,
+            r11: need("r11", s.r11)?,
+            r12: need("r12", s.r12)?,
+            h: need("h", s.h)?,
+            r2: need("r2", s.r2)?,
+            l: need("l", s.l)?,
+            theta_deg: need("theta_deg", s.theta_deg)?,
+            psi_deg: need("psi_deg", s.psi_deg)?,
+            l_tool: need("l_tool", s.l_tool)?,
+            platform_offset_deg: s.platform_offset_deg.unwrap_or(60.0),
+        };
+        Ok(Design::Guideway(GuidewayDesign::from_params(
+            &p, root, axis,
+        )?))
     }
 
     /// A display name: the `name` field, else the preset, else the model.
@@ -515,6 +518,14 @@ impl DesignSpec {
             .or_else(|| self.preset.clone())
             .unwrap_or_else(|| self.model.map(model_name).unwrap_or("design").to_string())
     }
+}
+
+/// What an explicit joint list must hold.
+const SIX_POINTS: &str = "six [x, y, z] points";
+
+/// A required number, or an error naming it.
+fn need(k: &str, v: Option<f64>) -> Result<f64> {
+    v.ok_or_else(|| Error::invalid(k, "(missing)", "a number (required for this design)"))
 }
 
 fn model_name(m: Model) -> &'static str {

@@ -263,6 +263,232 @@ fn mapping_entries(
     Ok(out)
 }
 
+/// Swept values of one key, in file order.
+type KeyValues = Vec<(String, Vec<f64>)>;
+
+/// Attaches the line of the error's field (its last path component) in `src`.
+fn at_key_line(src: &str, e: Error) -> Error {
+    let l = e.field().and_then(|f| {
+        let root = f
+            .rsplit('.')
+            .next()
+            .unwrap_or(f)
+            .split('[')
+            .next()
+            .unwrap_or(f);
+        find_key_line(src, root)
+    });
+    e.at_line(l)
+}
+
+/// `schema` and `name`.
+fn check_header(file: &StudyFile, src: &str) -> Result<()> {
+    if file.schema != 1 {
+        return Err(Error::Invalid {
+            field: "schema".into(),
+            value: file.schema.to_string(),
+            allowed: "1".into(),
+            line: find_key_line(src, "schema"),
+        });
+    }
+    if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
+        return Err(Error::Invalid {
+            field: "name".into(),
+            value: format!("{:?}", file.name),
+            allowed: "a non-empty name without path separators".into(),
+            line: find_key_line(src, "name"),
+        });
+    }
+    Ok(())
+}
+
+/// The evaluation settings, the `output` section, and that only the
+/// section of the study's kind is present.
+fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
+    let at = |e| at_key_line(src, e);
+    if let Some(w) = &file.workspace {
+        w.validate().map_err(at)?;
+    }
+    if let Some(f) = &file.fk_static {
+        f.validate().map_err(at)?;
+    }
+    if let Some(t) = &file.track {
+        t.validate().map_err(at)?;
+    }
+    if !matches!(file.output.section_axis, 'x' | 'y' | 'z') {
+        return Err(Error::Invalid {
+            field: "output.section_axis".into(),
+            value: file.output.section_axis.to_string(),
+            allowed: "x, y, z".into(),
+            line: find_key_line(src, "section_axis"),
+        });
+    }
+    if !file.output.section_value.is_finite() {
+        return Err(Error::Invalid {
+            field: "output.section_value".into(),
+            value: file.output.section_value.to_string(),
+            allowed: "a finite number".into(),
+            line: find_key_line(src, "section_value"),
+        });
+    }
+    for (present, section, kind) in [
+        (file.workspace.is_some(), "workspace", StudyKind::Workspace),
+        (file.fk_static.is_some(), "fk_static", StudyKind::FkStatic),
+        (file.track.is_some(), "track", StudyKind::Track),
+    ] {
+        if present && file.kind != kind {
+            return Err(Error::Invalid {
+                field: section.into(),
+                value: "(section present)".into(),
+                allowed: format!(
+                    "only with kind: {section}; this study is kind: {}",
+                    file.kind.name()
+                ),
+                line: find_key_line(src, section),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The swept values: the `product` keys and the `zip` keys, checked.
+fn sweep_values(file: &StudyFile, src: &str) -> Result<(KeyValues, KeyValues)> {
+    let at = |e| at_key_line(src, e);
+    let (product, zip) = match &file.sweep {
+        None => (Vec::new(), Vec::new()),
+        Some(s) => (
+            match &s.product {
+                Some(m) => mapping_entries(m, "product", src)?,
+                None => Vec::new(),
+            },
+            match &s.zip {
+                Some(m) => mapping_entries(m, "zip", src)?,
+                None => Vec::new(),
+            },
+        ),
+    };
+    if file.sweep.is_some() && product.is_empty() && zip.is_empty() {
+        return Err(Error::Invalid {
+            field: "sweep".into(),
+            value: "(empty)".into(),
+            allowed: "a product and/or zip section with at least one parameter".into(),
+            line: find_key_line(src, "sweep"),
+        });
+    }
+    let mut pvals = Vec::new();
+    for (k, v) in &product {
+        pvals.push((
+            k.clone(),
+            v.expand(&format!("sweep.product.{k}")).map_err(at)?,
+        ));
+    }
+    let mut zvals = Vec::new();
+    for (k, v) in &zip {
+        zvals.push((k.clone(), v.expand(&format!("sweep.zip.{k}")).map_err(at)?));
+    }
+    if let Some((k0, v0)) = zvals.first() {
+        for (k, v) in &zvals[1..] {
+            if v.len() != v0.len() {
+                return Err(Error::Invalid {
+                    field: format!("sweep.zip.{k}"),
+                    value: format!("{} values", v.len()),
+                    allowed: format!("{} values, as many as sweep.zip.{k0}", v0.len()),
+                    line: find_key_line(src, k),
+                });
+            }
+        }
+    }
+    let keys: Vec<&String> = pvals
+        .iter()
+        .map(|p| &p.0)
+        .chain(zvals.iter().map(|z| &z.0))
+        .collect();
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return Err(Error::Invalid {
+                field: format!("sweep.{k}"),
+                value: "(swept twice)".into(),
+                allowed: "each parameter in one sweep list only".into(),
+                line: find_key_line(src, k),
+            });
+        }
+    }
+    let total: usize =
+        pvals.iter().map(|p| p.1.len()).product::<usize>() * zvals.first().map_or(1, |z| z.1.len());
+    if total > 10_000_000 {
+        return Err(Error::invalid(
+            "sweep",
+            format!("{total} designs"),
+            "at most 10000000 designs",
+        ));
+    }
+    Ok((pvals, zvals))
+}
+
+/// Every design of the sweep, in expansion order, each checked.
+fn expand(
+    file: &StudyFile,
+    src: &str,
+    pvals: &KeyValues,
+    zvals: &KeyValues,
+) -> Result<Vec<DesignPoint>> {
+    let at = |e| at_key_line(src, e);
+    let total: usize =
+        pvals.iter().map(|p| p.1.len()).product::<usize>() * zvals.first().map_or(1, |z| z.1.len());
+    let mut designs = Vec::with_capacity(total);
+    for id in 0..total {
+        let mut rem = id;
+        let nz = zvals.first().map_or(1, |z| z.1.len());
+        let zi = rem % nz;
+        rem /= nz;
+        let mut values = vec![(String::new(), 0.0); pvals.len()];
+        for (slot, (k, v)) in pvals.iter().enumerate().rev() {
+            values[slot] = (k.clone(), v[rem % v.len()]);
+            rem /= v.len();
+        }
+        for (k, v) in zvals {
+            values.push((k.clone(), v[zi]));
+        }
+        let mut spec = file.design.clone();
+        for (k, v) in &values {
+            spec.set(k, *v)?;
+        }
+        // Validate now: a design that cannot be built is an error before any work.
+        // An infeasible combination is the design's result, not a study error.
+        if let Err(e) = spec.build(None).map(|_| ()).or_else(|e| match e {
+            Error::Infeasible(_) => Ok(()),
+            e => Err(e),
+        }) {
+            let desc: Vec<String> = values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let e = at(e);
+            return Err(match e {
+                Error::Invalid {
+                    field,
+                    value,
+                    allowed,
+                    line,
+                } => Error::Invalid {
+                    field: if desc.is_empty() {
+                        field
+                    } else {
+                        format!("{field} (design {id}: {})", desc.join(", "))
+                    },
+                    value,
+                    allowed,
+                    line,
+                },
+                e => e,
+            });
+        }
+        designs.push(DesignPoint {
+            design_id: id,
+            values,
+            spec,
+        });
+    }
+    Ok(designs)
+}
+
 /// A deterministic seed for design `id` of a study with seed `seed`
 /// (SplitMix64 of the pair), independent of threads and shards.
 pub fn derive_seed(seed: u64, id: u64) -> u64 {
@@ -279,196 +505,10 @@ impl Study {
     /// expanded design and the evaluation settings, before any work starts.
     pub fn from_yaml(src: &str) -> Result<Self> {
         let file: StudyFile = serde_yaml::from_str(src).map_err(|e| yaml_error(&e))?;
-        if file.schema != 1 {
-            return Err(Error::Invalid {
-                field: "schema".into(),
-                value: file.schema.to_string(),
-                allowed: "1".into(),
-                line: find_key_line(src, "schema"),
-            });
-        }
-        if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
-            return Err(Error::Invalid {
-                field: "name".into(),
-                value: format!("{:?}", file.name),
-                allowed: "a non-empty name without path separators".into(),
-                line: find_key_line(src, "name"),
-            });
-        }
-        let at = |e: Error| {
-            let l = e.field().and_then(|f| {
-                let root = f
-                    .rsplit('.')
-                    .next()
-                    .unwrap_or(f)
-                    .split('[')
-                    .next()
-                    .unwrap_or(f);
-                find_key_line(src, root)
-            });
-            e.at_line(l)
-        };
-        if let Some(w) = &file.workspace {
-            w.validate().map_err(&at)?;
-        }
-        if let Some(f) = &file.fk_static {
-            f.validate().map_err(&at)?;
-        }
-        if let Some(t) = &file.track {
-            t.validate().map_err(&at)?;
-        }
-        if !matches!(file.output.section_axis, 'x' | 'y' | 'z') {
-            return Err(Error::Invalid {
-                field: "output.section_axis".into(),
-                value: file.output.section_axis.to_string(),
-                allowed: "x, y, z".into(),
-                line: find_key_line(src, "section_axis"),
-            });
-        }
-        if !file.output.section_value.is_finite() {
-            return Err(Error::Invalid {
-                field: "output.section_value".into(),
-                value: file.output.section_value.to_string(),
-                allowed: "a finite number".into(),
-                line: find_key_line(src, "section_value"),
-            });
-        }
-        for (present, section, kind) in [
-            (file.workspace.is_some(), "workspace", StudyKind::Workspace),
-            (file.fk_static.is_some(), "fk_static", StudyKind::FkStatic),
-            (file.track.is_some(), "track", StudyKind::Track),
-        ] {
-            if present && file.kind != kind {
-                return Err(Error::Invalid {
-                    field: section.into(),
-                    value: "(section present)".into(),
-                    allowed: format!(
-                        "only with kind: {section}; this study is kind: {}",
-                        file.kind.name()
-                    ),
-                    line: find_key_line(src, section),
-                });
-            }
-        }
-        let (product, zip) = match &file.sweep {
-            None => (Vec::new(), Vec::new()),
-            Some(s) => (
-                match &s.product {
-                    Some(m) => mapping_entries(m, "product", src)?,
-                    None => Vec::new(),
-                },
-                match &s.zip {
-                    Some(m) => mapping_entries(m, "zip", src)?,
-                    None => Vec::new(),
-                },
-            ),
-        };
-        if file.sweep.is_some() && product.is_empty() && zip.is_empty() {
-            return Err(Error::Invalid {
-                field: "sweep".into(),
-                value: "(empty)".into(),
-                allowed: "a product and/or zip section with at least one parameter".into(),
-                line: find_key_line(src, "sweep"),
-            });
-        }
-        let mut pvals = Vec::new();
-        for (k, v) in &product {
-            pvals.push((
-                k.clone(),
-                v.expand(&format!("sweep.product.{k}")).map_err(&at)?,
-            ));
-        }
-        let mut zvals = Vec::new();
-        for (k, v) in &zip {
-            zvals.push((k.clone(), v.expand(&format!("sweep.zip.{k}")).map_err(&at)?));
-        }
-        if let Some((k0, v0)) = zvals.first() {
-            for (k, v) in &zvals[1..] {
-                if v.len() != v0.len() {
-                    return Err(Error::Invalid {
-                        field: format!("sweep.zip.{k}"),
-                        value: format!("{} values", v.len()),
-                        allowed: format!("{} values, as many as sweep.zip.{k0}", v0.len()),
-                        line: find_key_line(src, k),
-                    });
-                }
-            }
-        }
-        let keys: Vec<&String> = pvals
-            .iter()
-            .map(|p| &p.0)
-            .chain(zvals.iter().map(|z| &z.0))
-            .collect();
-        for (i, k) in keys.iter().enumerate() {
-            if keys[..i].contains(k) {
-                return Err(Error::Invalid {
-                    field: format!("sweep.{k}"),
-                    value: "(swept twice)".into(),
-                    allowed: "each parameter in one sweep list only".into(),
-                    line: find_key_line(src, k),
-                });
-            }
-        }
-        let total: usize = pvals.iter().map(|p| p.1.len()).product::<usize>()
-            * zvals.first().map_or(1, |z| z.1.len());
-        if total > 10_000_000 {
-            return Err(Error::invalid(
-                "sweep",
-                format!("{total} designs"),
-                "at most 10000000 designs",
-            ));
-        }
-        let mut designs = Vec::with_capacity(total);
-        for id in 0..total {
-            let mut rem = id;
-            let nz = zvals.first().map_or(1, |z| z.1.len());
-            let zi = rem % nz;
-            rem /= nz;
-            let mut values = vec![(String::new(), 0.0); pvals.len()];
-            for (slot, (k, v)) in pvals.iter().enumerate().rev() {
-                values[slot] = (k.clone(), v[rem % v.len()]);
-                rem /= v.len();
-            }
-            for (k, v) in &zvals {
-                values.push((k.clone(), v[zi]));
-            }
-            let mut spec = file.design.clone();
-            for (k, v) in &values {
-                spec.set(k, *v)?;
-            }
-            // Validate now: a design that cannot be built is an error before any work.
-            // An infeasible combination is the design's result, not a study error.
-            if let Err(e) = spec.build(None).map(|_| ()).or_else(|e| match e {
-                Error::Infeasible(_) => Ok(()),
-                e => Err(e),
-            }) {
-                let desc: Vec<String> = values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-                let e = at(e);
-                return Err(match e {
-                    Error::Invalid {
-                        field,
-                        value,
-                        allowed,
-                        line,
-                    } => Error::Invalid {
-                        field: if desc.is_empty() {
-                            field
-                        } else {
-                            format!("{field} (design {id}: {})", desc.join(", "))
-                        },
-                        value,
-                        allowed,
-                        line,
-                    },
-                    e => e,
-                });
-            }
-            designs.push(DesignPoint {
-                design_id: id,
-                values,
-                spec,
-            });
-        }
+        check_header(&file, src)?;
+        check_sections(&file, src)?;
+        let (pvals, zvals) = sweep_values(&file, src)?;
+        let designs = expand(&file, src, &pvals, &zvals)?;
         Ok(Self {
             file,
             source: src.to_string(),

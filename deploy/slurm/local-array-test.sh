@@ -12,9 +12,9 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 for ((k = 0; k < N; k++)); do
   SLURM_ARRAY_TASK_ID=$k SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=$N \
-    "$STEWART" run "$STUDY" --out "$WORK/shard-$k" --progress none >/dev/null
+    "$STEWART" run "$STUDY" --out "$WORK/sharded" --progress none >/dev/null
 done
-"$STEWART" merge "$WORK"/shard-* --out "$WORK/merged" >/dev/null
+"$STEWART" merge "$WORK"/sharded/shard-*-of-"$N" --out "$WORK/merged" >/dev/null
 "$STEWART" run "$STUDY" --out "$WORK/all" --progress none >/dev/null
 # Compare everything but the timing column.
 strip() { cut -d, -f"$(head -1 "$1" | tr , '\n' | grep -nv '^eval_seconds$' | cut -d: -f1 | paste -sd,)" "$1"; }

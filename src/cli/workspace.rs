@@ -102,9 +102,12 @@ fn evaluate(
     settings: &WorkspaceSettings,
     (axis, value): (char, f64),
 ) -> Result<WorkspaceSummary> {
-    let ev = Evaluator::new(design, settings)?;
-    let mut writer = match &a.points {
-        Some(p) => {
+    let ev = match a.points.is_some() || a.pictures.is_some() {
+        true => Some(Evaluator::new(design, settings)?),
+        false => None,
+    };
+    let mut writer = match (&a.points, &ev) {
+        (Some(p), Some(ev)) => {
             let meta = vec![
                 (
                     "stewart_version".to_string(),
@@ -120,12 +123,12 @@ fn evaluate(
                 })?;
             Some((w, p))
         }
-        None => None,
+        _ => None,
     };
-    let mut pics = a
-        .pictures
-        .as_ref()
-        .map(|_| WorkspacePictures::new(ev.grid(), axis, value));
+    let mut pics = match (&a.pictures, &ev) {
+        (Some(_), Some(ev)) => Some(WorkspacePictures::new(ev.grid(), axis, value)),
+        _ => None,
+    };
     let bar = points_bar();
     let summary = stewart::workspace::evaluate(
         design,

@@ -315,6 +315,14 @@ fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
     if let Some(t) = &file.track {
         t.validate().map_err(at)?;
     }
+    if file.output.formats.is_empty() {
+        return Err(Error::Invalid {
+            field: "output.formats".into(),
+            value: "[]".into(),
+            allowed: "one or both of parquet, csv".into(),
+            line: find_key_line(src, "formats"),
+        });
+    }
     if !matches!(file.output.section_axis, 'x' | 'y' | 'z') {
         return Err(Error::Invalid {
             field: "output.section_axis".into(),

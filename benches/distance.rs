@@ -5,37 +5,27 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
 use stewart::constraints::distance::{segment_distance, segment_distance_sq, ClarabelDistance};
+use stewart::rng::SplitMix64;
 
 type Pair = [Vector3<f64>; 4];
 
-/// SplitMix64, seeded, so every run times the same pairs.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn point(&mut self) -> Vector3<f64> {
-        Vector3::new(
-            2.0 * self.next_f64() - 1.0,
-            2.0 * self.next_f64() - 1.0,
-            2.0 * self.next_f64() - 1.0,
-        )
-    }
+/// A seeded point in [-1, 1)³, so every run times the same pairs.
+fn point(rng: &mut SplitMix64) -> Vector3<f64> {
+    Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0))
 }
 
 /// Random pairs in [-1, 1]³; every eighth one parallel, every eighth a
 /// zero-length segment, so the branches are mixed as in a real workspace.
 fn pairs(n: usize, seed: u64) -> Vec<Pair> {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|i| {
-            let [p0, p1, q0, q1] = [rng.point(), rng.point(), rng.point(), rng.point()];
+            let [p0, p1, q0, q1] = [
+                point(&mut rng),
+                point(&mut rng),
+                point(&mut rng),
+                point(&mut rng),
+            ];
             match i % 8 {
                 3 => [p0, p1, q0, q0 + (p1 - p0) * 0.7],
                 5 => [p0, p0, q0, q1],

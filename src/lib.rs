@@ -16,7 +16,8 @@
 //! * [`track`]: real-time FK tracking of trajectories A and B (§4, eq.
 //!   11, 12, 15);
 //! * [`constraints`] and [`workspace`]: the workspace evaluator (§6);
-//! * [`study`]: the YAML schema of design and study files.
+//! * [`study`]: the YAML schema of design and study files;
+//! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds.
 //!
 //! The math modules do no I/O; reading and writing files is the binary's and
 //! [`output`]'s business.
@@ -32,6 +33,7 @@ pub mod geometry;
 pub mod ik;
 pub mod output;
 pub mod pose;
+pub mod rng;
 pub mod study;
 pub mod track;
 pub mod workspace;

@@ -4,6 +4,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 use stewart::constraints::distance::{closest_params, segment_distance, ClarabelDistance};
+use stewart::rng::SplitMix64;
 
 /// Pairs per family; eight families make 100 000 pairs.
 const PAIRS_PER_FAMILY: usize = 12_500;
@@ -12,30 +13,24 @@ const AGREEMENT_TOL: f64 = 1e-9;
 /// Slack for "the closed form is not above a sampled distance".
 const MINIMUM_TOL: f64 = 1e-12;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): small, seedable, good enough here.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
+/// Draws the families need, on top of the crate's seeded generator.
+trait Draws {
     /// Log-uniform in [lo, hi].
+    fn log_range(&mut self, lo: f64, hi: f64) -> f64;
+    /// Uniform integer in [0, n).
+    fn below(&mut self, n: u64) -> u64;
+    /// Uniform point in [-1, 1)³.
+    fn point(&mut self) -> Vector3<f64>;
+    /// Point on the grid of multiples of 1/256 in [-1, 1]³, so that sums and
+    /// small multiples stay exact.
+    fn dyadic_point(&mut self) -> Vector3<f64>;
+    /// Unit vector orthogonal to `d` (nonzero).
+    fn orthogonal_unit(&mut self, d: &Vector3<f64>) -> Vector3<f64>;
+}
+
+impl Draws for SplitMix64 {
     fn log_range(&mut self, lo: f64, hi: f64) -> f64 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
+        (lo.ln() + (hi.ln() - lo.ln()) * self.uniform()).exp()
     }
 
     fn below(&mut self, n: u64) -> u64 {
@@ -50,14 +45,11 @@ impl SplitMix64 {
         )
     }
 
-    /// Point on the grid of multiples of 1/256 in [-1, 1]³, so that sums and
-    /// small multiples stay exact.
     fn dyadic_point(&mut self) -> Vector3<f64> {
         let mut c = || (self.below(513) as f64 - 256.0) / 256.0;
         Vector3::new(c(), c(), c())
     }
 
-    /// Unit vector orthogonal to `d` (nonzero).
     fn orthogonal_unit(&mut self, d: &Vector3<f64>) -> Vector3<f64> {
         loop {
             let n = d.cross(&self.point());
@@ -124,7 +116,7 @@ fn nearly_parallel(rng: &mut SplitMix64) -> Pair {
         1 => rng.log_range(1e-12, 1e-6),
         _ => rng.range(0.0, 1.0),
     };
-    let q0 = anchor - v * rng.unit() + rng.orthogonal_unit(&u) * offset;
+    let q0 = anchor - v * rng.uniform() + rng.orthogonal_unit(&u) * offset;
     shuffle(rng, [p0, p0 + u, q0, q0 + v])
 }
 
@@ -133,8 +125,8 @@ fn crossing(rng: &mut SplitMix64) -> Pair {
     let p0 = rng.point();
     let u = rng.point();
     let v = rng.point();
-    let c = p0 + u * rng.unit();
-    let q0 = c - v * rng.unit();
+    let c = p0 + u * rng.uniform();
+    let q0 = c - v * rng.uniform();
     shuffle(rng, [p0, p0 + u, q0, q0 + v])
 }
 
@@ -144,10 +136,10 @@ fn touching(rng: &mut SplitMix64) -> Pair {
     let p1 = rng.point();
     let q1 = rng.point();
     let q0 = match rng.below(4) {
-        0 => p0 + (p1 - p0) * rng.unit(),
+        0 => p0 + (p1 - p0) * rng.uniform(),
         1 => p0 + (p1 - p0) * rng.log_range(1e-12, 1e-3),
         2 => p1 + rng.orthogonal_unit(&(p1 - p0)) * rng.log_range(1e-12, 1e-6),
-        _ => p0 + (p1 - p0) * rng.unit() + rng.point() * 1e-9,
+        _ => p0 + (p1 - p0) * rng.uniform() + rng.point() * 1e-9,
     };
     shuffle(rng, [p0, p1, q0, q1])
 }
@@ -157,7 +149,7 @@ fn zero_length_one(rng: &mut SplitMix64) -> Pair {
     let q0 = rng.point();
     let q1 = rng.point();
     let p = if rng.below(3) == 0 {
-        q0 + (q1 - q0) * rng.unit()
+        q0 + (q1 - q0) * rng.uniform()
     } else {
         rng.point()
     };
@@ -196,7 +188,7 @@ fn point_segment_distance(x: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) 
 }
 
 fn check_family(name: &str, seed: u64, generate: fn(&mut SplitMix64) -> Pair) {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let reference = ClarabelDistance::new();
     let mut worst = 0.0_f64;
     let mut failures = Vec::new();
@@ -223,7 +215,7 @@ fn check_family(name: &str, seed: u64, generate: fn(&mut SplitMix64) -> Pair) {
         }
         // A true minimum: not above the distance at sampled parameters ...
         for _ in 0..4 {
-            let (a, b) = (rng.unit(), rng.unit());
+            let (a, b) = (rng.uniform(), rng.uniform());
             let sampled = (p0 + (p1 - p0) * a - q0 - (q1 - q0) * b).norm();
             if d > sampled + MINIMUM_TOL {
                 problems.push(format!(

@@ -8,21 +8,10 @@ use predicates::prelude::*;
 use stewart::geometry::{Design, JointAxis, StewartDesign};
 use stewart::ik::ik;
 use stewart::pose::{rotation_distance, PoseDeg};
+use stewart::rng::SplitMix64;
 
 fn stewart() -> Command {
     Command::cargo_bin("stewart").expect("binary built")
-}
-
-/// SplitMix64 in [−1, 1).
-struct Rng(u64);
-impl Rng {
-    fn sym(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    }
 }
 
 fn list(v: &[f64]) -> String {
@@ -77,15 +66,15 @@ fn recover(
 fn recovers_random_table1_poses_to_1e_10() {
     let d = Design::Stewart(StewartDesign::table1());
     let home = d.home_pose();
-    let mut rng = Rng(11);
+    let mut rng = SplitMix64::new(11);
     for _ in 0..12 {
         let truth = PoseDeg {
-            x: 6.0 * rng.sym(),
-            y: 6.0 * rng.sym(),
-            z: home.t.z + 6.0 * rng.sym(),
-            roll: 10.0 * rng.sym(),
-            pitch: 10.0 * rng.sym(),
-            yaw: 10.0 * rng.sym(),
+            x: rng.sym(6.0),
+            y: rng.sym(6.0),
+            z: home.t.z + rng.sym(6.0),
+            roll: rng.sym(10.0),
+            pitch: rng.sym(10.0),
+            yaw: rng.sym(10.0),
         };
         let (dp, da, v) = recover(&["--preset", "table1"], &d, &truth, &[]);
         assert_eq!(v["converged"], true);
@@ -138,7 +127,7 @@ fn write_design(
 
 #[test]
 fn recovers_poses_of_general_explicit_designs() {
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64::new(5);
     for (k, planar) in [(0, true), (1, false), (2, true), (3, false)] {
         // The Table 1 layout with every joint displaced at random (up to 5
         // units sideways; non-planar: up to 4 units in z as well).
@@ -146,17 +135,17 @@ fn recovers_poses_of_general_explicit_designs() {
         let base: [Vector3<f64>; 6] = std::array::from_fn(|i| {
             t1.base[i]
                 + Vector3::new(
-                    5.0 * rng.sym(),
-                    5.0 * rng.sym(),
-                    if planar { 0.0 } else { 4.0 * rng.sym() },
+                    rng.sym(5.0),
+                    rng.sym(5.0),
+                    if planar { 0.0 } else { rng.sym(4.0) },
                 )
         });
         let platform: [Vector3<f64>; 6] = std::array::from_fn(|i| {
             t1.platform[i]
                 + Vector3::new(
-                    5.0 * rng.sym(),
-                    5.0 * rng.sym(),
-                    if planar { 0.0 } else { 4.0 * rng.sym() },
+                    rng.sym(5.0),
+                    rng.sym(5.0),
+                    if planar { 0.0 } else { rng.sym(4.0) },
                 )
         });
         let path = write_design(&format!("general{k}.yaml"), &base, &platform);
@@ -170,12 +159,12 @@ fn recovers_poses_of_general_explicit_designs() {
             tries += 1;
             assert!(tries < 500, "design {k}: no well-conditioned poses");
             let truth = PoseDeg {
-                x: 4.0 * rng.sym(),
-                y: 4.0 * rng.sym(),
-                z: home.t.z + 4.0 * rng.sym(),
-                roll: 8.0 * rng.sym(),
-                pitch: 8.0 * rng.sym(),
-                yaw: 8.0 * rng.sym(),
+                x: rng.sym(4.0),
+                y: rng.sym(4.0),
+                z: home.t.z + rng.sym(4.0),
+                roll: rng.sym(8.0),
+                pitch: rng.sym(8.0),
+                yaw: rng.sym(8.0),
             };
             // Near a singularity other assembly modes come arbitrarily close,
             // and no local method can tell them apart: keep well-conditioned poses.

@@ -54,10 +54,11 @@ mod refine;
 mod start;
 mod tracker;
 
+pub use crate::rng::SplitMix64;
 pub use design::PreparedDesign;
 pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
 pub use refine::{max_length_error, plucker_condition};
-pub use start::{SplitMix64, GENERIC_COUNT};
+pub use start::GENERIC_COUNT;
 
 use endgame::{classify, local_dimension, Endpoint, Local};
 use formulation::{ParamSystem, Params, QuadSystem, Vec8};

@@ -2,12 +2,13 @@
 //! seeded random generic complex instance and the cached 40 start
 //! solutions of the parameter homotopy.
 //!
-//! Items: [`SplitMix64`], [`generic_params`], [`TotalDegree`],
+//! Items: [`generic_params`], [`TotalDegree`],
 //! [`total_degree_starts`], [`StartData`], [`start_data`].
 //!
 //! References: Morgan & Sommese, "Coefficient-parameter polynomial
 //! continuation", Appl. Math. Comput. 29 (1989) (parameter homotopy);
-//! Sommese & Wampler (2005), §8.4 (gamma trick); S. Vigna, "splitmix64".
+//! Sommese & Wampler (2005), §8.4 (gamma trick); random numbers from
+//! [`crate::rng::SplitMix64`].
 //!
 //! The total-degree homotopy is `H(z, s) = (1 − s)·γ·G(z) + s·F(z)` with
 //! `G_j = z_j² − 1` for the seven quadrics and `G_7 = z_7 − 1` for the
@@ -21,53 +22,7 @@ use rayon::prelude::*;
 use super::endgame::{classify, Endpoint};
 use super::formulation::{Mat8, Params, QuadSystem, Vec8, C, NV};
 use super::tracker::{track, Homotopy, TrackSettings};
-
-/// Small deterministic generator (splitmix64).
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// Generator with the given seed.
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-
-    /// Standard normal (Box–Muller).
-    pub fn normal(&mut self) -> f64 {
-        let u = 1.0 - self.uniform();
-        let v = self.uniform();
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-
-    /// Complex number with independent standard normal parts / √2.
-    pub(crate) fn complex(&mut self) -> C {
-        C::new(self.normal(), self.normal()) * std::f64::consts::FRAC_1_SQRT_2
-    }
-
-    /// Random point on the complex unit circle.
-    pub(crate) fn unit_complex(&mut self) -> C {
-        C::from_polar(1.0, self.range(0.0, std::f64::consts::TAU))
-    }
-}
+pub(crate) use crate::rng::SplitMix64;
 
 /// A random generic complex instance (joints and squared lengths).
 pub(crate) fn generic_params(rng: &mut SplitMix64) -> Params {

@@ -22,15 +22,17 @@ use std::sync::{Arc, Mutex};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use super::complex::{Vec8, C};
 use super::endgame::{classify, Endpoint};
-use super::formulation::{ParamSystem, Params, QuadSystem, Vec8, C};
+use super::formulation::{ParamSystem, Params, QuadSystem};
 use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLegs, TaylorSettings};
-use super::start::{start_data, SplitMix64};
+use super::start::start_data;
 use super::tracker::track;
 use super::{
     check_lengths, finish, settings, solve_general, AllSolutions, Collected, FkAllError,
     HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
 };
+use crate::rng::SplitMix64;
 
 /// Seed of the start lengths and gammas of a preparation (fixed for
 /// reproducibility; any value works).

@@ -35,8 +35,9 @@
 
 use nalgebra::SMatrix;
 
-use super::formulation::{solve8, Mat8, QuadSystem, Vec8, C, NV};
-use super::lu8::Lu8;
+use super::complex::{Mat8, Vec8, C, NV};
+use super::formulation::QuadSystem;
+use super::lu8::{solve8, Lu8};
 use super::tracker::{PathEnd, PathStatus};
 
 /// Classified endpoint.

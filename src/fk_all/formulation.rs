@@ -1,7 +1,7 @@
 //! Study-parameter formulation of the 6-6 forward kinematics: seven
 //! homogeneous quadrics in eight complex unknowns plus one linear patch.
 //!
-//! Items: [`Params`], [`leg_r`], [`leg_mt`], [`QuadSystem`], [`leg_matrix`]
+//! Items: [`Params`], [`generic_params`], [`leg_r`], [`leg_mt`], [`QuadSystem`], [`leg_matrix`]
 //! and [`study_matrix`] (the matrix form, kept for the tests),
 //! [`ParamSystem`], [`pose_to_study`], [`rotation_numerator`].
 //!
@@ -62,18 +62,14 @@
 //! finite and 88 are spurious. (A quadratic normalisation such as
 //! `x·x = 1` would double both the degree and the solutions, `±x`.)
 
-use nalgebra::{Complex, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
-/// Complex scalar used throughout.
-pub(crate) type C = Complex<f64>;
-/// Number of unknowns (`x0..x3, y0..y3`).
-pub(crate) const NV: usize = 8;
-/// A point of the chart.
-pub(crate) type Vec8 = SVector<C, NV>;
-/// Jacobians and quadric matrices.
-pub(crate) type Mat8 = SMatrix<C, NV, NV>;
+use super::complex::{Mat8, Vec8, C, NV};
+use super::tracker::Homotopy;
+use crate::rng::SplitMix64;
+
 #[cfg(test)]
-type Mat4 = SMatrix<C, 4, 4>;
+type Mat4 = nalgebra::SMatrix<C, 4, 4>;
 
 /// Complex parameters of an instance: base and platform joints and squared lengths.
 #[derive(Debug, Clone, Copy)]
@@ -107,6 +103,15 @@ impl Params {
             q2: std::array::from_fn(|i| self.q2[i] * one + other.q2[i] * tau),
         }
     }
+}
+
+/// A random generic complex instance (joints and squared lengths).
+pub(crate) fn generic_params(rng: &mut SplitMix64) -> Params {
+    let mut v = || Vector3::new(rng.complex(), rng.complex(), rng.complex());
+    let b = std::array::from_fn(|_| v());
+    let p = std::array::from_fn(|_| v());
+    let q2 = std::array::from_fn(|_| C::new(2.0, 0.0) + rng.complex());
+    Params { b, p, q2 }
 }
 
 /// Symmetric `K` with `xᵀ K x = bᵀ · NR(x) · p` (see the module docs).
@@ -394,7 +399,7 @@ impl ParamSystem {
     }
 }
 
-impl super::tracker::Homotopy for ParamSystem {
+impl Homotopy for ParamSystem {
     fn eval(&self, z: &Vec8, s: f64, want_ds: bool) -> (Vec8, Mat8, Vec8) {
         let (tau, dtau) = self.tau(s);
         let lerp = |a: &[[[C; 3]; 6]; 2]| -> [[C; 3]; 6] {
@@ -418,16 +423,6 @@ impl super::tracker::Homotopy for ParamSystem {
         }
         (f, j, ds)
     }
-}
-
-/// Solves `A z = b` for the 8 × 8 complex systems of the path trackers
-/// (LU with partial pivoting, [`super::lu8::Lu8`]); `None` when a pivot
-/// is zero or a component of the solution is not finite.
-pub(crate) fn solve8(a: &Mat8, b: &Vec8) -> Option<Vec8> {
-    let z = super::lu8::Lu8::factor(a)?.solve(b);
-    z.iter()
-        .all(|c| c.re.is_finite() && c.im.is_finite())
-        .then_some(z)
 }
 
 /// `NR(x) = N·R(x)`: the rotation matrix of quaternion `x` times `N = x·x`.
@@ -471,18 +466,18 @@ pub fn study_to_pose(z: &[f64; 8]) -> (Vector3<f64>, Matrix3<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fk_all::complex::random_patch;
     use crate::pose::rot_rpy;
 
     #[test]
     fn parameter_homotopy_matches_interpolated_quadrics() {
-        use crate::fk_all::tracker::Homotopy;
-        let mut rng = crate::fk_all::start::SplitMix64::new(9);
-        let p0 = crate::fk_all::start::generic_params(&mut rng);
-        let p1 = crate::fk_all::start::generic_params(&mut rng);
-        let patch = crate::fk_all::start::random_patch(&mut rng);
+        let mut rng = SplitMix64::new(9);
+        let p0 = generic_params(&mut rng);
+        let p1 = generic_params(&mut rng);
+        let patch = random_patch(&mut rng);
         let gamma = rng.unit_complex();
         let h = ParamSystem::new(&p0, &p1, &patch, gamma);
-        let z = crate::fk_all::start::random_patch(&mut rng);
+        let z = random_patch(&mut rng);
         let s = 0.37;
         let (tau, dtau) = h.tau(s);
         let sys = QuadSystem::new(&p0.lerp(&p1, tau), &patch);
@@ -502,12 +497,12 @@ mod tests {
     /// Jacobian matches central differences.
     #[test]
     fn quaternion_form_matches_the_quadric_matrices() {
-        let mut rng = crate::fk_all::start::SplitMix64::new(23);
+        let mut rng = SplitMix64::new(23);
         for _ in 0..5 {
-            let params = crate::fk_all::start::generic_params(&mut rng);
-            let patch = crate::fk_all::start::random_patch(&mut rng);
+            let params = generic_params(&mut rng);
+            let patch = random_patch(&mut rng);
             let sys = QuadSystem::new(&params, &patch);
-            let z = crate::fk_all::start::random_patch(&mut rng);
+            let z = random_patch(&mut rng);
             let (f, j) = sys.eval(&z);
             for (k, a) in quadrics(&params).iter().enumerate() {
                 let w = a * z;
@@ -518,22 +513,6 @@ mod tests {
             }
             assert!((patch.dot(&z) - C::new(1.0, 0.0) - f[7]).norm() < 1e-12);
         }
-    }
-
-    #[test]
-    fn solve8_matches_nalgebra_lu() {
-        let mut rng = crate::fk_all::start::SplitMix64::new(17);
-        for _ in 0..50 {
-            let a = Mat8::from_fn(|_, _| rng.complex());
-            let b = crate::fk_all::start::random_patch(&mut rng);
-            let mine = solve8(&a, &b).expect("generic matrix");
-            let reference = a.lu().solve(&b).expect("generic matrix");
-            assert!((mine - reference).norm() <= 1e-10 * (1.0 + reference.norm()));
-            assert!((a * mine - b).norm() <= 1e-11 * (1.0 + b.norm()));
-        }
-        let mut singular = Mat8::identity();
-        singular[(3, 3)] = C::new(0.0, 0.0);
-        assert!(solve8(&singular, &Vec8::zeros()).is_none());
     }
 
     #[test]

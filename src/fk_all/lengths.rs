@@ -49,7 +49,8 @@
 
 use nalgebra::Vector3;
 
-use super::formulation::{dot4, eval_legs, leg_r, Mat8, Vec8, C};
+use super::complex::{Mat8, Vec8, C};
+use super::formulation::{dot4, eval_legs, leg_r};
 use super::lu8::Lu8;
 use super::tracker::{PathEnd, PathStatus};
 
@@ -322,8 +323,8 @@ pub(crate) fn track_lengths(sys: &LengthSystem, z0: &Vec8, set: &TaylorSettings)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fk_all::formulation::NV;
-    use crate::fk_all::start::{random_patch, SplitMix64};
+    use crate::fk_all::complex::{random_patch, NV};
+    use crate::rng::SplitMix64;
 
     /// A random real design with complex start and target squared lengths,
     /// and its leg matrices.

@@ -1,8 +1,8 @@
 //! LU factorisation of the 8×8 complex Jacobians of the path trackers.
 //!
-//! Items: [`Lu8`].
+//! Items: [`Lu8`], [`solve8`].
 
-use super::formulation::{Mat8, Vec8, C, NV};
+use super::complex::{Mat8, Vec8, C, NV};
 
 /// LU factorisation with partial pivoting of an 8×8 complex matrix, kept
 /// for several solves (Golub and Van Loan, §3.4; pivots by `|re| + |im|`).
@@ -112,10 +112,21 @@ impl Lu8 {
     }
 }
 
+/// Solves `A z = b` for the 8 × 8 complex systems of the path trackers
+/// (one [`Lu8`] factorisation and solve); `None` when a pivot is zero or a
+/// component of the solution is not finite.
+pub(crate) fn solve8(a: &Mat8, b: &Vec8) -> Option<Vec8> {
+    let z = Lu8::factor(a)?.solve(b);
+    z.iter()
+        .all(|c| c.re.is_finite() && c.im.is_finite())
+        .then_some(z)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fk_all::start::{random_patch, SplitMix64};
+    use crate::fk_all::complex::random_patch;
+    use crate::rng::SplitMix64;
 
     #[test]
     fn lu8_solves() {
@@ -129,5 +140,21 @@ mod tests {
         let mut singular = Mat8::identity();
         singular[(5, 5)] = C::default();
         assert!(Lu8::factor(&singular).is_none());
+    }
+
+    #[test]
+    fn solve8_matches_nalgebra_lu() {
+        let mut rng = SplitMix64::new(17);
+        for _ in 0..50 {
+            let a = Mat8::from_fn(|_, _| rng.complex());
+            let b = random_patch(&mut rng);
+            let mine = solve8(&a, &b).expect("generic matrix");
+            let reference = a.lu().solve(&b).expect("generic matrix");
+            assert!((mine - reference).norm() <= 1e-10 * (1.0 + reference.norm()));
+            assert!((a * mine - b).norm() <= 1e-11 * (1.0 + b.norm()));
+        }
+        let mut singular = Mat8::identity();
+        singular[(3, 3)] = C::new(0.0, 0.0);
+        assert!(solve8(&singular, &Vec8::zeros()).is_none());
     }
 }

@@ -45,6 +45,7 @@ use rayon::prelude::*;
 
 use crate::pose::Pose;
 
+mod complex;
 mod design;
 mod endgame;
 mod formulation;
@@ -60,9 +61,10 @@ pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
 pub use refine::{max_length_error, plucker_condition};
 pub use start::GENERIC_COUNT;
 
+use complex::{random_patch, Vec8};
 use endgame::{classify, local_dimension, Endpoint, Local};
-use formulation::{ParamSystem, Params, QuadSystem, Vec8};
-use start::{generic_params, random_patch, run_total_degree, start_data};
+use formulation::{generic_params, ParamSystem, Params, QuadSystem};
+use start::{run_total_degree, start_data};
 use tracker::{track, TrackSettings};
 
 /// Which homotopy [`solve_all`] runs.

@@ -21,7 +21,8 @@
 
 use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
 
-use super::formulation::{study_to_pose, Vec8};
+use super::complex::Vec8;
+use super::formulation::study_to_pose;
 use crate::pose::Pose;
 
 /// Real Study parameters of a chart point, or `None` when it is not real

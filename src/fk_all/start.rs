@@ -2,13 +2,12 @@
 //! seeded random generic complex instance and the cached 40 start
 //! solutions of the parameter homotopy.
 //!
-//! Items: [`generic_params`], [`TotalDegree`],
-//! [`total_degree_starts`], [`StartData`], [`start_data`].
+//! Items: [`TotalDegree`], [`total_degree_starts`], [`StartData`],
+//! [`start_data`] (random numbers from [`crate::rng::SplitMix64`]).
 //!
 //! References: Morgan & Sommese, "Coefficient-parameter polynomial
 //! continuation", Appl. Math. Comput. 29 (1989) (parameter homotopy);
-//! Sommese & Wampler (2005), §8.4 (gamma trick); random numbers from
-//! [`crate::rng::SplitMix64`].
+//! Sommese & Wampler (2005), §8.4 (gamma trick).
 //!
 //! The total-degree homotopy is `H(z, s) = (1 − s)·γ·G(z) + s·F(z)` with
 //! `G_j = z_j² − 1` for the seven quadrics and `G_7 = z_7 − 1` for the
@@ -16,27 +15,13 @@
 
 use std::sync::OnceLock;
 
-use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use super::complex::{random_patch, Mat8, Vec8, C, NV};
 use super::endgame::{classify, Endpoint};
-use super::formulation::{Mat8, Params, QuadSystem, Vec8, C, NV};
+use super::formulation::{generic_params, Params, QuadSystem};
 use super::tracker::{track, Homotopy, TrackSettings};
-pub(crate) use crate::rng::SplitMix64;
-
-/// A random generic complex instance (joints and squared lengths).
-pub(crate) fn generic_params(rng: &mut SplitMix64) -> Params {
-    let mut v = || Vector3::new(rng.complex(), rng.complex(), rng.complex());
-    let b = std::array::from_fn(|_| v());
-    let p = std::array::from_fn(|_| v());
-    let q2 = std::array::from_fn(|_| C::new(2.0, 0.0) + rng.complex());
-    Params { b, p, q2 }
-}
-
-/// A random complex patch vector.
-pub(crate) fn random_patch(rng: &mut SplitMix64) -> Vec8 {
-    Vec8::from_fn(|_, _| rng.complex())
-}
+use crate::rng::SplitMix64;
 
 /// Total-degree homotopy `(1 − s)·γ·G + s·F`.
 pub(crate) struct TotalDegree<'a> {

@@ -14,7 +14,8 @@
 //! nalgebra matrices (8×8 complex Gaussian elimination, `solve8`), nothing
 //! allocates; the paths of one homotopy are tracked in parallel (rayon).
 
-use super::formulation::{solve8, Mat8, Vec8, C};
+use super::complex::{Mat8, Vec8, C};
+use super::lu8::solve8;
 
 /// A homotopy `H(z, s)`, `s ∈ [0, 1]`.
 pub(crate) trait Homotopy {

@@ -7,12 +7,13 @@ use std::path::{Path, PathBuf};
 use stewart::output::plots::{
     failure_colour, level_shade, write_error_plot_png, write_error_plot_svg,
     write_failure_section_png, write_failure_section_svg, write_line_plot_png, write_line_plot_svg,
-    write_section_png, write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, GridInfo,
-    PlotError, Section, SectionBuilder, SectionStyle, REACHABLE_COLOUR,
+    write_section_png, write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, PlotError,
+    Section, SectionBuilder, SectionStyle, REACHABLE_COLOUR,
 };
 use stewart::output::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
+use stewart::workspace::Grid;
 
 const RINGS: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
 
@@ -32,13 +33,13 @@ fn out_dir(name: &str) -> PathBuf {
 /// below the lens centre base collision, near the rim strut length, above
 /// it joint cone, and a strut-collision band.
 struct Design {
-    grid: GridInfo,
+    grid: Grid,
     levels: Vec<i8>,
     failures: Vec<u8>,
 }
 
 fn lens(step: f64, half: i64, zr: (i64, i64)) -> Design {
-    let grid = GridInfo {
+    let grid = Grid {
         step,
         ix: (-half * 2 / 3, half * 2 / 3),
         iy: (-half, half),

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use polars::prelude::*;
 use stewart::geometry::{Design, StewartDesign};
-use stewart::output::plots::{write_section_png, GridInfo, Section, SectionStyle};
+use stewart::output::plots::{write_section_png, Section, SectionStyle};
 use stewart::workspace::{evaluate, WorkspaceSettings};
 
 fn stewart() -> Command {
@@ -41,15 +41,8 @@ fn section_shades_add_up_to_the_volumes() {
         &d,
         &s,
         |slab| {
-            let g = *grid.get_or_insert_with(|| {
-                let e = stewart::workspace::Evaluator::new(&d, &s).unwrap().grid();
-                GridInfo {
-                    step: e.step,
-                    ix: e.ix,
-                    iy: e.iy,
-                    iz: e.iz,
-                }
-            });
+            let g = *grid
+                .get_or_insert_with(|| stewart::workspace::Evaluator::new(&d, &s).unwrap().grid());
             let sec: Section =
                 Section::x_from_slab(&g, &slab.levels, &slab.failures, slab.ix).unwrap();
             let rings = [0.0, 5.0, 10.0, 15.0, 20.0];

@@ -9,8 +9,8 @@ use polars::prelude::*;
 use super::plots::{
     write_error_plot_png, write_error_plot_svg, write_failure_section_png,
     write_failure_section_svg, write_line_plot_png, write_line_plot_svg, write_section_png,
-    write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, GridInfo, Section,
-    SectionBuilder, SectionStyle, DEFAULT_SIZE,
+    write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, Section, SectionBuilder,
+    SectionStyle, DEFAULT_SIZE,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
@@ -22,15 +22,6 @@ use crate::workspace::{Grid, Slab, WorkspaceSummary};
 /// Grids up to this many nodes keep the full level array for the VTK and
 /// PLY solids (2 bytes a node); larger grids get the sections only.
 pub const MAX_SOLID_NODES: u64 = 40_000_000;
-
-fn info(g: &Grid) -> GridInfo {
-    GridInfo {
-        step: g.step,
-        ix: g.ix,
-        iy: g.iy,
-        iz: g.iz,
-    }
-}
 
 fn perr(e: impl std::fmt::Display) -> PolarsError {
     polars_err!(ComputeError: "{e}")
@@ -48,14 +39,13 @@ pub struct WorkspacePictures {
 impl WorkspacePictures {
     /// For a grid, the section plane `axis = value` (Fig. 10: x = 0).
     pub fn new(grid: Grid, axis: char, value: f64) -> Self {
-        let gi = info(&grid);
         let full = (grid.len() <= MAX_SOLID_NODES).then(|| {
             let n = grid.len() as usize;
             (vec![-1i8; n], vec![0u8; n])
         });
         Self {
             grid,
-            section: SectionBuilder::new(&gi, axis, value),
+            section: SectionBuilder::new(&grid, axis, value),
             axis,
             value,
             full,
@@ -105,12 +95,11 @@ impl WorkspacePictures {
             save_section(&p, &section, &summary.rings_deg, summary.volume, title)?;
             out.push(p);
         }
-        let gi = info(&self.grid);
         if let Some((levels, failures)) = &self.full {
             let p = dir.join("workspace.vtk");
-            write_vtk_structured_points(&p, &gi, levels, Some(failures)).map_err(perr)?;
+            write_vtk_structured_points(&p, &self.grid, levels, Some(failures)).map_err(perr)?;
             out.push(p);
-            if let Some((pts, lev)) = grid_points(&gi, levels, 0) {
+            if let Some((pts, lev)) = grid_points(&self.grid, levels, 0) {
                 let p = dir.join("workspace.ply");
                 write_ply_points(&p, &pts, &lev).map_err(perr)?;
                 out.push(p);

@@ -17,16 +17,17 @@
 //! interrupted run never leaves a half-written picture. Text uses a font
 //! bundled with the crate, so no system font is needed.
 //!
-//! Section inputs are plain data: a [`GridInfo`] describing the node box and
+//! Section inputs are plain data: a [`Grid`] (the workspace grid) describing the node box and
 //! per-node levels and failure codes, laid out z-fastest
 //! (`idx = ((ix−ix0)·ny + (iy−iy0))·nz + (iz−iz0)`). A [`Section`] can be cut
 //! from a whole grid ([`Section::from_grid`]) or assembled from constant-x
 //! slabs as they are produced ([`SectionBuilder`], [`Section::x_from_slab`]).
 //!
 //! ```no_run
-//! use stewart::output::plots::{write_section_png, GridInfo, SectionBuilder, SectionStyle};
+//! use stewart::output::plots::{write_section_png, SectionBuilder, SectionStyle};
+//! use stewart::workspace::Grid;
 //! # fn slabs() -> Vec<(i64, Vec<i8>, Vec<u8>)> { Vec::new() }
-//! let grid = GridInfo { step: 1.0, ix: (-60, 60), iy: (-60, 60), iz: (30, 110) };
+//! let grid = Grid { step: 1.0, ix: (-60, 60), iy: (-60, 60), iz: (30, 110) };
 //! let mut plane = SectionBuilder::new(&grid, 'x', 0.0).expect("x = 0 is in the grid");
 //! for (ix, levels, failures) in slabs() {
 //!     // levels[j·nz + k] of the slab at x index ix, as evaluated.
@@ -50,6 +51,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::workspace::Grid;
 
 /// The bundled font (DejaVu Sans; its licence is next to the file).
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -127,109 +130,6 @@ impl PlotError {
 // Grid and sections
 // ---------------------------------------------------------------------------
 
-/// A workspace grid: nodes `(ix·step, iy·step, iz·step)` for every integer
-/// index in the inclusive ranges `ix.0..=ix.1`, `iy.0..=iy.1`, `iz.0..=iz.1`.
-/// Per-node arrays are z-fastest: `idx = ((ix−ix0)·ny + (iy−iy0))·nz + (iz−iz0)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GridInfo {
-    /// Node spacing, in the design's length unit.
-    pub step: f64,
-    /// Inclusive x index range.
-    pub ix: (i64, i64),
-    /// Inclusive y index range.
-    pub iy: (i64, i64),
-    /// Inclusive z index range.
-    pub iz: (i64, i64),
-}
-
-impl GridInfo {
-    /// Number of nodes along x, y and z (0 for an empty range).
-    pub fn dims(&self) -> (usize, usize, usize) {
-        let n =
-            |r: (i64, i64)| usize::try_from(r.1.saturating_sub(r.0).saturating_add(1)).unwrap_or(0);
-        (n(self.ix), n(self.iy), n(self.iz))
-    }
-
-    /// Total number of nodes, or `None` if it overflows `usize`.
-    pub fn len(&self) -> Option<usize> {
-        let (a, b, c) = self.dims();
-        a.checked_mul(b)?.checked_mul(c)
-    }
-
-    /// Whether the grid has no node.
-    pub fn is_empty(&self) -> bool {
-        self.len() == Some(0)
-    }
-
-    /// Index of node `(ix, iy, iz)` in a per-node array, `None` outside.
-    pub fn index(&self, ix: i64, iy: i64, iz: i64) -> Option<usize> {
-        let (_, ny, nz) = self.dims();
-        let off = |i: i64, r: (i64, i64)| {
-            (r.0..=r.1)
-                .contains(&i)
-                .then(|| usize::try_from(i - r.0).ok())
-                .flatten()
-        };
-        let (i, j, k) = (off(ix, self.ix)?, off(iy, self.iy)?, off(iz, self.iz)?);
-        i.checked_mul(ny)?
-            .checked_add(j)?
-            .checked_mul(nz)?
-            .checked_add(k)
-    }
-
-    /// Coordinates of the node at array index `idx`, `None` past the end.
-    pub fn node(&self, idx: usize) -> Option<[f64; 3]> {
-        let (_, ny, nz) = self.dims();
-        if idx >= self.len()? {
-            return None;
-        }
-        let k = idx % nz;
-        let j = (idx / nz) % ny;
-        let i = idx / (nz * ny);
-        let s = self.step;
-        Some([
-            (self.ix.0 + i as i64) as f64 * s,
-            (self.iy.0 + j as i64) as f64 * s,
-            (self.iz.0 + k as i64) as f64 * s,
-        ])
-    }
-
-    /// Whether the step is a finite positive number and the node count fits
-    /// in memory indices.
-    pub fn is_valid(&self) -> bool {
-        self.step.is_finite() && self.step > 0.0 && self.len().is_some()
-    }
-
-    fn range(&self, axis: char) -> Option<(i64, i64)> {
-        match axis {
-            'x' => Some(self.ix),
-            'y' => Some(self.iy),
-            'z' => Some(self.iz),
-            _ => None,
-        }
-    }
-
-    /// The index of the node plane along `axis` (`'x'`, `'y'` or `'z'`)
-    /// nearest to the coordinate `value`. `None` for another axis name, a
-    /// non-finite value, an invalid or empty grid, or a value more than half
-    /// a step outside the grid.
-    pub fn plane_index(&self, axis: char, value: f64) -> Option<i64> {
-        let (lo, hi) = self.range(axis)?;
-        if !self.is_valid() || self.is_empty() || !value.is_finite() {
-            return None;
-        }
-        let f = (value / self.step).round();
-        if f < lo as f64 - 0.5 || f > hi as f64 + 0.5 {
-            return None;
-        }
-        Some((f as i64).clamp(lo, hi))
-    }
-
-    fn coords(&self, r: (i64, i64)) -> Vec<f64> {
-        (r.0..=r.1).map(|i| i as f64 * self.step).collect()
-    }
-}
-
 /// A plane of the workspace grid at constant x, y or z, with the level and
 /// first failure of every node on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -267,18 +167,18 @@ fn plane_axes(axis: char) -> Option<(char, char)> {
 
 impl Section {
     /// The section of a whole grid through the node plane along `axis`
-    /// nearest to `value` (see [`GridInfo::plane_index`]). `levels` and
+    /// nearest to `value` (see [`Grid::plane_index`]). `levels` and
     /// `failures` hold one entry per node in the grid's z-fastest order.
     /// `None` when the axis is not `'x'`, `'y'` or `'z'`, the plane is
     /// outside the grid, or an array length does not match the grid.
     pub fn from_grid(
-        grid: &GridInfo,
+        grid: &Grid,
         levels: &[i8],
         failures: &[u8],
         axis: char,
         value: f64,
     ) -> Option<Section> {
-        let n = grid.len()?;
+        let n = grid.node_count()?;
         if levels.len() != n || failures.len() != n {
             return None;
         }
@@ -314,7 +214,7 @@ impl Section {
     /// (slab index `ix`, arrays `levels[j·nz + k]`): u = y, v = z. `None`
     /// when `ix` is outside the grid or an array length is not `ny·nz`.
     pub fn x_from_slab(
-        grid: &GridInfo,
+        grid: &Grid,
         slab_levels: &[i8],
         slab_failures: &[u8],
         ix: i64,
@@ -379,7 +279,7 @@ impl Section {
 /// ignored.
 #[derive(Debug, Clone)]
 pub struct SectionBuilder {
-    grid: GridInfo,
+    grid: Grid,
     plane: i64,
     section: Section,
     filled: Vec<bool>,
@@ -389,8 +289,8 @@ pub struct SectionBuilder {
 impl SectionBuilder {
     /// A builder for the node plane along `axis` nearest to `value`. `None`
     /// when the axis is not `'x'`, `'y'` or `'z'` or the plane is outside
-    /// the grid (see [`GridInfo::plane_index`]).
-    pub fn new(grid: &GridInfo, axis: char, value: f64) -> Option<Self> {
+    /// the grid (see [`Grid::plane_index`]).
+    pub fn new(grid: &Grid, axis: char, value: f64) -> Option<Self> {
         let plane = grid.plane_index(axis, value)?;
         let (ua, va) = plane_axes(axis)?;
         let (ur, vr) = (grid.range(ua)?, grid.range(va)?);
@@ -1758,36 +1658,5 @@ mod tests {
         let e = cell_edges(&[0.0, 2.0, 4.0], 1.0);
         assert_eq!(e, vec![(-1.0, 1.0), (1.0, 3.0), (3.0, 5.0)]);
         assert_eq!(cell_edges(&[3.0], 2.0), vec![(2.0, 4.0)]);
-    }
-
-    #[test]
-    fn plane_index_rounds_and_bounds() {
-        let g = GridInfo {
-            step: 2.0,
-            ix: (-3, 3),
-            iy: (0, 1),
-            iz: (0, 0),
-        };
-        assert_eq!(g.plane_index('x', 0.9), Some(0));
-        assert_eq!(g.plane_index('x', 1.1), Some(1));
-        assert_eq!(g.plane_index('x', 6.9), Some(3));
-        assert_eq!(g.plane_index('x', 8.0), None);
-        assert_eq!(g.plane_index('w', 0.0), None);
-        assert_eq!(g.plane_index('x', f64::NAN), None);
-    }
-
-    #[test]
-    fn grid_index_and_node_agree() {
-        let g = GridInfo {
-            step: 0.5,
-            ix: (-1, 1),
-            iy: (2, 3),
-            iz: (-2, 0),
-        };
-        let idx = g.index(1, 2, -1).expect("inside");
-        assert_eq!(idx, (2 * 2) * 3 + 1);
-        assert_eq!(g.node(idx), Some([0.5, 1.0, -0.5]));
-        assert_eq!(g.index(2, 2, 0), None);
-        assert_eq!(g.node(g.len().unwrap_or(0)), None);
     }
 }

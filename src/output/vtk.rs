@@ -24,17 +24,14 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::plots::{write_atomic_with, GridInfo, PlotError};
+use super::plots::{write_atomic_with, PlotError};
+use crate::workspace::Grid;
 
 /// The nodes of a grid whose level is at least `min_level`, with their
 /// levels, in the grid's array order: the input of [`write_ply_points`].
 /// `None` when `levels` does not hold one entry per node.
-pub fn grid_points(
-    grid: &GridInfo,
-    levels: &[i8],
-    min_level: i8,
-) -> Option<(Vec<[f64; 3]>, Vec<i8>)> {
-    if grid.len()? != levels.len() {
+pub fn grid_points(grid: &Grid, levels: &[i8], min_level: i8) -> Option<(Vec<[f64; 3]>, Vec<i8>)> {
+    if grid.node_count()? != levels.len() {
         return None;
     }
     let mut pts = Vec::new();
@@ -48,7 +45,7 @@ pub fn grid_points(
     Some((pts, lev))
 }
 
-fn check_grid(path: &Path, grid: &GridInfo, n: usize, what: &str) -> Result<(), PlotError> {
+fn check_grid(path: &Path, grid: &Grid, n: usize, what: &str) -> Result<(), PlotError> {
     let input = |message: String| PlotError::Input {
         path: path.to_path_buf(),
         message,
@@ -59,7 +56,7 @@ fn check_grid(path: &Path, grid: &GridInfo, n: usize, what: &str) -> Result<(), 
     if grid.is_empty() {
         return Err(input("the grid has no node".into()));
     }
-    let len = grid.len().unwrap_or(0);
+    let len = grid.node_count().unwrap_or(0);
     if n != len {
         return Err(input(format!("{n} {what} for a grid of {len} nodes")));
     }
@@ -93,7 +90,7 @@ fn write_vtk_order(
 /// node; the file holds them x-fastest as VTK requires.
 pub fn write_vtk_structured_points(
     path: impl AsRef<Path>,
-    grid: &GridInfo,
+    grid: &Grid,
     levels: &[i8],
     failures: Option<&[u8]>,
 ) -> Result<(), PlotError> {

@@ -132,11 +132,13 @@ impl WorkspaceSettings {
     }
 }
 
-/// The evaluation grid: nodes `(i·step, j·step, k·step)` for integer indices
-/// in the inclusive ranges.
+/// The evaluation grid: nodes `(ix·step, iy·step, iz·step)` for every
+/// integer index in the inclusive ranges `ix.0..=ix.1`, `iy.0..=iy.1`,
+/// `iz.0..=iz.1`. Per-node arrays (levels, failure codes, slabs, pictures)
+/// are z-fastest: `idx = ((ix−ix0)·ny + (iy−iy0))·nz + (iz−iz0)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Grid {
-    /// Node spacing.
+    /// Node spacing, in the design's length unit.
     pub step: f64,
     /// Inclusive x index range.
     pub ix: (i64, i64),
@@ -158,9 +160,10 @@ impl Grid {
         }
     }
 
-    /// Number of nodes along x, y, z.
+    /// Number of nodes along x, y and z (0 for an empty range).
     pub fn dims(&self) -> (usize, usize, usize) {
-        let n = |r: (i64, i64)| (r.1 - r.0 + 1).max(0) as usize;
+        let n =
+            |r: (i64, i64)| usize::try_from(r.1.saturating_sub(r.0).saturating_add(1)).unwrap_or(0);
         (n(self.ix), n(self.iy), n(self.iz))
     }
 
@@ -170,9 +173,85 @@ impl Grid {
         a as u64 * b as u64 * c as u64
     }
 
+    /// Total number of nodes as an array length, `None` if it overflows `usize`.
+    pub fn node_count(&self) -> Option<usize> {
+        let (a, b, c) = self.dims();
+        a.checked_mul(b)?.checked_mul(c)
+    }
+
     /// Whether the grid has no node.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Index of node `(ix, iy, iz)` in a per-node array, `None` outside.
+    pub fn index(&self, ix: i64, iy: i64, iz: i64) -> Option<usize> {
+        let (_, ny, nz) = self.dims();
+        let off = |i: i64, r: (i64, i64)| {
+            (r.0..=r.1)
+                .contains(&i)
+                .then(|| usize::try_from(i - r.0).ok())
+                .flatten()
+        };
+        let (i, j, k) = (off(ix, self.ix)?, off(iy, self.iy)?, off(iz, self.iz)?);
+        i.checked_mul(ny)?
+            .checked_add(j)?
+            .checked_mul(nz)?
+            .checked_add(k)
+    }
+
+    /// Coordinates of the node at array index `idx`, `None` past the end.
+    pub fn node(&self, idx: usize) -> Option<[f64; 3]> {
+        let (_, ny, nz) = self.dims();
+        if idx >= self.node_count()? {
+            return None;
+        }
+        let k = idx % nz;
+        let j = (idx / nz) % ny;
+        let i = idx / (nz * ny);
+        let s = self.step;
+        Some([
+            (self.ix.0 + i as i64) as f64 * s,
+            (self.iy.0 + j as i64) as f64 * s,
+            (self.iz.0 + k as i64) as f64 * s,
+        ])
+    }
+
+    /// Whether the step is a finite positive number and the node count fits
+    /// in memory indices.
+    pub fn is_valid(&self) -> bool {
+        self.step.is_finite() && self.step > 0.0 && self.node_count().is_some()
+    }
+
+    /// The index range along `axis` (`'x'`, `'y'` or `'z'`).
+    pub(crate) fn range(&self, axis: char) -> Option<(i64, i64)> {
+        match axis {
+            'x' => Some(self.ix),
+            'y' => Some(self.iy),
+            'z' => Some(self.iz),
+            _ => None,
+        }
+    }
+
+    /// The index of the node plane along `axis` (`'x'`, `'y'` or `'z'`)
+    /// nearest to the coordinate `value`. `None` for another axis name, a
+    /// non-finite value, an invalid or empty grid, or a value more than half
+    /// a step outside the grid.
+    pub fn plane_index(&self, axis: char, value: f64) -> Option<i64> {
+        let (lo, hi) = self.range(axis)?;
+        if !self.is_valid() || self.is_empty() || !value.is_finite() {
+            return None;
+        }
+        let f = (value / self.step).round();
+        if f < lo as f64 - 0.5 || f > hi as f64 + 0.5 {
+            return None;
+        }
+        Some((f as i64).clamp(lo, hi))
+    }
+
+    /// Node coordinates for the indices of `r`.
+    pub(crate) fn coords(&self, r: (i64, i64)) -> Vec<f64> {
+        (r.0..=r.1).map(|i| i as f64 * self.step).collect()
     }
 }
 
@@ -316,4 +395,40 @@ pub fn volume(
     settings: &WorkspaceSettings,
 ) -> Result<WorkspaceSummary> {
     evaluate(design, settings, |_| Ok(()), |_, _| {})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_index_rounds_and_bounds() {
+        let g = Grid {
+            step: 2.0,
+            ix: (-3, 3),
+            iy: (0, 1),
+            iz: (0, 0),
+        };
+        assert_eq!(g.plane_index('x', 0.9), Some(0));
+        assert_eq!(g.plane_index('x', 1.1), Some(1));
+        assert_eq!(g.plane_index('x', 6.9), Some(3));
+        assert_eq!(g.plane_index('x', 8.0), None);
+        assert_eq!(g.plane_index('w', 0.0), None);
+        assert_eq!(g.plane_index('x', f64::NAN), None);
+    }
+
+    #[test]
+    fn grid_index_and_node_agree() {
+        let g = Grid {
+            step: 0.5,
+            ix: (-1, 1),
+            iy: (2, 3),
+            iz: (-2, 0),
+        };
+        let idx = g.index(1, 2, -1).expect("inside");
+        assert_eq!(idx, (2 * 2) * 3 + 1);
+        assert_eq!(g.node(idx), Some([0.5, 1.0, -0.5]));
+        assert_eq!(g.index(2, 2, 0), None);
+        assert_eq!(g.node(g.node_count().unwrap_or(0)), None);
+    }
 }

@@ -16,6 +16,7 @@
 //! * [`track`]: real-time FK tracking of trajectories A and B (§4, eq.
 //!   11, 12, 15);
 //! * [`constraints`] and [`workspace`]: the workspace evaluator (§6);
+//! * [`conditioning`]: the condition number of the strut lines at a pose;
 //! * [`study`]: the YAML schema of design and study files;
 //! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds.
 //!
@@ -25,6 +26,7 @@
 // Joint arrays are indexed in parallel (base[i], platform[i], axes[i]): index loops read best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod conditioning;
 pub mod constraints;
 pub mod error;
 pub mod fk;

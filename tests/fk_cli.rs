@@ -5,6 +5,7 @@
 use assert_cmd::Command;
 use nalgebra::Vector3;
 use predicates::prelude::*;
+use stewart::conditioning::{plucker_condition, Moments};
 use stewart::geometry::{Design, JointAxis, StewartDesign};
 use stewart::ik::ik;
 use stewart::pose::{rotation_distance, PoseDeg};
@@ -85,21 +86,17 @@ fn recovers_random_table1_poses_to_1e_10() {
 }
 
 /// Condition number of the Jacobian whose rows are the strut lines
-/// (unit direction, moment about the tool point).
+/// (unit direction, moment about the tool point in units of the platform
+/// size r2 = 25, so both halves weigh alike).
 fn condition(d: &Design, p: &PoseDeg) -> f64 {
     let pose = p.to_pose();
-    let r = ik(d, &pose);
-    let mut j = nalgebra::Matrix6::zeros();
-    for (i, s) in r.struts.iter().enumerate() {
-        // Moments in units of the platform size (r2 = 25) so both halves weigh alike.
-        let m = (s.platform_joint - pose.t).cross(&s.direction) / 25.0;
-        for c in 0..3 {
-            j[(i, c)] = s.direction[c];
-            j[(i, c + 3)] = m[c];
-        }
-    }
-    let sv = j.singular_values();
-    sv.max() / sv.min()
+    let base = ik(d, &pose).struts.map(|s| s.base_joint);
+    plucker_condition(
+        &base,
+        d.platform_joints(),
+        &pose,
+        Moments::PlatformOrigin { scale: 25.0 },
+    )
 }
 
 fn write_design(

@@ -3,8 +3,9 @@
 //! on random general 6-6 designs, plus honest failure reporting and input
 //! validation.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
+use stewart::conditioning::{plucker_condition, Moments};
 use stewart::fk::{
     is_planar, pose_error, solve, strut_lengths, FkError, FkProblem, FkSettings, FkStatus,
     Formulation, Method, Prepared,
@@ -63,20 +64,15 @@ fn angle_error_deg(a: &Pose, b: &Pose) -> f64 {
 }
 
 /// Condition number of the inverse-kinematics Jacobian (rows: unit strut
-/// direction and moment), to keep random cases away from singularities.
+/// direction and moment about the tool point in units of 50), to keep
+/// random cases away from singularities.
 fn condition(base: &Joints, platform: &Joints, pose: &Pose) -> f64 {
-    let j = SMatrix::<f64, 6, 6>::from_fn(|i, c| {
-        let w = pose.r * platform[i];
-        let u = (pose.t + w - base[i]).normalize();
-        let m = w.cross(&u) / 50.0;
-        if c < 3 {
-            u[c]
-        } else {
-            m[c - 3]
-        }
-    });
-    let sv = j.singular_values();
-    sv.max() / sv.min()
+    plucker_condition(
+        base,
+        platform,
+        pose,
+        Moments::PlatformOrigin { scale: 50.0 },
+    )
 }
 
 /// Joints 0, 1, 2 of both sides are not nearly collinear (the canonical

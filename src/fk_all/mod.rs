@@ -1,7 +1,7 @@
 //! All forward-kinematics solutions (assembly modes) of a general 6-6
 //! Stewart–Gough platform by polynomial homotopy continuation.
 //!
-//! Items: [`solve_all`], [`plucker_condition`], [`max_length_error`],
+//! Items: [`solve_all`], [`max_length_error`],
 //! [`generic_complex_counts`], [`start_system_info`], [`HomotopyOptions`],
 //! [`Method`], [`AllSolutions`], [`Assembly`], [`PathCounts`],
 //! [`FkAllError`], [`PreparedDesign`], [`SplitMix64`], [`GENERIC_COUNT`].
@@ -43,6 +43,7 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use crate::conditioning::{plucker_condition, Moments};
 use crate::pose::Pose;
 
 mod complex;
@@ -58,7 +59,7 @@ mod tracker;
 pub use crate::rng::SplitMix64;
 pub use design::PreparedDesign;
 pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
-pub use refine::{max_length_error, plucker_condition};
+pub use refine::max_length_error;
 pub use start::GENERIC_COUNT;
 
 use complex::{random_patch, Vec8};
@@ -117,7 +118,9 @@ impl Default for HomotopyOptions {
 pub struct Assembly {
     /// The pose.
     pub pose: Pose,
-    /// [`plucker_condition`] of the pose (∞ at a singularity).
+    /// Condition number of the strut lines at the pose,
+    /// [`crate::conditioning::plucker_condition`] with moments about the
+    /// base origin ([`Moments::BaseOrigin`]; ∞ at a singularity).
     pub condition: f64,
     /// `max_i | |t + R p_i − b_i| − q_i |`, length units.
     pub max_length_error: f64,
@@ -551,7 +554,7 @@ fn finish(
         }
         solutions.push(Assembly {
             pose,
-            condition: plucker_condition(base, platform, &pose),
+            condition: plucker_condition(base, platform, &pose, Moments::BaseOrigin),
             max_length_error: err,
         });
     }

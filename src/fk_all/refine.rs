@@ -1,8 +1,6 @@
-//! Realness test, Newton refinement in pose coordinates and the Plücker
-//! condition number.
+//! Realness test and Newton refinement in pose coordinates.
 //!
-//! Items: [`real_study`], [`refine_pose`], [`plucker_condition`],
-//! [`max_length_error`].
+//! Items: [`real_study`], [`refine_pose`], [`max_length_error`].
 //!
 //! * **Realness.** A chart point `z` is a complex multiple of its real
 //!   Study parameters. Dividing by `n = √(x·x)` (bilinear) gives a
@@ -13,11 +11,6 @@
 //!   `r_i = |t + R p_i − b_i|² − q_i²` with unknowns `δt` and a rotation
 //!   increment `ω` (`R ← exp([ω]×) R`): `∂r_i/∂t = 2 d_iᵀ`,
 //!   `∂r_i/∂ω = 2 (R p_i × d_i)ᵀ`, `d_i = t + R p_i − b_i`.
-//! * **Condition.** The 6×6 matrix whose rows are the normalised Plücker
-//!   coordinates of the struts, `(w_i, a_i × w_i)` with `a_i = t + R p_i`
-//!   and `w_i = (a_i − b_i)/|a_i − b_i|`; its 2-norm condition number
-//!   (`∞` at a singularity). Moments carry length units, so the value
-//!   depends on the unit of length.
 
 use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
 
@@ -99,38 +92,6 @@ pub(crate) fn refine_pose(
         }
     }
     Some(Pose { t, r })
-}
-
-/// Condition number of the 6×6 matrix of strut Plücker lines `(w_i, a_i × w_i)`.
-///
-/// `∞` when a strut has zero length or the matrix is singular.
-pub fn plucker_condition(
-    base: &[Vector3<f64>; 6],
-    platform: &[Vector3<f64>; 6],
-    pose: &Pose,
-) -> f64 {
-    let mut m = Matrix6::zeros();
-    for i in 0..6 {
-        let a = pose.apply(&platform[i]);
-        let d = a - base[i];
-        let n = d.norm();
-        if n.is_nan() || n <= 0.0 {
-            return f64::INFINITY;
-        }
-        let w = d / n;
-        let mo = a.cross(&w);
-        for k in 0..3 {
-            m[(i, k)] = w[k];
-            m[(i, k + 3)] = mo[k];
-        }
-    }
-    let sv = m.singular_values();
-    let (mx, mn) = (sv.max(), sv.min());
-    if mn > 0.0 && mx.is_finite() {
-        mx / mn
-    } else {
-        f64::INFINITY
-    }
 }
 
 /// Distance between poses used for deduplication: `|Δt| + scale·|ΔR|_F`.

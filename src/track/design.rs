@@ -100,9 +100,10 @@
 //! On this design Newton–Raphson on F3 tracks A and B in two iterations
 //! per 2 ms sample with errors below 1e-12.
 
-use nalgebra::{Matrix6, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::conditioning::{plucker_condition, Moments};
 use crate::pose::{Pose, PoseDeg};
 
 use super::TrackError;
@@ -392,7 +393,9 @@ pub fn check_limits(
 /// of the 6 × 6 Jacobian of the strut lengths with respect to the
 /// platform's velocity, rows `[u_i, (R p_i) × u_i / s]` (`u_i` the unit
 /// strut vector, `s` the largest base joint radius, so both blocks are
-/// dimensionless), divided by the largest.
+/// dimensionless), divided by the largest: the reciprocal of
+/// [`plucker_condition`] with moments about the platform origin in units
+/// of `s`.
 ///
 /// Zero at a singular pose, where two assembly modes of the FK problem
 /// merge and a tracking solver may leave the true branch (paper §4,
@@ -403,24 +406,5 @@ pub fn conditioning(base: &[Vector3<f64>; 6], platform: &[Vector3<f64>; 6], pose
         .map(|b| b.norm())
         .fold(0.0, f64::max)
         .max(1e-300);
-    let mut j = Matrix6::<f64>::zeros();
-    for i in 0..6 {
-        let rp = pose.r * platform[i];
-        let w = pose.t + rp - base[i];
-        let u = w / w.norm();
-        let m = rp.cross(&u) / s;
-        for k in 0..3 {
-            j[(i, k)] = u[k];
-            j[(i, k + 3)] = m[k];
-        }
-    }
-    let sv = j.singular_values();
-    let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
-        (lo.min(v), hi.max(v))
-    });
-    if hi > 0.0 {
-        lo / hi
-    } else {
-        0.0
-    }
+    1.0 / plucker_condition(base, platform, pose, Moments::PlatformOrigin { scale: s })
 }

@@ -5,6 +5,7 @@
 use nalgebra::Vector3;
 
 use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
+use crate::conditioning::{plucker_condition, Moments};
 use crate::constraints::distance::{segment_distance_sq, ClarabelDistance};
 use crate::constraints::Failure;
 use crate::error::Result;
@@ -377,7 +378,9 @@ impl Evaluator {
     }
 
     /// Condition number of the Jacobian whose rows are the strut Plücker
-    /// lines, at the vertical tool direction (R = I) with the tool at `t`.
+    /// lines, at the vertical tool direction (R = I) with the tool at `t`:
+    /// [`plucker_condition`] with moments about the base origin (≥ 1, ∞ at
+    /// a singularity).
     pub fn condition_at(&self, t: &Vector3<f64>) -> f64 {
         let pose = crate::pose::Pose {
             t: *t,
@@ -385,7 +388,12 @@ impl Evaluator {
         };
         let r = crate::ik::ik(&self.design, &pose);
         let base = r.struts.map(|s| s.base_joint);
-        crate::fk_all::plucker_condition(&base, self.design.platform_joints(), &pose)
+        plucker_condition(
+            &base,
+            self.design.platform_joints(),
+            &pose,
+            Moments::BaseOrigin,
+        )
     }
 
     /// Level and first failure of one tool-point position.

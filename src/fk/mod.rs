@@ -867,3 +867,49 @@ pub fn pose_error(a: &Pose, b: &Pose) -> (f64, f64) {
         crate::pose::rotation_distance(&a.r, &b.r),
     )
 }
+
+/// One length for the distance between two poses (two assembly modes, a
+/// solution and a reference): the position distance plus the rotation
+/// angle (radians) times `radius`, so that both count alike; with `radius`
+/// the platform radius ([`platform_radius`]) a rotation by θ counts as the
+/// arc a platform joint moves. `(dp, da) = pose_error(a, b)`, `dp + da·radius`.
+pub fn mode_distance(a: &Pose, b: &Pose, radius: f64) -> f64 {
+    let (dp, da) = pose_error(a, b);
+    dp + da * radius
+}
+
+/// The platform radius: the largest distance of a platform joint from the
+/// platform frame origin, at least `1e-12` (the length scale of
+/// [`mode_distance`]).
+pub fn platform_radius(platform: &[Vector3<f64>; 6]) -> f64 {
+    platform
+        .iter()
+        .map(|p| p.norm())
+        .fold(0.0, f64::max)
+        .max(1e-12)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::rot_rpy;
+
+    #[test]
+    fn mode_distance_adds_the_arc_of_the_platform_radius() {
+        let platform = std::array::from_fn(|i| Vector3::new(3.0, 4.0, i as f64 - 6.0));
+        assert_eq!(platform_radius(&platform), 61f64.sqrt());
+        assert_eq!(platform_radius(&[Vector3::zeros(); 6]), 1e-12);
+        let a = Pose {
+            t: Vector3::new(1.0, 2.0, 3.0),
+            r: rot_rpy(0.0, 0.0, 0.0),
+        };
+        let b = Pose {
+            t: Vector3::new(1.0, 2.0, 7.0),
+            r: rot_rpy(0.0, 0.0, 0.25),
+        };
+        let (dp, da) = pose_error(&a, &b);
+        assert!((dp - 4.0).abs() < 1e-15 && (da - 0.25).abs() < 1e-12);
+        assert_eq!(mode_distance(&a, &b, 2.0), dp + da * 2.0);
+        assert_eq!(mode_distance(&a, &a, 2.0), 0.0);
+    }
+}

@@ -104,11 +104,7 @@ pub fn modes_along(
     if every == 0 {
         return Ok(out);
     }
-    let radius = platform
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0, f64::max)
-        .max(1e-12);
+    let radius = crate::fk::platform_radius(platform);
     // One preparation for the whole run: every sample only moves the lengths.
     let design = PreparedDesign::new(base, platform)
         .map_err(|e| Error::Unsupported(format!("assembly modes: {e}")))?;
@@ -130,10 +126,7 @@ pub fn modes_along(
             let mut d: Vec<f64> = all
                 .solutions
                 .iter()
-                .map(|a| {
-                    let (dp, da) = crate::fk::pose_error(&a.pose, &truth);
-                    dp + da * radius
-                })
+                .map(|a| crate::fk::mode_distance(&a.pose, &truth, radius))
                 .collect();
             d.sort_by(f64::total_cmp);
             // The nearest solution is the true pose itself (distance ~0).

@@ -1,35 +1,20 @@
 //! Command-line behaviour: output formats, exit codes, error messages.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json_output, stewart, write};
 use predicates::prelude::*;
-
-fn stewart() -> Command {
-    Command::cargo_bin("stewart").expect("binary built")
-}
-
-fn write(name: &str, text: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("stewart-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 #[test]
 fn ik_table1_json_gives_six_equal_lengths() {
-    let out = stewart()
-        .args([
-            "ik",
-            "--preset",
-            "table1",
-            "--pose",
-            "0,0,70,0,0,0",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "ik",
+        "--preset",
+        "table1",
+        "--pose",
+        "0,0,70,0,0,0",
+        "--json",
+    ]));
     assert_eq!(v["model"], "stewart");
     assert_eq!(v["reachable"], true);
     let l: Vec<f64> = v["struts"]
@@ -56,19 +41,14 @@ fn ik_text_table_and_negative_values_after_a_space() {
 
 #[test]
 fn ik_guideway_json_reports_s_and_both_roots() {
-    let out = stewart()
-        .args([
-            "ik",
-            "--preset",
-            "table2",
-            "--pose",
-            "0,0,100,5,0,0",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "ik",
+        "--preset",
+        "table2",
+        "--pose",
+        "0,0,100,5,0,0",
+        "--json",
+    ]));
     assert_eq!(v["model"], "guideway");
     assert!(v["struts"][0]["s"].is_number());
     assert_eq!(v["struts"][0]["s_roots"].as_array().unwrap().len(), 2);
@@ -76,19 +56,14 @@ fn ik_guideway_json_reports_s_and_both_roots() {
 
 #[test]
 fn unreachable_pose_is_a_result_not_an_error() {
-    let out = stewart()
-        .args([
-            "ik",
-            "--preset",
-            "table2",
-            "--pose",
-            "0,0,400,0,0,0",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "ik",
+        "--preset",
+        "table2",
+        "--pose",
+        "0,0,400,0,0,0",
+        "--json",
+    ]));
     assert_eq!(v["reachable"], false);
     assert!(v["struts"][0]["s"].is_null());
 }
@@ -114,14 +89,14 @@ fn design_file_with_explicit_joints() {
         .stdout(predicate::str::contains("\"reachable\": true"));
 }
 
-#[test]
-fn unknown_key_exits_2_naming_key_and_line() {
-    let p = write("unknown.yaml", "model: stewart\nr1: 50\nradius2: 25\n");
+/// `stewart ik --design <path>` on a bad design file: checks exit code 2
+/// and returns the message after the `error: <file>: ` prefix.
+fn design_error(path: &std::path::Path) -> String {
     let out = stewart()
         .args([
             "ik",
             "--design",
-            p.to_str().unwrap(),
+            path.to_str().unwrap(),
             "--pose",
             "0,0,70,0,0,0",
         ])
@@ -136,6 +111,13 @@ fn unknown_key_exits_2_naming_key_and_line() {
         .split_once(": ")
         .unwrap()
         .1;
+    msg.to_string()
+}
+
+#[test]
+fn unknown_key_exits_2_naming_key_and_line() {
+    let p = write("unknown.yaml", "model: stewart\nr1: 50\nradius2: 25\n");
+    let msg = design_error(&p);
     insta::assert_snapshot!("unknown_key", msg.trim());
 }
 
@@ -145,25 +127,7 @@ fn bad_value_exits_2_naming_field_value_and_range() {
         "bad.yaml",
         "model: stewart\nr1: 50\nr2: 25\nphi_deg: 30\ntheta_deg: 30\nlmin: 95\nlmax: 90\npsi_deg: 45\nl_tool: 10\n",
     );
-    let out = stewart()
-        .args([
-            "ik",
-            "--design",
-            p.to_str().unwrap(),
-            "--pose",
-            "0,0,70,0,0,0",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
-    let msg = err
-        .split_once(": ")
-        .map(|x| x.1)
-        .unwrap()
-        .split_once(": ")
-        .unwrap()
-        .1;
+    let msg = design_error(&p);
     insta::assert_snapshot!("lmin_above_lmax", msg.trim());
 }
 

@@ -2,7 +2,9 @@
 //! designs with explicit, also non-planar, joints), and reports failure
 //! honestly.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json_output, stewart, table1, write};
 use nalgebra::Vector3;
 use predicates::prelude::*;
 use stewart::conditioning::{plucker_condition, Moments};
@@ -11,26 +13,11 @@ use stewart::ik::ik;
 use stewart::pose::{rotation_distance, PoseDeg};
 use stewart::rng::SplitMix64;
 
-fn stewart() -> Command {
-    Command::cargo_bin("stewart").expect("binary built")
-}
-
 fn list(v: &[f64]) -> String {
     v.iter()
         .map(|x| format!("{x:.17e}"))
         .collect::<Vec<_>>()
         .join(",")
-}
-
-/// Runs `cmd`, checks that it succeeds and parses its standard output as JSON.
-fn json_output(cmd: &mut Command) -> serde_json::Value {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// Runs `stewart fk` and returns the pose error against the truth.
@@ -65,7 +52,7 @@ fn recover(
 
 #[test]
 fn recovers_random_table1_poses_to_1e_10() {
-    let d = Design::Stewart(StewartDesign::table1());
+    let d = table1();
     let home = d.home_pose();
     let mut rng = SplitMix64::new(11);
     for _ in 0..12 {
@@ -115,11 +102,7 @@ fn write_design(
         f(base),
         f(platform)
     );
-    let dir = std::env::temp_dir().join(format!("stewart-fk-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+    write(name, &text)
 }
 
 #[test]
@@ -196,7 +179,7 @@ fn recovers_poses_of_general_explicit_designs() {
 
 #[test]
 fn every_method_and_formulation_from_the_cli() {
-    let d = Design::Stewart(StewartDesign::table1());
+    let d = table1();
     let truth = PoseDeg::from_array([2.0, -1.0, 72.0, 3.0, -2.0, 4.0]);
     for f in ["f1", "f2", "f3", "f5"] {
         for m in [
@@ -229,19 +212,14 @@ fn every_method_and_formulation_from_the_cli() {
 
 #[test]
 fn guideway_model_takes_sliders() {
-    let out = stewart()
-        .args([
-            "fk",
-            "--preset",
-            "table2",
-            "--sliders",
-            "0.5,0.5,0.5,0.5,0.5,0.5",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "fk",
+        "--preset",
+        "table2",
+        "--sliders",
+        "0.5,0.5,0.5,0.5,0.5,0.5",
+        "--json",
+    ]));
     assert_eq!(v["converged"], true);
     let home = Design::Guideway(stewart::geometry::GuidewayDesign::table2()).home_pose();
     assert!((v["pose"]["z"].as_f64().unwrap() - home.t.z).abs() < 1e-9);
@@ -254,21 +232,16 @@ fn guideway_model_takes_sliders() {
 
 #[test]
 fn non_convergence_is_reported_not_hidden() {
-    let out = stewart()
-        .args([
-            "fk",
-            "--preset",
-            "table1",
-            "--lengths",
-            "60,80,60,80,60,80",
-            "--max-iter",
-            "2",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "fk",
+        "--preset",
+        "table1",
+        "--lengths",
+        "60,80,60,80,60,80",
+        "--max-iter",
+        "2",
+        "--json",
+    ]));
     assert_eq!(v["converged"], false);
     assert_ne!(v["status"], "converged");
     stewart()
@@ -304,7 +277,7 @@ fn non_convergence_is_reported_not_hidden() {
 /// complex solutions for generic lengths), and the output says so.
 #[test]
 fn all_assembly_modes_from_the_cli() {
-    let design = Design::Stewart(StewartDesign::table1());
+    let design = table1();
     let truth = PoseDeg {
         x: 1.5,
         y: -2.0,

@@ -2,8 +2,11 @@
 
 use std::collections::HashMap;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+mod common;
+
+use common::tmpdir;
 use stewart::output::plots::{
     failure_colour, level_shade, write_error_plot_png, write_error_plot_svg,
     write_failure_section_png, write_failure_section_svg, write_line_plot_png, write_line_plot_svg,
@@ -16,16 +19,6 @@ use stewart::output::vtk::{
 use stewart::workspace::Grid;
 
 const RINGS: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
-
-/// A fresh, empty output folder for one test.
-fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("pictures")
-        .join(name);
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).expect("create the test folder");
-    d
-}
 
 /// A synthetic design grid shaped like a Fig. 10 workspace: nested lenses,
 /// level k where (x² + y²)/a_k² + (z − z0)²/b_k² ≤ 1 with a_k, b_k shrinking
@@ -140,7 +133,7 @@ fn no_temp_files(dir: &Path) {
 
 #[test]
 fn section_png_draws_every_cell_once_with_its_shade() {
-    let dir = out_dir("section_png");
+    let dir = tmpdir("section_png");
     let d = lens(1.0, 30, (40, 100));
     let sec = Section::from_grid(&d.grid, &d.levels, &d.failures, 'x', 0.0)
         .expect("x = 0 is in the grid");
@@ -189,7 +182,7 @@ fn section_png_draws_every_cell_once_with_its_shade() {
 
 #[test]
 fn section_svg_has_title_and_one_rect_per_cell() {
-    let dir = out_dir("section_svg");
+    let dir = tmpdir("section_svg");
     let d = lens(2.0, 12, (10, 40));
     let sec = Section::from_grid(&d.grid, &d.levels, &d.failures, 'x', 0.4).expect("x = 0 plane");
     assert_eq!(sec.value, 0.0);
@@ -215,7 +208,7 @@ fn section_svg_has_title_and_one_rect_per_cell() {
 
 #[test]
 fn failure_section_colours_unreachable_cells_by_first_failure() {
-    let dir = out_dir("failure");
+    let dir = tmpdir("failure");
     let d = lens(1.0, 30, (40, 100));
     let sec = Section::from_grid(&d.grid, &d.levels, &d.failures, 'x', 0.0).expect("x = 0 plane");
     let mut style = SectionStyle::new("lens design", &RINGS, 12345.0);
@@ -378,7 +371,7 @@ fn parse_vtk_points(text: &str) -> Vtk {
 
 #[test]
 fn vtk_structured_points_hold_the_levels_x_fastest() {
-    let dir = out_dir("vtk");
+    let dir = tmpdir("vtk");
     let d = lens(2.0, 6, (-2, 7));
     let path = dir.join("workspace.vtk");
     write_vtk_structured_points(&path, &d.grid, &d.levels, Some(&d.failures)).expect("write VTK");
@@ -416,7 +409,7 @@ fn vtk_structured_points_hold_the_levels_x_fastest() {
 
 #[test]
 fn ply_holds_the_reachable_points() {
-    let dir = out_dir("ply");
+    let dir = tmpdir("ply");
     let d = lens(1.0, 9, (0, 14));
     let (pts, lev) = grid_points(&d.grid, &d.levels, -1).expect("all nodes");
     assert_eq!(pts.len(), d.levels.len());
@@ -454,7 +447,7 @@ fn ply_holds_the_reachable_points() {
 
 #[test]
 fn vtk_hexapod_has_struts_polygons_and_guideways() {
-    let dir = out_dir("hexapod");
+    let dir = tmpdir("hexapod");
     let ring = |r: f64, z: f64, phase: f64| -> [[f64; 3]; 6] {
         std::array::from_fn(|i| {
             let a = (phase + 120.0 * (i / 2) as f64 + if i % 2 == 0 { -15.0 } else { 15.0 })
@@ -543,7 +536,7 @@ fn lcg(seed: &mut u64) -> f64 {
 
 #[test]
 fn error_and_line_plots() {
-    let dir = out_dir("error");
+    let dir = tmpdir("error");
     // 4 s at 500 Hz, errors near 1e-14 with a jump like Fig. 5 and a few
     // exact zeros and a NaN gap.
     let t: Vec<f64> = (0..2000).map(|i| i as f64 * 0.002).collect();
@@ -643,7 +636,7 @@ fn error_and_line_plots() {
 
 #[test]
 fn sweep_plots() {
-    let dir = out_dir("sweep");
+    let dir = tmpdir("sweep");
     let series: Vec<(String, Vec<(f64, f64)>)> = [40.0f64, 45.0, 50.0, 55.0]
         .iter()
         .map(|&r1| {

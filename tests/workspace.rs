@@ -1,17 +1,12 @@
 //! Workspace evaluation: the regression to the paper's Table 1 and Table 2
 //! and the evaluator's own guarantees.
 
+mod common;
+
+use common::{table1, table2};
 use stewart::constraints::Failure;
-use stewart::geometry::{Design, GuidewayDesign, StewartDesign};
+use stewart::geometry::{Design, GuidewayDesign};
 use stewart::workspace::{evaluate, volume, DistanceSolver, Evaluator, WorkspaceSettings};
-
-fn table1() -> Design {
-    Design::Stewart(StewartDesign::table1())
-}
-
-fn table2() -> Design {
-    Design::Guideway(GuidewayDesign::table2())
-}
 
 /// Paper Table 1: V = 30099. Our reading (README, "Workspace conventions")
 /// gives 30827, +2.4 %; the per-level counts agree exactly with an

@@ -1,0 +1,63 @@
+//! Helpers shared by the integration tests (`mod common;` in a test file).
+//!
+//! Every test binary compiles its own copy and uses only some of the
+//! helpers, hence the `dead_code` allowance.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use stewart::geometry::{Design, GuidewayDesign, StewartDesign};
+
+/// The `stewart` binary of this build, ready for arguments.
+pub fn stewart() -> Command {
+    Command::cargo_bin("stewart").expect("binary built")
+}
+
+/// Runs `cmd`, checks that it succeeds (showing its standard error if
+/// not) and parses its standard output as JSON.
+pub fn json_output(cmd: &mut Command) -> serde_json::Value {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// This test binary's scratch folder: `<CARGO_TARGET_TMPDIR>/<test crate>`
+/// (e.g. `target/tmp/pictures`), kept after the run for inspection.
+pub fn scratch() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"))
+}
+
+/// A fresh, empty folder for one test: `tag` in [`scratch`], emptied if it
+/// exists (so `tag` must be unique among the binary's tests).
+pub fn tmpdir(tag: &str) -> PathBuf {
+    let d = scratch().join(tag);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create the test folder");
+    d
+}
+
+/// Writes `text` to the file `name` in the `files` folder of [`scratch`]
+/// (shared by the binary's tests, so `name` must be unique) and returns
+/// its path.
+pub fn write(name: &str, text: &str) -> PathBuf {
+    let dir = scratch().join("files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The paper's Table 1 design (6-6 Stewart platform).
+pub fn table1() -> Design {
+    Design::Stewart(StewartDesign::table1())
+}
+
+/// The paper's Table 2 design (fixed struts on guideways).
+pub fn table2() -> Design {
+    Design::Guideway(GuidewayDesign::table2())
+}

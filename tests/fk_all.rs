@@ -3,15 +3,12 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
+use stewart::fk::strut_lengths;
 use stewart::fk_all::{
     generic_complex_counts, max_length_error, solve_all, start_system_info, AllSolutions,
     FkAllError, HomotopyOptions, Method, PreparedDesign, SplitMix64, GENERIC_COUNT,
 };
 use stewart::pose::{rot_rpy, rotation_distance, Pose};
-
-fn lengths_of(b: &[Vector3<f64>; 6], p: &[Vector3<f64>; 6], pose: &Pose) -> [f64; 6] {
-    std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm())
-}
 
 /// Random design (planar: all joints in z = 0) and a random pose above the base.
 fn random_instance(seed: u64, planar: bool) -> ([Vector3<f64>; 6], [Vector3<f64>; 6], Pose) {
@@ -85,7 +82,7 @@ fn generic_complex_instances_have_forty_solutions_with_both_homotopies() {
 fn known_pose_is_recovered_general_designs() {
     for seed in 1..=4u64 {
         let (b, p, pose) = random_instance(seed, false);
-        let q = lengths_of(&b, &p, &pose);
+        let q = strut_lengths(&b, &p, &pose);
         let res = solve_all(&b, &p, &q, &HomotopyOptions::default()).unwrap();
         assert_eq!(res.finite, 40, "seed {seed}: {res:?}");
         assert!(!res.deficient && !res.degenerate);
@@ -103,7 +100,7 @@ fn known_pose_is_recovered_general_designs() {
 fn known_pose_is_recovered_planar_designs() {
     for seed in 21..=23u64 {
         let (b, p, pose) = random_instance(seed, true);
-        let q = lengths_of(&b, &p, &pose);
+        let q = strut_lengths(&b, &p, &pose);
         let res = solve_all(&b, &p, &q, &HomotopyOptions::default()).unwrap();
         assert_eq!(res.finite, 40, "seed {seed}: {res:?}");
         assert!(contains(&res, &pose, 1e-8), "seed {seed}");
@@ -121,7 +118,7 @@ fn known_pose_is_recovered_planar_designs() {
 #[test]
 fn total_degree_agrees_with_parameter_homotopy_on_a_real_instance() {
     let (b, p, pose) = random_instance(5, false);
-    let q = lengths_of(&b, &p, &pose);
+    let q = strut_lengths(&b, &p, &pose);
     let ph = solve_all(&b, &p, &q, &HomotopyOptions::default()).unwrap();
     let td = solve_all(
         &b,
@@ -193,7 +190,7 @@ fn three_six_platform_has_sixteen_solutions() {
     for seed in [31u64, 32] {
         let (b, p, pose) = random_instance(seed, false);
         let p36 = [p[0], p[0], p[2], p[2], p[4], p[4]];
-        let q = lengths_of(&b, &p36, &pose);
+        let q = strut_lengths(&b, &p36, &pose);
         // The length homotopy tracks only the design's 16 paths; the
         // parameter homotopy tracks 40, of which 24 go to infinity.
         for (method, paths, at_infinity) in [(Method::Lengths, 16, 0), (Method::Parameter, 40, 24)]
@@ -237,7 +234,7 @@ fn parallel_strut_design_is_flagged_degenerate() {
 #[test]
 fn bad_input_is_rejected() {
     let (b, p, pose) = random_instance(1, false);
-    let mut q = lengths_of(&b, &p, &pose);
+    let mut q = strut_lengths(&b, &p, &pose);
     q[2] = -1.0;
     let o = HomotopyOptions::default();
     assert_eq!(
@@ -271,7 +268,7 @@ fn length_homotopy_agrees_with_parameter_homotopy() {
             let (_, _, pose) = random_instance(1000 * seed + k, false);
             // Three length sets of known poses, one of random lengths.
             let q = if k < 3 {
-                lengths_of(&b, &p, &pose)
+                strut_lengths(&b, &p, &pose)
             } else {
                 let mut rng = SplitMix64::new(seed);
                 std::array::from_fn(|_| rng.range(0.5, 2.0))
@@ -294,7 +291,7 @@ fn length_homotopy_agrees_with_parameter_homotopy() {
 #[test]
 fn cached_design_gives_the_same_answer() {
     let (b, p, pose) = random_instance(71, false);
-    let q = lengths_of(&b, &p, &pose);
+    let q = strut_lengths(&b, &p, &pose);
     let o = HomotopyOptions::default();
     let first = solve_all(&b, &p, &q, &o).unwrap();
     let again = solve_all(&b, &p, &q, &o).unwrap();
@@ -308,7 +305,7 @@ proptest! {
     #[test]
     fn random_instances_recover_their_pose(seed in 100u64..100_000) {
         let (b, p, pose) = random_instance(seed, seed % 2 == 0);
-        let q = lengths_of(&b, &p, &pose);
+        let q = strut_lengths(&b, &p, &pose);
         let res = solve_all(&b, &p, &q, &HomotopyOptions::default()).unwrap();
         prop_assert!(contains(&res, &pose, 1e-8));
         for a in &res.solutions {

@@ -444,6 +444,26 @@ fn is_planar_detects_planes_in_any_orientation() {
 // ---------------------------------------------------------------------------
 // Exact lengths give the pose back to 1e-10.
 
+/// Newton–Raphson from the guess `truth` offset by `(dp, da)` converges to
+/// `truth` within 1e-10 with each of `formulations`.
+fn recovers(
+    base: Joints,
+    platform: Joints,
+    truth: &Pose,
+    (dp, da): ([f64; 3], [f64; 3]),
+    formulations: &[Formulation],
+) -> Result<(), TestCaseError> {
+    let problem = FkProblem::from_pose(base, platform, truth);
+    let guess = perturbed(truth, dp, da);
+    for &f in formulations {
+        let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
+        prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
+        let (dpos, dang) = pose_error(&r.pose, truth);
+        prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, max_global_rejects: 100_000, ..ProptestConfig::default() })]
 
@@ -451,55 +471,27 @@ proptest! {
     fn recovers_random_poses_of_the_reference_design(truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         let (base, platform) = reference_design();
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_of_planar_general_designs((base, platform) in random_design(false, false), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(well_shaped(&base, &platform));
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_with_a_non_planar_base((base, platform) in random_design(true, false), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(well_shaped(&base, &platform));
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_of_non_planar_designs_with_f1((base, platform) in random_design(true, true), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in [Formulation::F1, Formulation::F5] {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &[Formulation::F1, Formulation::F5])?;
     }
 }
 

@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
+use stewart::constraints::distance::segment_distance;
 use stewart::fk::{strut_lengths, FkError, Formulation, Method};
 use stewart::pose::PoseDeg;
 use stewart::track::{
@@ -44,34 +45,6 @@ fn describe(label: &str, s: &TrackSummary) {
             w.t, w.true_pose, w.solved_pose
         );
     }
-}
-
-/// Distance between the segments `[p0, p1]` and `[q0, q1]` (clamped
-/// closest points).
-fn segment_distance(
-    p0: &Vector3<f64>,
-    p1: &Vector3<f64>,
-    q0: &Vector3<f64>,
-    q1: &Vector3<f64>,
-) -> f64 {
-    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
-    let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
-    let (b, c) = (d1.dot(&d2), d1.dot(&r));
-    let denom = a * e - b * b;
-    let mut s = if denom > 1e-12 * a * e {
-        ((b * f - c * e) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let mut t = (b * s + f) / e;
-    if t < 0.0 {
-        t = 0.0;
-        s = (-c / a).clamp(0.0, 1.0);
-    } else if t > 1.0 {
-        t = 1.0;
-        s = ((b - c) / a).clamp(0.0, 1.0);
-    }
-    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
 }
 
 fn run_on_design(cfg: &TrackConfig) -> TrackSummary {

@@ -23,11 +23,9 @@ fn poses(n: usize, z: f64) -> Vec<stewart::pose::Pose> {
         .collect()
 }
 
-fn bench(c: &mut Criterion) {
-    let mut g = c.benchmark_group("ik");
-    let n = 1024;
-    g.throughput(Throughput::Elements(n as u64));
-    for (name, design, z) in [
+/// The benchmarked designs with the height of their poses.
+fn designs() -> [(&'static str, Design, f64); 2] {
+    [
         (
             "stewart_table1",
             Design::Stewart(StewartDesign::table1()),
@@ -38,7 +36,14 @@ fn bench(c: &mut Criterion) {
             Design::Guideway(GuidewayDesign::table2()),
             95.0,
         ),
-    ] {
+    ]
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("ik");
+    let n = 1024;
+    g.throughput(Throughput::Elements(n as u64));
+    for (name, design, z) in designs() {
         let ps = poses(n, z);
         let mut out = vec![IkResult::default(); n];
         g.bench_function(format!("{name}/batch_per_{n}"), |b| {
@@ -48,18 +53,7 @@ fn bench(c: &mut Criterion) {
     g.finish();
     let mut g = c.benchmark_group("ik_single");
     g.throughput(Throughput::Elements(1));
-    for (name, design, z) in [
-        (
-            "stewart_table1",
-            Design::Stewart(StewartDesign::table1()),
-            70.0,
-        ),
-        (
-            "guideway_table2",
-            Design::Guideway(GuidewayDesign::table2()),
-            95.0,
-        ),
-    ] {
+    for (name, design, z) in designs() {
         let p = poses(32, z)[17];
         g.bench_function(name, |b| b.iter(|| ik(black_box(&design), black_box(&p))));
     }

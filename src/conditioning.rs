@@ -78,15 +78,10 @@ mod tests {
     use super::*;
     use crate::pose::rot_rpy;
 
-    fn on_circle(r: f64, deg: f64, z: f64) -> Vector3<f64> {
-        let a = deg.to_radians();
-        Vector3::new(r * a.cos(), r * a.sin(), z)
-    }
-
+    /// The joints of the paper's Table 1 design.
     fn table1() -> ([Vector3<f64>; 6], [Vector3<f64>; 6]) {
-        let base = [-15.0, 15.0, 105.0, 135.0, 225.0, 255.0].map(|a| on_circle(50.0, a, 0.0));
-        let platform = [-45.0, 45.0, 75.0, 165.0, 195.0, 285.0].map(|a| on_circle(25.0, a, -10.0));
-        (base, platform)
+        let d = crate::geometry::StewartDesign::table1();
+        (d.base, d.platform)
     }
 
     #[test]

@@ -16,7 +16,9 @@
 //! * [`track`]: real-time FK tracking of trajectories A and B (§4, eq.
 //!   11, 12, 15);
 //! * [`constraints`] and [`workspace`]: the workspace evaluator (§6);
-//! * [`study`]: the YAML schema of design and study files.
+//! * [`conditioning`]: the condition number of the strut lines at a pose;
+//! * [`study`]: the YAML schema of design and study files;
+//! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds.
 //!
 //! The math modules do no I/O; reading and writing files is the binary's and
 //! [`output`]'s business.
@@ -24,6 +26,7 @@
 // Joint arrays are indexed in parallel (base[i], platform[i], axes[i]): index loops read best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod conditioning;
 pub mod constraints;
 pub mod error;
 pub mod fk;
@@ -32,6 +35,7 @@ pub mod geometry;
 pub mod ik;
 pub mod output;
 pub mod pose;
+pub mod rng;
 pub mod study;
 pub mod table;
 pub mod track;

@@ -2,45 +2,22 @@
 //! designs with explicit, also non-planar, joints), and reports failure
 //! honestly.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json_output, stewart, table1, write};
 use nalgebra::Vector3;
 use predicates::prelude::*;
+use stewart::conditioning::{plucker_condition, Moments};
 use stewart::geometry::{Design, JointAxis, StewartDesign};
 use stewart::ik::ik;
 use stewart::pose::{rotation_distance, PoseDeg};
-
-fn stewart() -> Command {
-    Command::cargo_bin("stewart").expect("binary built")
-}
-
-/// SplitMix64 in [−1, 1).
-struct Rng(u64);
-impl Rng {
-    fn sym(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    }
-}
+use stewart::rng::SplitMix64;
 
 fn list(v: &[f64]) -> String {
     v.iter()
         .map(|x| format!("{x:.17e}"))
         .collect::<Vec<_>>()
         .join(",")
-}
-
-/// Runs `cmd`, checks that it succeeds and parses its standard output as JSON.
-fn json_output(cmd: &mut Command) -> serde_json::Value {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// Runs `stewart fk` and returns the pose error against the truth.
@@ -75,17 +52,17 @@ fn recover(
 
 #[test]
 fn recovers_random_table1_poses_to_1e_10() {
-    let d = Design::Stewart(StewartDesign::table1());
+    let d = table1();
     let home = d.home_pose();
-    let mut rng = Rng(11);
+    let mut rng = SplitMix64::new(11);
     for _ in 0..12 {
         let truth = PoseDeg {
-            x: 6.0 * rng.sym(),
-            y: 6.0 * rng.sym(),
-            z: home.t.z + 6.0 * rng.sym(),
-            roll: 10.0 * rng.sym(),
-            pitch: 10.0 * rng.sym(),
-            yaw: 10.0 * rng.sym(),
+            x: rng.sym(6.0),
+            y: rng.sym(6.0),
+            z: home.t.z + rng.sym(6.0),
+            roll: rng.sym(10.0),
+            pitch: rng.sym(10.0),
+            yaw: rng.sym(10.0),
         };
         let (dp, da, v) = recover(&["--preset", "table1"], &d, &truth, &[]);
         assert_eq!(v["converged"], true);
@@ -96,21 +73,17 @@ fn recovers_random_table1_poses_to_1e_10() {
 }
 
 /// Condition number of the Jacobian whose rows are the strut lines
-/// (unit direction, moment about the tool point).
+/// (unit direction, moment about the tool point in units of the platform
+/// size r2 = 25, so both halves weigh alike).
 fn condition(d: &Design, p: &PoseDeg) -> f64 {
     let pose = p.to_pose();
-    let r = ik(d, &pose);
-    let mut j = nalgebra::Matrix6::zeros();
-    for (i, s) in r.struts.iter().enumerate() {
-        // Moments in units of the platform size (r2 = 25) so both halves weigh alike.
-        let m = (s.platform_joint - pose.t).cross(&s.direction) / 25.0;
-        for c in 0..3 {
-            j[(i, c)] = s.direction[c];
-            j[(i, c + 3)] = m[c];
-        }
-    }
-    let sv = j.singular_values();
-    sv.max() / sv.min()
+    let base = ik(d, &pose).struts.map(|s| s.base_joint);
+    plucker_condition(
+        &base,
+        d.platform_joints(),
+        &pose,
+        Moments::PlatformOrigin { scale: 25.0 },
+    )
 }
 
 fn write_design(
@@ -129,16 +102,12 @@ fn write_design(
         f(base),
         f(platform)
     );
-    let dir = std::env::temp_dir().join(format!("stewart-fk-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+    write(name, &text)
 }
 
 #[test]
 fn recovers_poses_of_general_explicit_designs() {
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64::new(5);
     for (k, planar) in [(0, true), (1, false), (2, true), (3, false)] {
         // The Table 1 layout with every joint displaced at random (up to 5
         // units sideways; non-planar: up to 4 units in z as well).
@@ -146,17 +115,17 @@ fn recovers_poses_of_general_explicit_designs() {
         let base: [Vector3<f64>; 6] = std::array::from_fn(|i| {
             t1.base[i]
                 + Vector3::new(
-                    5.0 * rng.sym(),
-                    5.0 * rng.sym(),
-                    if planar { 0.0 } else { 4.0 * rng.sym() },
+                    rng.sym(5.0),
+                    rng.sym(5.0),
+                    if planar { 0.0 } else { rng.sym(4.0) },
                 )
         });
         let platform: [Vector3<f64>; 6] = std::array::from_fn(|i| {
             t1.platform[i]
                 + Vector3::new(
-                    5.0 * rng.sym(),
-                    5.0 * rng.sym(),
-                    if planar { 0.0 } else { 4.0 * rng.sym() },
+                    rng.sym(5.0),
+                    rng.sym(5.0),
+                    if planar { 0.0 } else { rng.sym(4.0) },
                 )
         });
         let path = write_design(&format!("general{k}.yaml"), &base, &platform);
@@ -170,12 +139,12 @@ fn recovers_poses_of_general_explicit_designs() {
             tries += 1;
             assert!(tries < 500, "design {k}: no well-conditioned poses");
             let truth = PoseDeg {
-                x: 4.0 * rng.sym(),
-                y: 4.0 * rng.sym(),
-                z: home.t.z + 4.0 * rng.sym(),
-                roll: 8.0 * rng.sym(),
-                pitch: 8.0 * rng.sym(),
-                yaw: 8.0 * rng.sym(),
+                x: rng.sym(4.0),
+                y: rng.sym(4.0),
+                z: home.t.z + rng.sym(4.0),
+                roll: rng.sym(8.0),
+                pitch: rng.sym(8.0),
+                yaw: rng.sym(8.0),
             };
             // Near a singularity other assembly modes come arbitrarily close,
             // and no local method can tell them apart: keep well-conditioned poses.
@@ -210,7 +179,7 @@ fn recovers_poses_of_general_explicit_designs() {
 
 #[test]
 fn every_method_and_formulation_from_the_cli() {
-    let d = Design::Stewart(StewartDesign::table1());
+    let d = table1();
     let truth = PoseDeg::from_array([2.0, -1.0, 72.0, 3.0, -2.0, 4.0]);
     for f in ["f1", "f2", "f3", "f5"] {
         for m in [
@@ -243,19 +212,14 @@ fn every_method_and_formulation_from_the_cli() {
 
 #[test]
 fn guideway_model_takes_sliders() {
-    let out = stewart()
-        .args([
-            "fk",
-            "--preset",
-            "table2",
-            "--sliders",
-            "0.5,0.5,0.5,0.5,0.5,0.5",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "fk",
+        "--preset",
+        "table2",
+        "--sliders",
+        "0.5,0.5,0.5,0.5,0.5,0.5",
+        "--json",
+    ]));
     assert_eq!(v["converged"], true);
     let home = Design::Guideway(stewart::geometry::GuidewayDesign::table2()).home_pose();
     assert!((v["pose"]["z"].as_f64().unwrap() - home.t.z).abs() < 1e-9);
@@ -268,21 +232,16 @@ fn guideway_model_takes_sliders() {
 
 #[test]
 fn non_convergence_is_reported_not_hidden() {
-    let out = stewart()
-        .args([
-            "fk",
-            "--preset",
-            "table1",
-            "--lengths",
-            "60,80,60,80,60,80",
-            "--max-iter",
-            "2",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_output(stewart().args([
+        "fk",
+        "--preset",
+        "table1",
+        "--lengths",
+        "60,80,60,80,60,80",
+        "--max-iter",
+        "2",
+        "--json",
+    ]));
     assert_eq!(v["converged"], false);
     assert_ne!(v["status"], "converged");
     stewart()
@@ -318,7 +277,7 @@ fn non_convergence_is_reported_not_hidden() {
 /// complex solutions for generic lengths), and the output says so.
 #[test]
 fn all_assembly_modes_from_the_cli() {
-    let design = Design::Stewart(StewartDesign::table1());
+    let design = table1();
     let truth = PoseDeg {
         x: 1.5,
         y: -2.0,

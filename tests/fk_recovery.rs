@@ -3,8 +3,9 @@
 //! on random general 6-6 designs, plus honest failure reporting and input
 //! validation.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
+use stewart::conditioning::{plucker_condition, Moments};
 use stewart::fk::{
     is_planar, pose_error, solve, strut_lengths, FkError, FkProblem, FkSettings, FkStatus,
     Formulation, Method, Prepared,
@@ -63,20 +64,15 @@ fn angle_error_deg(a: &Pose, b: &Pose) -> f64 {
 }
 
 /// Condition number of the inverse-kinematics Jacobian (rows: unit strut
-/// direction and moment), to keep random cases away from singularities.
+/// direction and moment about the tool point in units of 50), to keep
+/// random cases away from singularities.
 fn condition(base: &Joints, platform: &Joints, pose: &Pose) -> f64 {
-    let j = SMatrix::<f64, 6, 6>::from_fn(|i, c| {
-        let w = pose.r * platform[i];
-        let u = (pose.t + w - base[i]).normalize();
-        let m = w.cross(&u) / 50.0;
-        if c < 3 {
-            u[c]
-        } else {
-            m[c - 3]
-        }
-    });
-    let sv = j.singular_values();
-    sv.max() / sv.min()
+    plucker_condition(
+        base,
+        platform,
+        pose,
+        Moments::PlatformOrigin { scale: 50.0 },
+    )
 }
 
 /// Joints 0, 1, 2 of both sides are not nearly collinear (the canonical
@@ -448,6 +444,26 @@ fn is_planar_detects_planes_in_any_orientation() {
 // ---------------------------------------------------------------------------
 // Exact lengths give the pose back to 1e-10.
 
+/// Newton–Raphson from the guess `truth` offset by `(dp, da)` converges to
+/// `truth` within 1e-10 with each of `formulations`.
+fn recovers(
+    base: Joints,
+    platform: Joints,
+    truth: &Pose,
+    (dp, da): ([f64; 3], [f64; 3]),
+    formulations: &[Formulation],
+) -> Result<(), TestCaseError> {
+    let problem = FkProblem::from_pose(base, platform, truth);
+    let guess = perturbed(truth, dp, da);
+    for &f in formulations {
+        let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
+        prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
+        let (dpos, dang) = pose_error(&r.pose, truth);
+        prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, max_global_rejects: 100_000, ..ProptestConfig::default() })]
 
@@ -455,55 +471,27 @@ proptest! {
     fn recovers_random_poses_of_the_reference_design(truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         let (base, platform) = reference_design();
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_of_planar_general_designs((base, platform) in random_design(false, false), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(well_shaped(&base, &platform));
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_with_a_non_planar_base((base, platform) in random_design(true, false), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(well_shaped(&base, &platform));
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in Formulation::ALL {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &Formulation::ALL)?;
     }
 
     #[test]
     fn recovers_random_poses_of_non_planar_designs_with_f1((base, platform) in random_design(true, true), truth in random_pose(), (dp, da) in offsets(1.0, 3.0)) {
         prop_assume!(condition(&base, &platform, &truth) < 100.0);
-        let problem = FkProblem::from_pose(base, platform, &truth);
-        let guess = perturbed(&truth, dp, da);
-        for f in [Formulation::F1, Formulation::F5] {
-            let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default()).expect("valid");
-            prop_assert_eq!(r.status, FkStatus::Converged, "{}", f);
-            let (dpos, dang) = pose_error(&r.pose, &truth);
-            prop_assert!(dpos <= 1e-10 && dang <= 1e-10, "{f}: {dpos:e} {dang:e}");
-        }
+        recovers(base, platform, &truth, (dp, da), &[Formulation::F1, Formulation::F5])?;
     }
 }
 

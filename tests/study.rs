@@ -1,22 +1,13 @@
 //! Studies from the command line: validation messages, expansion, runs,
 //! resume, shards and merge, thread-count independence.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::{stewart, tmpdir};
 use polars::prelude::*;
 use predicates::prelude::*;
-
-fn stewart() -> Command {
-    Command::cargo_bin("stewart").expect("binary built")
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("stewart-study-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A small but real sweep (coarse grid so the test is quick).
 const SWEEP: &str = "schema: 1

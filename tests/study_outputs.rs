@@ -1,23 +1,13 @@
 //! Pictures and tracking tables produced by studies, end to end.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use assert_cmd::Command;
+use std::path::Path;
+
+use common::{stewart, tmpdir};
 use polars::prelude::*;
-use stewart::geometry::{Design, StewartDesign};
 use stewart::output::plots::{write_section_png, Section, SectionStyle};
 use stewart::workspace::{evaluate, WorkspaceSettings};
-
-fn stewart() -> Command {
-    Command::cargo_bin("stewart").expect("binary built")
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("stewart-out-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn png_size(p: &Path) -> (u32, u32) {
     let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
@@ -29,7 +19,7 @@ fn png_size(p: &Path) -> (u32, u32) {
 /// adding up the cells per shade gives the table's per-level counts.
 #[test]
 fn section_shades_add_up_to_the_volumes() {
-    let d = Design::Stewart(StewartDesign::table1());
+    let d = common::table1();
     let s = WorkspaceSettings {
         grid_step: 5.0,
         ..Default::default()

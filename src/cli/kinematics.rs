@@ -285,19 +285,14 @@ fn fk_all(
         None => design.home_pose(),
     };
     let all = solve_all(base, platform, lengths, &HomotopyOptions::default())?;
-    // Distance to the reference: position distance plus the rotation angle
-    // times the platform radius (a length), so both count alike.
-    let radius = platform
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0, f64::max)
-        .max(1e-12);
+    let radius = stewart::fk::platform_radius(platform);
     let mut sols: Vec<_> = all
         .solutions
         .iter()
         .map(|s| {
             let (dp, da) = stewart::fk::pose_error(&s.pose, &reference);
-            (dp + da * radius, dp, da.to_degrees(), s)
+            let d = stewart::fk::mode_distance(&s.pose, &reference, radius);
+            (d, dp, da.to_degrees(), s)
         })
         .collect();
     sols.sort_by(|a, b| a.0.total_cmp(&b.0));

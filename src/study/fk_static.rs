@@ -12,7 +12,7 @@ use crate::fk::{pose_error, FkSettings, Formulation, Method, Prepared};
 use crate::geometry::Design;
 use crate::ik::ik;
 use crate::pose::{Pose, PoseDeg};
-use crate::study::derive_seed;
+use crate::rng::{derive_seed, SplitMix64};
 
 /// The `fk_static:` section of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -123,24 +123,6 @@ pub struct FkStaticRow {
     pub angle_error_deg: f64,
     /// Converged with pose error > 1e-6: another assembly mode.
     pub wrong_mode: bool,
-}
-
-/// Tiny deterministic generator (SplitMix64).
-struct SplitMix64(u64);
-impl SplitMix64 {
-    fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.uniform() - 1.0)
-    }
 }
 
 /// The base joints and lengths FK sees for a pose: model 1 its base joints

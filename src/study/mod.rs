@@ -497,17 +497,6 @@ fn expand(
     Ok(designs)
 }
 
-/// A deterministic seed for design `id` of a study with seed `seed`
-/// (SplitMix64 of the pair), independent of threads and shards.
-pub fn derive_seed(seed: u64, id: u64) -> u64 {
-    let mut z = seed
-        ^ id.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(0x632B_E59B_D9B4_E019);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 impl Study {
     /// Parses and validates a study file's text: schema, keys, sweep, every
     /// expanded design and the evaluation settings, before any work starts.
@@ -596,12 +585,5 @@ mod tests {
             e.contains("phi_deg") && e.contains("150") && e.contains("design 1"),
             "{e}"
         );
-    }
-
-    #[test]
-    fn seeds_are_deterministic_and_distinct() {
-        assert_eq!(derive_seed(7, 3), derive_seed(7, 3));
-        assert_ne!(derive_seed(7, 3), derive_seed(7, 4));
-        assert_ne!(derive_seed(7, 3), derive_seed(8, 3));
     }
 }

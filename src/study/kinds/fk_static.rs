@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 use crate::error::Result;
 use crate::geometry::Design;
 use crate::pose::Pose;
-use crate::study::derive_seed;
+use crate::rng::derive_seed;
 use crate::study::fk_static::{
     design_notes, random_poses, solve_pose, summarise, FkStaticRow, FkStaticSettings,
 };

@@ -6,10 +6,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use std::hint::black_box;
-use stewart::fk_all::{
-    solve_all, start_system_info, HomotopyOptions, Method, PreparedDesign, SplitMix64,
-};
+use stewart::fk_all::{solve_all, start_system_info, HomotopyOptions, Method, PreparedDesign};
 use stewart::pose::{rot_rpy, Pose};
+use stewart::rng::SplitMix64;
 
 fn instance() -> ([Vector3<f64>; 6], [Vector3<f64>; 6], [f64; 6]) {
     let mut rng = SplitMix64::new(2024);

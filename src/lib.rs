@@ -41,4 +41,17 @@ pub mod table;
 pub mod track;
 pub mod workspace;
 
+// The chosen surface: what a user of the library needs, at the crate root.
 pub use error::{Error, Result};
+pub use fk::{FkResult, FkSettings, FkStatus, Formulation, Method as FkMethod, Prepared};
+pub use fk_all::{solve_all, AllSolutions, HomotopyOptions, PreparedDesign};
+pub use geometry::{
+    Design, GuidewayDesign, GuidewayParams, JointAxis, StewartDesign, StewartParams,
+};
+pub use ik::{ik, IkResult};
+pub use pose::{Pose, PoseDeg};
+pub use study::runner::{
+    merge, run_study, Kind, MergeReport, NoProgress, Progress, RunOptions, RunReport, Shard,
+};
+pub use study::{DesignSpec, Study};
+pub use workspace::{evaluate, Evaluator, WorkspaceSettings, WorkspaceSummary};

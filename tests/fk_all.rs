@@ -6,9 +6,10 @@ use proptest::prelude::*;
 use stewart::fk::strut_lengths;
 use stewart::fk_all::{
     generic_complex_counts, max_length_error, solve_all, start_system_info, AllSolutions,
-    FkAllError, HomotopyOptions, Method, PreparedDesign, SplitMix64, GENERIC_COUNT,
+    FkAllError, HomotopyOptions, Method, PreparedDesign, GENERIC_COUNT,
 };
 use stewart::pose::{rot_rpy, rotation_distance, Pose};
+use stewart::rng::SplitMix64;
 
 /// Random design (planar: all joints in z = 0) and a random pose above the base.
 fn random_instance(seed: u64, planar: bool) -> ([Vector3<f64>; 6], [Vector3<f64>; 6], Pose) {

@@ -56,7 +56,7 @@ mod refine;
 mod start;
 mod tracker;
 
-pub use crate::rng::SplitMix64;
+use crate::rng::SplitMix64;
 pub use design::PreparedDesign;
 pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
 pub use refine::max_length_error;

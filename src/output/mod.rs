@@ -9,7 +9,7 @@ pub mod points;
 pub mod progress;
 pub mod redraw;
 pub mod study;
-pub mod tables;
+pub(crate) mod tables;
 pub mod vtk;
 
 use std::fs::File;

@@ -110,11 +110,6 @@ impl Journal {
         self.file.write_all(&buf).map_err(io)?;
         self.file.sync_data().map_err(io)
     }
-
-    /// The journal's path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
 }
 
 /// Reads a finished journal (e.g. a shard's, for merging) with the same

@@ -6,9 +6,9 @@
 //! are numbered in expansion order (`design_id`): the Cartesian `product`
 //! (the last key varies fastest), then the lock-step `zip` lists innermost.
 
-pub mod design;
+pub(crate) mod design;
 pub mod fk_static;
-pub mod journal;
+pub(crate) mod journal;
 pub mod kinds;
 pub mod reproduce;
 pub mod runner;
@@ -16,7 +16,8 @@ pub mod track_study;
 
 use serde::{Deserialize, Serialize};
 
-pub use design::{find_key_line, yaml_error, DesignSpec, Model, SWEEPABLE};
+pub(crate) use design::{find_key_line, yaml_error};
+pub use design::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
 
 use crate::error::{Error, Result};
 use crate::workspace::WorkspaceSettings;

@@ -47,18 +47,18 @@ use crate::conditioning::{plucker_condition, Moments};
 use crate::pose::Pose;
 
 mod complex;
-mod design;
 mod endgame;
 mod formulation;
 mod lengths;
 mod lu8;
+mod prepared;
 mod refine;
 mod start;
 mod tracker;
 
 use crate::rng::SplitMix64;
-pub use design::PreparedDesign;
 pub use formulation::{pose_to_study, rotation_numerator, study_to_pose};
+pub use prepared::PreparedDesign;
 pub use refine::max_length_error;
 pub use start::GENERIC_COUNT;
 
@@ -403,7 +403,7 @@ pub fn solve_all(
     let norm = Normalized::new(base, platform)?;
     check_lengths(lengths)?;
     match opts.method {
-        Method::Lengths => design::cached(base, platform)?.solve(lengths, opts),
+        Method::Lengths => prepared::cached(base, platform)?.solve(lengths, opts),
         _ => solve_general(&norm, base, platform, lengths, opts, Vec::new()),
     }
 }

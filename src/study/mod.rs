@@ -6,18 +6,16 @@
 //! are numbered in expansion order (`design_id`): the Cartesian `product`
 //! (the last key varies fastest), then the lock-step `zip` lists innermost.
 
-pub(crate) mod design;
-pub mod fk_static;
+pub(crate) mod design_spec;
 pub(crate) mod journal;
 pub mod kinds;
 pub mod reproduce;
 pub mod runner;
-pub mod track_study;
 
 use serde::{Deserialize, Serialize};
 
-pub(crate) use design::{find_key_line, yaml_error};
-pub use design::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
+pub(crate) use design_spec::{find_key_line, yaml_error};
+pub use design_spec::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
 
 use crate::error::{Error, Result};
 use crate::workspace::WorkspaceSettings;
@@ -191,10 +189,10 @@ pub struct StudyFile {
     pub workspace: Option<WorkspaceSettings>,
     /// Static FK comparison settings (kind `fk_static`).
     #[serde(default)]
-    pub fk_static: Option<fk_static::FkStaticSettings>,
+    pub fk_static: Option<kinds::fk_static::FkStaticSettings>,
     /// Tracking settings (kind `track`).
     #[serde(default)]
-    pub track: Option<track_study::TrackSettings>,
+    pub track: Option<kinds::track::TrackSettings>,
     /// Study seed: every derived seed is a function of it and the design id.
     #[serde(default)]
     pub seed: u64,

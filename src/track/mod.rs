@@ -41,10 +41,10 @@
 //! clock ([`TrackSample::solve_ns`]).
 //!
 //! The tracking hexapod used by the tests and benchmarks is
-//! [`tracking_design`]; the [`design`] module says why it was chosen.
+//! [`tracking_design()`]; the [`tracking_design`](mod@tracking_design) module says why it was chosen.
 
-pub mod design;
 pub mod predictor;
+pub mod tracking_design;
 pub mod trajectory;
 
 use std::collections::VecDeque;
@@ -56,11 +56,11 @@ use serde::{Deserialize, Serialize};
 use crate::fk::{strut_lengths, FkError, FkResult, FkSettings, Formulation, Method, Prepared};
 use crate::pose::{Pose, PoseDeg};
 
-pub use design::{
+pub use predictor::Predictor;
+pub use tracking_design::{
     check_limits, conditioning, tracking_design, DesignParams, Extreme, LimitReport, Limits,
     StrutState, TRACKING_DESIGN,
 };
-pub use predictor::Predictor;
 pub use trajectory::{movement_a, movement_b, parse_trajectory_csv, Trajectory, FIELDS};
 
 use predictor::{unwrapped, History};

@@ -101,8 +101,8 @@ pub fn workspace_row(
         .collect();
     let joint_axis = match &spec.joint_axis {
         None => "home-strut".to_string(),
-        Some(crate::study::design::JointAxisSpec::Named(n)) => n.clone(),
-        Some(crate::study::design::JointAxisSpec::Explicit { .. }) => "explicit".to_string(),
+        Some(crate::study::JointAxisSpec::Named(n)) => n.clone(),
+        Some(crate::study::JointAxisSpec::Explicit { .. }) => "explicit".to_string(),
     };
     let mut row = DesignRow {
         design_id: point.design_id,

@@ -24,7 +24,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::line_search::minimize;
-use super::system::{within, Outcome, System};
+use super::system::{start, within, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// Runs the DFP method from `x0`.
@@ -33,13 +33,10 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     x0: SVector<f64, N>,
     s: &FkSettings,
 ) -> Outcome<N> {
-    let mut x = x0;
-    let (mut f, mut g) = sys.objective_gradient(&x);
-    if !f.is_finite() {
-        return Outcome::new(x, FkStatus::Diverged, 0, f);
-    }
     let mut h = SMatrix::<f64, N, N>::identity();
     let mut is_identity = true;
+    let mut x = x0;
+    let (mut f, mut g) = start!(x, sys.objective_gradient(&x));
     for iter in 0..s.max_iter {
         if f <= s.tol {
             return Outcome::new(x, FkStatus::Converged, iter, f);
@@ -80,10 +77,5 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
         f = f_new;
         g = g_new;
     }
-    let status = if f <= s.tol {
-        FkStatus::Converged
-    } else {
-        FkStatus::IterationLimit
-    };
-    Outcome::new(x, status, s.max_iter, f)
+    Outcome::unless_converged(x, FkStatus::IterationLimit, s.max_iter, f, s.tol)
 }

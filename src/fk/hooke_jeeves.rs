@@ -21,7 +21,7 @@
 
 use nalgebra::SVector;
 
-use super::system::{within, Outcome, System};
+use super::system::{start, within, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// Coordinate-wise exploration around `x` with step `h`.
@@ -59,13 +59,10 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     x0: SVector<f64, N>,
     s: &FkSettings,
 ) -> Outcome<N> {
-    let mut base = x0;
-    let mut fb = sys.objective(&base);
-    if !fb.is_finite() {
-        return Outcome::new(base, FkStatus::Diverged, 0, fb);
-    }
     let mut h = s.initial_step;
     let mut iter = 0;
+    let mut base = x0;
+    let mut fb = start!(base, sys.objective(&base));
     while iter < s.max_iter {
         if fb <= s.tol {
             return Outcome::new(base, FkStatus::Converged, iter, fb);
@@ -98,19 +95,9 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
         } else {
             h *= 0.5;
             if h < s.min_step {
-                let status = if fb <= s.tol {
-                    FkStatus::Converged
-                } else {
-                    FkStatus::Stalled
-                };
-                return Outcome::new(base, status, iter, fb);
+                return Outcome::unless_converged(base, FkStatus::Stalled, iter, fb, s.tol);
             }
         }
     }
-    let status = if fb <= s.tol {
-        FkStatus::Converged
-    } else {
-        FkStatus::IterationLimit
-    };
-    Outcome::new(base, status, iter, fb)
+    Outcome::unless_converged(base, FkStatus::IterationLimit, iter, fb, s.tol)
 }

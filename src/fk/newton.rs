@@ -54,7 +54,7 @@
 use nalgebra::SVector;
 
 use super::lu::Inverse;
-use super::system::{Outcome, System};
+use super::system::{start, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// A chord step is accepted while it is at most this fraction of the step
@@ -80,15 +80,11 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     x0: SVector<f64, N>,
     s: &FkSettings,
 ) -> Outcome<N> {
-    let mut x = x0;
     let mut prev_step = f64::INFINITY;
-    let (mut r, mut j) = sys.residual_jacobian(&x);
-    let mut f = r.norm_squared();
     let mut iter = 0;
+    let mut x = x0;
+    let (mut f, mut r, mut j) = start!(x, sys.objective_residual_jacobian(&x));
     loop {
-        if !f.is_finite() {
-            return Outcome::new(x, FkStatus::Diverged, iter, f);
-        }
         if iter >= s.max_iter {
             return Outcome::new(x, FkStatus::IterationLimit, iter, f);
         }
@@ -151,7 +147,9 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
             rho_prev = rho;
         }
         prev_step = last;
-        (r, j) = sys.residual_jacobian(&x);
-        f = r.norm_squared();
+        (f, r, j) = sys.objective_residual_jacobian(&x);
+        if !f.is_finite() {
+            return Outcome::new(x, FkStatus::Diverged, iter, f);
+        }
     }
 }

@@ -25,7 +25,7 @@
 use nalgebra::SVector;
 
 use super::lu::Lu;
-use super::system::{within, Outcome, System};
+use super::system::{start, within, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// Runs the constant-Jacobian Newton method from `x0`.
@@ -34,18 +34,14 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     x0: SVector<f64, N>,
     s: &FkSettings,
 ) -> Outcome<N> {
+    let ratio2 = s.refresh_ratio * s.refresh_ratio;
+    let mut fresh = true;
+    let mut prev_step = f64::INFINITY;
     let mut x = x0;
-    let (mut r, j) = sys.residual_jacobian(&x);
-    let mut f = r.norm_squared();
-    if !f.is_finite() {
-        return Outcome::new(x, FkStatus::Diverged, 0, f);
-    }
+    let (mut f, mut r, j) = start!(x, sys.objective_residual_jacobian(&x));
     let Some(mut lu) = Lu::factor(&j, s.singular_tol) else {
         return Outcome::new(x, FkStatus::SingularJacobian, 0, f);
     };
-    let mut fresh = true;
-    let mut prev_step = f64::INFINITY;
-    let ratio2 = s.refresh_ratio * s.refresh_ratio;
     for iter in 0..s.max_iter {
         let dx = lu.solve(&(-r));
         let step = dx.amax();

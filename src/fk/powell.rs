@@ -22,7 +22,7 @@
 use nalgebra::SVector;
 
 use super::line_search::minimize;
-use super::system::{within, Outcome, System};
+use super::system::{start, within, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// Smallest trial step of a line search.
@@ -34,17 +34,14 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     x0: SVector<f64, N>,
     s: &FkSettings,
 ) -> Outcome<N> {
+    let mut trial = [s.initial_step; N];
     let mut x = x0;
-    let mut f = sys.objective(&x);
-    if !f.is_finite() {
-        return Outcome::new(x, FkStatus::Diverged, 0, f);
-    }
+    let mut f = start!(x, sys.objective(&x));
     let mut dirs: [SVector<f64, N>; N] = std::array::from_fn(|i| {
         let mut e = SVector::<f64, N>::zeros();
         e[i] = 1.0;
         e
     });
-    let mut trial = [s.initial_step; N];
     let along = |x: &SVector<f64, N>, f: f64, d: &SVector<f64, N>, h: f64| {
         let lm = minimize(
             |a| sys.objective(&(x + d * a)),
@@ -106,10 +103,5 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
             }
         }
     }
-    let status = if f <= s.tol {
-        FkStatus::Converged
-    } else {
-        FkStatus::IterationLimit
-    };
-    Outcome::new(x, status, s.max_iter, f)
+    Outcome::unless_converged(x, FkStatus::IterationLimit, s.max_iter, f, s.tol)
 }

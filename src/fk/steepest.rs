@@ -17,7 +17,7 @@
 use nalgebra::SVector;
 
 use super::line_search::minimize;
-use super::system::{within, Outcome, System};
+use super::system::{start, within, Outcome, System};
 use super::{FkSettings, FkStatus};
 
 /// Runs steepest descent from `x0`.
@@ -27,10 +27,7 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
     s: &FkSettings,
 ) -> Outcome<N> {
     let mut x = x0;
-    let (mut f, mut g) = sys.objective_gradient(&x);
-    if !f.is_finite() {
-        return Outcome::new(x, FkStatus::Diverged, 0, f);
-    }
+    let (mut f, mut g) = start!(x, sys.objective_gradient(&x));
     let mut trial = s.initial_step;
     for iter in 0..s.max_iter {
         if f <= s.tol {
@@ -57,10 +54,5 @@ pub(crate) fn solve<const N: usize, S: System<N>>(
         }
         (f, g) = sys.objective_gradient(&x);
     }
-    let status = if f <= s.tol {
-        FkStatus::Converged
-    } else {
-        FkStatus::IterationLimit
-    };
-    Outcome::new(x, status, s.max_iter, f)
+    Outcome::unless_converged(x, FkStatus::IterationLimit, s.max_iter, f, s.tol)
 }

@@ -29,7 +29,74 @@ pub(crate) trait System<const N: usize> {
         let (r, j) = self.residual_jacobian(x);
         (r.norm_squared(), 2.0 * j.tr_mul(&r))
     }
+
+    /// `F(x)` with the residual vector and the Jacobian it comes from.
+    #[inline]
+    fn objective_residual_jacobian(
+        &self,
+        x: &SVector<f64, N>,
+    ) -> (f64, SVector<f64, N>, SMatrix<f64, N, N>) {
+        let (r, j) = self.residual_jacobian(x);
+        (r.norm_squared(), r, j)
+    }
 }
+
+/// An evaluation at a point that includes the optimisation function `F`
+/// there: `F` alone, or `F` first with what else an algorithm needs.
+pub(crate) trait Evaluation {
+    /// `F` at the point.
+    fn objective(&self) -> f64;
+}
+
+impl Evaluation for f64 {
+    #[inline(always)]
+    fn objective(&self) -> f64 {
+        *self
+    }
+}
+
+impl<A> Evaluation for (f64, A) {
+    #[inline(always)]
+    fn objective(&self) -> f64 {
+        self.0
+    }
+}
+
+impl<A, B> Evaluation for (f64, A, B) {
+    #[inline(always)]
+    fn objective(&self) -> f64 {
+        self.0
+    }
+}
+
+/// The first evaluation of an algorithm, `first`, at its starting point
+/// `x0`; `Err` when `F(x0)` is not finite, holding what every algorithm then
+/// returns: **Diverged** at iteration 0.
+#[inline(always)]
+pub(crate) fn finite_start<const N: usize, E: Evaluation>(
+    x0: &SVector<f64, N>,
+    first: E,
+) -> Result<E, Outcome<N>> {
+    let f = first.objective();
+    if f.is_finite() {
+        Ok(first)
+    } else {
+        Err(Outcome::new(*x0, FkStatus::Diverged, 0, f))
+    }
+}
+
+/// [`finite_start`] in an algorithm: yields the first evaluation, or
+/// returns the **Diverged** outcome from the algorithm when `F(x0)` is not
+/// finite.
+macro_rules! start {
+    ($x0:expr, $first:expr) => {
+        match $crate::fk::system::finite_start(&$x0, $first) {
+            Ok(first) => first,
+            Err(diverged) => return diverged,
+        }
+    };
+}
+pub(crate) use start;
 
 /// What an algorithm hands back: the final unknowns and how it got there.
 #[derive(Debug, Clone, Copy)]
@@ -54,6 +121,25 @@ impl<const N: usize> Outcome<N> {
             iterations,
             objective,
         }
+    }
+
+    /// The outcome when an algorithm stops without a verdict of its own
+    /// (iteration limit, step too small): **Converged** if `F(x) ≤ tol`,
+    /// otherwise `status`.
+    #[inline]
+    pub fn unless_converged(
+        x: SVector<f64, N>,
+        status: FkStatus,
+        iterations: usize,
+        objective: f64,
+        tol: f64,
+    ) -> Self {
+        let status = if objective <= tol {
+            FkStatus::Converged
+        } else {
+            status
+        };
+        Self::new(x, status, iterations, objective)
     }
 }
 

@@ -37,23 +37,50 @@ pub(crate) fn pose(x: &SVector<f64, 6>) -> (Vector3<f64>, Matrix3<f64>) {
     (Vector3::new(x[0], x[1], x[2]), rot_rpy(x[3], x[4], x[5]))
 }
 
-/// The residuals of eq. 5, `|t + R·p_i − b_i|² − q_i²`, shared by F1 and F5.
-#[inline]
-pub(crate) fn squared_length_residuals(
-    base: &[Vector3<f64>; 6],
-    platform: &[Vector3<f64>; 6],
-    q2: &[f64; 6],
-    t: &Vector3<f64>,
-    r: &Matrix3<f64>,
-) -> SVector<f64, 6> {
-    SVector::<f64, 6>::from_fn(|i, _| (t + r * platform[i] - base[i]).norm_squared() - q2[i])
+/// The residuals of eq. 5 at a position and rotation, shared by F1 and F5
+/// (which differ only in how the unknowns give the rotation).
+impl F1<'_> {
+    /// `|t + R·p_i − b_i|² − q_i²`.
+    #[inline]
+    pub(crate) fn residuals_at(&self, t: &Vector3<f64>, r: &Matrix3<f64>) -> SVector<f64, 6> {
+        SVector::<f64, 6>::from_fn(|i, _| {
+            (t + r * self.platform[i] - self.base[i]).norm_squared() - self.q2[i]
+        })
+    }
+
+    /// The residuals and their Jacobian: with `w_i = R p_i` and
+    /// `d_i = t + w_i − b_i`, `∂r_i/∂t = 2 d_iᵀ`, and the derivatives by the
+    /// three rotation unknowns are `2 rotation(w_i × d_i)`.
+    #[inline]
+    pub(crate) fn residuals_jacobian_at(
+        &self,
+        t: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        rotation: impl Fn(Vector3<f64>) -> Vector3<f64>,
+    ) -> (SVector<f64, 6>, SMatrix<f64, 6, 6>) {
+        let mut res = SVector::<f64, 6>::zeros();
+        let mut jac = SMatrix::<f64, 6, 6>::zeros();
+        for i in 0..6 {
+            let w = r * self.platform[i];
+            let d = t + w - self.base[i];
+            res[i] = d.norm_squared() - self.q2[i];
+            let g = rotation(w.cross(&d));
+            jac[(i, 0)] = 2.0 * d.x;
+            jac[(i, 1)] = 2.0 * d.y;
+            jac[(i, 2)] = 2.0 * d.z;
+            jac[(i, 3)] = 2.0 * g.x;
+            jac[(i, 4)] = 2.0 * g.y;
+            jac[(i, 5)] = 2.0 * g.z;
+        }
+        (res, jac)
+    }
 }
 
 impl System<6> for F1<'_> {
     #[inline]
     fn residual(&self, x: &SVector<f64, 6>) -> SVector<f64, 6> {
         let (t, r) = pose(x);
-        squared_length_residuals(self.base, self.platform, self.q2, &t, &r)
+        self.residuals_at(&t, &r)
     }
 
     #[inline]
@@ -62,21 +89,8 @@ impl System<6> for F1<'_> {
         let (sg, cg) = x[5].sin_cos();
         let u_a = r.column(0).into_owned();
         let u_b = Vector3::new(-sg, cg, 0.0);
-        let mut res = SVector::<f64, 6>::zeros();
-        let mut jac = SMatrix::<f64, 6, 6>::zeros();
-        for i in 0..6 {
-            let w = r * self.platform[i];
-            let d = t + w - self.base[i];
-            res[i] = d.norm_squared() - self.q2[i];
-            let m = w.cross(&d);
-            jac[(i, 0)] = 2.0 * d.x;
-            jac[(i, 1)] = 2.0 * d.y;
-            jac[(i, 2)] = 2.0 * d.z;
-            jac[(i, 3)] = 2.0 * u_a.dot(&m);
-            jac[(i, 4)] = 2.0 * u_b.dot(&m);
-            jac[(i, 5)] = 2.0 * m.z;
-        }
-        (res, jac)
+        // `∂r_i/∂θ_k = 2 u_k·(w_i × d_i)`, with `u_γ = e_z`.
+        self.residuals_jacobian_at(&t, &r, |m| Vector3::new(u_a.dot(&m), u_b.dot(&m), m.z))
     }
 }
 

@@ -12,6 +12,7 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+use super::f1::F1;
 use super::system::System;
 use crate::pose::rotvec_from_rot;
 
@@ -84,11 +85,23 @@ pub(crate) fn pose(x: &SVector<f64, 6>) -> (Vector3<f64>, Matrix3<f64>) {
     )
 }
 
+impl F5<'_> {
+    /// The same joints and lengths as F1, whose residuals F5 shares.
+    #[inline(always)]
+    fn legs(&self) -> F1<'_> {
+        F1 {
+            base: self.base,
+            platform: self.platform,
+            q2: self.q2,
+        }
+    }
+}
+
 impl System<6> for F5<'_> {
     #[inline]
     fn residual(&self, x: &SVector<f64, 6>) -> SVector<f64, 6> {
         let (t, r) = pose(x);
-        super::f1::squared_length_residuals(self.base, self.platform, self.q2, &t, &r)
+        self.legs().residuals_at(&t, &r)
     }
 
     #[inline]
@@ -96,21 +109,8 @@ impl System<6> for F5<'_> {
         let t = Vector3::new(x[0], x[1], x[2]);
         let (r, jl) = exp_and_jacobian(&Vector3::new(x[3], x[4], x[5]));
         let jlt = jl.transpose();
-        let mut res = SVector::<f64, 6>::zeros();
-        let mut jac = SMatrix::<f64, 6, 6>::zeros();
-        for i in 0..6 {
-            let w = r * self.platform[i];
-            let d = t + w - self.base[i];
-            res[i] = d.norm_squared() - self.q2[i];
-            let g = jlt * w.cross(&d);
-            jac[(i, 0)] = 2.0 * d.x;
-            jac[(i, 1)] = 2.0 * d.y;
-            jac[(i, 2)] = 2.0 * d.z;
-            jac[(i, 3)] = 2.0 * g.x;
-            jac[(i, 4)] = 2.0 * g.y;
-            jac[(i, 5)] = 2.0 * g.z;
-        }
-        (res, jac)
+        // `∂r_i/∂v = 2 J_l(v)ᵀ (w_i × d_i)`.
+        self.legs().residuals_jacobian_at(&t, &r, |m| jlt * m)
     }
 }
 

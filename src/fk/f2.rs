@@ -61,13 +61,10 @@ mod tests {
     proptest! {
         #[test]
         fn residual_vanishes_and_jacobian_matches(design in any_design(true, false), pose in any_pose(), dx in small_offset::<9>(0.05)) {
-            prop_assume!(well_shaped(&design));
-            let canon = Canonical::new(&design.base, &design.platform).map_err(|_| TestCaseError::reject("degenerate"))?;
+            let canon = canonical(&design)?;
             let k = canon.constants(&squared_lengths(&design, &pose));
             let sys = F2 { canon: &canon, k: &k };
-            let x = canon.unknowns(&pose.t, &pose.r);
-            prop_assert!(sys.residual(&x).amax() <= 1e-12, "{}", sys.residual(&x));
-            check_jacobian(&sys, &(x + dx))?;
+            check_at_solution(&sys, &canon.unknowns(&pose.t, &pose.r), &dx)?;
         }
     }
 }

@@ -83,23 +83,6 @@ mod tests {
     use crate::fk::test_support::*;
     use proptest::prelude::*;
 
-    proptest! {
-        #[test]
-        fn residual_vanishes_and_jacobian_matches(design in any_design(true, false), pose in any_pose(), dx in small_offset::<6>(0.05)) {
-            prop_assume!(well_shaped(&design));
-            let canon = Canonical::new(&design.base, &design.platform).map_err(|_| TestCaseError::reject("degenerate"))?;
-            let red = canon.reduce().ok_or_else(|| TestCaseError::reject("dependent"))?;
-            let k = canon.constants(&squared_lengths(&design, &pose));
-            let offset = red.m * k.rhs;
-            let sys = F3 { canon: &canon, red: &red, k: &k, offset: &offset };
-            let x2 = canon.unknowns(&pose.t, &pose.r);
-            let y = restrict(&red, &x2);
-            prop_assert!((sys.expand(&y) - x2).amax() <= 1e-12);
-            prop_assert!(sys.residual(&y).amax() <= 1e-12, "{}", sys.residual(&y));
-            check_jacobian(&sys, &(y + dx))?;
-        }
-    }
-
     #[test]
     fn symmetric_planar_design_pivots_to_a_regular_choice() {
         let design = reference_design();
@@ -114,5 +97,20 @@ mod tests {
             );
         }
         assert!(red.m.iter().all(|v| v.is_finite()));
+    }
+
+    proptest! {
+        #[test]
+        fn residual_vanishes_and_jacobian_matches(design in any_design(true, false), pose in any_pose(), dx in small_offset::<6>(0.05)) {
+            let canon = canonical(&design)?;
+            let red = canon.reduce().ok_or_else(|| TestCaseError::reject("dependent"))?;
+            let k = canon.constants(&squared_lengths(&design, &pose));
+            let offset = red.m * k.rhs;
+            let sys = F3 { canon: &canon, red: &red, k: &k, offset: &offset };
+            let x2 = canon.unknowns(&pose.t, &pose.r);
+            let y = restrict(&red, &x2);
+            prop_assert!((sys.expand(&y) - x2).amax() <= 1e-12);
+            check_at_solution(&sys, &y, &dx)?;
+        }
     }
 }

@@ -136,11 +136,8 @@ mod tests {
     proptest! {
         #[test]
         fn residual_vanishes_and_jacobian_matches(design in any_design(true, true), pose in any_pose(), dx in small_offset::<6>(0.05)) {
-            let q2 = squared_lengths(&design, &pose);
-            let sys = F5 { base: &design.base, platform: &design.platform, q2: &q2 };
-            let x = unknowns(&pose.t, &pose.r);
-            prop_assert!(sys.residual(&x).amax() <= 1e-12);
-            check_jacobian(&sys, &(x + dx))?;
+            let sys = F5 { base: &design.base, platform: &design.platform, q2: &squared_lengths(&design, &pose) };
+            check_at_solution(&sys, &unknowns(&pose.t, &pose.r), &dx)?;
         }
 
         #[test]

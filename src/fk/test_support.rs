@@ -3,6 +3,7 @@
 use nalgebra::{SVector, Vector3};
 use proptest::prelude::*;
 
+use super::canonical::Canonical;
 use super::system::System;
 use crate::pose::{rot_rpy, Pose};
 
@@ -112,6 +113,26 @@ pub(crate) fn check_jacobian<const N: usize, S: System<N>>(
         }
     }
     Ok(())
+}
+
+/// Checks a formulation at a true pose: the residual vanishes at its
+/// unknowns `x`, and the analytic Jacobian matches finite differences at
+/// `x + dx` (see [`check_jacobian`]).
+pub(crate) fn check_at_solution<const N: usize, S: System<N>>(
+    sys: &S,
+    x: &SVector<f64, N>,
+    dx: &SVector<f64, N>,
+) -> Result<(), TestCaseError> {
+    prop_assert!(sys.residual(x).amax() <= 1e-12, "{}", sys.residual(x));
+    check_jacobian(sys, &(x + dx))
+}
+
+/// The canonical frames of a random design for F2 and F3; the case is
+/// rejected when a joint triangle is ill shaped (see [`well_shaped`]) or
+/// degenerate.
+pub(crate) fn canonical(g: &Geo) -> Result<Canonical, TestCaseError> {
+    prop_assume!(well_shaped(g));
+    Canonical::new(&g.base, &g.platform).map_err(|_| TestCaseError::reject("degenerate"))
 }
 
 /// `true` if joints 0, 1, 2 of both sides form a reasonably shaped triangle

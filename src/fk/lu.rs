@@ -78,6 +78,35 @@ impl PivotRange {
     }
 }
 
+/// Gaussian elimination with partial pivoting over the columns of `rows`
+/// (Golub and Van Loan, §3.4), shared by [`Lu`] and [`Inverse`]: step `k`
+/// picks the largest `|rows[i][k]|`, `i ≥ k`, exchanges rows `k` and `p` of
+/// `rows`, then calls `step(rows, k, p)` for the rest of the step (the
+/// exchange in the companion arrays and the elimination itself).
+///
+/// `false` if the matrix is numerically singular: a zero or non-finite
+/// pivot (the elimination stops there), or a pivot smaller than
+/// `singular_tol` times the largest.
+#[inline(always)]
+fn eliminate<const N: usize>(
+    rows: &mut [[f64; N]; N],
+    singular_tol: f64,
+    mut step: impl FnMut(&mut [[f64; N]; N], usize, usize),
+) -> bool {
+    let mut pivots = PivotRange::new();
+    for k in 0..N {
+        let (p, best) = pivot_row(rows, k);
+        if !pivots.record(best) {
+            return false;
+        }
+        if p != k {
+            rows.swap(k, p);
+        }
+        step(rows, k, p);
+    }
+    pivots.regular(singular_tol)
+}
+
 impl<const N: usize> Lu<N> {
     /// Factorises `a`, or `None` if it is numerically singular: a non-finite
     /// entry, or a pivot smaller than `singular_tol` times the largest pivot.
@@ -87,14 +116,8 @@ impl<const N: usize> Lu<N> {
         let mut lower = [[0.0; N]; N];
         let mut inv_pivot = [0.0; N];
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
-        let mut pivots = PivotRange::new();
-        for k in 0..N {
-            let (p, best) = pivot_row(&upper, k);
-            if !pivots.record(best) {
-                return None;
-            }
+        let regular = eliminate(&mut upper, singular_tol, |upper, k, p| {
             if p != k {
-                upper.swap(k, p);
                 lower.swap(k, p);
                 perm.swap(k, p);
             }
@@ -110,8 +133,8 @@ impl<const N: usize> Lu<N> {
                 }
                 lower[i][k] = l;
             }
-        }
-        pivots.regular(singular_tol).then_some(Self {
+        });
+        regular.then_some(Self {
             upper,
             lower,
             inv_pivot,
@@ -180,14 +203,8 @@ impl<const N: usize> Inverse<N> {
         let mut left: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
         let mut right: [[f64; N]; N] =
             std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
-        let mut pivots = PivotRange::new();
-        for k in 0..N {
-            let (p, best) = pivot_row(&left, k);
-            if !pivots.record(best) {
-                return None;
-            }
+        let regular = eliminate(&mut left, singular_tol, |left, k, p| {
             if p != k {
-                left.swap(k, p);
                 right.swap(k, p);
             }
             let inv = 1.0 / left[k][k];
@@ -206,8 +223,8 @@ impl<const N: usize> Inverse<N> {
                     }
                 }
             }
-        }
-        pivots.regular(singular_tol).then_some(Self { rows: right })
+        });
+        regular.then_some(Self { rows: right })
     }
 
     /// Solves `A x = b` as `x = A⁻¹ b`.
@@ -255,13 +272,19 @@ mod tests {
         }
     }
 
-    #[test]
-    fn inverse_detects_singular_matrices() {
+    /// A tiny pivot and a non-finite entry each make a matrix singular for
+    /// a factorisation (`factors`: whether it accepts the matrix).
+    fn rejects_tiny_and_non_finite_pivots(factors: impl Fn(&SMatrix<f64, 6, 6>) -> bool) {
         let mut a = SMatrix::<f64, 6, 6>::identity();
         a[(5, 5)] = 1e-16;
-        assert!(Inverse::factor(&a, 1e-13).is_none());
+        assert!(!factors(&a));
         a[(5, 5)] = f64::NAN;
-        assert!(Inverse::factor(&a, 1e-13).is_none());
+        assert!(!factors(&a));
+    }
+
+    #[test]
+    fn inverse_detects_singular_matrices() {
+        rejects_tiny_and_non_finite_pivots(|a| Inverse::factor(a, 1e-13).is_some());
         let p = SMatrix::<f64, 9, 9>::from_fn(|i, j| if (i + 1) % 9 == j { 2.0 } else { 0.0 });
         let x = Inverse::factor(&p, 1e-13).map(|inv| inv.solve(&SVector::<f64, 9>::repeat(4.0)));
         assert_eq!(x, Some(SVector::<f64, 9>::repeat(2.0)));
@@ -269,11 +292,7 @@ mod tests {
 
     #[test]
     fn detects_singular_matrices() {
-        let mut a = SMatrix::<f64, 6, 6>::identity();
-        a[(5, 5)] = 1e-16;
-        assert!(Lu::factor(&a, 1e-13).is_none());
-        a[(5, 5)] = f64::NAN;
-        assert!(Lu::factor(&a, 1e-13).is_none());
+        rejects_tiny_and_non_finite_pivots(|a| Lu::factor(a, 1e-13).is_some());
         let a9 = SMatrix::<f64, 9, 9>::identity() * 3.0;
         let x = Lu::factor(&a9, 1e-13).map(|lu| lu.solve(&SVector::<f64, 9>::repeat(3.0)));
         assert_eq!(x, Some(SVector::<f64, 9>::repeat(1.0)));

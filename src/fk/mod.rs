@@ -181,10 +181,26 @@ impl Formulation {
     }
 }
 
-impl fmt::Display for Formulation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
+/// `Display` as the name (`name()`) that `FromStr` parses, for the enums
+/// chosen by name.
+macro_rules! display_name {
+    ($($t:ty),+) => {$(
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    )+};
+}
+
+display_name!(Formulation, Method);
+
+/// The entry of `all` whose name is `key` (ASCII case-insensitive,
+/// surrounding white space ignored): the lookup of the `FromStr` impls.
+fn by_name<T: Copy>(all: &[T], name: fn(T) -> &'static str, key: &str) -> Option<T> {
+    all.iter()
+        .copied()
+        .find(|&v| name(v).eq_ignore_ascii_case(key.trim()))
 }
 
 impl FromStr for Formulation {
@@ -192,9 +208,7 @@ impl FromStr for Formulation {
 
     /// Parses `"f1"`, `"f2"`, `"f3"` or `"f5"` (case-insensitive).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Formulation::ALL
-            .into_iter()
-            .find(|v| v.name().eq_ignore_ascii_case(s.trim()))
+        by_name(&Formulation::ALL, Formulation::name, s)
             .ok_or_else(|| FkError::UnknownFormulation(s.to_string()))
     }
 }
@@ -247,12 +261,6 @@ impl Method {
     }
 }
 
-impl fmt::Display for Method {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
 impl FromStr for Method {
     type Err = FkError;
 
@@ -264,9 +272,7 @@ impl FromStr for Method {
         if key == "fletcher-powell" {
             return Ok(Method::Dfp);
         }
-        Method::ALL
-            .into_iter()
-            .find(|m| m.name() == key)
+        by_name(&Method::ALL, Method::name, &key)
             .ok_or_else(|| FkError::UnknownMethod(s.to_string()))
     }
 }

@@ -104,8 +104,7 @@ fn redraw_track(samples: &Path, pdir: &Path) -> Result<usize> {
         .map(|c| floats(c))
         .collect::<PolarsResult<_>>()
         .map_err(&err)?;
-    let [traj, form, meth, pred] =
-        ["trajectory", "formulation", "method", "predictor"].map(|c| text(c));
+    let [traj, form, meth, pred] = ["trajectory", "formulation", "method", "predictor"].map(text);
     let (traj, form, meth, pred) = (
         traj.map_err(&err)?,
         form.map_err(&err)?,

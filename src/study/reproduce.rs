@@ -88,7 +88,7 @@ fn track_comparison(run: &TrackRun) -> Option<Comparison> {
             "≤ 1e-12",
             worst <= 1e-12,
         ),
-        ("B", "none", k) if k == 1.0 => (
+        ("B", "none", 1.0) => (
             "movement B, NR+F3, no predictor".to_string(),
             "may follow an equivalent trajectory",
             true,

@@ -369,13 +369,16 @@ pub fn summarise(rows: &[FkStaticRow]) -> Vec<FkStaticSummary> {
 /// Poses per work unit (the granularity of sharding and resume).
 pub const POSES_PER_UNIT: usize = 20;
 
+/// A design built for the comparison, with its random poses (or why not).
+type BuiltDesign = std::result::Result<(Design, Vec<Pose>), String>;
+
 /// The static FK comparison kind.
 pub struct FkStaticKind<'a> {
     study: &'a Study,
     settings: FkStaticSettings,
     batches: usize,
     /// Per design: the built design and its random poses (drawn once).
-    designs: Vec<OnceLock<Result<(Design, Vec<Pose>), String>>>,
+    designs: Vec<OnceLock<BuiltDesign>>,
 }
 
 impl<'a> FkStaticKind<'a> {

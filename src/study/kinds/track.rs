@@ -12,12 +12,11 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::fk::{FkSettings, Formulation, Method};
-use crate::geometry::Design;
+use crate::geometry::{Design, Joints};
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::Study;
 use crate::table::Table;
@@ -106,8 +105,8 @@ pub struct ModesAlong {
 /// Counts the real assembly modes at every `every`-th sample of a run and
 /// the margin from the true pose to the nearest other one.
 pub fn modes_along(
-    base: &[nalgebra::Vector3<f64>; 6],
-    platform: &[nalgebra::Vector3<f64>; 6],
+    base: &Joints,
+    platform: &Joints,
     cfg: &TrackConfig,
     samples: &[TrackSample],
     every: usize,
@@ -247,7 +246,7 @@ pub struct TrackKind {
     settings: TrackSettings,
     plans: Vec<Plan>,
     /// Per design: base and platform joints (model 1 only).
-    joints: Vec<([Vector3<f64>; 6], [Vector3<f64>; 6])>,
+    joints: Vec<(Joints, Joints)>,
     /// The trajectories, loaded and checked (empty for [`TrackKind::plan`]).
     trajectories: Vec<Trajectory>,
     /// Assembly modes per design × trajectory × speed: they depend on the

@@ -118,7 +118,7 @@ pub fn ik_stewart(d: &StewartDesign, pose: &Pose) -> IkResult {
 ///
 /// Uses the cancellation-free form of the quadratic formula.
 #[inline]
-pub fn guideway_roots(
+pub(crate) fn guideway_roots(
     bp: &Vector3<f64>,
     u: &Vector3<f64>,
     a: &Vector3<f64>,

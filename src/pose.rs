@@ -73,7 +73,7 @@ pub fn rot_y(a: f64) -> Matrix3<f64> {
 
 /// Rotation about the z axis by `a` radians.
 #[inline]
-pub fn rot_z(a: f64) -> Matrix3<f64> {
+pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
@@ -102,7 +102,7 @@ pub fn rot_rpy(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Matrix3<f64> {
 /// Pitch is returned in [−90°, 90°], roll and yaw in (−180°, 180°]. At the
 /// gimbal-lock singularity (pitch = ±90°) roll is set to 0 and the whole
 /// rotation about z goes to yaw.
-pub fn rpy_from_rot(r: &Matrix3<f64>) -> Rpy {
+pub(crate) fn rpy_from_rot(r: &Matrix3<f64>) -> Rpy {
     let sb = (-r[(2, 0)]).clamp(-1.0, 1.0);
     let cb = r[(0, 0)].hypot(r[(1, 0)]);
     let pitch = sb.atan2(cb);
@@ -128,14 +128,14 @@ pub fn rot_from_rotvec(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Rotation vector (axis · angle, angle in [0, π]) of a rotation matrix.
-pub fn rotvec_from_rot(r: &Matrix3<f64>) -> Vector3<f64> {
+pub(crate) fn rotvec_from_rot(r: &Matrix3<f64>) -> Vector3<f64> {
     Rotation3::from_matrix_unchecked(*r).scaled_axis()
 }
 
 /// Rotation taking the unit z axis to `dir` with the given `spin_rad` about
 /// the final tool axis, built from roll and pitch only (yaw 0), see
 /// [`crate::pose::tilt_rpy`].
-pub fn tool_rotation_rpy(dir: &Vector3<f64>, spin_rad: f64) -> Matrix3<f64> {
+pub(crate) fn tool_rotation_rpy(dir: &Vector3<f64>, spin_rad: f64) -> Matrix3<f64> {
     let (roll, pitch) = tilt_rpy(dir);
     let r = rot_rpy(roll, pitch, 0.0);
     if spin_rad == 0.0 {
@@ -149,13 +149,13 @@ pub fn tool_rotation_rpy(dir: &Vector3<f64>, spin_rad: f64) -> Matrix3<f64> {
 ///
 /// `Ry(β)·Rx(α)·e_z = (cos α sin β, −sin α, cos α cos β)`, hence
 /// `α = −asin(d_y)` and `β = atan2(d_x, d_z)`.
-pub fn tilt_rpy(dir: &Vector3<f64>) -> (f64, f64) {
+pub(crate) fn tilt_rpy(dir: &Vector3<f64>) -> (f64, f64) {
     let d = dir.normalize();
     ((-d.y).clamp(-1.0, 1.0).asin(), d.x.atan2(d.z))
 }
 
 /// The smallest rotation (about a horizontal axis) taking `e_z` to `dir`.
-pub fn tool_rotation_axis_angle(dir: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn tool_rotation_axis_angle(dir: &Vector3<f64>) -> Matrix3<f64> {
     let d = dir.normalize();
     match Rotation3::rotation_between(&Vector3::z(), &d) {
         Some(r) => r.into_inner(),

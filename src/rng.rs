@@ -55,7 +55,7 @@ impl SplitMix64 {
     }
 
     /// Standard normal (Box–Muller, two uniforms per value).
-    pub fn normal(&mut self) -> f64 {
+    pub(crate) fn normal(&mut self) -> f64 {
         let u = 1.0 - self.uniform();
         let v = self.uniform();
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
@@ -67,7 +67,7 @@ impl SplitMix64 {
     }
 
     /// Random point on the complex unit circle (uniform angle).
-    pub fn unit_complex(&mut self) -> Complex<f64> {
+    pub(crate) fn unit_complex(&mut self) -> Complex<f64> {
         Complex::from_polar(1.0, self.range(0.0, std::f64::consts::TAU))
     }
 }
@@ -76,7 +76,7 @@ impl SplitMix64 {
 /// seed `seed`: the SplitMix64 output function applied to
 /// `seed ^ (id·φ + c)`, so it depends only on the pair, not on threads,
 /// shards or the order of evaluation.
-pub fn derive_seed(seed: u64, id: u64) -> u64 {
+pub(crate) fn derive_seed(seed: u64, id: u64) -> u64 {
     mix(seed ^ id.wrapping_mul(GOLDEN).wrapping_add(0x632B_E59B_D9B4_E019))
 }
 

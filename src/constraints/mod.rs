@@ -56,7 +56,7 @@ impl Failure {
     }
 
     /// From the `u8` code.
-    pub fn from_code(c: u8) -> Failure {
+    pub(crate) fn from_code(c: u8) -> Failure {
         Failure::ALL
             .get(c as usize)
             .copied()

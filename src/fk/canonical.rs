@@ -230,7 +230,7 @@ impl Canonical {
 
     /// The length-dependent constants for squared (scaled) lengths `q2`.
     #[inline]
-    pub fn constants(&self, q2: &[f64; 6]) -> Constants {
+    pub(crate) fn constants(&self, q2: &[f64; 6]) -> Constants {
         let [a, _] = self.pxy[1];
         let [d, e] = self.pxy[2];
         let c = self.a12[1];
@@ -253,7 +253,7 @@ impl Canonical {
     }
 
     /// Chooses the eliminated unknowns by complete pivoting on `C` (eq. 9).
-    pub fn reduce(&self) -> Option<Reduction> {
+    pub(crate) fn reduce(&self) -> Option<Reduction> {
         let mut w = self.lin;
         let scale = w.amax();
         if scale.is_nan() || scale <= 0.0 {
@@ -342,7 +342,7 @@ impl Canonical {
     /// The six nonlinear residuals (unit `n`, unit `o`, `n·o`, leg 0, leg 1,
     /// leg 2; eq. 8) at `x` and their 6 × 9 Jacobian.
     #[inline(always)]
-    pub fn nonlinear(
+    pub(crate) fn nonlinear(
         &self,
         k: &Constants,
         x: &SVector<f64, 9>,
@@ -367,7 +367,7 @@ impl Canonical {
 
     /// The six nonlinear residuals only.
     #[inline(always)]
-    pub fn nonlinear_residual(&self, k: &Constants, x: &SVector<f64, 9>) -> SVector<f64, 6> {
+    pub(crate) fn nonlinear_residual(&self, k: &Constants, x: &SVector<f64, 9>) -> SVector<f64, 6> {
         let n = Vector3::new(x[0], x[1], x[2]);
         let o = Vector3::new(x[3], x[4], x[5]);
         let t = Vector3::new(x[6], x[7], x[8]);

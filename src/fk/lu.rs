@@ -111,7 +111,7 @@ impl<const N: usize> Lu<N> {
     /// Factorises `a`, or `None` if it is numerically singular: a non-finite
     /// entry, or a pivot smaller than `singular_tol` times the largest pivot.
     #[inline(always)]
-    pub fn factor(a: &SMatrix<f64, N, N>, singular_tol: f64) -> Option<Self> {
+    pub(crate) fn factor(a: &SMatrix<f64, N, N>, singular_tol: f64) -> Option<Self> {
         let mut upper: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
         let mut lower = [[0.0; N]; N];
         let mut inv_pivot = [0.0; N];
@@ -199,7 +199,7 @@ impl<const N: usize> Inverse<N> {
     /// Inverts `a`, or `None` if it is numerically singular: a non-finite
     /// entry, or a pivot smaller than `singular_tol` times the largest pivot.
     #[inline(always)]
-    pub fn factor(a: &SMatrix<f64, N, N>, singular_tol: f64) -> Option<Self> {
+    pub(crate) fn factor(a: &SMatrix<f64, N, N>, singular_tol: f64) -> Option<Self> {
         let mut left: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
         let mut right: [[f64; N]; N] =
             std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));

@@ -127,7 +127,7 @@ impl<const N: usize> Outcome<N> {
     /// (iteration limit, step too small): **Converged** if `F(x) ≤ tol`,
     /// otherwise `status`.
     #[inline]
-    pub fn unless_converged(
+    pub(crate) fn unless_converged(
         x: SVector<f64, N>,
         status: FkStatus,
         iterations: usize,

@@ -151,7 +151,7 @@ impl Taylor {
     /// The coefficients at a point `z0` of the path (see the module docs),
     /// with `lu` the factorisation of `H_z` at `z0` or at a point within the
     /// corrector tolerance of it; `None` if they are not finite.
-    pub fn from_lu(sys: &LengthSystem, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Self> {
+    pub(crate) fn from_lu(sys: &LengthSystem, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Self> {
         let q = sys.q(s);
         let d = |u: &Vec8, v: &Vec8| {
             let uv = dot_x(u, v);
@@ -190,7 +190,7 @@ impl Taylor {
     }
 
     /// `z₀ + Σ z_k h^k`.
-    pub fn predict(&self, z0: &Vec8, h: f64) -> Vec8 {
+    pub(crate) fn predict(&self, z0: &Vec8, h: f64) -> Vec8 {
         let [z1, z2, z3, z4] = &self.c;
         let h = C::from(h);
         z0 + (z1 + (z2 + (z3 + z4 * h) * h) * h) * h

@@ -17,7 +17,7 @@ pub(crate) struct Lu8 {
 
 impl Lu8 {
     /// Factors `a`; `None` when a pivot is zero or not finite.
-    pub fn factor(a: &Mat8) -> Option<Self> {
+    pub(crate) fn factor(a: &Mat8) -> Option<Self> {
         let mut lu = Self {
             m: std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)])),
             perm: std::array::from_fn(|i| i),

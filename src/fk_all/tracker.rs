@@ -25,7 +25,7 @@ pub(crate) trait Homotopy {
 
 /// Step-size control.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct TrackSettings {
+pub struct TrackSettings {
     /// First step.
     pub h0: f64,
     /// Largest step.

@@ -74,7 +74,7 @@ pub enum RootRule {
 impl RootRule {
     /// Picks the root from `(s_low, s_high)`.
     #[inline]
-    pub fn pick(self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn pick(self, lo: f64, hi: f64) -> f64 {
         match self {
             RootRule::LowS => lo,
             RootRule::HighS => hi,
@@ -285,7 +285,7 @@ impl GuidewayDesign {
     }
 
     /// Conservative bound on the tool point: within `l + |a_i|` of guideway i.
-    pub fn reach_bound(&self) -> (f64, f64, f64) {
+    pub(crate) fn reach_bound(&self) -> (f64, f64, f64) {
         let mut rho = f64::INFINITY;
         let mut zmin = f64::NEG_INFINITY;
         let mut zmax = f64::INFINITY;

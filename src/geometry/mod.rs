@@ -111,7 +111,7 @@ impl Design {
     /// A conservative bound on the horizontal and vertical reach of the tool
     /// point: `(r_max, z_min, z_max)` such that every pose the struts can
     /// reach has `|t_xy| ≤ r_max` and `z_min ≤ t_z ≤ z_max`.
-    pub fn reach_bound(&self) -> (f64, f64, f64) {
+    pub(crate) fn reach_bound(&self) -> (f64, f64, f64) {
         match self {
             Design::Stewart(d) => d.reach_bound(),
             Design::Guideway(d) => d.reach_bound(),

@@ -205,7 +205,7 @@ impl StewartDesign {
 
     /// Conservative bounding box of every tool-point position the struts can
     /// reach in any orientation: `|t − B_i| ≤ lmax + |a_i|` for every i.
-    pub fn reach_bound(&self) -> (f64, f64, f64) {
+    pub(crate) fn reach_bound(&self) -> (f64, f64, f64) {
         let rho = (0..6)
             .map(|i| self.base[i].xy().norm() + self.lmax + self.platform[i].norm())
             .fold(f64::INFINITY, f64::min);

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Suffix of every temporary file of an atomic write (`.NAME.PID.N.tmp`).
-pub const TMP_SUFFIX: &str = ".tmp";
+pub(crate) const TMP_SUFFIX: &str = ".tmp";
 
 /// The temporary path for an atomic write of `path`: hidden, in the same
 /// directory, unique per process and call.
@@ -35,7 +35,7 @@ fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
 }
 
 /// The directory a file goes into (`.` for a bare name).
-pub fn parent_dir(path: &Path) -> &Path {
+pub(crate) fn parent_dir(path: &Path) -> &Path {
     path.parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."))
@@ -46,7 +46,7 @@ pub fn parent_dir(path: &Path) -> &Path {
 /// over `path`. The temporary file is removed if anything fails. This is
 /// the one atomic write of the crate: tables, pictures, solids and
 /// `run.json` all go through it.
-pub fn write_atomic_with(
+pub(crate) fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
@@ -74,7 +74,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Removes the temporary files that killed runs left in `dir` and its
 /// subdirectories (hidden files ending in [`TMP_SUFFIX`]); returns how
 /// many. Call it only while holding the directory's lock.
-pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
+pub(crate) fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
     let mut removed = 0;
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Ok(0);

@@ -21,7 +21,7 @@ use crate::workspace::{Grid, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
 /// PLY solids (2 bytes a node); larger grids get the sections only.
-pub const MAX_SOLID_NODES: u64 = 40_000_000;
+pub(crate) const MAX_SOLID_NODES: u64 = 40_000_000;
 
 fn perr(e: impl std::fmt::Display) -> PolarsError {
     polars_err!(ComputeError: "{e}")
@@ -132,7 +132,7 @@ impl WorkspacePictures {
 /// The section cut down to the reachable cells' bounding box plus a margin
 /// (10 % of its size, at least 3 cells), so the workspace fills the picture;
 /// unchanged when nothing is reachable.
-pub fn crop(s: &Section) -> Section {
+pub(crate) fn crop(s: &Section) -> Section {
     let nv = s.v.len();
     let (mut u0, mut u1, mut v0, mut v1) = (usize::MAX, 0, usize::MAX, 0);
     for (i, &l) in s.levels.iter().enumerate() {
@@ -172,7 +172,7 @@ pub fn crop(s: &Section) -> Section {
 }
 
 /// Draws the level and failure views of a section as PNG and SVG.
-pub fn draw_sections(
+pub(crate) fn draw_sections(
     dir: &Path,
     tag: &str,
     section: &Section,
@@ -238,7 +238,7 @@ fn save_section(
 }
 
 /// Reads a section saved by [`WorkspacePictures::finish`] and redraws it.
-pub fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
+pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
     let df = read_parquet(path)?;
     let mut f = std::fs::File::open(path)?;
     let md = ParquetReader::new(&mut f).get_metadata()?.clone();
@@ -370,7 +370,7 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
 
 /// Error plots of one tracking run (Figs. 2–5): the largest absolute error
 /// of the last `window` samples, angles (degrees) and coordinates separately.
-pub fn track_plots(
+pub(crate) fn track_plots(
     dir: &Path,
     stem: &str,
     title: &str,
@@ -413,7 +413,7 @@ pub fn track_plots(
 /// The assembly-mode margin of a tracking run against time (distance from
 /// the true pose to the nearest other real assembly mode), and the number
 /// of real modes.
-pub fn margin_plot(
+pub(crate) fn margin_plot(
     dir: &Path,
     stem: &str,
     title: &str,
@@ -460,7 +460,7 @@ pub fn margin_plot(
 /// The pictures of one tracking run into `dir`: the error plots
 /// ([`track_plots`], windowed over [`crate::track::PLOT_WINDOW_S`]) and,
 /// when the assembly modes were counted, the margin plot ([`margin_plot`]).
-pub fn track_run_plots(
+pub(crate) fn track_run_plots(
     dir: &Path,
     run: &crate::study::kinds::track::TrackRun,
     period_s: f64,

@@ -59,14 +59,14 @@ const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FONT_FAMILY: &str = "sans-serif";
 
 /// Default picture size in pixels (width, height).
-pub const DEFAULT_SIZE: (u32, u32) = (1000, 700);
+pub(crate) const DEFAULT_SIZE: (u32, u32) = (1000, 700);
 /// Smallest accepted picture size, per side, in pixels.
-pub const MIN_SIDE: u32 = 200;
+pub(crate) const MIN_SIDE: u32 = 200;
 /// Largest accepted picture size, per side, in pixels.
-pub const MAX_SIDE: u32 = 8192;
+pub(crate) const MAX_SIDE: u32 = 8192;
 /// Absolute errors at or below zero are drawn at this value on the
 /// logarithmic axis of [`write_error_plot_png`].
-pub const LOG_FLOOR: f64 = 1e-17;
+pub(crate) const LOG_FLOOR: f64 = 1e-17;
 
 /// What can go wrong while making a picture or an export file.
 #[derive(Debug, thiserror::Error)]
@@ -321,7 +321,7 @@ impl SectionBuilder {
     }
 
     /// Whether the slab at `ix` contributes to this section.
-    pub fn wants(&self, ix: i64) -> bool {
+    pub(crate) fn wants(&self, ix: i64) -> bool {
         let r = self.grid.ix;
         match self.section.axis {
             'x' => ix == self.plane,
@@ -435,7 +435,7 @@ pub const REACHABLE_COLOUR: Rgb = (200, 200, 200);
 /// drawn in each, its colour and its legend text. Strut length (model 1)
 /// and guideway (model 2) are the actuator limit of each model and share a
 /// colour.
-pub const FAILURE_CATEGORIES: [(&[u8], Rgb, &str); 5] = [
+pub(crate) const FAILURE_CATEGORIES: [(&[u8], Rgb, &str); 5] = [
     (&[1, 2], (213, 94, 0), "strut length / guideway"),
     (&[3], (0, 114, 178), "joint cone"),
     (&[4], (0, 158, 115), "strut collision"),

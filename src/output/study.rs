@@ -11,16 +11,16 @@ use crate::study::runner::Shard;
 use crate::study::Study;
 
 /// The metadata file's name in an output directory.
-pub const RUN_FILE: &str = "run.json";
+pub(crate) const RUN_FILE: &str = "run.json";
 
 /// Hex SHA-256 of a text.
-pub fn sha256_hex(text: &str) -> String {
+pub(crate) fn sha256_hex(text: &str) -> String {
     let d = Sha256::digest(text.as_bytes());
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Current UTC time as RFC 3339 (`2026-12-14T16:03:00Z`).
-pub fn now_rfc3339() -> String {
+pub(crate) fn now_rfc3339() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs() as i64)
@@ -46,7 +46,7 @@ pub fn now_rfc3339() -> String {
 
 /// Run metadata, stored as Parquet key–value metadata and in `run.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunMeta {
+pub(crate) struct RunMeta {
     /// Tool version.
     pub stewart_version: String,
     /// Study name.

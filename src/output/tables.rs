@@ -20,7 +20,7 @@ fn to_io(e: PolarsError) -> std::io::Error {
 
 /// Writes `df` as Parquet (zstd, statistics) with file-level key–value
 /// metadata, atomically.
-pub fn write_parquet(
+pub(crate) fn write_parquet(
     path: &Path,
     df: &mut DataFrame,
     metadata: &[(String, String)],
@@ -37,7 +37,7 @@ pub fn write_parquet(
 }
 
 /// Writes `df` as CSV with a header, atomically.
-pub fn write_csv(path: &Path, df: &mut DataFrame) -> PolarsResult<()> {
+pub(crate) fn write_csv(path: &Path, df: &mut DataFrame) -> PolarsResult<()> {
     write_atomic_with(path, |w| {
         CsvWriter::new(w)
             .include_header(true)
@@ -48,7 +48,7 @@ pub fn write_csv(path: &Path, df: &mut DataFrame) -> PolarsResult<()> {
 }
 
 /// Reads a Parquet file into a DataFrame.
-pub fn read_parquet(path: &Path) -> PolarsResult<DataFrame> {
+pub(crate) fn read_parquet(path: &Path) -> PolarsResult<DataFrame> {
     let f = File::open(path)?;
     ParquetReader::new(f).finish()
 }
@@ -74,7 +74,7 @@ pub fn frame(t: &Table) -> PolarsResult<DataFrame> {
 
 /// Writes a table as `dir/NAME.parquet` (with `metadata`) and/or
 /// `dir/NAME.csv`, per `formats`; returns the files written.
-pub fn write_table(
+pub(crate) fn write_table(
     dir: &Path,
     table: &Table,
     formats: &[Format],
@@ -100,7 +100,7 @@ pub fn write_table(
 
 /// A Parquet file written one row group at a time (bounded memory), to a
 /// temporary file renamed into place by [`StreamingParquet::finish`].
-pub struct StreamingParquet {
+pub(crate) struct StreamingParquet {
     writer: polars::io::parquet::write::BatchedWriter<File>,
     tmp: PathBuf,
     path: PathBuf,

@@ -135,7 +135,7 @@ pub fn write_vtk_structured_points(
 /// Colour of a point at `level` among `n` levels in the PLY export: from
 /// pale yellow (level 0) through orange to dark red (the top level), so
 /// darker again means a larger ϑ satisfied.
-pub fn ply_level_colour(level: i8, n: usize) -> (u8, u8, u8) {
+pub(crate) fn ply_level_colour(level: i8, n: usize) -> (u8, u8, u8) {
     const ANCHORS: [[f64; 3]; 3] = [
         [255.0, 230.0, 150.0],
         [240.0, 110.0, 40.0],
@@ -226,13 +226,13 @@ pub struct HexapodLines {
 }
 
 /// Cell-data code of a strut line in [`write_vtk_hexapod`].
-pub const PART_STRUT: i32 = 0;
+pub(crate) const PART_STRUT: i32 = 0;
 /// Cell-data code of the base polygon.
-pub const PART_BASE: i32 = 1;
+pub(crate) const PART_BASE: i32 = 1;
 /// Cell-data code of the platform polygon.
-pub const PART_PLATFORM: i32 = 2;
+pub(crate) const PART_PLATFORM: i32 = 2;
 /// Cell-data code of a guideway.
-pub const PART_GUIDEWAY: i32 = 3;
+pub(crate) const PART_GUIDEWAY: i32 = 3;
 
 /// Writes the hexapod as legacy ASCII VTK `POLYDATA` with `LINES`: the six
 /// struts (`base[i]` to `platform_world[i]`), the base polygon (through the

@@ -161,7 +161,7 @@ pub const SWEEPABLE: &[&str] = &[
 ];
 
 /// 1-based line of the first `key:` in a YAML text, if any.
-pub fn find_key_line(src: &str, key: &str) -> Option<usize> {
+pub(crate) fn find_key_line(src: &str, key: &str) -> Option<usize> {
     src.lines()
         .position(|line| {
             let t = line.trim_start().trim_start_matches("- ");
@@ -173,7 +173,7 @@ pub fn find_key_line(src: &str, key: &str) -> Option<usize> {
 
 /// Converts a YAML deserialisation error into the library's error, keeping
 /// the line.
-pub fn yaml_error(e: &serde_yaml::Error) -> Error {
+pub(crate) fn yaml_error(e: &serde_yaml::Error) -> Error {
     let line = e.location().map(|l| l.line());
     let mut message = e.to_string();
     // The message ends with " at line L column C"; the line goes in front instead.

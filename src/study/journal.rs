@@ -29,12 +29,12 @@ use super::runner::Shard;
 use crate::error::{Error, Result};
 
 /// The journal's file name in an output directory.
-pub const JOURNAL_FILE: &str = "journal.jsonl";
+pub(crate) const JOURNAL_FILE: &str = "journal.jsonl";
 
 /// The first line of a journal: which run it belongs to.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JournalHeader {
+pub(crate) struct JournalHeader {
     /// SHA-256 of the verbatim study file.
     pub study_sha256: String,
     /// Study kind (`workspace`, `fk_static`, `track`).
@@ -46,10 +46,10 @@ pub struct JournalHeader {
 }
 
 /// The finished units of a journal: unit id → its rows.
-pub type Finished<R> = BTreeMap<usize, Vec<R>>;
+pub(crate) type Finished<R> = BTreeMap<usize, Vec<R>>;
 
 /// An open journal, appending finished units.
-pub struct Journal {
+pub(crate) struct Journal {
     file: File,
     path: PathBuf,
 }
@@ -97,7 +97,7 @@ impl Journal {
     }
 
     /// Appends one finished unit and flushes it to disk.
-    pub fn append<R: Serialize>(&mut self, unit: usize, rows: &[R]) -> Result<()> {
+    pub(crate) fn append<R: Serialize>(&mut self, unit: usize, rows: &[R]) -> Result<()> {
         let line = encode_line(unit, rows)?;
         self.write_line(&line)
     }
@@ -114,7 +114,9 @@ impl Journal {
 
 /// Reads a finished journal (e.g. a shard's, for merging) with the same
 /// checks as [`Journal::open`], against its own header.
-pub fn read_journal<R: DeserializeOwned>(path: &Path) -> Result<(JournalHeader, Finished<R>)> {
+pub(crate) fn read_journal<R: DeserializeOwned>(
+    path: &Path,
+) -> Result<(JournalHeader, Finished<R>)> {
     let (header, finished, _) = read_lines(path, None, &|_| true)?;
     let header = header.ok_or_else(|| Error::input(path, "the journal has no header line"))?;
     Ok((header, finished))

@@ -55,7 +55,7 @@ pub enum Format {
 
 impl Format {
     /// The file extension (`parquet`, `csv`).
-    pub fn extension(self) -> &'static str {
+    pub(crate) fn extension(self) -> &'static str {
         match self {
             Format::Parquet => "parquet",
             Format::Csv => "csv",
@@ -95,7 +95,7 @@ impl Default for OutputSpec {
 /// ends, n values) or `{range: [start, stop, step]}` (stop included when hit).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum Values {
+pub(crate) enum Values {
     /// Explicit values.
     List(Vec<f64>),
     /// Generated values.
@@ -105,7 +105,7 @@ pub enum Values {
 /// A generated list of values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase")]
-pub enum Generator {
+pub(crate) enum Generator {
     /// `[a, b, n]`: n values from a to b inclusive.
     Linspace([f64; 3]),
     /// `[start, stop, step]`.
@@ -529,7 +529,7 @@ impl Study {
     }
 
     /// The workspace settings (defaults when the section is absent).
-    pub fn workspace_settings(&self) -> WorkspaceSettings {
+    pub(crate) fn workspace_settings(&self) -> WorkspaceSettings {
         self.file.workspace.clone().unwrap_or_default()
     }
 }

@@ -11,7 +11,7 @@ use super::Study;
 use crate::error::{Error, Result};
 
 /// The embedded paper studies: (file name, text).
-pub const PAPER_STUDIES: [(&str, &str); 5] = [
+pub(crate) const PAPER_STUDIES: [(&str, &str); 5] = [
     ("table1.yaml", include_str!("../../studies/table1.yaml")),
     ("table2.yaml", include_str!("../../studies/table2.yaml")),
     ("track_A.yaml", include_str!("../../studies/track_A.yaml")),

@@ -74,7 +74,7 @@ pub const PLOT_WINDOW_S: f64 = 0.1;
 /// A sample whose objective is below tolerance but whose largest absolute
 /// pose error (length units or degrees) exceeds this is on an equivalent
 /// trajectory, another assembly mode (§4, Fig. 5).
-pub const OFF_BRANCH_ERROR: f64 = 1e-6;
+pub(crate) const OFF_BRANCH_ERROR: f64 = 1e-6;
 
 /// Errors of the tracking module (invalid input; a solve that fails to
 /// converge is a result, see [`TrackSample::converged`]).
@@ -368,7 +368,7 @@ impl Tracker {
     /// Takes `result` as this cycle's solution, seeding the next cycle, and
     /// returns `true`; a result with a non-finite pose is ignored (the
     /// last finite solution stays) and gives `false`.
-    pub fn accept(&mut self, result: &FkResult) -> bool {
+    pub(crate) fn accept(&mut self, result: &FkResult) -> bool {
         let p = &result.pose;
         if !p.is_finite() {
             return false;

@@ -183,12 +183,12 @@ impl History {
     }
 
     /// The latest pose vector.
-    pub fn latest(&self) -> [f64; 6] {
+    pub(crate) fn latest(&self) -> [f64; 6] {
         self.p[0]
     }
 
     /// The predictor's guess for the next cycle.
-    pub fn predict(&self, predictor: Predictor) -> Pose {
+    pub(crate) fn predict(&self, predictor: Predictor) -> Pose {
         let x = predictor.extrapolate(&self.p[0], &self.p[1], &self.p[2], self.len);
         Pose::from_rpy(
             Vector3::new(x[0], x[1], x[2]),

@@ -381,7 +381,7 @@ impl Evaluator {
     /// lines, at the vertical tool direction (R = I) with the tool at `t`:
     /// [`plucker_condition`] with moments about the base origin (≥ 1, ∞ at
     /// a singularity).
-    pub fn condition_at(&self, t: &Vector3<f64>) -> f64 {
+    pub(crate) fn condition_at(&self, t: &Vector3<f64>) -> f64 {
         let pose = crate::pose::Pose {
             t: *t,
             r: nalgebra::Matrix3::identity(),

@@ -150,7 +150,7 @@ pub struct Grid {
 
 impl Grid {
     /// The smallest grid box covering `[lo, hi]`.
-    pub fn covering(step: f64, lo: [f64; 3], hi: [f64; 3]) -> Self {
+    pub(crate) fn covering(step: f64, lo: [f64; 3], hi: [f64; 3]) -> Self {
         let r = |a: f64, b: f64| ((a / step).floor() as i64, (b / step).ceil() as i64);
         Self {
             step,
@@ -174,7 +174,7 @@ impl Grid {
     }
 
     /// Total number of nodes as an array length, `None` if it overflows `usize`.
-    pub fn node_count(&self) -> Option<usize> {
+    pub(crate) fn node_count(&self) -> Option<usize> {
         let (a, b, c) = self.dims();
         a.checked_mul(b)?.checked_mul(c)
     }
@@ -219,7 +219,7 @@ impl Grid {
 
     /// Whether the step is a finite positive number and the node count fits
     /// in memory indices.
-    pub fn is_valid(&self) -> bool {
+    pub(crate) fn is_valid(&self) -> bool {
         self.step.is_finite() && self.step > 0.0 && self.node_count().is_some()
     }
 
@@ -304,7 +304,7 @@ impl WorkspaceSummary {
     }
 
     /// Adds one slab's points.
-    pub fn add(&mut self, slab: &Slab) {
+    pub(crate) fn add(&mut self, slab: &Slab) {
         let top = self.rings_deg.len() as i8 - 1;
         let (nx, ny, nz) = self.grid.dims();
         let on_x_face = slab.ix == self.grid.ix.0 || slab.ix == self.grid.ix.1;

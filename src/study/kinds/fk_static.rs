@@ -138,7 +138,7 @@ pub struct FkStaticRow {
 
 /// The base joints and lengths FK sees for a pose: model 1 its base joints
 /// and strut lengths; model 2 the slider positions and the strut length.
-pub fn fk_inputs(design: &Design, pose: &Pose) -> Option<([Vector3<f64>; 6], [f64; 6])> {
+pub(crate) fn fk_inputs(design: &Design, pose: &Pose) -> Option<([Vector3<f64>; 6], [f64; 6])> {
     let r = ik(design, pose);
     if !r.reachable {
         return None;
@@ -147,7 +147,7 @@ pub fn fk_inputs(design: &Design, pose: &Pose) -> Option<([Vector3<f64>; 6], [f6
 }
 
 /// Random reachable poses around the home pose (at most 1000 tries per pose).
-pub fn random_poses(design: &Design, s: &FkStaticSettings, seed: u64) -> Vec<Pose> {
+pub(crate) fn random_poses(design: &Design, s: &FkStaticSettings, seed: u64) -> Vec<Pose> {
     let home = design.home_pose();
     let mut rng = SplitMix64::new(seed);
     let mut out = Vec::with_capacity(s.poses);
@@ -189,7 +189,7 @@ pub fn run(
 
 /// What a user should know about a design's comparison: too few reachable
 /// poses (`found` of the requested), formulations it cannot use.
-pub fn design_notes(design: &Design, s: &FkStaticSettings, found: usize) -> Vec<String> {
+pub(crate) fn design_notes(design: &Design, s: &FkStaticSettings, found: usize) -> Vec<String> {
     let mut notes = Vec::new();
     if found < s.poses {
         notes.push(format!(
@@ -210,7 +210,7 @@ pub fn design_notes(design: &Design, s: &FkStaticSettings, found: usize) -> Vec<
 /// of the design's [`random_poses`]), sorted by formulation, method and
 /// start. Combinations the design cannot use (F2/F3 on a non-planar
 /// platform) give no rows.
-pub fn solve_pose(
+pub(crate) fn solve_pose(
     design: &Design,
     design_id: usize,
     s: &FkStaticSettings,
@@ -288,7 +288,7 @@ fn design_base_any(design: &Design) -> [Vector3<f64>; 6] {
 
 /// One summary row per formulation × method × start.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FkStaticSummary {
+pub(crate) struct FkStaticSummary {
     /// Formulation.
     pub formulation: String,
     /// Method.
@@ -325,7 +325,7 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
 }
 
 /// Summarises rows per formulation × method × start (in first-seen order).
-pub fn summarise(rows: &[FkStaticRow]) -> Vec<FkStaticSummary> {
+pub(crate) fn summarise(rows: &[FkStaticRow]) -> Vec<FkStaticSummary> {
     let mut keys: Vec<(String, String, String)> = Vec::new();
     for r in rows {
         let k = (r.formulation.clone(), r.method.clone(), r.start.clone());
@@ -367,13 +367,13 @@ pub fn summarise(rows: &[FkStaticRow]) -> Vec<FkStaticSummary> {
 }
 
 /// Poses per work unit (the granularity of sharding and resume).
-pub const POSES_PER_UNIT: usize = 20;
+pub(crate) const POSES_PER_UNIT: usize = 20;
 
 /// A design built for the comparison, with its random poses (or why not).
 type BuiltDesign = std::result::Result<(Design, Vec<Pose>), String>;
 
 /// The static FK comparison kind.
-pub struct FkStaticKind<'a> {
+pub(crate) struct FkStaticKind<'a> {
     study: &'a Study,
     settings: FkStaticSettings,
     batches: usize,

@@ -87,7 +87,7 @@ impl TrackSettings {
 
 /// The assembly modes along a run, at every `modes_every`-th sample.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct ModesAlong {
+pub(crate) struct ModesAlong {
     /// Sample index (into the run's samples).
     pub index: Vec<usize>,
     /// Number of real assembly modes.
@@ -104,7 +104,7 @@ pub struct ModesAlong {
 
 /// Counts the real assembly modes at every `every`-th sample of a run and
 /// the margin from the true pose to the nearest other one.
-pub fn modes_along(
+pub(crate) fn modes_along(
     base: &Joints,
     platform: &Joints,
     cfg: &TrackConfig,
@@ -169,7 +169,7 @@ pub fn modes_along(
 
 /// One tracking run's description.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunInfo {
+pub(crate) struct RunInfo {
     /// Run id, in expansion order.
     pub run_id: usize,
     /// Design id in the study.
@@ -208,7 +208,7 @@ pub fn trajectory(name: &str, base_dir: &std::path::Path) -> Result<Trajectory> 
 }
 
 /// The error columns of a tracking sample, in order.
-pub const ERROR_COLUMNS: [&str; 6] = [
+pub(crate) const ERROR_COLUMNS: [&str; 6] = [
     "err_x",
     "err_y",
     "err_z",
@@ -219,7 +219,7 @@ pub const ERROR_COLUMNS: [&str; 6] = [
 
 /// One tracking run: what was run and what came of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TrackRun {
+pub(crate) struct TrackRun {
     /// The run.
     pub info: RunInfo,
     /// Every sample.
@@ -242,7 +242,7 @@ struct Plan {
 }
 
 /// The tracking study kind.
-pub struct TrackKind {
+pub(crate) struct TrackKind {
     settings: TrackSettings,
     plans: Vec<Plan>,
     /// Per design: base and platform joints (model 1 only).
@@ -278,7 +278,7 @@ impl TrackKind {
 
     /// The runs of a tracking study, without reading its trajectories (for
     /// tables and pictures of finished runs, e.g. a merge).
-    pub fn plan(study: &Study) -> Result<Self> {
+    pub(crate) fn plan(study: &Study) -> Result<Self> {
         let settings = study.file.track.clone().unwrap_or_default();
         settings.validate()?;
         let joints = study
@@ -461,7 +461,7 @@ impl Kind for TrackKind {
 }
 
 /// A run's largest position error and largest angle error (degrees).
-pub fn max_errors(s: &TrackSummary) -> (f64, f64) {
+pub(crate) fn max_errors(s: &TrackSummary) -> (f64, f64) {
     (
         s.max_error[..3].iter().cloned().fold(0.0, f64::max),
         s.max_error[3..].iter().cloned().fold(0.0, f64::max),
@@ -469,7 +469,7 @@ pub fn max_errors(s: &TrackSummary) -> (f64, f64) {
 }
 
 /// The title of a run's plots.
-pub fn run_title(info: &RunInfo) -> String {
+pub(crate) fn run_title(info: &RunInfo) -> String {
     format!(
         "movement {}, ×{}, {} + {}, predictor {}",
         info.trajectory,

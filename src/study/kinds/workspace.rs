@@ -14,7 +14,7 @@ use crate::table::Table;
 use crate::workspace::{evaluate, Cone, WorkspaceSettings};
 
 /// The parameter columns of each model, in table order.
-pub fn param_columns(model: Model) -> &'static [&'static str] {
+pub(crate) fn param_columns(model: Model) -> &'static [&'static str] {
     match model {
         Model::Stewart => &[
             "r1",
@@ -43,7 +43,7 @@ pub fn param_columns(model: Model) -> &'static [&'static str] {
 
 /// One design's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DesignRow {
+pub(crate) struct DesignRow {
     /// Position in expansion order.
     pub design_id: usize,
     /// Design name.
@@ -79,7 +79,7 @@ pub struct DesignRow {
 /// design: the error becomes the row's `error`. Every slab is shown to
 /// `on_slab` (e.g. to draw pictures); the built design and the evaluation
 /// summary are returned with the row when the evaluation succeeded.
-pub fn workspace_row(
+pub(crate) fn workspace_row(
     point: &DesignPoint,
     settings: &WorkspaceSettings,
     points_done: &dyn Fn(u64),
@@ -158,18 +158,18 @@ pub fn workspace_row(
 
 /// Column name of the volume at ring angle `deg`: `volume_theta_5_deg`,
 /// `volume_theta_2p5_deg`.
-pub fn volume_column(deg: f64) -> String {
+pub(crate) fn volume_column(deg: f64) -> String {
     let s = format!("{deg}");
     format!("volume_theta_{}_deg", s.replace('.', "p"))
 }
 
 /// Column name of a limiting-constraint count.
-pub fn limit_column(f: Failure) -> String {
+pub(crate) fn limit_column(f: Failure) -> String {
     format!("limit_{}", f.name())
 }
 
 /// The workspace study kind.
-pub struct WorkspaceKind<'a> {
+pub(crate) struct WorkspaceKind<'a> {
     study: &'a Study,
     settings: WorkspaceSettings,
     rings_deg: Vec<f64>,
@@ -315,7 +315,7 @@ impl Kind for WorkspaceKind<'_> {
 }
 
 /// The tidy per-design table `designs`. `rings_deg` names the volume columns.
-pub fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) -> Table {
+pub(crate) fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) -> Table {
     let mut t = Table::new("designs");
     t.col("design_id", rows.iter().map(|r| r.design_id));
     t.col("name", rows.iter().map(|r| r.name.as_str()));

@@ -68,6 +68,28 @@ pub const MAX_SIDE: u32 = 8192;
 /// logarithmic axis of [`write_error_plot_png`].
 pub const LOG_FLOOR: f64 = 1e-17;
 
+/// The file format of a picture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ImageFormat {
+    /// A bitmap, PNG-encoded.
+    Png,
+    /// Scalable vector graphics.
+    Svg,
+}
+
+impl ImageFormat {
+    /// Both formats, in the order the pictures are written in.
+    pub const ALL: [ImageFormat; 2] = [ImageFormat::Png, ImageFormat::Svg];
+
+    /// The file name extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Svg => "svg",
+        }
+    }
+}
+
 /// What can go wrong while making a picture or an export file.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -522,24 +544,32 @@ pub(crate) fn write_atomic_with(
     })
 }
 
-/// Renders into an RGB buffer with the bitmap backend, encodes PNG, writes.
-fn render_png<R>(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult<R>,
-) -> Result<R, PlotError> {
-    ensure_font(path)?;
-    check_size(path, size)?;
-    let (w, h) = size;
-    let mut buf = vec![255u8; w as usize * h as usize * 3];
-    let drawn = {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        draw(&root).and_then(|r| root.present().map(|_| r).map_err(de))
-    };
-    let out = drawn.map_err(|message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    })?;
+/// A picture that can be drawn on either backend.
+trait Picture {
+    /// What drawing it reports (cell counts, where the plot lies).
+    type Output;
+
+    /// Draws the picture on `root`, which will be written as `format`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> DrawResult<Self::Output>;
+}
+
+/// Draws `picture` on `root` and finishes the drawing.
+fn draw_and_present<DB: DrawingBackend, P: Picture>(
+    root: DrawingArea<DB, Shift>,
+    picture: &P,
+    format: ImageFormat,
+) -> DrawResult<P::Output> {
+    let out = picture.draw(&root, format)?;
+    root.present().map_err(de)?;
+    Ok(out)
+}
+
+/// An RGB buffer of a picture of `size`, encoded as PNG.
+fn encode_png(path: &Path, buf: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, PlotError> {
     let png_err = |e: png::EncodingError| PlotError::Png {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -550,32 +580,74 @@ fn render_png<R>(
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut wr = enc.write_header().map_err(png_err)?;
-        wr.write_image_data(&buf).map_err(png_err)?;
+        wr.write_image_data(buf).map_err(png_err)?;
         wr.finish().map_err(png_err)?;
+    }
+    Ok(bytes)
+}
+
+/// Renders `picture` in memory (PNG: into an RGB buffer with the bitmap
+/// backend, then encoded; SVG: as text), then writes the file.
+fn render<P: Picture>(
+    path: &Path,
+    size: (u32, u32),
+    format: ImageFormat,
+    picture: &P,
+) -> Result<P::Output, PlotError> {
+    ensure_font(path)?;
+    check_size(path, size)?;
+    let drawn = |r: DrawResult<P::Output>| {
+        r.map_err(|message| PlotError::Draw {
+            path: path.to_path_buf(),
+            message,
+        })
+    };
+    let bytes;
+    let out;
+    match format {
+        ImageFormat::Png => {
+            let mut buf = vec![255u8; size.0 as usize * size.1 as usize * 3];
+            let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            out = drawn(draw_and_present(root, picture, format))?;
+            bytes = encode_png(path, &buf, size)?;
+        }
+        ImageFormat::Svg => {
+            let mut text = String::new();
+            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+            out = drawn(draw_and_present(root, picture, format))?;
+            bytes = text.into_bytes();
+        }
     }
     write_atomic_with(path, |f| f.write_all(&bytes))?;
     Ok(out)
 }
 
-/// Renders SVG text in memory, then writes it.
-fn render_svg<R>(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> DrawResult<R>,
-) -> Result<R, PlotError> {
-    ensure_font(path)?;
-    check_size(path, size)?;
-    let mut text = String::new();
-    let drawn = {
-        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-        draw(&root).and_then(|r| root.present().map(|_| r).map_err(de))
+/// Declares a picture writer `$name` that takes an [`ImageFormat`] (last),
+/// with the body given, and its PNG and SVG twins, which fix the format.
+macro_rules! picture_writers {
+    (
+        $(#[$doc:meta])*
+        fn $name:ident / $png:ident / $svg:ident(
+            $path:ident $(, $arg:ident: $ty:ty)*; $format:ident
+        ) -> $out:ty $body:block
+    ) => {
+        $(#[$doc])*
+        pub fn $name(
+            $path: impl AsRef<Path>,
+            $($arg: $ty,)*
+            $format: ImageFormat,
+        ) -> Result<$out, PlotError> $body
+
+        #[doc = concat!("[`", stringify!($name), "`] as PNG.")]
+        pub fn $png($path: impl AsRef<Path>, $($arg: $ty),*) -> Result<$out, PlotError> {
+            $name($path, $($arg,)* ImageFormat::Png)
+        }
+
+        #[doc = concat!("[`", stringify!($name), "`] as SVG.")]
+        pub fn $svg($path: impl AsRef<Path>, $($arg: $ty),*) -> Result<$out, PlotError> {
+            $name($path, $($arg,)* ImageFormat::Svg)
+        }
     };
-    let out = drawn.map_err(|message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    })?;
-    write_atomic_with(path, |f| f.write_all(text.as_bytes()))?;
-    Ok(out)
 }
 
 /// A number for a tick label or a title: up to 6 significant digits, no
@@ -990,72 +1062,68 @@ fn failure_counts(d: Drawn) -> FailureCounts {
     }
 }
 
-fn checked_section(path: &Path, sec: &Section) -> Result<(), PlotError> {
-    sec.check().map_err(|m| PlotError::input(path, m))
+/// The section picture of one view.
+struct SectionPicture<'a> {
+    section: &'a Section,
+    style: &'a SectionStyle<'a>,
+    view: View,
 }
 
-/// Writes a Fig. 10 style section picture as PNG: each node's cell a square
-/// shaded by its level (darker = larger ϑmax satisfied, lightest grey = ϑ 0°
-/// only, white = not reachable), axes in the design's length unit, a legend
-/// of the shades with their cell counts, and the design name, the plane and
-/// the volume in the title. Returns the cells drawn per shade.
-pub fn write_section_png(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<SectionCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_png(path, style.size, |root| {
-        draw_section(root, section, style, View::Levels)
-    })
-    .map(level_counts)
+impl Picture for SectionPicture<'_> {
+    type Output = Drawn;
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _format: ImageFormat,
+    ) -> DrawResult<Drawn> {
+        draw_section(root, self.section, self.style, self.view)
+    }
 }
 
-/// [`write_section_png`] as SVG.
-pub fn write_section_svg(
-    path: impl AsRef<Path>,
+/// Checks the section, then writes its `view` as `format`.
+fn write_section_view(
+    path: &Path,
     section: &Section,
     style: &SectionStyle<'_>,
-) -> Result<SectionCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_svg(path, style.size, |root| {
-        draw_section(root, section, style, View::Levels)
-    })
-    .map(level_counts)
+    view: View,
+    format: ImageFormat,
+) -> Result<Drawn, PlotError> {
+    section.check().map_err(|m| PlotError::input(path, m))?;
+    let picture = SectionPicture {
+        section,
+        style,
+        view,
+    };
+    render(path, style.size, format, &picture)
 }
 
-/// Writes the failure view of a section as PNG: cells with a level of at
-/// least `style.reach_level` grey, every other cell coloured by its first
-/// failed constraint (strut length / guideway, joint cone, strut collision,
-/// base collision; see [`FAILURE_CATEGORIES`]), with a legend. Returns the
-/// cells drawn per colour.
-pub fn write_failure_section_png(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<FailureCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_png(path, style.size, |root| {
-        draw_section(root, section, style, View::Failures)
-    })
-    .map(failure_counts)
+picture_writers! {
+    /// Writes a Fig. 10 style section picture as `format`: each node's cell
+    /// a square shaded by its level (darker = larger ϑmax satisfied,
+    /// lightest grey = ϑ 0° only, white = not reachable), axes in the
+    /// design's length unit, a legend of the shades with their cell counts,
+    /// and the design name, the plane and the volume in the title. Returns
+    /// the cells drawn per shade.
+    fn write_section / write_section_png / write_section_svg(
+        path, section: &Section, style: &SectionStyle<'_>; format
+    ) -> SectionCounts {
+        write_section_view(path.as_ref(), section, style, View::Levels, format).map(level_counts)
+    }
 }
 
-/// [`write_failure_section_png`] as SVG.
-pub fn write_failure_section_svg(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<FailureCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_svg(path, style.size, |root| {
-        draw_section(root, section, style, View::Failures)
-    })
-    .map(failure_counts)
+picture_writers! {
+    /// Writes the failure view of a section as `format`: cells with a level
+    /// of at least `style.reach_level` grey, every other cell coloured by
+    /// its first failed constraint (strut length / guideway, joint cone,
+    /// strut collision, base collision; see [`FAILURE_CATEGORIES`]), with a
+    /// legend. Returns the cells drawn per colour.
+    fn write_failure_section / write_failure_section_png / write_failure_section_svg(
+        path, section: &Section, style: &SectionStyle<'_>; format
+    ) -> FailureCounts {
+        write_section_view(path.as_ref(), section, style, View::Failures, format)
+            .map(failure_counts)
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -1409,6 +1477,20 @@ fn draw_lines<DB: DrawingBackend>(
     Ok(())
 }
 
+impl Picture for LinePlot<'_> {
+    type Output = ();
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> DrawResult<()> {
+        // The bitmap backend's thick-line joins break down at the sharp
+        // spikes of error curves: PNG lines are drawn segment by segment.
+        draw_line_plot(root, self, format == ImageFormat::Png)
+    }
+}
+
 fn check_series_names(path: &Path, n: usize) -> Result<(), PlotError> {
     if n > 64 {
         return Err(PlotError::input(
@@ -1438,37 +1520,19 @@ fn sweep_plot<'a>(
     }
 }
 
-/// Writes a parameter-sweep plot as PNG: one line per series (e.g. the
-/// workspace volume against a swept parameter, one line per value of a
-/// second parameter), a marker at every point, a legend of the series
-/// names. A non-finite coordinate leaves a gap.
-pub fn write_sweep_plot_png(
-    path: impl AsRef<Path>,
-    x_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    y_label: &str,
-    title: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check_series_names(path, series.len())?;
-    let plot = sweep_plot(x_label, series, y_label, title);
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
-}
-
-/// [`write_sweep_plot_png`] as SVG.
-pub fn write_sweep_plot_svg(
-    path: impl AsRef<Path>,
-    x_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    y_label: &str,
-    title: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check_series_names(path, series.len())?;
-    let plot = sweep_plot(x_label, series, y_label, title);
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
+picture_writers! {
+    /// Writes a parameter-sweep plot as `format`: one line per series (e.g.
+    /// the workspace volume against a swept parameter, one line per value of
+    /// a second parameter), a marker at every point, a legend of the series
+    /// names. A non-finite coordinate leaves a gap.
+    fn write_sweep_plot / write_sweep_plot_png / write_sweep_plot_svg(
+        path, x_label: &str, series: &[(String, Vec<(f64, f64)>)], y_label: &str, title: &str,
+        size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        check_series_names(path, series.len())?;
+        render(path, size, format, &sweep_plot(x_label, series, y_label, title))
+    }
 }
 
 /// The time-series plot behind the error and line plots.
@@ -1534,68 +1598,34 @@ fn time_plot<'a>(
 /// The time axis title of the error plots.
 const TIME_LABEL: &str = "time t [s]";
 
-/// Writes a tracking-error plot (paper Figs. 2–5) as PNG: absolute error
-/// against time `t` on a logarithmic y axis, one line per series (e.g. α,
-/// β, γ in degrees, or x, y, z), told apart by colour and line pattern, with
-/// a legend. Values ≤ 0 are drawn at [`LOG_FLOOR`] (the axis title says
-/// so); NaN leaves a gap. Every series must have one value per time.
-pub fn write_error_plot_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    t: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
+picture_writers! {
+    /// Writes a tracking-error plot (paper Figs. 2–5) as `format`: absolute
+    /// error against time `t` on a logarithmic y axis, one line per series
+    /// (e.g. α, β, γ in degrees, or x, y, z), told apart by colour and line
+    /// pattern, with a legend. Values ≤ 0 are drawn at [`LOG_FLOOR`] (the
+    /// axis title says so); NaN leaves a gap. Every series must have one
+    /// value per time.
+    fn write_error_plot / write_error_plot_png / write_error_plot_svg(
+        path, title: &str, t: &[f64], series: &[(String, Vec<f64>)], y_label: &str,
+        size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
+        render(path, size, format, &plot)
+    }
 }
 
-/// [`write_error_plot_png`] as SVG.
-pub fn write_error_plot_svg(
-    path: impl AsRef<Path>,
-    title: &str,
-    t: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
-}
-
-/// Writes a plot of series against `x` on linear axes as PNG (e.g. the
-/// assembly-mode margin against time), one line per series told apart by
-/// colour and line pattern, with a legend. NaN leaves a gap.
-pub fn write_line_plot_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    x: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, x_label, x, series, y_label, false)?;
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
-}
-
-/// [`write_line_plot_png`] as SVG.
-pub fn write_line_plot_svg(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    x: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, x_label, x, series, y_label, false)?;
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
+picture_writers! {
+    /// Writes a plot of series against `x` on linear axes as `format` (e.g.
+    /// the assembly-mode margin against time), one line per series told
+    /// apart by colour and line pattern, with a legend. NaN leaves a gap.
+    fn write_line_plot / write_line_plot_png / write_line_plot_svg(
+        path, title: &str, x_label: &str, x: &[f64], series: &[(String, Vec<f64>)],
+        y_label: &str, size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        render(path, size, format, &time_plot(path, title, x_label, x, series, y_label, false)?)
+    }
 }
 
 #[cfg(test)]

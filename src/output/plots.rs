@@ -834,6 +834,16 @@ struct Drawn {
     frame: PixelFrame,
 }
 
+/// A chart with linear axes on both sides.
+type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Margin around the plot of a section picture, in pixels.
+const SECTION_MARGIN: u32 = 12;
+/// Room for the x tick labels and axis title of a section picture.
+const SECTION_X_LABELS: u32 = 55;
+/// Room for the y tick labels and axis title of a section picture.
+const SECTION_Y_LABELS: u32 = 70;
+
 fn draw_section<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     sec: &Section,
@@ -841,14 +851,57 @@ fn draw_section<DB: DrawingBackend>(
     view: View,
 ) -> DrawResult<Drawn> {
     root.fill(&WHITE).map_err(de)?;
-    let (nu, nv) = sec.dims();
     let max_level = sec.levels.iter().copied().max().unwrap_or(-1);
     let n_levels = style
         .rings_deg
         .len()
         .max((max_level + 1).max(0) as usize)
         .max(1);
+    let body = draw_title(root, &section_title(sec, style, view))?;
+    let (w, _) = body.dim_in_pixel();
+    let legend_w = (w / 4).clamp(170, 280);
+    let (plot_area, legend_area) = body.split_horizontally(w.saturating_sub(legend_w));
 
+    let fallback = |c: &[f64]| {
+        if c.len() > 1 {
+            c[1] - c[0]
+        } else {
+            1.0
+        }
+    };
+    let ue = cell_edges(&sec.u, fallback(&sec.v));
+    let ve = cell_edges(&sec.v, fallback(&sec.u));
+    let (u_range, v_range) = square_ranges(&plot_area, &ue, &ve);
+    let mut chart = section_chart(&plot_area, sec, style, u_range, v_range)?;
+
+    let (colours, classes, rest) = classify_cells(sec, style, view, n_levels);
+    let corners = ue
+        .iter()
+        .flat_map(|&(ulo, uhi)| ve.iter().map(move |&(vlo, vhi)| [(ulo, vlo), (uhi, vhi)]));
+    let cells: Vec<_> = corners
+        .zip(colours)
+        .filter_map(|(c, colour)| Some(Rectangle::new(c, rgb(colour?).filled())))
+        .collect();
+    chart.draw_series(cells).map_err(de)?;
+
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let frame = PixelFrame {
+        x_px: (xr.start, xr.end),
+        y_px: (yr.start, yr.end),
+        u_range,
+        v_range,
+    };
+    let (heading, rows) = legend_rows(style, view, n_levels, &classes, rest);
+    draw_section_legend(&legend_area, heading, rows)?;
+    Ok(Drawn {
+        classes,
+        rest,
+        frame,
+    })
+}
+
+/// The title of a section picture: design, plane, view and volume.
+fn section_title(sec: &Section, style: &SectionStyle<'_>, view: View) -> String {
     let what = match view {
         View::Levels => "",
         View::Failures => ", first failure",
@@ -861,36 +914,28 @@ fn draw_section<DB: DrawingBackend>(
         ),
         None => format!("V = {}", fmt_volume(style.volume)),
     };
-    let title = format!(
+    format!(
         "{} — section {} = {}{what}, {volume}",
         style.title,
         sec.axis,
         fmt_num(sec.value),
-    );
-    let body = draw_title(root, &title)?;
-    let (w, _) = body.dim_in_pixel();
-    let legend_w = (w / 4).clamp(170, 280);
-    let (plot_area, legend_area) = body.split_horizontally(w.saturating_sub(legend_w));
+    )
+}
 
-    // Cell extents, then ranges with equal scale on both axes so cells are
-    // square.
-    let fallback = |c: &[f64]| {
-        if c.len() > 1 {
-            c[1] - c[0]
-        } else {
-            1.0
-        }
-    };
-    let ue = cell_edges(&sec.u, fallback(&sec.v));
-    let ve = cell_edges(&sec.v, fallback(&sec.u));
-    let (mut u0, mut u1) = (ue[0].0, ue[nu - 1].1);
-    let (mut v0, mut v1) = (ve[0].0, ve[nv - 1].1);
-    const MARGIN: u32 = 12;
-    const X_LABELS: u32 = 55;
-    const Y_LABELS: u32 = 70;
-    let (aw, ah) = plot_area.dim_in_pixel();
-    let pw = aw.saturating_sub(Y_LABELS + 2 * MARGIN).max(1) as f64;
-    let ph = ah.saturating_sub(X_LABELS + 2 * MARGIN).max(1) as f64;
+/// The u and v ranges shown: the extent of the cells `ue` × `ve`, widened
+/// so both axes have the same scale in `area` (square cells).
+fn square_ranges<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    ue: &[(f64, f64)],
+    ve: &[(f64, f64)],
+) -> ((f64, f64), (f64, f64)) {
+    let (mut u0, mut u1) = (ue[0].0, ue[ue.len() - 1].1);
+    let (mut v0, mut v1) = (ve[0].0, ve[ve.len() - 1].1);
+    let (aw, ah) = area.dim_in_pixel();
+    // The plot's pixels: the area less the margins and the label room.
+    let room =
+        |side: u32, labels: u32| side.saturating_sub(labels + 2 * SECTION_MARGIN).max(1) as f64;
+    let (pw, ph) = (room(aw, SECTION_Y_LABELS), room(ah, SECTION_X_LABELS));
     let scale = ((u1 - u0) / pw).max((v1 - v0) / ph);
     let (du, dv) = (
         (pw * scale - (u1 - u0)) / 2.0,
@@ -900,11 +945,22 @@ fn draw_section<DB: DrawingBackend>(
     u1 += du;
     v0 -= dv;
     v1 += dv;
+    ((u0, u1), (v0, v1))
+}
 
-    let mut chart = ChartBuilder::on(&plot_area)
-        .margin(MARGIN)
-        .x_label_area_size(X_LABELS)
-        .y_label_area_size(Y_LABELS)
+/// The chart of a section picture over the given ranges, with its axes
+/// drawn (ticks and titles, no grid lines).
+fn section_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    sec: &Section,
+    style: &SectionStyle<'_>,
+    (u0, u1): (f64, f64),
+    (v0, v1): (f64, f64),
+) -> DrawResult<Chart2d<'a, DB>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(SECTION_MARGIN)
+        .x_label_area_size(SECTION_X_LABELS)
+        .y_label_area_size(SECTION_Y_LABELS)
         .build_cartesian_2d(u0..u1, v0..v1)
         .map_err(de)?;
     let x_desc = with_unit(&sec.u_label, style.unit);
@@ -923,52 +979,55 @@ fn draw_section<DB: DrawingBackend>(
         .axis_desc_style(font(17.0))
         .draw()
         .map_err(de)?;
+    Ok(chart)
+}
 
+/// The colour of every cell of the section, u-major (`None`: left white),
+/// with the cells counted per colour class as in [`Drawn`].
+fn classify_cells(
+    sec: &Section,
+    style: &SectionStyle<'_>,
+    view: View,
+    n_levels: usize,
+) -> (Vec<Option<Rgb>>, Vec<usize>, usize) {
     let mut classes = vec![0usize; if view == View::Levels { n_levels } else { 7 }];
     let mut rest = 0usize;
-    let mut cells = Vec::new();
-    for (iu, &(ulo, uhi)) in ue.iter().enumerate() {
-        for (iv, &(vlo, vhi)) in ve.iter().enumerate() {
-            let lev = sec.levels[iu * nv + iv];
-            let code = sec.failures[iu * nv + iv];
-            let colour = match view {
-                View::Levels => match level_shade(lev, n_levels) {
-                    Some(c) => {
-                        classes[lev as usize] += 1;
-                        c
-                    }
-                    None => {
-                        rest += 1;
-                        continue;
-                    }
-                },
-                View::Failures => {
-                    if lev >= style.reach_level && lev >= 0 {
-                        rest += 1;
-                        REACHABLE_COLOUR
-                    } else {
-                        classes[(code as usize).min(6)] += 1;
-                        failure_colour(code)
-                    }
+    let colours = sec
+        .levels
+        .iter()
+        .zip(&sec.failures)
+        .map(|(&lev, &code)| match view {
+            View::Levels => {
+                let shade = level_shade(lev, n_levels);
+                match shade {
+                    Some(_) => classes[lev as usize] += 1,
+                    None => rest += 1,
                 }
-            };
-            cells.push(Rectangle::new(
-                [(ulo, vlo), (uhi, vhi)],
-                rgb(colour).filled(),
-            ));
-        }
-    }
-    chart.draw_series(cells).map_err(de)?;
+                shade
+            }
+            View::Failures => {
+                if lev >= style.reach_level && lev >= 0 {
+                    rest += 1;
+                    Some(REACHABLE_COLOUR)
+                } else {
+                    classes[(code as usize).min(6)] += 1;
+                    Some(failure_colour(code))
+                }
+            }
+        })
+        .collect();
+    (colours, classes, rest)
+}
 
-    let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let frame = PixelFrame {
-        x_px: (xr.start, xr.end),
-        y_px: (yr.start, yr.end),
-        u_range: (u0, u1),
-        v_range: (v0, v1),
-    };
-
-    // Legend, right of the plot.
+/// The legend of a section picture: its heading and its rows (swatch
+/// colour, `None` for white, and text with the cell count).
+fn legend_rows(
+    style: &SectionStyle<'_>,
+    view: View,
+    n_levels: usize,
+    classes: &[usize],
+    rest: usize,
+) -> (&'static str, Vec<(Option<Rgb>, String)>) {
     let mut rows: Vec<(Option<Rgb>, String)> = Vec::new();
     let heading = match view {
         View::Levels => {
@@ -1007,40 +1066,41 @@ fn draw_section<DB: DrawingBackend>(
             "first failed constraint"
         }
     };
-    let (_, lh) = legend_area.dim_in_pixel();
+    (heading, rows)
+}
+
+/// Draws the legend of a section picture into `area`, right of the plot.
+fn draw_section_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    heading: &str,
+    rows: Vec<(Option<Rgb>, String)>,
+) -> DrawResult<()> {
+    let (_, lh) = area.dim_in_pixel();
     let row_h = ((lh as i32 - 90) / (rows.len() as i32 + 1)).clamp(12, 30);
     let box_side = (row_h - 6).clamp(8, 20);
     let text_size = (row_h as f64 * 0.55).clamp(10.0, 15.0);
     let x0 = 6;
-    let mut y = MARGIN as i32 + 4;
-    legend_area
-        .draw(&Text::new(heading, (x0, y), font(16.0)))
+    let mut y = SECTION_MARGIN as i32 + 4;
+    area.draw(&Text::new(heading, (x0, y), font(16.0)))
         .map_err(de)?;
     y += row_h + 4;
     for (colour, label) in rows {
         let corners = [(x0, y), (x0 + box_side, y + box_side)];
         if let Some(c) = colour {
-            legend_area
-                .draw(&Rectangle::new(corners, rgb(c).filled()))
+            area.draw(&Rectangle::new(corners, rgb(c).filled()))
                 .map_err(de)?;
         }
-        legend_area
-            .draw(&Rectangle::new(corners, BLACK.stroke_width(1)))
+        area.draw(&Rectangle::new(corners, BLACK.stroke_width(1)))
             .map_err(de)?;
-        legend_area
-            .draw(&Text::new(
-                label,
-                (x0 + box_side + 8, y + (box_side - text_size as i32) / 2),
-                font(text_size),
-            ))
-            .map_err(de)?;
+        area.draw(&Text::new(
+            label,
+            (x0 + box_side + 8, y + (box_side - text_size as i32) / 2),
+            font(text_size),
+        ))
+        .map_err(de)?;
         y += row_h;
     }
-    Ok(Drawn {
-        classes,
-        rest,
-        frame,
-    })
+    Ok(())
 }
 
 fn level_counts(d: Drawn) -> SectionCounts {
@@ -1409,7 +1469,7 @@ fn draw_marker<DB: DrawingBackend>(
 
 fn draw_lines<DB: DrawingBackend>(
     body: &DrawingArea<DB, Shift>,
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    chart: &mut Chart2d<'_, DB>,
     plot: &LinePlot<'_>,
     split_joins: bool,
     place: LegendPlace,

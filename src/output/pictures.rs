@@ -7,10 +7,8 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::plots::{
-    write_error_plot_png, write_error_plot_svg, write_failure_section_png,
-    write_failure_section_svg, write_line_plot_png, write_line_plot_svg, write_section_png,
-    write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, Section, SectionBuilder,
-    SectionStyle, DEFAULT_SIZE,
+    write_error_plot, write_failure_section, write_line_plot, write_section, write_sweep_plot,
+    ImageFormat, PlotError, Section, SectionBuilder, SectionStyle, DEFAULT_SIZE,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
@@ -25,6 +23,23 @@ pub const MAX_SOLID_NODES: u64 = 40_000_000;
 
 fn perr(e: impl std::fmt::Display) -> PolarsError {
     polars_err!(ComputeError: "{e}")
+}
+
+/// Writes one picture as `<stem>.png` and `<stem>.svg` in `dir`, each by
+/// `write` (given the path and the format); returns both paths.
+fn write_png_and_svg<T>(
+    dir: &Path,
+    stem: &str,
+    write: impl Fn(&Path, ImageFormat) -> Result<T, PlotError>,
+) -> PolarsResult<Vec<PathBuf>> {
+    ImageFormat::ALL
+        .into_iter()
+        .map(|format| {
+            let p = dir.join(format!("{stem}.{}", format.extension()));
+            write(&p, format).map_err(perr)?;
+            Ok(p)
+        })
+        .collect()
 }
 
 /// Collects what a design's pictures need while its slabs stream past.
@@ -181,20 +196,14 @@ pub fn draw_sections(
     title: &str,
 ) -> PolarsResult<Vec<PathBuf>> {
     let mut style = SectionStyle::new(title, rings_deg, volume);
-    let mut out = Vec::new();
-    let p = dir.join(format!("section_{tag}.png"));
-    write_section_png(&p, section, &style).map_err(perr)?;
-    out.push(p);
-    let p = dir.join(format!("section_{tag}.svg"));
-    write_section_svg(&p, section, &style).map_err(perr)?;
-    out.push(p);
+    let (levels_stem, failures_stem) = (format!("section_{tag}"), format!("failures_{tag}"));
+    let mut out = write_png_and_svg(dir, &levels_stem, |p, format| {
+        write_section(p, section, &style, format)
+    })?;
     style.reach_level = (rings_deg.len() as i8 - 1).max(0);
-    let p = dir.join(format!("failures_{tag}.png"));
-    write_failure_section_png(&p, section, &style).map_err(perr)?;
-    out.push(p);
-    let p = dir.join(format!("failures_{tag}.svg"));
-    write_failure_section_svg(&p, section, &style).map_err(perr)?;
-    out.push(p);
+    out.extend(write_png_and_svg(dir, &failures_stem, |p, format| {
+        write_failure_section(p, section, &style, format)
+    })?);
     Ok(out)
 }
 
@@ -356,14 +365,10 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
             None => format!("sweep_volume_vs_{x}"),
         };
         let title = format!("Workspace volume against {x}");
-        let p = dir.join(format!("{stem}.png"));
-        write_sweep_plot_png(&p, x, &series, "volume V(ϑmax)", &title, DEFAULT_SIZE)
-            .map_err(perr)?;
-        out.push(p);
-        let p = dir.join(format!("{stem}.svg"));
-        write_sweep_plot_svg(&p, x, &series, "volume V(ϑmax)", &title, DEFAULT_SIZE)
-            .map_err(perr)?;
-        out.push(p);
+        let y_label = "volume V(ϑmax)";
+        out.extend(write_png_and_svg(dir, &stem, |p, format| {
+            write_sweep_plot(p, x, &series, y_label, &title, DEFAULT_SIZE, format)
+        })?);
     }
     Ok(out)
 }
@@ -400,12 +405,10 @@ pub fn track_plots(
             })
             .collect();
         let full_title = format!("{title}: {kind}");
-        let p = dir.join(format!("{stem}_{kind}.png"));
-        write_error_plot_png(&p, &full_title, t, &series, ylab, DEFAULT_SIZE).map_err(perr)?;
-        out.push(p);
-        let p = dir.join(format!("{stem}_{kind}.svg"));
-        write_error_plot_svg(&p, &full_title, t, &series, ylab, DEFAULT_SIZE).map_err(perr)?;
-        out.push(p);
+        let kind_stem = format!("{stem}_{kind}");
+        out.extend(write_png_and_svg(dir, &kind_stem, |p, format| {
+            write_error_plot(p, &full_title, t, &series, ylab, DEFAULT_SIZE, format)
+        })?);
     }
     Ok(out)
 }
@@ -421,7 +424,6 @@ pub fn margin_plot(
     margin: &[f64],
     count: &[f64],
 ) -> PolarsResult<Vec<PathBuf>> {
-    let mut out = Vec::new();
     let series = vec![
         (
             "margin to the nearest other mode".to_string(),
@@ -430,31 +432,13 @@ pub fn margin_plot(
         ("real assembly modes".to_string(), count.to_vec()),
     ];
     let full = format!("{title}: assembly modes");
-    let p = dir.join(format!("{stem}_modes.png"));
-    write_line_plot_png(
-        &p,
-        &full,
+    let (x_label, y_label) = (
         "time t [s]",
-        t,
-        &series,
         "margin (length + angle × platform radius) / count",
-        DEFAULT_SIZE,
-    )
-    .map_err(perr)?;
-    out.push(p);
-    let p = dir.join(format!("{stem}_modes.svg"));
-    write_line_plot_svg(
-        &p,
-        &full,
-        "time t [s]",
-        t,
-        &series,
-        "margin (length + angle × platform radius) / count",
-        DEFAULT_SIZE,
-    )
-    .map_err(perr)?;
-    out.push(p);
-    Ok(out)
+    );
+    write_png_and_svg(dir, &format!("{stem}_modes"), |p, format| {
+        write_line_plot(p, &full, x_label, t, &series, y_label, DEFAULT_SIZE, format)
+    })
 }
 
 /// The pictures of one tracking run into `dir`: the error plots

@@ -63,6 +63,22 @@ fn check_grid(path: &Path, grid: &Grid, n: usize, what: &str) -> Result<(), Plot
     Ok(())
 }
 
+/// Writes the header of a legacy ASCII VTK file: the version line, the
+/// one-line `title`, `ASCII` and the `DATASET` line.
+fn write_vtk_header(w: &mut impl Write, title: &str, dataset: &str) -> std::io::Result<()> {
+    writeln!(w, "# vtk DataFile Version 3.0")?;
+    writeln!(w, "{title}")?;
+    writeln!(w, "ASCII")?;
+    writeln!(w, "DATASET {dataset}")
+}
+
+/// Writes the header of an `int` scalar `name` with the default lookup
+/// table; its values follow.
+fn write_vtk_int_scalars(w: &mut impl Write, name: &str) -> std::io::Result<()> {
+    writeln!(w, "SCALARS {name} int 1")?;
+    writeln!(w, "LOOKUP_TABLE default")
+}
+
 /// Writes values in VTK order (x fastest), one x row per line, reading them
 /// from a z-fastest array through `value`.
 fn write_vtk_order(
@@ -103,13 +119,11 @@ pub fn write_vtk_structured_points(
     let (nx, ny, nz) = dims;
     let s = grid.step;
     write_atomic_with(path, |w| {
-        writeln!(w, "# vtk DataFile Version 3.0")?;
-        writeln!(
+        write_vtk_header(
             w,
-            "stewart workspace: level = largest cone ring satisfied per grid node"
+            "stewart workspace: level = largest cone ring satisfied per grid node",
+            "STRUCTURED_POINTS",
         )?;
-        writeln!(w, "ASCII")?;
-        writeln!(w, "DATASET STRUCTURED_POINTS")?;
         writeln!(w, "DIMENSIONS {nx} {ny} {nz}")?;
         writeln!(
             w,
@@ -120,12 +134,10 @@ pub fn write_vtk_structured_points(
         )?;
         writeln!(w, "SPACING {s} {s} {s}")?;
         writeln!(w, "POINT_DATA {}", levels.len())?;
-        writeln!(w, "SCALARS level int 1")?;
-        writeln!(w, "LOOKUP_TABLE default")?;
+        write_vtk_int_scalars(w, "level")?;
         write_vtk_order(w, dims, |idx| levels[idx] as i32)?;
         if let Some(f) = failures {
-            writeln!(w, "SCALARS first_failure int 1")?;
-            writeln!(w, "LOOKUP_TABLE default")?;
+            write_vtk_int_scalars(w, "first_failure")?;
             write_vtk_order(w, dims, |idx| f[idx] as i32)?;
         }
         Ok(())
@@ -273,13 +285,11 @@ pub fn write_vtk_hexapod(path: impl AsRef<Path>, hexapod: &HexapodLines) -> Resu
     }
     let size: usize = lines.iter().map(|(_, l)| l.len() + 1).sum();
     write_atomic_with(path, |w| {
-        writeln!(w, "# vtk DataFile Version 3.0")?;
-        writeln!(
+        write_vtk_header(
             w,
-            "stewart hexapod: part 0 strut, 1 base, 2 platform, 3 guideway"
+            "stewart hexapod: part 0 strut, 1 base, 2 platform, 3 guideway",
+            "POLYDATA",
         )?;
-        writeln!(w, "ASCII")?;
-        writeln!(w, "DATASET POLYDATA")?;
         writeln!(w, "POINTS {} double", points.len())?;
         for p in &points {
             writeln!(w, "{} {} {}", p[0], p[1], p[2])?;
@@ -293,8 +303,7 @@ pub fn write_vtk_hexapod(path: impl AsRef<Path>, hexapod: &HexapodLines) -> Resu
             writeln!(w)?;
         }
         writeln!(w, "CELL_DATA {}", lines.len())?;
-        writeln!(w, "SCALARS part int 1")?;
-        writeln!(w, "LOOKUP_TABLE default")?;
+        write_vtk_int_scalars(w, "part")?;
         for (part, _) in &lines {
             writeln!(w, "{part}")?;
         }

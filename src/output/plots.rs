@@ -1679,6 +1679,8 @@ picture_writers! {
     /// Writes a plot of series against `x` on linear axes as `format` (e.g.
     /// the assembly-mode margin against time), one line per series told
     /// apart by colour and line pattern, with a legend. NaN leaves a gap.
+    // The arguments of the PNG and SVG twins and the format.
+    #[allow(clippy::too_many_arguments)]
     fn write_line_plot / write_line_plot_png / write_line_plot_svg(
         path, title: &str, x_label: &str, x: &[f64], series: &[(String, Vec<f64>)],
         y_label: &str, size: (u32, u32); format

@@ -68,6 +68,28 @@ pub(crate) const MAX_SIDE: u32 = 8192;
 /// logarithmic axis of [`write_error_plot_png`].
 pub(crate) const LOG_FLOOR: f64 = 1e-17;
 
+/// The file format of a picture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ImageFormat {
+    /// A bitmap, PNG-encoded.
+    Png,
+    /// Scalable vector graphics.
+    Svg,
+}
+
+impl ImageFormat {
+    /// Both formats, in the order the pictures are written in.
+    pub const ALL: [ImageFormat; 2] = [ImageFormat::Png, ImageFormat::Svg];
+
+    /// The file name extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Svg => "svg",
+        }
+    }
+}
+
 /// What can go wrong while making a picture or an export file.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -522,24 +544,32 @@ pub(crate) fn write_atomic_with(
     })
 }
 
-/// Renders into an RGB buffer with the bitmap backend, encodes PNG, writes.
-fn render_png<R>(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult<R>,
-) -> Result<R, PlotError> {
-    ensure_font(path)?;
-    check_size(path, size)?;
-    let (w, h) = size;
-    let mut buf = vec![255u8; w as usize * h as usize * 3];
-    let drawn = {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        draw(&root).and_then(|r| root.present().map(|_| r).map_err(de))
-    };
-    let out = drawn.map_err(|message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    })?;
+/// A picture that can be drawn on either backend.
+trait Picture {
+    /// What drawing it reports (cell counts, where the plot lies).
+    type Output;
+
+    /// Draws the picture on `root`, which will be written as `format`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> DrawResult<Self::Output>;
+}
+
+/// Draws `picture` on `root` and finishes the drawing.
+fn draw_and_present<DB: DrawingBackend, P: Picture>(
+    root: DrawingArea<DB, Shift>,
+    picture: &P,
+    format: ImageFormat,
+) -> DrawResult<P::Output> {
+    let out = picture.draw(&root, format)?;
+    root.present().map_err(de)?;
+    Ok(out)
+}
+
+/// An RGB buffer of a picture of `size`, encoded as PNG.
+fn encode_png(path: &Path, buf: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, PlotError> {
     let png_err = |e: png::EncodingError| PlotError::Png {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -550,32 +580,74 @@ fn render_png<R>(
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut wr = enc.write_header().map_err(png_err)?;
-        wr.write_image_data(&buf).map_err(png_err)?;
+        wr.write_image_data(buf).map_err(png_err)?;
         wr.finish().map_err(png_err)?;
+    }
+    Ok(bytes)
+}
+
+/// Renders `picture` in memory (PNG: into an RGB buffer with the bitmap
+/// backend, then encoded; SVG: as text), then writes the file.
+fn render<P: Picture>(
+    path: &Path,
+    size: (u32, u32),
+    format: ImageFormat,
+    picture: &P,
+) -> Result<P::Output, PlotError> {
+    ensure_font(path)?;
+    check_size(path, size)?;
+    let drawn = |r: DrawResult<P::Output>| {
+        r.map_err(|message| PlotError::Draw {
+            path: path.to_path_buf(),
+            message,
+        })
+    };
+    let bytes;
+    let out;
+    match format {
+        ImageFormat::Png => {
+            let mut buf = vec![255u8; size.0 as usize * size.1 as usize * 3];
+            let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            out = drawn(draw_and_present(root, picture, format))?;
+            bytes = encode_png(path, &buf, size)?;
+        }
+        ImageFormat::Svg => {
+            let mut text = String::new();
+            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+            out = drawn(draw_and_present(root, picture, format))?;
+            bytes = text.into_bytes();
+        }
     }
     write_atomic_with(path, |f| f.write_all(&bytes))?;
     Ok(out)
 }
 
-/// Renders SVG text in memory, then writes it.
-fn render_svg<R>(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> DrawResult<R>,
-) -> Result<R, PlotError> {
-    ensure_font(path)?;
-    check_size(path, size)?;
-    let mut text = String::new();
-    let drawn = {
-        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-        draw(&root).and_then(|r| root.present().map(|_| r).map_err(de))
+/// Declares a picture writer `$name` that takes an [`ImageFormat`] (last),
+/// with the body given, and its PNG and SVG twins, which fix the format.
+macro_rules! picture_writers {
+    (
+        $(#[$doc:meta])*
+        fn $name:ident / $png:ident / $svg:ident(
+            $path:ident $(, $arg:ident: $ty:ty)*; $format:ident
+        ) -> $out:ty $body:block
+    ) => {
+        $(#[$doc])*
+        pub fn $name(
+            $path: impl AsRef<Path>,
+            $($arg: $ty,)*
+            $format: ImageFormat,
+        ) -> Result<$out, PlotError> $body
+
+        #[doc = concat!("[`", stringify!($name), "`] as PNG.")]
+        pub fn $png($path: impl AsRef<Path>, $($arg: $ty),*) -> Result<$out, PlotError> {
+            $name($path, $($arg,)* ImageFormat::Png)
+        }
+
+        #[doc = concat!("[`", stringify!($name), "`] as SVG.")]
+        pub fn $svg($path: impl AsRef<Path>, $($arg: $ty),*) -> Result<$out, PlotError> {
+            $name($path, $($arg,)* ImageFormat::Svg)
+        }
     };
-    let out = drawn.map_err(|message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    })?;
-    write_atomic_with(path, |f| f.write_all(text.as_bytes()))?;
-    Ok(out)
 }
 
 /// A number for a tick label or a title: up to 6 significant digits, no
@@ -762,6 +834,16 @@ struct Drawn {
     frame: PixelFrame,
 }
 
+/// A chart with linear axes on both sides.
+type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Margin around the plot of a section picture, in pixels.
+const SECTION_MARGIN: u32 = 12;
+/// Room for the x tick labels and axis title of a section picture.
+const SECTION_X_LABELS: u32 = 55;
+/// Room for the y tick labels and axis title of a section picture.
+const SECTION_Y_LABELS: u32 = 70;
+
 fn draw_section<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     sec: &Section,
@@ -769,14 +851,57 @@ fn draw_section<DB: DrawingBackend>(
     view: View,
 ) -> DrawResult<Drawn> {
     root.fill(&WHITE).map_err(de)?;
-    let (nu, nv) = sec.dims();
     let max_level = sec.levels.iter().copied().max().unwrap_or(-1);
     let n_levels = style
         .rings_deg
         .len()
         .max((max_level + 1).max(0) as usize)
         .max(1);
+    let body = draw_title(root, &section_title(sec, style, view))?;
+    let (w, _) = body.dim_in_pixel();
+    let legend_w = (w / 4).clamp(170, 280);
+    let (plot_area, legend_area) = body.split_horizontally(w.saturating_sub(legend_w));
 
+    let fallback = |c: &[f64]| {
+        if c.len() > 1 {
+            c[1] - c[0]
+        } else {
+            1.0
+        }
+    };
+    let ue = cell_edges(&sec.u, fallback(&sec.v));
+    let ve = cell_edges(&sec.v, fallback(&sec.u));
+    let (u_range, v_range) = square_ranges(&plot_area, &ue, &ve);
+    let mut chart = section_chart(&plot_area, sec, style, u_range, v_range)?;
+
+    let (colours, classes, rest) = classify_cells(sec, style, view, n_levels);
+    let corners = ue
+        .iter()
+        .flat_map(|&(ulo, uhi)| ve.iter().map(move |&(vlo, vhi)| [(ulo, vlo), (uhi, vhi)]));
+    let cells: Vec<_> = corners
+        .zip(colours)
+        .filter_map(|(c, colour)| Some(Rectangle::new(c, rgb(colour?).filled())))
+        .collect();
+    chart.draw_series(cells).map_err(de)?;
+
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let frame = PixelFrame {
+        x_px: (xr.start, xr.end),
+        y_px: (yr.start, yr.end),
+        u_range,
+        v_range,
+    };
+    let (heading, rows) = legend_rows(style, view, n_levels, &classes, rest);
+    draw_section_legend(&legend_area, heading, rows)?;
+    Ok(Drawn {
+        classes,
+        rest,
+        frame,
+    })
+}
+
+/// The title of a section picture: design, plane, view and volume.
+fn section_title(sec: &Section, style: &SectionStyle<'_>, view: View) -> String {
     let what = match view {
         View::Levels => "",
         View::Failures => ", first failure",
@@ -789,36 +914,28 @@ fn draw_section<DB: DrawingBackend>(
         ),
         None => format!("V = {}", fmt_volume(style.volume)),
     };
-    let title = format!(
+    format!(
         "{} — section {} = {}{what}, {volume}",
         style.title,
         sec.axis,
         fmt_num(sec.value),
-    );
-    let body = draw_title(root, &title)?;
-    let (w, _) = body.dim_in_pixel();
-    let legend_w = (w / 4).clamp(170, 280);
-    let (plot_area, legend_area) = body.split_horizontally(w.saturating_sub(legend_w));
+    )
+}
 
-    // Cell extents, then ranges with equal scale on both axes so cells are
-    // square.
-    let fallback = |c: &[f64]| {
-        if c.len() > 1 {
-            c[1] - c[0]
-        } else {
-            1.0
-        }
-    };
-    let ue = cell_edges(&sec.u, fallback(&sec.v));
-    let ve = cell_edges(&sec.v, fallback(&sec.u));
-    let (mut u0, mut u1) = (ue[0].0, ue[nu - 1].1);
-    let (mut v0, mut v1) = (ve[0].0, ve[nv - 1].1);
-    const MARGIN: u32 = 12;
-    const X_LABELS: u32 = 55;
-    const Y_LABELS: u32 = 70;
-    let (aw, ah) = plot_area.dim_in_pixel();
-    let pw = aw.saturating_sub(Y_LABELS + 2 * MARGIN).max(1) as f64;
-    let ph = ah.saturating_sub(X_LABELS + 2 * MARGIN).max(1) as f64;
+/// The u and v ranges shown: the extent of the cells `ue` × `ve`, widened
+/// so both axes have the same scale in `area` (square cells).
+fn square_ranges<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    ue: &[(f64, f64)],
+    ve: &[(f64, f64)],
+) -> ((f64, f64), (f64, f64)) {
+    let (mut u0, mut u1) = (ue[0].0, ue[ue.len() - 1].1);
+    let (mut v0, mut v1) = (ve[0].0, ve[ve.len() - 1].1);
+    let (aw, ah) = area.dim_in_pixel();
+    // The plot's pixels: the area less the margins and the label room.
+    let room =
+        |side: u32, labels: u32| side.saturating_sub(labels + 2 * SECTION_MARGIN).max(1) as f64;
+    let (pw, ph) = (room(aw, SECTION_Y_LABELS), room(ah, SECTION_X_LABELS));
     let scale = ((u1 - u0) / pw).max((v1 - v0) / ph);
     let (du, dv) = (
         (pw * scale - (u1 - u0)) / 2.0,
@@ -828,11 +945,22 @@ fn draw_section<DB: DrawingBackend>(
     u1 += du;
     v0 -= dv;
     v1 += dv;
+    ((u0, u1), (v0, v1))
+}
 
-    let mut chart = ChartBuilder::on(&plot_area)
-        .margin(MARGIN)
-        .x_label_area_size(X_LABELS)
-        .y_label_area_size(Y_LABELS)
+/// The chart of a section picture over the given ranges, with its axes
+/// drawn (ticks and titles, no grid lines).
+fn section_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    sec: &Section,
+    style: &SectionStyle<'_>,
+    (u0, u1): (f64, f64),
+    (v0, v1): (f64, f64),
+) -> DrawResult<Chart2d<'a, DB>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(SECTION_MARGIN)
+        .x_label_area_size(SECTION_X_LABELS)
+        .y_label_area_size(SECTION_Y_LABELS)
         .build_cartesian_2d(u0..u1, v0..v1)
         .map_err(de)?;
     let x_desc = with_unit(&sec.u_label, style.unit);
@@ -851,52 +979,55 @@ fn draw_section<DB: DrawingBackend>(
         .axis_desc_style(font(17.0))
         .draw()
         .map_err(de)?;
+    Ok(chart)
+}
 
+/// The colour of every cell of the section, u-major (`None`: left white),
+/// with the cells counted per colour class as in [`Drawn`].
+fn classify_cells(
+    sec: &Section,
+    style: &SectionStyle<'_>,
+    view: View,
+    n_levels: usize,
+) -> (Vec<Option<Rgb>>, Vec<usize>, usize) {
     let mut classes = vec![0usize; if view == View::Levels { n_levels } else { 7 }];
     let mut rest = 0usize;
-    let mut cells = Vec::new();
-    for (iu, &(ulo, uhi)) in ue.iter().enumerate() {
-        for (iv, &(vlo, vhi)) in ve.iter().enumerate() {
-            let lev = sec.levels[iu * nv + iv];
-            let code = sec.failures[iu * nv + iv];
-            let colour = match view {
-                View::Levels => match level_shade(lev, n_levels) {
-                    Some(c) => {
-                        classes[lev as usize] += 1;
-                        c
-                    }
-                    None => {
-                        rest += 1;
-                        continue;
-                    }
-                },
-                View::Failures => {
-                    if lev >= style.reach_level && lev >= 0 {
-                        rest += 1;
-                        REACHABLE_COLOUR
-                    } else {
-                        classes[(code as usize).min(6)] += 1;
-                        failure_colour(code)
-                    }
+    let colours = sec
+        .levels
+        .iter()
+        .zip(&sec.failures)
+        .map(|(&lev, &code)| match view {
+            View::Levels => {
+                let shade = level_shade(lev, n_levels);
+                match shade {
+                    Some(_) => classes[lev as usize] += 1,
+                    None => rest += 1,
                 }
-            };
-            cells.push(Rectangle::new(
-                [(ulo, vlo), (uhi, vhi)],
-                rgb(colour).filled(),
-            ));
-        }
-    }
-    chart.draw_series(cells).map_err(de)?;
+                shade
+            }
+            View::Failures => {
+                if lev >= style.reach_level && lev >= 0 {
+                    rest += 1;
+                    Some(REACHABLE_COLOUR)
+                } else {
+                    classes[(code as usize).min(6)] += 1;
+                    Some(failure_colour(code))
+                }
+            }
+        })
+        .collect();
+    (colours, classes, rest)
+}
 
-    let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let frame = PixelFrame {
-        x_px: (xr.start, xr.end),
-        y_px: (yr.start, yr.end),
-        u_range: (u0, u1),
-        v_range: (v0, v1),
-    };
-
-    // Legend, right of the plot.
+/// The legend of a section picture: its heading and its rows (swatch
+/// colour, `None` for white, and text with the cell count).
+fn legend_rows(
+    style: &SectionStyle<'_>,
+    view: View,
+    n_levels: usize,
+    classes: &[usize],
+    rest: usize,
+) -> (&'static str, Vec<(Option<Rgb>, String)>) {
     let mut rows: Vec<(Option<Rgb>, String)> = Vec::new();
     let heading = match view {
         View::Levels => {
@@ -935,40 +1066,41 @@ fn draw_section<DB: DrawingBackend>(
             "first failed constraint"
         }
     };
-    let (_, lh) = legend_area.dim_in_pixel();
+    (heading, rows)
+}
+
+/// Draws the legend of a section picture into `area`, right of the plot.
+fn draw_section_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    heading: &str,
+    rows: Vec<(Option<Rgb>, String)>,
+) -> DrawResult<()> {
+    let (_, lh) = area.dim_in_pixel();
     let row_h = ((lh as i32 - 90) / (rows.len() as i32 + 1)).clamp(12, 30);
     let box_side = (row_h - 6).clamp(8, 20);
     let text_size = (row_h as f64 * 0.55).clamp(10.0, 15.0);
     let x0 = 6;
-    let mut y = MARGIN as i32 + 4;
-    legend_area
-        .draw(&Text::new(heading, (x0, y), font(16.0)))
+    let mut y = SECTION_MARGIN as i32 + 4;
+    area.draw(&Text::new(heading, (x0, y), font(16.0)))
         .map_err(de)?;
     y += row_h + 4;
     for (colour, label) in rows {
         let corners = [(x0, y), (x0 + box_side, y + box_side)];
         if let Some(c) = colour {
-            legend_area
-                .draw(&Rectangle::new(corners, rgb(c).filled()))
+            area.draw(&Rectangle::new(corners, rgb(c).filled()))
                 .map_err(de)?;
         }
-        legend_area
-            .draw(&Rectangle::new(corners, BLACK.stroke_width(1)))
+        area.draw(&Rectangle::new(corners, BLACK.stroke_width(1)))
             .map_err(de)?;
-        legend_area
-            .draw(&Text::new(
-                label,
-                (x0 + box_side + 8, y + (box_side - text_size as i32) / 2),
-                font(text_size),
-            ))
-            .map_err(de)?;
+        area.draw(&Text::new(
+            label,
+            (x0 + box_side + 8, y + (box_side - text_size as i32) / 2),
+            font(text_size),
+        ))
+        .map_err(de)?;
         y += row_h;
     }
-    Ok(Drawn {
-        classes,
-        rest,
-        frame,
-    })
+    Ok(())
 }
 
 fn level_counts(d: Drawn) -> SectionCounts {
@@ -990,72 +1122,68 @@ fn failure_counts(d: Drawn) -> FailureCounts {
     }
 }
 
-fn checked_section(path: &Path, sec: &Section) -> Result<(), PlotError> {
-    sec.check().map_err(|m| PlotError::input(path, m))
+/// The section picture of one view.
+struct SectionPicture<'a> {
+    section: &'a Section,
+    style: &'a SectionStyle<'a>,
+    view: View,
 }
 
-/// Writes a Fig. 10 style section picture as PNG: each node's cell a square
-/// shaded by its level (darker = larger ϑmax satisfied, lightest grey = ϑ 0°
-/// only, white = not reachable), axes in the design's length unit, a legend
-/// of the shades with their cell counts, and the design name, the plane and
-/// the volume in the title. Returns the cells drawn per shade.
-pub fn write_section_png(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<SectionCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_png(path, style.size, |root| {
-        draw_section(root, section, style, View::Levels)
-    })
-    .map(level_counts)
+impl Picture for SectionPicture<'_> {
+    type Output = Drawn;
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _format: ImageFormat,
+    ) -> DrawResult<Drawn> {
+        draw_section(root, self.section, self.style, self.view)
+    }
 }
 
-/// [`write_section_png`] as SVG.
-pub fn write_section_svg(
-    path: impl AsRef<Path>,
+/// Checks the section, then writes its `view` as `format`.
+fn write_section_view(
+    path: &Path,
     section: &Section,
     style: &SectionStyle<'_>,
-) -> Result<SectionCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_svg(path, style.size, |root| {
-        draw_section(root, section, style, View::Levels)
-    })
-    .map(level_counts)
+    view: View,
+    format: ImageFormat,
+) -> Result<Drawn, PlotError> {
+    section.check().map_err(|m| PlotError::input(path, m))?;
+    let picture = SectionPicture {
+        section,
+        style,
+        view,
+    };
+    render(path, style.size, format, &picture)
 }
 
-/// Writes the failure view of a section as PNG: cells with a level of at
-/// least `style.reach_level` grey, every other cell coloured by its first
-/// failed constraint (strut length / guideway, joint cone, strut collision,
-/// base collision; see [`FAILURE_CATEGORIES`]), with a legend. Returns the
-/// cells drawn per colour.
-pub fn write_failure_section_png(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<FailureCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_png(path, style.size, |root| {
-        draw_section(root, section, style, View::Failures)
-    })
-    .map(failure_counts)
+picture_writers! {
+    /// Writes a Fig. 10 style section picture as `format`: each node's cell
+    /// a square shaded by its level (darker = larger ϑmax satisfied,
+    /// lightest grey = ϑ 0° only, white = not reachable), axes in the
+    /// design's length unit, a legend of the shades with their cell counts,
+    /// and the design name, the plane and the volume in the title. Returns
+    /// the cells drawn per shade.
+    fn write_section / write_section_png / write_section_svg(
+        path, section: &Section, style: &SectionStyle<'_>; format
+    ) -> SectionCounts {
+        write_section_view(path.as_ref(), section, style, View::Levels, format).map(level_counts)
+    }
 }
 
-/// [`write_failure_section_png`] as SVG.
-pub fn write_failure_section_svg(
-    path: impl AsRef<Path>,
-    section: &Section,
-    style: &SectionStyle<'_>,
-) -> Result<FailureCounts, PlotError> {
-    let path = path.as_ref();
-    checked_section(path, section)?;
-    render_svg(path, style.size, |root| {
-        draw_section(root, section, style, View::Failures)
-    })
-    .map(failure_counts)
+picture_writers! {
+    /// Writes the failure view of a section as `format`: cells with a level
+    /// of at least `style.reach_level` grey, every other cell coloured by
+    /// its first failed constraint (strut length / guideway, joint cone,
+    /// strut collision, base collision; see [`FAILURE_CATEGORIES`]), with a
+    /// legend. Returns the cells drawn per colour.
+    fn write_failure_section / write_failure_section_png / write_failure_section_svg(
+        path, section: &Section, style: &SectionStyle<'_>; format
+    ) -> FailureCounts {
+        write_section_view(path.as_ref(), section, style, View::Failures, format)
+            .map(failure_counts)
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -1341,7 +1469,7 @@ fn draw_marker<DB: DrawingBackend>(
 
 fn draw_lines<DB: DrawingBackend>(
     body: &DrawingArea<DB, Shift>,
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    chart: &mut Chart2d<'_, DB>,
     plot: &LinePlot<'_>,
     split_joins: bool,
     place: LegendPlace,
@@ -1409,6 +1537,20 @@ fn draw_lines<DB: DrawingBackend>(
     Ok(())
 }
 
+impl Picture for LinePlot<'_> {
+    type Output = ();
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> DrawResult<()> {
+        // The bitmap backend's thick-line joins break down at the sharp
+        // spikes of error curves: PNG lines are drawn segment by segment.
+        draw_line_plot(root, self, format == ImageFormat::Png)
+    }
+}
+
 fn check_series_names(path: &Path, n: usize) -> Result<(), PlotError> {
     if n > 64 {
         return Err(PlotError::input(
@@ -1438,37 +1580,19 @@ fn sweep_plot<'a>(
     }
 }
 
-/// Writes a parameter-sweep plot as PNG: one line per series (e.g. the
-/// workspace volume against a swept parameter, one line per value of a
-/// second parameter), a marker at every point, a legend of the series
-/// names. A non-finite coordinate leaves a gap.
-pub fn write_sweep_plot_png(
-    path: impl AsRef<Path>,
-    x_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    y_label: &str,
-    title: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check_series_names(path, series.len())?;
-    let plot = sweep_plot(x_label, series, y_label, title);
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
-}
-
-/// [`write_sweep_plot_png`] as SVG.
-pub fn write_sweep_plot_svg(
-    path: impl AsRef<Path>,
-    x_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    y_label: &str,
-    title: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check_series_names(path, series.len())?;
-    let plot = sweep_plot(x_label, series, y_label, title);
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
+picture_writers! {
+    /// Writes a parameter-sweep plot as `format`: one line per series (e.g.
+    /// the workspace volume against a swept parameter, one line per value of
+    /// a second parameter), a marker at every point, a legend of the series
+    /// names. A non-finite coordinate leaves a gap.
+    fn write_sweep_plot / write_sweep_plot_png / write_sweep_plot_svg(
+        path, x_label: &str, series: &[(String, Vec<(f64, f64)>)], y_label: &str, title: &str,
+        size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        check_series_names(path, series.len())?;
+        render(path, size, format, &sweep_plot(x_label, series, y_label, title))
+    }
 }
 
 /// The time-series plot behind the error and line plots.
@@ -1534,68 +1658,36 @@ fn time_plot<'a>(
 /// The time axis title of the error plots.
 const TIME_LABEL: &str = "time t [s]";
 
-/// Writes a tracking-error plot (paper Figs. 2–5) as PNG: absolute error
-/// against time `t` on a logarithmic y axis, one line per series (e.g. α,
-/// β, γ in degrees, or x, y, z), told apart by colour and line pattern, with
-/// a legend. Values ≤ 0 are drawn at [`LOG_FLOOR`] (the axis title says
-/// so); NaN leaves a gap. Every series must have one value per time.
-pub fn write_error_plot_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    t: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
+picture_writers! {
+    /// Writes a tracking-error plot (paper Figs. 2–5) as `format`: absolute
+    /// error against time `t` on a logarithmic y axis, one line per series
+    /// (e.g. α, β, γ in degrees, or x, y, z), told apart by colour and line
+    /// pattern, with a legend. Values ≤ 0 are drawn at [`LOG_FLOOR`] (the
+    /// axis title says so); NaN leaves a gap. Every series must have one
+    /// value per time.
+    fn write_error_plot / write_error_plot_png / write_error_plot_svg(
+        path, title: &str, t: &[f64], series: &[(String, Vec<f64>)], y_label: &str,
+        size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
+        render(path, size, format, &plot)
+    }
 }
 
-/// [`write_error_plot_png`] as SVG.
-pub fn write_error_plot_svg(
-    path: impl AsRef<Path>,
-    title: &str,
-    t: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, TIME_LABEL, t, series, y_label, true)?;
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
-}
-
-/// Writes a plot of series against `x` on linear axes as PNG (e.g. the
-/// assembly-mode margin against time), one line per series told apart by
-/// colour and line pattern, with a legend. NaN leaves a gap.
-pub fn write_line_plot_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    x: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, x_label, x, series, y_label, false)?;
-    render_png(path, size, |root| draw_line_plot(root, &plot, true))
-}
-
-/// [`write_line_plot_png`] as SVG.
-pub fn write_line_plot_svg(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    x: &[f64],
-    series: &[(String, Vec<f64>)],
-    y_label: &str,
-    size: (u32, u32),
-) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let plot = time_plot(path, title, x_label, x, series, y_label, false)?;
-    render_svg(path, size, |root| draw_line_plot(root, &plot, false))
+picture_writers! {
+    /// Writes a plot of series against `x` on linear axes as `format` (e.g.
+    /// the assembly-mode margin against time), one line per series told
+    /// apart by colour and line pattern, with a legend. NaN leaves a gap.
+    // The arguments of the PNG and SVG twins and the format.
+    #[allow(clippy::too_many_arguments)]
+    fn write_line_plot / write_line_plot_png / write_line_plot_svg(
+        path, title: &str, x_label: &str, x: &[f64], series: &[(String, Vec<f64>)],
+        y_label: &str, size: (u32, u32); format
+    ) -> () {
+        let path = path.as_ref();
+        render(path, size, format, &time_plot(path, title, x_label, x, series, y_label, false)?)
+    }
 }
 
 #[cfg(test)]

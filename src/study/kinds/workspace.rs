@@ -13,19 +13,11 @@ use crate::study::{DesignPoint, Model, Study};
 use crate::table::Table;
 use crate::workspace::{evaluate, Cone, WorkspaceSettings};
 
-/// The parameter columns of each model, in table order.
+/// The parameter columns of each model, in table order: model 1's are the
+/// first eight sweepable keys (`r1` … `l_tool`), in the paper's order.
 pub(crate) fn param_columns(model: Model) -> &'static [&'static str] {
     match model {
-        Model::Stewart => &[
-            "r1",
-            "r2",
-            "phi_deg",
-            "theta_deg",
-            "lmin",
-            "lmax",
-            "psi_deg",
-            "l_tool",
-        ],
+        Model::Stewart => &crate::study::SWEEPABLE[..8],
         Model::Guideway => &[
             "d",
             "r11",
@@ -356,4 +348,26 @@ pub(crate) fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) 
     t.col("error", rows.iter().map(|r| r.error.clone()));
     t.col("eval_seconds", rows.iter().map(|r| r.eval_seconds));
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameter_columns_are_the_models_parameters() {
+        for (preset, model, n) in [
+            ("table1", Model::Stewart, 8),
+            ("table2", Model::Guideway, 10),
+        ] {
+            let spec = crate::study::DesignSpec::preset(preset).unwrap().resolved();
+            let cols = param_columns(model);
+            assert_eq!(cols.len(), n);
+            assert!(
+                cols.iter().all(|k| spec.get(k).is_some()),
+                "{preset}: {cols:?}"
+            );
+        }
+        assert_eq!(param_columns(Model::Stewart).last(), Some(&"l_tool"));
+    }
 }

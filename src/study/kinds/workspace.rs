@@ -363,10 +363,9 @@ mod tests {
             let spec = crate::study::DesignSpec::preset(preset).unwrap().resolved();
             let cols = param_columns(model);
             assert_eq!(cols.len(), n);
-            assert!(
-                cols.iter().all(|k| spec.get(k).is_some()),
-                "{preset}: {cols:?}"
-            );
+            // platform_offset_deg has a default (60°) and need not be set.
+            let set = |k: &&str| *k == "platform_offset_deg" || spec.get(k).is_some();
+            assert!(cols.iter().all(set), "{preset}: {cols:?}");
         }
         assert_eq!(param_columns(Model::Stewart).last(), Some(&"l_tool"));
     }

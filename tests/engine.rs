@@ -13,24 +13,10 @@ use polars::prelude::*;
 use stewart::study::runner::{merge, run_study, DirLock, NoProgress, RunOptions, Shard};
 use stewart::study::Study;
 
-use common::tmpdir;
+use common::{tmpdir, SWEEP};
 
 /// A small sweep of each kind (coarse so the tests are quick).
-const WORKSPACE: &str = "schema: 1
-name: ws
-kind: workspace
-design:
-  preset: table1
-sweep:
-  product:
-    r2: [20, 25, 30]
-    phi_deg: [20, 40]
-workspace:
-  grid_step: 4.0
-  theta_max_deg: 10
-  theta_step_deg: 5
-  azimuths: 6
-";
+const WORKSPACE: &str = SWEEP;
 
 const FK_STATIC: &str = "schema: 1
 name: fks

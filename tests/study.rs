@@ -5,27 +5,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{stewart, tmpdir};
+use common::{stewart, tmpdir, SWEEP};
 use polars::prelude::*;
 use predicates::prelude::*;
-
-/// A small but real sweep (coarse grid so the test is quick).
-const SWEEP: &str = "schema: 1
-name: small
-kind: workspace
-design:
-  preset: table1
-sweep:
-  product:
-    r2: [20, 25, 30]
-    phi_deg: [20, 40]
-workspace:
-  grid_step: 4.0
-  theta_max_deg: 10
-  theta_step_deg: 5
-  azimuths: 6
-  strut_diameter: 2
-";
 
 fn write_study(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("study.yaml");

@@ -61,3 +61,21 @@ pub fn table1() -> Design {
 pub fn table2() -> Design {
     Design::Guideway(GuidewayDesign::table2())
 }
+
+/// A small but real sweep (coarse grid so the test is quick).
+pub const SWEEP: &str = "schema: 1
+name: small
+kind: workspace
+design:
+  preset: table1
+sweep:
+  product:
+    r2: [20, 25, 30]
+    phi_deg: [20, 40]
+workspace:
+  grid_step: 4.0
+  theta_max_deg: 10
+  theta_step_deg: 5
+  azimuths: 6
+  strut_diameter: 2
+";

@@ -197,6 +197,34 @@ fn joints(field: &str, v: &Option<Vec<[f64; 3]>>) -> Result<Option<Joints>> {
     }
 }
 
+/// `slot` and `get` of the numeric parameters, from one list of fields.
+macro_rules! numeric_parameters {
+    ($($field:ident),* $(,)?) => {
+        impl DesignSpec {
+            /// The field of a numeric parameter, by name.
+            fn slot(&mut self, key: &str) -> Option<&mut Option<f64>> {
+                match key {
+                    $(stringify!($field) => Some(&mut self.$field),)*
+                    _ => None,
+                }
+            }
+
+            /// Reads a numeric parameter by name.
+            pub fn get(&self, key: &str) -> Option<f64> {
+                match key {
+                    $(stringify!($field) => self.$field,)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+numeric_parameters! {
+    r1, r2, phi_deg, theta_deg, lmin, lmax, psi_deg, l_tool,
+    d, r11, r12, h, l, platform_offset_deg
+}
+
 impl DesignSpec {
     /// Parses a design file's text. Errors carry the line.
     pub fn from_yaml(src: &str) -> Result<Self> {
@@ -228,101 +256,63 @@ impl DesignSpec {
         let Some(p) = self.preset.clone() else {
             return Ok(());
         };
-        match p.as_str() {
-            "table1" => self.fill_stewart("table1", &StewartParams::table1())?,
+        let stewart = |t: &StewartParams| {
+            [
+                t.r1,
+                t.r2,
+                t.phi_deg,
+                t.theta_deg,
+                t.lmin,
+                t.lmax,
+                t.psi_deg,
+                t.l_tool,
+            ]
+            .to_vec()
+        };
+        let (model, values) = match p.as_str() {
+            "table1" => (Model::Stewart, stewart(&StewartParams::table1())),
+            "track" => (Model::Stewart, stewart(&crate::track::TRACKING_DESIGN)),
             "table2" => {
                 let t = GuidewayParams::table2();
-                if self.model == Some(Model::Stewart) {
-                    return Err(Error::invalid(
-                        "model",
-                        "stewart",
-                        "guideway for preset table2",
-                    ));
-                }
-                self.model = Some(Model::Guideway);
-                self.name.get_or_insert_with(|| "table2".into());
-                self.d.get_or_insert(t.d);
-                self.r11.get_or_insert(t.r11);
-                self.r12.get_or_insert(t.r12);
-                self.h.get_or_insert(t.h);
-                self.r2.get_or_insert(t.r2);
-                self.l.get_or_insert(t.l);
-                self.theta_deg.get_or_insert(t.theta_deg);
-                self.psi_deg.get_or_insert(t.psi_deg);
-                self.l_tool.get_or_insert(t.l_tool);
+                let v = [
+                    t.d,
+                    t.r11,
+                    t.r12,
+                    t.h,
+                    t.r2,
+                    t.l,
+                    t.theta_deg,
+                    t.psi_deg,
+                    t.l_tool,
+                ];
+                (Model::Guideway, v.to_vec())
             }
-            "track" => self.fill_stewart("track", &crate::track::TRACKING_DESIGN)?,
             other => return Err(Error::invalid("preset", other, "table1, table2, track")),
-        }
-        Ok(())
-    }
-
-    /// Fills the unset model-1 fields of a preset.
-    fn fill_stewart(&mut self, name: &str, t: &StewartParams) -> Result<()> {
-        if self.model == Some(Model::Guideway) {
+        };
+        if let Some(m) = self.model.filter(|m| *m != model) {
             return Err(Error::invalid(
                 "model",
-                "guideway",
-                format!("stewart for preset {name}"),
+                model_name(m),
+                format!("{} for preset {p}", model_name(model)),
             ));
         }
-        self.model = Some(Model::Stewart);
-        self.name.get_or_insert_with(|| name.into());
-        self.r1.get_or_insert(t.r1);
-        self.r2.get_or_insert(t.r2);
-        self.phi_deg.get_or_insert(t.phi_deg);
-        self.theta_deg.get_or_insert(t.theta_deg);
-        self.lmin.get_or_insert(t.lmin);
-        self.lmax.get_or_insert(t.lmax);
-        self.psi_deg.get_or_insert(t.psi_deg);
-        self.l_tool.get_or_insert(t.l_tool);
+        self.model = Some(model);
+        self.name.get_or_insert_with(|| p.clone());
+        for (k, v) in param_columns(model).iter().zip(values) {
+            if let Some(slot) = self.slot(k) {
+                slot.get_or_insert(v);
+            }
+        }
         Ok(())
     }
 
     /// Sets a numeric parameter by name (used by sweeps).
     pub fn set(&mut self, key: &str, v: f64) -> Result<()> {
-        let slot = match key {
-            "r1" => &mut self.r1,
-            "r2" => &mut self.r2,
-            "phi_deg" => &mut self.phi_deg,
-            "theta_deg" => &mut self.theta_deg,
-            "lmin" => &mut self.lmin,
-            "lmax" => &mut self.lmax,
-            "psi_deg" => &mut self.psi_deg,
-            "l_tool" => &mut self.l_tool,
-            "d" => &mut self.d,
-            "r11" => &mut self.r11,
-            "r12" => &mut self.r12,
-            "h" => &mut self.h,
-            "l" => &mut self.l,
-            "platform_offset_deg" => &mut self.platform_offset_deg,
-            other => {
-                return Err(Error::invalid("sweep key", other, SWEEPABLE.join(", ")));
-            }
-        };
+        let slot = self
+            .slot(key)
+            .ok_or_else(|| Error::invalid("sweep key", key, SWEEPABLE.join(", ")))?;
         *slot = Some(v);
         Ok(())
-    }
-
-    /// Reads a numeric parameter by name.
-    pub fn get(&self, key: &str) -> Option<f64> {
-        match key {
-            "r1" => self.r1,
-            "r2" => self.r2,
-            "phi_deg" => self.phi_deg,
-            "theta_deg" => self.theta_deg,
-            "lmin" => self.lmin,
-            "lmax" => self.lmax,
-            "psi_deg" => self.psi_deg,
-            "l_tool" => self.l_tool,
-            "d" => self.d,
-            "r11" => self.r11,
-            "r12" => self.r12,
-            "h" => self.h,
-            "l" => self.l,
-            "platform_offset_deg" => self.platform_offset_deg,
-            _ => None,
-        }
     }
 
     /// Builds and validates the design. `src`, when given, is the file text,
@@ -414,6 +404,15 @@ impl DesignSpec {
         })
     }
 
+    /// The values of `keys`, each required (an error names the first missing one).
+    fn required<const N: usize>(&self, keys: [&str; N]) -> Result<[f64; N]> {
+        let mut out = [0.0; N];
+        for (o, k) in out.iter_mut().zip(keys) {
+            *o = need(k, self.get(k))?;
+        }
+        Ok(out)
+    }
+
     /// Fails for each of `keys` that is set (`why` says what excludes it).
     fn refuse_set(&self, keys: &[&str], why: &str) -> Result<()> {
         match keys.iter().find(|k| self.get(k).is_some()) {
@@ -445,15 +444,18 @@ impl DesignSpec {
         if s.platform_joints.is_some() {
             return Err(Error::invalid("base_joints", "(missing)", SIX_POINTS));
         }
+        let keys = param_columns(Model::Stewart);
+        let [r1, r2, phi_deg, theta_deg, lmin, lmax, psi_deg, l_tool] =
+            s.required(<[&str; 8]>::try_from(keys).expect("eight model-1 parameters"))?;
         let p = StewartParams {
-            r1: need("r1", s.r1)?,
-            r2: need("r2", s.r2)?,
-            phi_deg: need("phi_deg", s.phi_deg)?,
-            theta_deg: need("theta_deg", s.theta_deg)?,
-            lmin: need("lmin", s.lmin)?,
-            lmax: need("lmax", s.lmax)?,
-            psi_deg: need("psi_deg", s.psi_deg)?,
-            l_tool: need("l_tool", s.l_tool)?,
+            r1,
+            r2,
+            phi_deg,
+            theta_deg,
+            lmin,
+            lmax,
+            psi_deg,
+            l_tool,
         };
         Ok(Design::Stewart(StewartDesign::from_params(&p, axis)?))
     }
@@ -494,16 +496,20 @@ impl DesignSpec {
         if s.guideway_end.is_some() || s.platform_joints.is_some() {
             return Err(Error::invalid("guideway_start", "(missing)", SIX_POINTS));
         }
+        let keys = param_columns(Model::Guideway);
+        let [d, r11, r12, h, r2, l, theta_deg, psi_deg, l_tool] = s.required(
+            <[&str; 9]>::try_from(&keys[..9]).expect("nine required guideway parameters"),
+        )?;
         let p = GuidewayParams {
-            d: need("d", s.d)?,
-            r11: need("r11", s.r11)?,
-            r12: need("r12", s.r12)?,
-            h: need("h", s.h)?,
-            r2: need("r2", s.r2)?,
-            l: need("l", s.l)?,
-            theta_deg: need("theta_deg", s.theta_deg)?,
-            psi_deg: need("psi_deg", s.psi_deg)?,
-            l_tool: need("l_tool", s.l_tool)?,
+            d,
+            r11,
+            r12,
+            h,
+            r2,
+            l,
+            theta_deg,
+            psi_deg,
+            l_tool,
             platform_offset_deg: s.platform_offset_deg.unwrap_or(60.0),
         };
         Ok(Design::Guideway(GuidewayDesign::from_params(
@@ -517,6 +523,27 @@ impl DesignSpec {
             .clone()
             .or_else(|| self.preset.clone())
             .unwrap_or_else(|| self.model.map(model_name).unwrap_or("design").to_string())
+    }
+}
+
+/// The parameters of each model, in table order (the columns of the
+/// `designs` table): model 1's are the
+/// first eight sweepable keys (`r1` … `l_tool`), in the paper's order.
+pub(crate) fn param_columns(model: Model) -> &'static [&'static str] {
+    match model {
+        Model::Stewart => &SWEEPABLE[..8],
+        Model::Guideway => &[
+            "d",
+            "r11",
+            "r12",
+            "h",
+            "r2",
+            "l",
+            "theta_deg",
+            "psi_deg",
+            "l_tool",
+            "platform_offset_deg",
+        ],
     }
 }
 

@@ -8,30 +8,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::constraints::Failure;
 use crate::error::{Error, Result};
+use crate::study::design_spec::param_columns;
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
 use crate::table::Table;
 use crate::workspace::{evaluate, Cone, WorkspaceSettings};
-
-/// The parameter columns of each model, in table order: model 1's are the
-/// first eight sweepable keys (`r1` … `l_tool`), in the paper's order.
-pub(crate) fn param_columns(model: Model) -> &'static [&'static str] {
-    match model {
-        Model::Stewart => &crate::study::SWEEPABLE[..8],
-        Model::Guideway => &[
-            "d",
-            "r11",
-            "r12",
-            "h",
-            "r2",
-            "l",
-            "theta_deg",
-            "psi_deg",
-            "l_tool",
-            "platform_offset_deg",
-        ],
-    }
-}
 
 /// One design's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -129,13 +129,12 @@ fn redraw_track(samples: &Path, pdir: &Path) -> Result<usize> {
             0.002
         };
         let w = windowed_max(&errors, window_samples(PLOT_WINDOW_S, period.max(1e-9)));
-        let title = format!(
-            "movement {}, ×{}, {} + {}, predictor {}",
-            traj[start],
+        let title = crate::study::kinds::track::title(
+            &traj[start],
             speed[start],
-            meth[start].to_uppercase(),
-            form[start].to_uppercase(),
-            pred[start]
+            &meth[start],
+            &form[start],
+            &pred[start],
         );
         n += track_plots(pdir, &format!("run_{id}"), &title, ts, &w)
             .map_err(&err)?

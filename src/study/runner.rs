@@ -317,14 +317,16 @@ pub fn run_kind<K: Kind>(
     std::fs::create_dir_all(&dir).map_err(|e| Error::io("create", &dir, e))?;
     let _lock = DirLock::acquire(&dir)?;
     let notes = Mutex::new(Vec::new());
-    let ctx_note = |m: String| {
-        progress.note(&m);
-        notes.lock().map(|mut n| n.push(m)).ok();
+    let pictures_dir = study.file.output.pictures.then(|| dir.join("pictures"));
+    let ctx = UnitContext {
+        pictures_dir: pictures_dir.as_deref(),
+        progress,
+        notes: &notes,
     };
     let stale = crate::output::remove_stale_temporaries(&dir)
         .map_err(|e| Error::io("clean up", &dir, e))?;
     if stale > 0 {
-        ctx_note(format!(
+        ctx.note(format!(
             "removed {stale} temporary files of an interrupted run"
         ));
     }
@@ -344,7 +346,7 @@ pub fn run_kind<K: Kind>(
         .collect();
     let (unit_label, work_label) = kind.labels();
     if !finished.is_empty() {
-        ctx_note(format!(
+        ctx.note(format!(
             "resuming {}: {} of {} {unit_label} already done",
             dir.display(),
             finished.len(),
@@ -357,13 +359,7 @@ pub fn run_kind<K: Kind>(
         units.len() as u64,
         finished.len() as u64,
     );
-    let pictures_dir = study.file.output.pictures.then(|| dir.join("pictures"));
     let journal = Mutex::new(journal);
-    let ctx = UnitContext {
-        pictures_dir: pictures_dir.as_deref(),
-        progress,
-        notes: &notes,
-    };
     let evaluate = |u: &usize| -> Result<(usize, Vec<K::Row>)> {
         let rows = kind.evaluate(*u, &ctx)?;
         journal

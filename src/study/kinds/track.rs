@@ -470,13 +470,27 @@ pub(crate) fn max_errors(s: &TrackSummary) -> (f64, f64) {
 
 /// The title of a run's plots.
 pub(crate) fn run_title(info: &RunInfo) -> String {
-    format!(
-        "movement {}, ×{}, {} + {}, predictor {}",
-        info.trajectory,
+    title(
+        &info.trajectory,
         info.speed,
-        info.method.name().to_uppercase(),
-        info.formulation.name().to_uppercase(),
-        info.predictor.name()
+        info.method.name(),
+        info.formulation.name(),
+        info.predictor.name(),
+    )
+}
+
+/// The title of a run's plots from its names (as the tables store them).
+pub(crate) fn title(
+    trajectory: &str,
+    speed: f64,
+    method: &str,
+    formulation: &str,
+    predictor: &str,
+) -> String {
+    format!(
+        "movement {trajectory}, ×{speed}, {} + {}, predictor {predictor}",
+        method.to_uppercase(),
+        formulation.to_uppercase()
     )
 }
 

@@ -18,6 +18,7 @@
 //! * [`constraints`] and [`workspace`]: the workspace evaluator (§6);
 //! * [`conditioning`]: the condition number of the strut lines at a pose;
 //! * [`study`]: the YAML schema of design and study files;
+//! * [`optimize`]: CMA-ES and NSGA-II on the unit box, ask/tell, seeded;
 //! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds.
 //!
 //! The math modules do no I/O; reading and writing files is the binary's and
@@ -33,6 +34,7 @@ pub mod fk;
 pub mod fk_all;
 pub mod geometry;
 pub mod ik;
+pub mod optimize;
 pub mod output;
 pub mod pose;
 pub mod rng;

@@ -470,3 +470,50 @@ pub(crate) fn track_run_plots(
     }
     Ok(files)
 }
+
+/// The plots of an optimisation, into `dir`: `convergence.{png,svg}` (the
+/// best feasible objective, or for several objectives the hypervolume of
+/// the feasible front, after each generation, against evaluations) and, for
+/// two objectives, `pareto.{png,svg}` (every feasible design as a marker
+/// and the front as a line). `objectives` are the names and whether each is
+/// maximised; `scatter` holds the feasible designs' and the front's
+/// objective pairs.
+pub fn optimisation_plots(
+    dir: &Path,
+    title: &str,
+    objectives: &[(String, bool)],
+    evaluations: &[f64],
+    curve: &[f64],
+    scatter: Option<&(Vec<(f64, f64)>, Vec<(f64, f64)>)>,
+) -> PolarsResult<Vec<PathBuf>> {
+    let label = match objectives {
+        [(name, max)] => format!(
+            "best feasible {name} ({})",
+            if *max { "maximised" } else { "minimised" }
+        ),
+        _ => "hypervolume of the feasible front".to_string(),
+    };
+    let series = vec![(label.clone(), curve.to_vec())];
+    let mut out = write_png_and_svg(dir, "convergence", |p, f| {
+        write_line_plot(p, title, "evaluations", evaluations, &series, &label, DEFAULT_SIZE, f)
+    })?;
+    if let (Some((all, front)), [(a, amax), (b, bmax)]) = (scatter, objectives) {
+        // Isolated markers: a NaN between points leaves them unjoined.
+        let mut pts = Vec::with_capacity(2 * all.len());
+        for &p in all {
+            pts.push(p);
+            pts.push((f64::NAN, f64::NAN));
+        }
+        let series = vec![
+            ("feasible designs".to_string(), pts),
+            ("Pareto front".to_string(), front.clone()),
+        ];
+        let dir_word = |m: bool| if m { "max" } else { "min" };
+        let x = format!("{a} ({})", dir_word(*amax));
+        let y = format!("{b} ({})", dir_word(*bmax));
+        out.extend(write_png_and_svg(dir, "pareto", |p, f| {
+            write_sweep_plot(p, &x, &series, &y, title, DEFAULT_SIZE, f)
+        })?);
+    }
+    Ok(out)
+}

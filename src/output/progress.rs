@@ -58,6 +58,8 @@ pub struct BarProgress {
     bar: indicatif::ProgressBar,
     counts: Counts,
     last_ms: AtomicU64,
+    /// The bar counts work (evaluations), not units.
+    by_work: std::sync::atomic::AtomicBool,
 }
 
 impl BarProgress {
@@ -67,6 +69,7 @@ impl BarProgress {
             bar: indicatif::ProgressBar::new(0),
             counts: Counts::new(),
             last_ms: AtomicU64::new(0),
+            by_work: std::sync::atomic::AtomicBool::new(false),
         }
     }
 }
@@ -80,7 +83,7 @@ impl Default for BarProgress {
 impl Progress for BarProgress {
     fn start(&self, unit: &str, work: &str, total: u64, done: u64) {
         self.counts.start(unit, work, total, done);
-        let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} ETA {{eta}}");
+        let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} ETA {{eta}} {{prefix}}");
         if let Ok(st) = indicatif::ProgressStyle::with_template(&template) {
             self.bar.set_style(st);
         }
@@ -90,6 +93,9 @@ impl Progress for BarProgress {
 
     fn work(&self, n: u64) {
         self.counts.work.fetch_add(n, Ordering::Relaxed);
+        if self.by_work.load(Ordering::Relaxed) {
+            self.bar.inc(n);
+        }
         let ms = self.counts.t0.elapsed().as_millis() as u64;
         let last = self.last_ms.load(Ordering::Relaxed);
         if ms >= last + 200
@@ -104,11 +110,28 @@ impl Progress for BarProgress {
 
     fn unit_done(&self) {
         self.counts.done.fetch_add(1, Ordering::Relaxed);
-        self.bar.inc(1);
+        if !self.by_work.load(Ordering::Relaxed) {
+            self.bar.inc(1);
+        }
     }
 
     fn note(&self, message: &str) {
         self.bar.suspend(|| eprintln!("note: {message}"));
+    }
+
+    fn work_total(&self, total: u64, done: u64) {
+        self.by_work.store(true, Ordering::Relaxed);
+        let work = self.counts.labels.lock().map(|l| l.1.clone()).unwrap_or_default();
+        let template = format!("{{bar:40}} {{pos}}/{{len}} {work} {{msg}} ETA {{eta}} {{prefix}}");
+        if let Ok(st) = indicatif::ProgressStyle::with_template(&template) {
+            self.bar.set_style(st);
+        }
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+    }
+
+    fn status(&self, message: &str) {
+        self.bar.set_prefix(message.to_string());
     }
 
     fn finish(&self) {
@@ -122,6 +145,7 @@ pub struct LogProgress {
     counts: Counts,
     every: Duration,
     last_ms: AtomicU64,
+    status: Mutex<String>,
 }
 
 impl LogProgress {
@@ -131,6 +155,7 @@ impl LogProgress {
             counts: Counts::new(),
             every,
             last_ms: AtomicU64::new(0),
+            status: Mutex::new(String::new()),
         }
     }
 
@@ -150,8 +175,13 @@ impl LogProgress {
         } else {
             "unknown".into()
         };
+        let status = self
+            .status
+            .lock()
+            .map(|s| if s.is_empty() { String::new() } else { format!(", {s}") })
+            .unwrap_or_default();
         eprintln!(
-            "progress: {done}/{total} {unit}, {}, {secs:.0} s elapsed, ETA {eta}",
+            "progress: {done}/{total} {unit}, {}, {secs:.0} s elapsed, ETA {eta}{status}",
             c.rate()
         );
     }
@@ -188,6 +218,12 @@ impl Progress for LogProgress {
 
     fn note(&self, message: &str) {
         eprintln!("note: {message}");
+    }
+
+    fn status(&self, message: &str) {
+        if let Ok(mut s) = self.status.lock() {
+            *s = message.to_string();
+        }
     }
 
     fn finish(&self) {

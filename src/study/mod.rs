@@ -9,6 +9,7 @@
 pub(crate) mod design_spec;
 pub(crate) mod journal;
 pub mod kinds;
+pub mod optimize_spec;
 pub mod reproduce;
 pub mod runner;
 
@@ -30,6 +31,9 @@ pub enum StudyKind {
     FkStatic,
     /// Real-time tracking (paper §4, trajectories A and B).
     Track,
+    /// Design optimisation: the designs that best meet objectives under
+    /// constraints (CMA-ES, NSGA-II).
+    Optimize,
 }
 
 impl StudyKind {
@@ -39,6 +43,7 @@ impl StudyKind {
             StudyKind::Workspace => "workspace",
             StudyKind::FkStatic => "fk_static",
             StudyKind::Track => "track",
+            StudyKind::Optimize => "optimize",
         }
     }
 }
@@ -193,6 +198,22 @@ pub struct StudyFile {
     /// Tracking settings (kind `track`).
     #[serde(default)]
     pub track: Option<kinds::track::TrackSettings>,
+    /// The task workspace a design must hold (kinds `workspace` and `optimize`).
+    #[serde(default)]
+    pub required_workspace: Option<crate::workspace::required::RequiredWorkspace>,
+    /// Optimisation: the searched parameters, `name: [lower, upper]` or
+    /// `name: {choices: [...]}` (kind `optimize`).
+    #[serde(default)]
+    pub search: Option<serde_yaml::Mapping>,
+    /// Optimisation objectives (kind `optimize`).
+    #[serde(default)]
+    pub objectives: Option<Vec<optimize_spec::ObjectiveSpec>>,
+    /// Optimisation constraints, `"metric >= number"` (kind `optimize`).
+    #[serde(default)]
+    pub constraints: Option<Vec<String>>,
+    /// Optimiser settings (kind `optimize`).
+    #[serde(default)]
+    pub optimizer: Option<optimize_spec::OptimizerSpec>,
     /// Study seed: every derived seed is a function of it and the design id.
     #[serde(default)]
     pub seed: u64,
@@ -219,8 +240,10 @@ pub struct Study {
     pub file: StudyFile,
     /// The verbatim YAML.
     pub source: String,
-    /// The designs, in expansion order.
+    /// The designs, in expansion order (an optimisation study: its base design).
     pub designs: Vec<DesignPoint>,
+    /// The checked optimisation sections (kind `optimize`).
+    pub optimize: Option<optimize_spec::OptimizePlan>,
 }
 
 fn mapping_entries(
@@ -338,17 +361,29 @@ fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
             line: find_key_line(src, "section_value"),
         });
     }
-    for (present, section, kind) in [
-        (file.workspace.is_some(), "workspace", StudyKind::Workspace),
-        (file.fk_static.is_some(), "fk_static", StudyKind::FkStatic),
-        (file.track.is_some(), "track", StudyKind::Track),
-    ] {
-        if present && file.kind != kind {
+    if let Some(r) = &file.required_workspace {
+        r.validate().map_err(at)?;
+    }
+    use StudyKind::{FkStatic, Optimize, Track, Workspace};
+    let sections: [(bool, &str, &[StudyKind]); 8] = [
+        (file.workspace.is_some(), "workspace", &[Workspace, Optimize]),
+        (file.fk_static.is_some(), "fk_static", &[FkStatic]),
+        (file.track.is_some(), "track", &[Track]),
+        (file.required_workspace.is_some(), "required_workspace", &[Workspace, Optimize]),
+        (file.search.is_some(), "search", &[Optimize]),
+        (file.objectives.is_some(), "objectives", &[Optimize]),
+        (file.constraints.is_some(), "constraints", &[Optimize]),
+        (file.optimizer.is_some(), "optimizer", &[Optimize]),
+    ];
+    for (present, section, kinds) in sections {
+        if present && !kinds.contains(&file.kind) {
+            let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
             return Err(Error::Invalid {
                 field: section.into(),
                 value: "(section present)".into(),
                 allowed: format!(
-                    "only with kind: {section}; this study is kind: {}",
+                    "only with kind: {}; this study is kind: {}",
+                    names.join(" or kind: "),
                     file.kind.name()
                 ),
                 line: find_key_line(src, section),
@@ -503,12 +538,37 @@ impl Study {
         let file: StudyFile = serde_yaml::from_str(src).map_err(|e| yaml_error(&e))?;
         check_header(&file, src)?;
         check_sections(&file, src)?;
+        if file.kind == StudyKind::Optimize {
+            let plan = optimize_spec::OptimizePlan::from_file(&file, src)?;
+            // The base design must build with the searched values at the
+            // middle of their ranges (an infeasible design is a result).
+            let mut mid = file.design.clone();
+            for (k, v) in plan.values(&vec![0.5; plan.vars.len()]) {
+                mid.set(k, v)?;
+            }
+            match mid.build(None) {
+                Ok(_) | Err(Error::Infeasible(_)) => {}
+                Err(e) => return Err(at_key_line(src, e)),
+            }
+            let designs = vec![DesignPoint {
+                design_id: 0,
+                values: Vec::new(),
+                spec: file.design.clone(),
+            }];
+            return Ok(Self {
+                file,
+                source: src.to_string(),
+                designs,
+                optimize: Some(plan),
+            });
+        }
         let (pvals, zvals) = sweep_values(&file, src)?;
         let designs = expand(&file, src, &pvals, &zvals)?;
         Ok(Self {
             file,
             source: src.to_string(),
             designs,
+            optimize: None,
         })
     }
 

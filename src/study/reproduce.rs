@@ -55,7 +55,7 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
             out: Some(out.join(&study.file.name)),
             ..RunOptions::default()
         };
-        let (_, rows) = run_kind(&WorkspaceKind::new(&study)?, &study, &opts, progress)?;
+        let (_, rows) = run_kind(&WorkspaceKind::new(&study, None)?, &study, &opts, progress)?;
         let ours = rows.first().and_then(|r| r.volume).unwrap_or(f64::NAN);
         lines.push(Comparison {
             figure: (*label).into(),

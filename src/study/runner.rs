@@ -21,7 +21,9 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::journal::{read_journal, Finished, Journal, JournalHeader, JOURNAL_FILE};
-use super::kinds::{fk_static::FkStaticKind, track::TrackKind, workspace::WorkspaceKind};
+use super::kinds::{
+    fk_static::FkStaticKind, optimize::OptimizeKind, track::TrackKind, workspace::WorkspaceKind,
+};
 use super::{Study, StudyKind};
 use crate::error::{Error, Result};
 use crate::output::study::{RunMeta, RUN_FILE};
@@ -132,6 +134,13 @@ pub trait Progress: Sync {
     fn unit_done(&self) {}
     /// Something the user should know (a skipped combination, a resume).
     fn note(&self, _message: &str) {}
+    /// The run counts its progress in work rather than units: `total`
+    /// pieces of work of which `done` are already finished (e.g. the
+    /// evaluations of an optimisation, whose units are generations).
+    fn work_total(&self, _total: u64, _done: u64) {}
+    /// A short line on the state of the run (the best objective so far),
+    /// replacing the previous one.
+    fn status(&self, _message: &str) {}
     /// The run is over.
     fn finish(&self) {}
 }
@@ -152,6 +161,11 @@ impl UnitContext<'_> {
     /// Reports `n` more pieces of work.
     pub fn work(&self, n: u64) {
         self.progress.work(n);
+    }
+
+    /// Shows a short line on the state of the run (not kept in the report).
+    pub fn status(&self, message: &str) {
+        self.progress.status(message);
     }
 
     /// Records a note for the report (and shows it).
@@ -180,6 +194,27 @@ pub trait Kind: Sync {
     fn parallel_units(&self) -> bool {
         true
     }
+    /// Whether the units may be split into shards (not when each unit
+    /// depends on the ones before, as an optimisation's generations do).
+    fn shardable(&self) -> bool {
+        true
+    }
+    /// The total work of the run, when progress should count work rather
+    /// than units (see [`Progress::work_total`]).
+    fn work_total(&self) -> Option<u64> {
+        None
+    }
+    /// The work of one unit (with [`Kind::work_total`]).
+    fn unit_work(&self, _unit: usize) -> u64 {
+        0
+    }
+    /// Rebuilds the kind's state from a unit finished by an earlier run,
+    /// before any unit is evaluated; called in unit order for every
+    /// journaled unit. Kinds whose units depend on the units before (an
+    /// optimiser's generations) replay them here; others need nothing.
+    fn replay(&self, _unit: usize, _rows: &[Self::Row]) -> Result<()> {
+        Ok(())
+    }
     /// Evaluates one unit into its rows, in table order. An error stops the
     /// run (units already finished stay in the journal).
     fn evaluate(&self, unit: usize, ctx: &UnitContext) -> Result<Vec<Self::Row>>;
@@ -199,6 +234,11 @@ pub trait Kind: Sync {
         dir: &Path,
         partial: bool,
     ) -> Result<Vec<PathBuf>>;
+    /// Files other than tables and pictures, written into `dir` after the
+    /// tables (e.g. the best design of an optimisation as a design file).
+    fn extra_files(&self, _rows: &[Self::Row], _dir: &Path) -> Result<Vec<PathBuf>> {
+        Ok(Vec::new())
+    }
     /// A short text table of the results, for a terminal.
     fn summary(&self, rows: &[Self::Row]) -> String;
 }
@@ -266,7 +306,14 @@ pub fn output_dir(study: &Study, out: Option<&Path>, shard: Option<Shard>) -> Pa
 /// Runs (or resumes) a study of any kind.
 pub fn run_study(study: &Study, opts: &RunOptions, progress: &dyn Progress) -> Result<RunReport> {
     Ok(match study.file.kind {
-        StudyKind::Workspace => run_kind(&WorkspaceKind::new(study)?, study, opts, progress)?.0,
+        StudyKind::Workspace => {
+            let kind = WorkspaceKind::new(study, Some(&opts.base_dir))?;
+            run_kind(&kind, study, opts, progress)?.0
+        }
+        StudyKind::Optimize => {
+            let kind = OptimizeKind::new(study, &opts.base_dir)?;
+            run_kind(&kind, study, opts, progress)?.0
+        }
         StudyKind::FkStatic => run_kind(&FkStaticKind::new(study)?, study, opts, progress)?.0,
         StudyKind::Track => {
             run_kind(
@@ -285,7 +332,8 @@ pub fn run_study(study: &Study, opts: &RunOptions, progress: &dyn Progress) -> R
 /// Returns the number of work units.
 pub fn check(study: &Study, base_dir: &Path) -> Result<usize> {
     Ok(match study.file.kind {
-        StudyKind::Workspace => WorkspaceKind::new(study)?.unit_count(),
+        StudyKind::Workspace => WorkspaceKind::new(study, Some(base_dir))?.unit_count(),
+        StudyKind::Optimize => OptimizeKind::new(study, base_dir)?.unit_count(),
         StudyKind::FkStatic => FkStaticKind::new(study)?.unit_count(),
         StudyKind::Track => TrackKind::new(study, base_dir)?.unit_count(),
     })
@@ -313,6 +361,12 @@ pub fn run_kind<K: Kind>(
     progress: &dyn Progress,
 ) -> Result<(RunReport, Vec<K::Row>)> {
     let t0 = Instant::now();
+    if opts.shard.is_some() && !kind.shardable() {
+        return Err(Error::Unsupported(format!(
+            "a {} study runs as one job: each unit needs the one before, so it cannot be sharded (drop --shard and any scheduler array)",
+            kind.name()
+        )));
+    }
     let dir = output_dir(study, opts.out.as_deref(), opts.shard);
     std::fs::create_dir_all(&dir).map_err(|e| Error::io("create", &dir, e))?;
     let _lock = DirLock::acquire(&dir)?;
@@ -353,12 +407,19 @@ pub fn run_kind<K: Kind>(
             units.len()
         ));
     }
+    for (u, rows) in &finished {
+        kind.replay(*u, rows)?;
+    }
     progress.start(
         unit_label,
         work_label,
         units.len() as u64,
         finished.len() as u64,
     );
+    if let Some(total) = kind.work_total() {
+        let done = finished.keys().map(|u| kind.unit_work(*u)).sum();
+        progress.work_total(total, done);
+    }
     let journal = Mutex::new(journal);
     let evaluate = |u: &usize| -> Result<(usize, Vec<K::Row>)> {
         let rows = kind.evaluate(*u, &ctx)?;
@@ -421,6 +482,7 @@ fn write_outputs<K: Kind>(
             &pairs,
         )?);
     }
+    files.extend(kind.extra_files(rows, dir)?);
     if study.file.output.pictures {
         files.extend(kind.pictures(rows, &tables, dir, partial)?);
     }
@@ -513,10 +575,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport>
         .map_err(|e| Error::input(&first.join(RUN_FILE), format!("its study: {e}")))?;
     match study.file.kind {
         StudyKind::Workspace => {
-            merge_kind(&WorkspaceKind::new(&study)?, &study, dirs, out, partial)
+            merge_kind(&WorkspaceKind::new(&study, None)?, &study, dirs, out, partial)
         }
         StudyKind::FkStatic => merge_kind(&FkStaticKind::new(&study)?, &study, dirs, out, partial),
         StudyKind::Track => merge_kind(&TrackKind::plan(&study)?, &study, dirs, out, partial),
+        StudyKind::Optimize => Err(Error::Merge(
+            "an optimisation study runs as one job (each generation needs the one before), so it has no shards to merge".into(),
+        )),
     }
 }
 

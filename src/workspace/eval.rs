@@ -428,6 +428,66 @@ impl Evaluator {
         ((self.ring_ends.len() - 1) as i8, Failure::None)
     }
 
+    /// Calls `f` for every tool direction of the cone at `t`, in ring order,
+    /// with the direction's result: `Failure::None` when one of its rotations
+    /// (spin 0, then the spin search) satisfies every constraint, else the
+    /// first failure of spin 0; and, when `struts` is set and it passed, the
+    /// strut segments of the passing rotation. No early exit across
+    /// directions (the required-workspace coverage counts them all).
+    pub(crate) fn each_direction(
+        &self,
+        t: &Vector3<f64>,
+        struts: bool,
+        mut f: impl FnMut(Failure, Option<super::required::Struts>),
+    ) {
+        let nt: [f64; 15] = if self.diameter > 0.0 {
+            std::array::from_fn(|p| self.axes_sep[p].dot(t))
+        } else {
+            [0.0; 15]
+        };
+        for &(r0, r1) in &self.dir_rots {
+            let mut first = Failure::None;
+            let mut passed = None;
+            for (n, rot) in self.rots[r0..r1].iter().enumerate() {
+                match self.check(t, &nt, rot) {
+                    Failure::None => {
+                        passed = Some(rot);
+                        break;
+                    }
+                    e if n == 0 => first = e,
+                    _ => {}
+                }
+            }
+            match passed {
+                Some(rot) => f(
+                    Failure::None,
+                    if struts { self.struts(t, rot) } else { None },
+                ),
+                None => f(first, None),
+            }
+        }
+    }
+
+    /// The strut segments (base or slider end, platform end) of the tool at
+    /// `t` with one rotation; `None` where a guideway has no solution.
+    fn struts(&self, t: &Vector3<f64>, rot: &Rot) -> Option<super::required::Struts> {
+        let mut out = [(Vector3::zeros(), Vector3::zeros()); 6];
+        for i in 0..6 {
+            let a = t + rot.ra[i];
+            out[i] = match &self.kind {
+                Kind::Stewart { base, .. } => (base[i], a),
+                Kind::Guideway {
+                    bp, u, l, root_low, ..
+                } => {
+                    let (lo, hi) = guideway_roots(&bp[i], &u[i], &a, *l)?;
+                    let s = if *root_low { lo } else { hi };
+                    (bp[i] + s * u[i], a)
+                }
+            };
+        }
+        Some(out)
+    }
+
     #[inline]
     fn check(&self, t: &Vector3<f64>, nt: &[f64; 15], rot: &Rot) -> Failure {
         // Struct-of-arrays over the six struts so the loops vectorise.

@@ -13,6 +13,7 @@
 
 mod directions;
 mod eval;
+pub mod required;
 
 pub use directions::{Cone, Direction, Tilt};
 pub use eval::{Evaluator, Slab};

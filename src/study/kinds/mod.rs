@@ -7,7 +7,10 @@
 //! | [`workspace`] | a design | `designs` |
 //! | [`fk_static`] | a batch of random poses of a design | `fk_static`, `fk_static_summary` |
 //! | [`track`] | a run (design × trajectory × speed × formulation × method × predictor) | `track_samples`, `track_summary` |
+//! | [`optimize`] | a generation of candidate designs | `evaluations`, `pareto` |
 
 pub mod fk_static;
+pub mod optimize;
+pub(crate) mod required_task;
 pub mod track;
 pub mod workspace;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::constraints::Failure;
 use crate::error::{Error, Result};
+use super::required_task::RequiredTask;
 use crate::study::design_spec::param_columns;
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
@@ -40,12 +41,40 @@ pub(crate) struct DesignRow {
     /// Condition number over the workspace: min, median, max (when computed).
     #[serde(default)]
     pub condition: Option<[f64; 3]>,
+    /// The study's required workspace, when it has one.
+    #[serde(default)]
+    pub required: Option<RequiredRow>,
     /// `ok` or `error`.
     pub status: String,
     /// The error, when `status` is `error`.
     pub error: Option<String>,
     /// Wall time of the evaluation, seconds.
     pub eval_seconds: f64,
+}
+
+/// What a design achieves on the study's required workspace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RequiredRow {
+    /// Sample points.
+    pub points: usize,
+    /// Fraction of point × direction pairs that pass.
+    pub coverage: f64,
+    /// The constraint that fails most (`none`).
+    pub first_failure: String,
+    /// Worst condition number at the vertical direction over the points.
+    pub condition_max: f64,
+}
+
+impl RequiredRow {
+    /// The row of a summary.
+    pub fn new(s: &crate::workspace::required::RequiredSummary) -> Self {
+        Self {
+            points: s.points,
+            coverage: s.coverage,
+            first_failure: s.most_failed().name().into(),
+            condition_max: s.condition_max,
+        }
+    }
 }
 
 /// Evaluates one design of a workspace study. Never panics on a bad
@@ -92,6 +121,7 @@ pub(crate) fn workspace_row(
         limits: [0; 7],
         lowest_point: None,
         condition: None,
+        required: None,
         status: "ok".into(),
         error: None,
         eval_seconds: 0.0,
@@ -145,13 +175,21 @@ pub(crate) fn limit_column(f: Failure) -> String {
 pub(crate) struct WorkspaceKind<'a> {
     study: &'a Study,
     settings: WorkspaceSettings,
+    /// The required workspace (`None` without one, and for a merge, which
+    /// evaluates nothing).
+    required: Option<RequiredTask>,
     rings_deg: Vec<f64>,
     model: Model,
 }
 
 impl<'a> WorkspaceKind<'a> {
-    /// The kind for a workspace study.
-    pub fn new(study: &'a Study) -> Result<Self> {
+    /// The kind for a workspace study; `base_dir` resolves a required
+    /// workspace's points file (`None`: a merge, which evaluates nothing).
+    pub fn new(study: &'a Study, base_dir: Option<&Path>) -> Result<Self> {
+        let required = match base_dir {
+            Some(dir) => RequiredTask::load(study, dir)?,
+            None => None,
+        };
         let settings = study.workspace_settings();
         settings.validate()?;
         let rings_deg = Cone::new(
@@ -170,6 +208,7 @@ impl<'a> WorkspaceKind<'a> {
         Ok(Self {
             study,
             settings,
+            required,
             rings_deg,
             model,
         })
@@ -179,7 +218,7 @@ impl<'a> WorkspaceKind<'a> {
     fn design_row(&self, d: &DesignPoint, ctx: &UnitContext) -> Result<DesignRow> {
         let out = &self.study.file.output;
         let mut pics = None;
-        let (row, extra) = workspace_row(d, &self.settings, &|n| ctx.work(n), &mut |slab| {
+        let (mut row, extra) = workspace_row(d, &self.settings, &|n| ctx.work(n), &mut |slab| {
             let Some(_) = ctx.pictures_dir else { return };
             let p = pics.get_or_insert_with(|| {
                 let grid = d
@@ -200,6 +239,17 @@ impl<'a> WorkspaceKind<'a> {
                 p.push(slab);
             }
         });
+        if let (Some(task), Some((design, _))) = (&self.required, &extra) {
+            let t0 = std::time::Instant::now();
+            match task.evaluate(design, false) {
+                Ok(s) => row.required = Some(RequiredRow::new(&s)),
+                Err(e) => {
+                    row.status = "error".into();
+                    row.error = Some(format!("required workspace: {e}"));
+                }
+            }
+            row.eval_seconds += t0.elapsed().as_secs_f64();
+        }
         if let (Some(Some(p)), Some((design, summary)), Some(dir)) = (pics, extra, ctx.pictures_dir)
         {
             let pdir = dir.join(format!("design_{}", d.design_id));
@@ -237,7 +287,8 @@ impl Kind for WorkspaceKind<'_> {
     }
 
     fn tables(&self, rows: &[DesignRow]) -> Vec<Table> {
-        vec![design_table(rows, self.model, &self.rings_deg)]
+        let required = self.study.file.required_workspace.is_some();
+        vec![design_table(rows, self.model, &self.rings_deg, required)]
     }
 
     fn pictures(
@@ -287,8 +338,14 @@ impl Kind for WorkspaceKind<'_> {
     }
 }
 
-/// The tidy per-design table `designs`. `rings_deg` names the volume columns.
-pub(crate) fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) -> Table {
+/// The tidy per-design table `designs`. `rings_deg` names the volume
+/// columns; `required` adds the required-workspace columns.
+pub(crate) fn design_table(
+    rows: &[DesignRow],
+    model: Model,
+    rings_deg: &[f64],
+    required: bool,
+) -> Table {
     let mut t = Table::new("designs");
     t.col("design_id", rows.iter().map(|r| r.design_id));
     t.col("name", rows.iter().map(|r| r.name.as_str()));
@@ -324,6 +381,27 @@ pub(crate) fn design_table(rows: &[DesignRow], model: Model, rings_deg: &[f64]) 
         .enumerate()
     {
         t.col(*name, rows.iter().map(|r| r.condition.map(|p| p[c])));
+    }
+    if required {
+        fn req(r: &DesignRow) -> Option<&RequiredRow> {
+            r.required.as_ref()
+        }
+        t.col(
+            "required_points",
+            rows.iter().map(|r| req(r).map(|q| q.points as u64)),
+        );
+        t.col(
+            "required_coverage",
+            rows.iter().map(|r| req(r).map(|q| q.coverage)),
+        );
+        t.col(
+            "required_first_failure",
+            rows.iter().map(|r| req(r).map(|q| q.first_failure.clone())),
+        );
+        t.col(
+            "condition_max_required",
+            rows.iter().map(|r| req(r).map(|q| q.condition_max)),
+        );
     }
     t.col("status", rows.iter().map(|r| r.status.as_str()));
     t.col("error", rows.iter().map(|r| r.error.clone()));

@@ -1,0 +1,54 @@
+//! A study's `required_workspace`, ready to evaluate: the evaluator
+//! settings (the study's workspace settings at the required tilt) and the
+//! sample points (generated, or read from the points file). Shared by the
+//! workspace and optimisation kinds.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+use crate::study::Study;
+use crate::workspace::required::{
+    evaluate_required, points_from_csv, required_settings, RequiredSummary, Shape,
+};
+use crate::workspace::WorkspaceSettings;
+
+/// The required workspace of a study, prepared.
+#[derive(Debug, Clone)]
+pub(crate) struct RequiredTask {
+    settings: WorkspaceSettings,
+    points: Vec<Vector3<f64>>,
+}
+
+impl RequiredTask {
+    /// The study's required workspace (`None` without the block); a points
+    /// file is read relative to `base_dir`.
+    pub fn load(study: &Study, base_dir: &Path) -> Result<Option<Self>> {
+        let Some(req) = &study.file.required_workspace else {
+            return Ok(None);
+        };
+        let points = match req.shape {
+            Shape::Points => {
+                let name = req.file.as_deref().unwrap_or_default();
+                let path = base_dir.join(name);
+                let text = std::fs::read_to_string(&path).map_err(|e| Error::Input {
+                    path: path.clone(),
+                    reason: format!("cannot read the required_workspace.file: {e}"),
+                })?;
+                points_from_csv(&text, &format!("required_workspace.file {name}"))?
+            }
+            _ => req.sample_points()?,
+        };
+        Ok(Some(Self {
+            settings: required_settings(&study.workspace_settings(), req),
+            points,
+        }))
+    }
+
+    /// Evaluates a design on it (`distance`: also the smallest strut distance).
+    pub fn evaluate(&self, design: &Design, distance: bool) -> Result<RequiredSummary> {
+        evaluate_required(design, &self.settings, &self.points, distance)
+    }
+}

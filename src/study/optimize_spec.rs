@@ -1,0 +1,669 @@
+//! The sections of an optimisation study (`kind: optimize`): `search` (the
+//! parameters the optimiser varies), `objectives`, `constraints` and
+//! `optimizer`, checked into an [`OptimizePlan`] before any work.
+//!
+//! ```yaml
+//! search: {r2: [10, 40], lmax: [60, 130], psi_deg: {choices: [40, 45, 50]}}
+//! objectives: [{minimize: lmax}]          # two or more: a Pareto front
+//! constraints: ["required_coverage >= 1", "stroke_ratio <= 2"]
+//! optimizer: {algorithm: auto, evaluations: 600, population: 30, seed: 1}
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use super::design_spec::{find_key_line, param_columns};
+use super::{Model, StudyFile};
+use crate::error::{Error, Result};
+
+/// A quantity of a design that an objective or a constraint names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// V(ϑmax) on the study's workspace grid (the expensive one).
+    Volume,
+    /// Fraction of required point × direction pairs that pass.
+    RequiredCoverage,
+    /// Worst condition number over the required points (vertical direction).
+    ConditionMaxRequired,
+    /// Smallest strut–strut distance over the required workspace.
+    MinStrutDistanceRequired,
+    /// `lmax − lmin` (model 1).
+    Stroke,
+    /// `lmax / lmin` (model 1).
+    StrokeRatio,
+    /// Radius of the base circle holding every base joint or guideway end.
+    Footprint,
+    /// A design parameter by name (`r1`, `lmax`, `h`, …).
+    Param(&'static str),
+}
+
+/// The metrics other than the design parameters, by name.
+const NAMED: [(&str, Metric); 7] = [
+    ("volume", Metric::Volume),
+    ("required_coverage", Metric::RequiredCoverage),
+    ("condition_max_required", Metric::ConditionMaxRequired),
+    ("min_strut_distance_required", Metric::MinStrutDistanceRequired),
+    ("stroke", Metric::Stroke),
+    ("stroke_ratio", Metric::StrokeRatio),
+    ("footprint", Metric::Footprint),
+];
+
+impl Metric {
+    /// The metric's name in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Param(p) => p,
+            m => NAMED.iter().find(|(_, x)| *x == m).map_or("?", |(n, _)| n),
+        }
+    }
+
+    /// Parses a metric of a design of `model`; the error lists the allowed names.
+    fn parse(s: &str, model: Model, field: &str) -> Result<Self> {
+        let s = s.trim();
+        if let Some((_, m)) = NAMED.iter().find(|(n, _)| *n == s) {
+            if matches!(m, Metric::Stroke | Metric::StrokeRatio) && model == Model::Guideway {
+                return Err(Error::invalid(
+                    field,
+                    s,
+                    "a metric of model 2 (stroke and stroke_ratio need variable struts)",
+                ));
+            }
+            return Ok(*m);
+        }
+        if let Some(p) = param_columns(model).iter().find(|p| **p == s) {
+            return Ok(Metric::Param(p));
+        }
+        Err(Error::invalid(field, s, allowed_metrics(model)))
+    }
+
+    /// Whether the metric needs the `required_workspace` block.
+    pub fn needs_required(self) -> bool {
+        matches!(
+            self,
+            Metric::RequiredCoverage
+                | Metric::ConditionMaxRequired
+                | Metric::MinStrutDistanceRequired
+        )
+    }
+}
+
+fn allowed_metrics(model: Model) -> String {
+    let mut v: Vec<&str> = NAMED
+        .iter()
+        .map(|(n, _)| *n)
+        .filter(|n| model == Model::Stewart || !n.starts_with("stroke"))
+        .collect();
+    v.extend(param_columns(model));
+    v.join(", ")
+}
+
+/// One value range of the `search` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum DomainSpec {
+    /// `[lower, upper]`.
+    Range([f64; 2]),
+    /// `{choices: [...]}`.
+    Choices {
+        /// The allowed values.
+        choices: Vec<f64>,
+    },
+}
+
+/// A searched parameter's values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Domain {
+    /// Every value in `[lower, upper]`.
+    Range(f64, f64),
+    /// One of these values.
+    Choices(Vec<f64>),
+}
+
+impl Domain {
+    /// The value at `u ∈ [0, 1]`: linear for a range; the `⌊u·k⌋`-th of `k` choices.
+    pub fn value(&self, u: f64) -> f64 {
+        match self {
+            Domain::Range(lo, hi) => lo + u.clamp(0.0, 1.0) * (hi - lo),
+            Domain::Choices(c) => c[((u * c.len() as f64) as usize).min(c.len() - 1)],
+        }
+    }
+
+    /// The smallest and largest value.
+    pub fn bounds(&self) -> (f64, f64) {
+        match self {
+            Domain::Range(lo, hi) => (*lo, *hi),
+            Domain::Choices(c) => c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                }),
+        }
+    }
+}
+
+/// A parameter the optimiser varies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Var {
+    /// Parameter name.
+    pub name: &'static str,
+    /// Its values.
+    pub domain: Domain,
+}
+
+/// `{minimize: metric}` or `{maximize: metric}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    /// Smaller is better.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub minimize: Option<String>,
+    /// Larger is better.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maximize: Option<String>,
+}
+
+/// An objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Objective {
+    /// What is optimised.
+    pub metric: Metric,
+    /// Larger is better.
+    pub maximize: bool,
+}
+
+impl Objective {
+    /// `minimize lmax`.
+    pub fn label(&self) -> String {
+        format!(
+            "{} {}",
+            if self.maximize { "maximize" } else { "minimize" },
+            self.metric.name()
+        )
+    }
+}
+
+/// A constraint `metric <= bound` or `metric >= bound`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// The constrained metric.
+    pub metric: Metric,
+    /// `true` for `>=`.
+    pub at_least: bool,
+    /// The bound.
+    pub bound: f64,
+    /// As written.
+    pub text: String,
+}
+
+impl Constraint {
+    /// How far `value` is from satisfying the constraint, relative to the
+    /// bound (`|bound|`, at least 1): 0 when it holds; ∞ for NaN.
+    pub fn violation(&self, value: f64) -> f64 {
+        if value.is_nan() {
+            return f64::INFINITY;
+        }
+        let gap = if self.at_least {
+            self.bound - value
+        } else {
+            value - self.bound
+        };
+        if gap <= 0.0 {
+            0.0
+        } else {
+            gap / self.bound.abs().max(1.0)
+        }
+    }
+
+    /// The column of its violation: `violation_stroke_ratio_le`.
+    pub fn column(&self) -> String {
+        format!(
+            "violation_{}_{}",
+            self.metric.name(),
+            if self.at_least { "ge" } else { "le" }
+        )
+    }
+}
+
+/// Which optimiser.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// CMA-ES for one objective, NSGA-II for more.
+    #[default]
+    Auto,
+    /// CMA-ES (one objective).
+    Cmaes,
+    /// NSGA-II.
+    Nsga2,
+    /// The full-factorial grid of the budget (the baseline).
+    Grid,
+}
+
+impl Algorithm {
+    /// Name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Auto => "auto",
+            Algorithm::Cmaes => "cmaes",
+            Algorithm::Nsga2 => "nsga2",
+            Algorithm::Grid => "grid",
+        }
+    }
+}
+
+/// The `optimizer` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimizerSpec {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// Design evaluations (the budget).
+    pub evaluations: usize,
+    /// Candidates per generation.
+    pub population: usize,
+    /// Seed of the optimiser's random generator.
+    pub seed: u64,
+    /// CMA-ES initial step, as a fraction of each search range.
+    pub sigma0: f64,
+    /// Hypervolume reference point, one value per objective in its own
+    /// units (default: each objective's worst value over the search box,
+    /// where that is known).
+    pub reference: Option<Vec<f64>>,
+}
+
+impl Default for OptimizerSpec {
+    fn default() -> Self {
+        Self {
+            algorithm: Algorithm::Auto,
+            evaluations: 600,
+            population: 30,
+            seed: 1,
+            sigma0: 0.3,
+            reference: None,
+        }
+    }
+}
+
+/// A checked optimisation study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimizePlan {
+    /// The model of the base design.
+    pub model: Model,
+    /// Searched parameters, in file order.
+    pub vars: Vec<Var>,
+    /// Objectives, in file order.
+    pub objectives: Vec<Objective>,
+    /// Constraints, in file order.
+    pub constraints: Vec<Constraint>,
+    /// The algorithm (never `Auto`).
+    pub algorithm: Algorithm,
+    /// Budget of design evaluations.
+    pub evaluations: usize,
+    /// Candidates per generation.
+    pub population: usize,
+    /// Optimiser seed.
+    pub seed: u64,
+    /// CMA-ES initial step.
+    pub sigma0: f64,
+    /// Hypervolume reference point in minimised form (maximised objectives
+    /// negated); `None` for one objective.
+    pub reference: Option<Vec<f64>>,
+}
+
+/// 1-based line of the first line containing `needle`.
+fn find_text_line(src: &str, needle: &str) -> Option<usize> {
+    src.lines().position(|l| l.contains(needle)).map(|i| i + 1)
+}
+
+impl OptimizePlan {
+    /// Checks the optimisation sections of a study file (`src` is its text,
+    /// for the lines of errors).
+    pub(crate) fn from_file(file: &StudyFile, src: &str) -> Result<Self> {
+        let model = file.design.resolved().model.unwrap_or(Model::Stewart);
+        let line = |k: &str| find_key_line(src, k);
+        let missing = |k: &str, what: &str| Error::Invalid {
+            field: k.into(),
+            value: "(missing)".into(),
+            allowed: format!("{what} (required for kind: optimize)"),
+            line: None,
+        };
+        if file.sweep.is_some() {
+            return Err(Error::Invalid {
+                field: "sweep".into(),
+                value: "(section present)".into(),
+                allowed: "no sweep in an optimisation study: its `search` section says what varies"
+                    .into(),
+                line: line("sweep"),
+            });
+        }
+        let search = file
+            .search
+            .as_ref()
+            .ok_or_else(|| missing("search", "parameter: [lower, upper] entries"))?;
+        let vars = Self::vars(search, model, src)?;
+        let specs = file
+            .objectives
+            .as_ref()
+            .filter(|o| !o.is_empty())
+            .ok_or_else(|| missing("objectives", "a list of {minimize: metric} / {maximize: metric}"))?;
+        let mut objectives = Vec::new();
+        for (i, o) in specs.iter().enumerate() {
+            let (name, maximize, key) = match (&o.minimize, &o.maximize) {
+                (Some(n), None) => (n, false, "minimize"),
+                (None, Some(n)) => (n, true, "maximize"),
+                _ => {
+                    return Err(Error::Invalid {
+                        field: format!("objectives[{i}]"),
+                        value: "(both or neither)".into(),
+                        allowed: "exactly one of minimize: metric or maximize: metric".into(),
+                        line: line("objectives"),
+                    })
+                }
+            };
+            let field = format!("objectives[{i}].{key}");
+            let at = find_text_line(src, &format!("{key}: {name}")).or(line("objectives"));
+            let metric = Metric::parse(name, model, &field).map_err(|e| e.at_line(at))?;
+            if let Metric::Param(p) = metric {
+                if !vars.iter().any(|v| v.name == p) {
+                    return Err(Error::Invalid {
+                        field,
+                        value: p.into(),
+                        allowed: format!(
+                            "a searched parameter or another metric: {p} is fixed by the design; add it to `search`"
+                        ),
+                        line: at,
+                    });
+                }
+            }
+            if objectives.iter().any(|o: &Objective| o.metric == metric) {
+                return Err(Error::Invalid {
+                    field,
+                    value: name.clone(),
+                    allowed: "each metric in one objective".into(),
+                    line: at,
+                });
+            }
+            objectives.push(Objective { metric, maximize });
+        }
+        let mut constraints = Vec::new();
+        for (i, text) in file.constraints.iter().flatten().enumerate() {
+            let field = format!("constraints[{i}]");
+            let at = find_text_line(src, text.trim()).or(line("constraints"));
+            let c = Self::constraint(text, model, &field).map_err(|e| e.at_line(at))?;
+            constraints.push(c);
+        }
+        let uses_required = objectives
+            .iter()
+            .map(|o| o.metric)
+            .chain(constraints.iter().map(|c| c.metric))
+            .find(|m| m.needs_required());
+        if let (Some(m), None) = (uses_required, &file.required_workspace) {
+            return Err(Error::Invalid {
+                field: "required_workspace".into(),
+                value: "(missing)".into(),
+                allowed: format!("a required_workspace block, which {} needs", m.name()),
+                line: None,
+            });
+        }
+        let plan_ranges = |m: Metric| metric_range(m, &vars, file);
+        for (i, c) in constraints.iter().enumerate() {
+            let (lo, hi) = plan_ranges(c.metric);
+            let never = if c.at_least { c.bound > hi } else { c.bound < lo };
+            if never {
+                return Err(Error::Invalid {
+                    field: format!("constraints[{i}]"),
+                    value: c.text.clone(),
+                    allowed: format!(
+                        "a bound that can hold: {} lies in [{}, {}] over this search",
+                        c.metric.name(),
+                        fmt_bound(lo),
+                        fmt_bound(hi)
+                    ),
+                    line: find_text_line(src, c.text.trim()),
+                });
+            }
+        }
+        let spec = file.optimizer.clone().unwrap_or_default();
+        let at = |k: &str, e: Error| e.at_line(line(k));
+        let algorithm = match (spec.algorithm, objectives.len()) {
+            (Algorithm::Auto, 1) => Algorithm::Cmaes,
+            (Algorithm::Auto, _) => Algorithm::Nsga2,
+            (Algorithm::Cmaes, n) if n > 1 => {
+                return Err(at(
+                    "algorithm",
+                    Error::invalid(
+                        "optimizer.algorithm",
+                        "cmaes",
+                        format!("nsga2, grid or auto for {n} objectives (CMA-ES optimises one)"),
+                    ),
+                ))
+            }
+            (a, _) => a,
+        };
+        if !(4..=100_000).contains(&spec.population) {
+            return Err(at(
+                "population",
+                Error::invalid("optimizer.population", spec.population, "4 to 100000"),
+            ));
+        }
+        if !(spec.population..=10_000_000).contains(&spec.evaluations) {
+            return Err(at(
+                "evaluations",
+                Error::invalid(
+                    "optimizer.evaluations",
+                    spec.evaluations,
+                    format!("{} (the population) to 10000000", spec.population),
+                ),
+            ));
+        }
+        if !(spec.sigma0.is_finite() && spec.sigma0 > 0.0 && spec.sigma0 <= 1.0) {
+            return Err(at(
+                "sigma0",
+                Error::invalid("optimizer.sigma0", spec.sigma0, "(0, 1]"),
+            ));
+        }
+        let sign = |o: &Objective, v: f64| if o.maximize { -v } else { v };
+        let reference = if objectives.len() < 2 {
+            None
+        } else if let Some(r) = &spec.reference {
+            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
+                return Err(at(
+                    "reference",
+                    Error::invalid(
+                        "optimizer.reference",
+                        format!("{r:?}"),
+                        format!("{} finite numbers, one per objective", objectives.len()),
+                    ),
+                ));
+            }
+            Some(objectives.iter().zip(r).map(|(o, v)| sign(o, *v)).collect())
+        } else {
+            let mut r = Vec::new();
+            for o in &objectives {
+                let (lo, hi) = plan_ranges(o.metric);
+                let worst = if o.maximize { lo } else { hi };
+                if !worst.is_finite() {
+                    return Err(Error::Invalid {
+                        field: "optimizer.reference".into(),
+                        value: "(missing)".into(),
+                        allowed: format!(
+                            "a hypervolume reference point, one value per objective: {} has no worst value over the search",
+                            o.metric.name()
+                        ),
+                        line: line("optimizer"),
+                    });
+                }
+                r.push(sign(o, worst));
+            }
+            Some(r)
+        };
+        Ok(Self {
+            model,
+            vars,
+            objectives,
+            constraints,
+            algorithm,
+            evaluations: spec.evaluations,
+            population: spec.population,
+            seed: spec.seed,
+            sigma0: spec.sigma0,
+            reference,
+        })
+    }
+
+    fn vars(search: &serde_yaml::Mapping, model: Model, src: &str) -> Result<Vec<Var>> {
+        let mut vars: Vec<Var> = Vec::new();
+        for (k, v) in search {
+            let key = k.as_str().unwrap_or_default().to_string();
+            let field = format!("search.{key}");
+            let at = find_key_line(src, &key).or(find_key_line(src, "search"));
+            let bad = |value: String, allowed: String| Error::Invalid {
+                field: field.clone(),
+                value,
+                allowed,
+                line: at,
+            };
+            let Some(name) = param_columns(model).iter().find(|p| **p == key) else {
+                return Err(bad(
+                    key.clone(),
+                    format!("a parameter of this model: {}", param_columns(model).join(", ")),
+                ));
+            };
+            if vars.iter().any(|x| x.name == *name) {
+                return Err(bad(key.clone(), "each parameter once".into()));
+            }
+            let spec: DomainSpec = serde_yaml::from_value(v.clone()).map_err(|_| {
+                bad(
+                    serde_yaml::to_string(v).unwrap_or_default().trim().to_string(),
+                    "[lower, upper] or {choices: [v1, v2, ...]}".into(),
+                )
+            })?;
+            let domain = match spec {
+                DomainSpec::Range([lo, hi]) => {
+                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                        return Err(bad(
+                            format!("[{lo}, {hi}]"),
+                            "[lower, upper] with finite lower < upper".into(),
+                        ));
+                    }
+                    Domain::Range(lo, hi)
+                }
+                DomainSpec::Choices { choices } => {
+                    if choices.is_empty() || choices.iter().any(|c| !c.is_finite()) {
+                        return Err(bad(
+                            format!("{choices:?}"),
+                            "a non-empty list of finite numbers".into(),
+                        ));
+                    }
+                    Domain::Choices(choices)
+                }
+            };
+            vars.push(Var {
+                name,
+                domain,
+            });
+        }
+        if vars.is_empty() {
+            return Err(Error::Invalid {
+                field: "search".into(),
+                value: "(empty)".into(),
+                allowed: "at least one parameter: [lower, upper]".into(),
+                line: find_key_line(src, "search"),
+            });
+        }
+        Ok(vars)
+    }
+
+    fn constraint(text: &str, model: Model, field: &str) -> Result<Constraint> {
+        let t = text.trim();
+        let ops = [(">=", true), ("≥", true), ("<=", false), ("≤", false)];
+        let Some((pos, op, at_least)) = ops
+            .iter()
+            .find_map(|(op, ge)| t.find(op).map(|p| (p, *op, *ge)))
+        else {
+            return Err(Error::invalid(
+                field,
+                format!("{t:?}"),
+                "\"metric >= number\" or \"metric <= number\"",
+            ));
+        };
+        let metric = Metric::parse(&t[..pos], model, field)?;
+        let num = t[pos + op.len()..].trim();
+        let bound = num
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                Error::invalid(
+                    field,
+                    format!("{t:?}"),
+                    format!("a finite number after {op}, not {num:?}"),
+                )
+            })?;
+        Ok(Constraint {
+            metric,
+            at_least,
+            bound,
+            text: t.to_string(),
+        })
+    }
+
+    /// The design-parameter values of a candidate `u ∈ [0, 1]ⁿ`.
+    pub fn values(&self, u: &[f64]) -> Vec<(&'static str, f64)> {
+        self.vars
+            .iter()
+            .zip(u)
+            .map(|(v, &x)| (v.name, v.domain.value(x)))
+            .collect()
+    }
+
+    /// Whether any objective or constraint uses `m`.
+    pub fn uses(&self, m: Metric) -> bool {
+        self.objectives.iter().any(|o| o.metric == m)
+            || self.constraints.iter().any(|c| c.metric == m)
+    }
+}
+
+fn fmt_bound(v: f64) -> String {
+    if v.is_infinite() {
+        if v > 0.0 { "∞" } else { "−∞" }.into()
+    } else {
+        format!("{v}")
+    }
+}
+
+/// The values a metric can take over the search (used to refuse a
+/// constraint that can never hold and to default the hypervolume
+/// reference): a parameter's search range or fixed value, the known range
+/// of the others.
+fn metric_range(m: Metric, vars: &[Var], file: &StudyFile) -> (f64, f64) {
+    let base = file.design.resolved();
+    let param = |p: &str| -> (f64, f64) {
+        match vars.iter().find(|v| v.name == p) {
+            Some(v) => v.domain.bounds(),
+            None => {
+                let x = base.get(p).unwrap_or(f64::NAN);
+                (x, x)
+            }
+        }
+    };
+    let inf = f64::INFINITY;
+    match m {
+        Metric::Param(p) => param(p),
+        Metric::Volume | Metric::MinStrutDistanceRequired => (0.0, inf),
+        Metric::RequiredCoverage => (0.0, 1.0),
+        Metric::ConditionMaxRequired => (1.0, inf),
+        Metric::Stroke => {
+            let ((a, b), (c, d)) = (param("lmin"), param("lmax"));
+            ((c - b).max(0.0), d - a)
+        }
+        Metric::StrokeRatio => {
+            let ((a, b), (c, d)) = (param("lmin"), param("lmax"));
+            ((c / b).max(1.0), d / a)
+        }
+        Metric::Footprint => match base.model {
+            // Parametric model 1: the base joints lie on the circle r1.
+            Some(Model::Stewart) if base.base_joints.is_none() => param("r1"),
+            _ => (0.0, inf),
+        },
+    }
+}

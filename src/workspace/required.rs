@@ -1,0 +1,557 @@
+//! The required workspace: a task's tool-point positions (a box, cylinder,
+//! sphere or explicit points) that must be reachable with every tool
+//! direction of the paper's cone up to a tilt (§6, Fig. 9). Evaluating it
+//! checks only those point × direction pairs, with every constraint of the
+//! design (the same checks as the grid workspace), so one design costs
+//! milliseconds rather than the seconds of a whole grid.
+//!
+//! Sample points lie inside the shape with spacing at most `step`, its
+//! boundary included: for a box a lattice of `⌈size/step⌉` intervals per
+//! side; for a cylinder concentric rings of radius `j·R/⌈R/step⌉` with
+//! `⌈2πr/step⌉` points each, on `⌈height/step⌉ + 1` levels; for a sphere
+//! shells of the same radii, each with latitude rings of the same spacing.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::{Evaluator, WorkspaceSettings};
+use crate::constraints::Failure;
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+
+/// The shape of a required workspace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// An axis-aligned box of `size` about `center`.
+    Box,
+    /// A vertical cylinder of `radius` and `height` centred on `center`.
+    Cylinder,
+    /// A ball of `radius` about `center`.
+    Sphere,
+    /// Explicit tool points from a CSV file (`x,y,z`).
+    Points,
+}
+
+/// The `required_workspace` block of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequiredWorkspace {
+    /// The shape.
+    pub shape: Shape,
+    /// Centre of the shape (base frame, tool-point coordinates).
+    #[serde(default)]
+    pub center: Option<[f64; 3]>,
+    /// Cylinder and sphere radius.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// Cylinder height (along z, centred on `center`).
+    #[serde(default)]
+    pub height: Option<f64>,
+    /// Box side lengths.
+    #[serde(default)]
+    pub size: Option<[f64; 3]>,
+    /// Spacing of the sample points (not for `points`).
+    #[serde(default)]
+    pub step: Option<f64>,
+    /// The points file of shape `points` (CSV with columns x, y, z;
+    /// relative to the study file).
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Every tool direction up to this tilt must be reachable, degrees
+    /// (rings every `theta_step_deg` and `azimuths` per ring, as in the
+    /// study's `workspace` section).
+    pub theta_max_deg: f64,
+}
+
+/// Limits on a required workspace: the sample count a design evaluation may take.
+pub const MAX_REQUIRED_POINTS: usize = 1_000_000;
+
+impl RequiredWorkspace {
+    /// Checks every field against its allowed range and that the shape has
+    /// exactly the fields it uses (errors name `required_workspace.FIELD`).
+    pub fn validate(&self) -> Result<()> {
+        let f = |k: &str| format!("required_workspace.{k}");
+        let positive = |k: &str, v: Option<f64>| -> Result<f64> {
+            match v {
+                None => Err(Error::invalid(
+                    f(k),
+                    "(missing)",
+                    format!("a number > 0 (required for shape {})", self.shape_name()),
+                )),
+                Some(v) if !(v.is_finite() && v > 0.0) => {
+                    Err(Error::invalid(f(k), v, "a finite number > 0"))
+                }
+                Some(v) => Ok(v),
+            }
+        };
+        let unused = |k: &str, present: bool| -> Result<()> {
+            if present {
+                return Err(Error::invalid(
+                    f(k),
+                    "(present)",
+                    format!("not used by shape {}", self.shape_name()),
+                ));
+            }
+            Ok(())
+        };
+        if !(self.theta_max_deg.is_finite() && (0.0..90.0).contains(&self.theta_max_deg)) {
+            return Err(Error::invalid(
+                f("theta_max_deg"),
+                self.theta_max_deg,
+                "[0, 90)",
+            ));
+        }
+        if let Some(c) = self.center {
+            if let Some(v) = c.iter().find(|v| !v.is_finite()) {
+                return Err(Error::invalid(f("center"), v, "finite coordinates"));
+            }
+        }
+        match self.shape {
+            Shape::Points => {
+                if self.file.as_deref().is_none_or(|p| p.trim().is_empty()) {
+                    return Err(Error::invalid(
+                        f("file"),
+                        "(missing)",
+                        "a CSV file of x,y,z tool points (required for shape points)",
+                    ));
+                }
+                unused("radius", self.radius.is_some())?;
+                unused("height", self.height.is_some())?;
+                unused("size", self.size.is_some())?;
+                unused("step", self.step.is_some())?;
+                unused("center", self.center.is_some())?;
+                return Ok(());
+            }
+            _ => unused("file", self.file.is_some())?,
+        }
+        if self.center.is_none() {
+            return Err(Error::invalid(
+                f("center"),
+                "(missing)",
+                "[x, y, z] (required for this shape)",
+            ));
+        }
+        let step = positive("step", self.step)?;
+        let extent = match self.shape {
+            Shape::Box => {
+                unused("radius", self.radius.is_some())?;
+                unused("height", self.height.is_some())?;
+                let s = self.size.ok_or_else(|| {
+                    Error::invalid(
+                        f("size"),
+                        "(missing)",
+                        "[sx, sy, sz] (required for shape box)",
+                    )
+                })?;
+                if let Some(v) = s.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                    return Err(Error::invalid(f("size"), v, "finite side lengths ≥ 0"));
+                }
+                s.iter().fold(0.0f64, |a, b| a.max(*b))
+            }
+            Shape::Cylinder => {
+                unused("size", self.size.is_some())?;
+                let r = positive("radius", self.radius)?;
+                let h = match self.height {
+                    Some(h) if !(h.is_finite() && h >= 0.0) => {
+                        return Err(Error::invalid(f("height"), h, "a finite number ≥ 0"))
+                    }
+                    Some(h) => h,
+                    None => {
+                        return Err(Error::invalid(
+                            f("height"),
+                            "(missing)",
+                            "a number ≥ 0 (required for shape cylinder)",
+                        ))
+                    }
+                };
+                r.max(h)
+            }
+            Shape::Sphere => {
+                unused("size", self.size.is_some())?;
+                unused("height", self.height.is_some())?;
+                positive("radius", self.radius)?
+            }
+            Shape::Points => unreachable!("handled above"),
+        };
+        // A rough bound on the sample count, before generating any point.
+        let per_side = extent / step + 2.0;
+        if per_side.powi(3) > MAX_REQUIRED_POINTS as f64 * 4.0 {
+            return Err(Error::invalid(
+                f("step"),
+                step,
+                format!(
+                    "at least {:.3} for this shape (at most {MAX_REQUIRED_POINTS} sample points)",
+                    extent / ((MAX_REQUIRED_POINTS as f64 * 4.0).cbrt() - 2.0)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn shape_name(&self) -> &'static str {
+        match self.shape {
+            Shape::Box => "box",
+            Shape::Cylinder => "cylinder",
+            Shape::Sphere => "sphere",
+            Shape::Points => "points",
+        }
+    }
+
+    /// The sample points of a box, cylinder or sphere (validated first);
+    /// shape `points` takes its points from [`points_from_csv`].
+    pub fn sample_points(&self) -> Result<Vec<Vector3<f64>>> {
+        self.validate()?;
+        let c = Vector3::from(self.center.unwrap_or_default());
+        let step = self.step.unwrap_or(1.0);
+        // `n` equal intervals of at most `step` over `len`, ends included.
+        let ticks = |len: f64| -> Vec<f64> {
+            let n = (len / step - 1e-9).ceil().max(0.0) as usize;
+            if n == 0 {
+                return vec![0.0];
+            }
+            (0..=n).map(|i| -0.5 * len + len * i as f64 / n as f64).collect()
+        };
+        // Rings of a disc of radius r: the centre, then rings j·r/n.
+        let disc = |r: f64| -> Vec<(f64, f64)> {
+            let n = (r / step - 1e-9).ceil().max(1.0) as usize;
+            let mut out = vec![(0.0, 0.0)];
+            for j in 1..=n {
+                let rj = r * j as f64 / n as f64;
+                let m = (std::f64::consts::TAU * rj / step - 1e-9).ceil().max(3.0) as usize;
+                for a in 0..m {
+                    let phi = std::f64::consts::TAU * a as f64 / m as f64;
+                    out.push((rj * phi.cos(), rj * phi.sin()));
+                }
+            }
+            out
+        };
+        let mut pts = Vec::new();
+        match self.shape {
+            Shape::Box => {
+                let s = self.size.unwrap_or_default();
+                for x in ticks(s[0]) {
+                    for y in ticks(s[1]) {
+                        for z in ticks(s[2]) {
+                            pts.push(c + Vector3::new(x, y, z));
+                        }
+                    }
+                }
+            }
+            Shape::Cylinder => {
+                let (r, h) = (self.radius.unwrap_or(0.0), self.height.unwrap_or(0.0));
+                let ring = disc(r);
+                for z in ticks(h) {
+                    for &(x, y) in &ring {
+                        pts.push(c + Vector3::new(x, y, z));
+                    }
+                }
+            }
+            Shape::Sphere => {
+                let r = self.radius.unwrap_or(0.0);
+                let n = (r / step - 1e-9).ceil().max(1.0) as usize;
+                pts.push(c);
+                for j in 1..=n {
+                    let rj = r * j as f64 / n as f64;
+                    let lat = (std::f64::consts::PI * rj / step - 1e-9).ceil().max(2.0) as usize;
+                    for k in 0..=lat {
+                        let pol = std::f64::consts::PI * k as f64 / lat as f64;
+                        let (z, rho) = (rj * pol.cos(), rj * pol.sin());
+                        let m = if k == 0 || k == lat {
+                            1
+                        } else {
+                            (std::f64::consts::TAU * rho / step - 1e-9).ceil().max(3.0) as usize
+                        };
+                        for a in 0..m {
+                            let phi = std::f64::consts::TAU * a as f64 / m as f64;
+                            pts.push(c + Vector3::new(rho * phi.cos(), rho * phi.sin(), z));
+                        }
+                    }
+                }
+            }
+            Shape::Points => {
+                return Err(Error::Internal(
+                    "the points of shape points come from its file".into(),
+                ))
+            }
+        }
+        Ok(pts)
+    }
+}
+
+/// Parses a points file: one `x,y,z` row per line, an optional header
+/// `x,y,z`, `#` comments and blank lines ignored. Errors name `what` (the
+/// file) and the line.
+pub fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>>> {
+    let mut pts = Vec::new();
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if pts.is_empty() && cells == ["x", "y", "z"] {
+            continue;
+        }
+        let bad = |why: String| Error::Invalid {
+            field: format!("{what}: row {:?}", line),
+            value: why,
+            allowed: "three finite numbers x,y,z per row".into(),
+            line: Some(n + 1),
+        };
+        if cells.len() != 3 {
+            return Err(bad(format!("{} values", cells.len())));
+        }
+        let mut p = [0.0; 3];
+        for (c, cell) in cells.iter().enumerate() {
+            p[c] = cell
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("{cell:?} is not a finite number")))?;
+        }
+        pts.push(Vector3::from(p));
+        if pts.len() > MAX_REQUIRED_POINTS {
+            return Err(bad(format!("more than {MAX_REQUIRED_POINTS} points")));
+        }
+    }
+    if pts.is_empty() {
+        return Err(Error::invalid(what, "(no points)", "at least one x,y,z row"));
+    }
+    Ok(pts)
+}
+
+/// What a design achieves on a required workspace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RequiredSummary {
+    /// Sample points.
+    pub points: usize,
+    /// Tool directions per point (the vertical and every ring up to the tilt).
+    pub directions: usize,
+    /// Fraction of point × direction pairs where every constraint holds.
+    pub coverage: f64,
+    /// Failed pairs by first failed constraint (index = failure code).
+    pub failures: [u64; 7],
+    /// Worst Jacobian condition number over the points at the vertical
+    /// direction (∞ where the inverse kinematics has no solution).
+    pub condition_max: f64,
+    /// Smallest distance between two struts over the passing pairs (∞ when
+    /// none passes); computed only when asked for.
+    pub min_strut_distance: Option<f64>,
+}
+
+impl RequiredSummary {
+    /// The constraint that fails most often (`none` when every pair passes;
+    /// ties go to the lower code, the earlier check).
+    pub fn most_failed(&self) -> Failure {
+        let mut best = (0u64, Failure::None);
+        for f in &Failure::ALL[1..] {
+            let n = self.failures[*f as usize];
+            if n > best.0 {
+                best = (n, *f);
+            }
+        }
+        best.1
+    }
+}
+
+/// Settings of the evaluator for a required workspace: the study's
+/// workspace settings with the required tilt as ϑmax.
+pub fn required_settings(ws: &WorkspaceSettings, req: &RequiredWorkspace) -> WorkspaceSettings {
+    WorkspaceSettings {
+        theta_max_deg: req.theta_max_deg,
+        ..ws.clone()
+    }
+}
+
+/// Evaluates a design on a required workspace: every point × direction
+/// pair with every constraint; the condition number at the vertical
+/// direction of every point; and, when `distance` is set, the smallest
+/// strut–strut distance over the passing pairs.
+pub fn evaluate_required(
+    design: &Design,
+    settings: &WorkspaceSettings,
+    points: &[Vector3<f64>],
+    distance: bool,
+) -> Result<RequiredSummary> {
+    let ev = Evaluator::new(design, settings)?;
+    let directions = ev.cone().len();
+    let mut failures = [0u64; 7];
+    let mut pass = 0u64;
+    let mut condition_max = 1.0f64;
+    let mut min_dist = f64::INFINITY;
+    for t in points {
+        let c = ev.condition_at(t);
+        let c = if c.is_nan() { f64::INFINITY } else { c };
+        condition_max = condition_max.max(c);
+        if settings.max_condition.is_some_and(|m| c > m) {
+            failures[Failure::Singularity as usize] += directions as u64;
+            continue;
+        }
+        ev.each_direction(t, distance, |f, struts| {
+            if f == Failure::None {
+                pass += 1;
+                if distance {
+                    if let Some(d) = struts.map(|s| min_pair_distance(&s)) {
+                        min_dist = min_dist.min(d);
+                    }
+                }
+            } else {
+                failures[f as usize] += 1;
+            }
+        });
+    }
+    let total = points.len() as u64 * directions as u64;
+    Ok(RequiredSummary {
+        points: points.len(),
+        directions,
+        coverage: if total == 0 {
+            0.0
+        } else {
+            pass as f64 / total as f64
+        },
+        failures,
+        condition_max,
+        min_strut_distance: distance.then_some(min_dist),
+    })
+}
+
+/// Strut segments `(base end, platform end)` of one pose.
+pub(crate) type Struts = [(Vector3<f64>, Vector3<f64>); 6];
+
+/// The smallest distance between two of the six struts.
+fn min_pair_distance(s: &Struts) -> f64 {
+    let mut m = f64::INFINITY;
+    for i in 0..6 {
+        for j in i + 1..6 {
+            let d2 = crate::constraints::distance::segment_distance_sq(
+                &s[i].0, &s[i].1, &s[j].0, &s[j].1,
+            );
+            m = m.min(d2);
+        }
+    }
+    m.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cyl() -> RequiredWorkspace {
+        RequiredWorkspace {
+            shape: Shape::Cylinder,
+            center: Some([0.0, 0.0, 70.0]),
+            radius: Some(10.0),
+            height: Some(10.0),
+            size: None,
+            step: Some(2.0),
+            file: None,
+            theta_max_deg: 15.0,
+        }
+    }
+
+    #[test]
+    fn samples_fill_the_shape_with_its_boundary_and_spacing() {
+        let pts = cyl().sample_points().unwrap();
+        // Every point inside, the rim and both end faces reached.
+        for p in &pts {
+            assert!((p.x * p.x + p.y * p.y).sqrt() <= 10.0 + 1e-9);
+            assert!((p.z - 70.0).abs() <= 5.0 + 1e-9);
+        }
+        let rim = pts
+            .iter()
+            .filter(|p| ((p.x * p.x + p.y * p.y).sqrt() - 10.0).abs() < 1e-9)
+            .count();
+        assert!(rim >= 6 * 32, "{rim}");
+        assert!(pts.iter().any(|p| (p.z - 65.0).abs() < 1e-9));
+        assert!(pts.iter().any(|p| (p.z - 75.0).abs() < 1e-9));
+        // Every point of the solid has a sample within the spacing.
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for _ in 0..200 {
+            let (r, a, z) = (10.0 * rng.uniform().sqrt(), rng.range(0.0, 6.3), rng.sym(5.0));
+            let q = Vector3::new(r * a.cos(), r * a.sin(), 70.0 + z);
+            let d = pts.iter().map(|p| (p - q).norm()).fold(f64::INFINITY, f64::min);
+            assert!(d <= 2.0, "{q:?} is {d} from every sample");
+        }
+    }
+
+    #[test]
+    fn box_and_sphere_samples() {
+        let b = RequiredWorkspace {
+            shape: Shape::Box,
+            size: Some([4.0, 0.0, 3.0]),
+            radius: None,
+            height: None,
+            ..cyl()
+        };
+        let pts = b.sample_points().unwrap();
+        // 3 × 1 × 3 lattice (3 = two intervals of 1.5 ≤ 2 along z).
+        assert_eq!(pts.len(), 9);
+        assert!(pts.iter().any(|p| p.x == -2.0 && p.z == 68.5));
+        let s = RequiredWorkspace {
+            shape: Shape::Sphere,
+            height: None,
+            ..cyl()
+        };
+        let pts = s.sample_points().unwrap();
+        assert!(pts.iter().all(|p| (p - Vector3::new(0., 0., 70.)).norm() <= 10.0 + 1e-9));
+        assert!(pts.iter().any(|p| (p.z - 80.0).abs() < 1e-9));
+    }
+
+    #[test]
+    fn bad_blocks_name_the_field() {
+        let mut r = cyl();
+        r.radius = Some(-1.0);
+        assert!(r.validate().unwrap_err().to_string().contains("required_workspace.radius"));
+        let mut r = cyl();
+        r.size = Some([1.0, 1.0, 1.0]);
+        let e = r.validate().unwrap_err().to_string();
+        assert!(e.contains("required_workspace.size") && e.contains("cylinder"), "{e}");
+        let mut r = cyl();
+        r.step = Some(1e-4);
+        assert!(r.validate().unwrap_err().to_string().contains("required_workspace.step"));
+    }
+
+    #[test]
+    fn points_file_rows_and_errors() {
+        let p = points_from_csv("x,y,z\n0,0,70\n# c\n\n1, 2, 71\n", "f.csv").unwrap();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[1], Vector3::new(1.0, 2.0, 71.0));
+        let e = points_from_csv("x,y,z\n0,0\n", "f.csv").unwrap_err().to_string();
+        assert!(e.starts_with("line 2") && e.contains("f.csv"), "{e}");
+        let e = points_from_csv("0,0,nan\n", "f.csv").unwrap_err().to_string();
+        assert!(e.contains("nan"), "{e}");
+    }
+
+    #[test]
+    fn coverage_agrees_with_the_grid_workspace() {
+        // A required workspace of grid nodes: a node of level ≥ the ring of
+        // the tilt passes every direction, one of a lower level fails some.
+        let design = crate::study::DesignSpec::preset("table1")
+            .unwrap()
+            .build(None)
+            .unwrap();
+        let ws = WorkspaceSettings {
+            theta_max_deg: 15.0,
+            grid_step: 4.0,
+            ..Default::default()
+        };
+        let ev = Evaluator::new(&design, &ws).unwrap();
+        let g = ev.grid();
+        let mut checked = 0;
+        for ix in (g.ix.0..=g.ix.1).step_by(2) {
+            for iz in g.iz.0..=g.iz.1 {
+                let t = Vector3::new(ix as f64 * 4.0, 0.0, iz as f64 * 4.0);
+                let (level, _) = ev.point(&t);
+                let s = evaluate_required(&design, &ws, &[t], false).unwrap();
+                let full = level as usize + 1 == ev.cone().rings.len();
+                assert_eq!(s.coverage == 1.0, full, "{t:?} level {level}");
+                if level < 0 {
+                    assert!(s.coverage < 1.0);
+                }
+                checked += full as usize;
+            }
+        }
+        assert!(checked > 5, "{checked} full points");
+    }
+}

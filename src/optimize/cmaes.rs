@@ -73,7 +73,8 @@ impl CmaEs {
         let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
         let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
         let c_1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
-        let c_mu = (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
+        let c_mu =
+            (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
         let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
         Self {
             n,
@@ -143,7 +144,8 @@ impl Optimizer for CmaEs {
         // C^{-1/2} y_w = B D⁻¹ Bᵀ y_w.
         let inv_sqrt = &self.b * (self.b.transpose() * &y_w).component_div(&self.d);
         let cs = self.c_sigma;
-        self.p_sigma = (1.0 - cs) * &self.p_sigma + (cs * (2.0 - cs) * self.mu_eff).sqrt() * inv_sqrt;
+        self.p_sigma =
+            (1.0 - cs) * &self.p_sigma + (cs * (2.0 - cs) * self.mu_eff).sqrt() * inv_sqrt;
         self.generation += 1;
         let ps_norm = self.p_sigma.norm();
         let h_sigma = ps_norm / (1.0 - (1.0 - cs).powi(2 * self.generation as i32)).sqrt()
@@ -182,7 +184,10 @@ mod tests {
             let xs = o.ask(usize::MAX);
             let fit: Vec<Fitness> = xs.iter().map(|x| f(x)).collect();
             for (x, ft) in xs.iter().zip(&fit) {
-                if best.as_ref().is_none_or(|b| feasibility_order(ft, &b.1).is_lt()) {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| feasibility_order(ft, &b.1).is_lt())
+                {
                     best = Some((x.clone(), ft.clone()));
                 }
             }
@@ -201,7 +206,12 @@ mod tests {
     #[test]
     fn finds_the_minimum_of_a_shifted_sphere() {
         let target = [0.2, 0.7, 0.55, 0.31];
-        let f = |x: &[f64]| fit(x.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum(), 0.0);
+        let f = |x: &[f64]| {
+            fit(
+                x.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum(),
+                0.0,
+            )
+        };
         let (x, b) = run(f, 4, 120, 7);
         assert!(b.objectives[0] < 1e-12, "{b:?} at {x:?}");
     }
@@ -226,7 +236,10 @@ mod tests {
         // on the lower bound of x0.
         let f = |x: &[f64]| fit(x[0] + x[1], (1.0 - x[0] - 2.0 * x[1]).max(0.0));
         let (x, b) = run(f, 2, 150, 3);
-        assert!(b.feasible() && (b.objectives[0] - 0.5).abs() < 1e-6, "{b:?} at {x:?}");
+        assert!(
+            b.feasible() && (b.objectives[0] - 0.5).abs() < 1e-6,
+            "{b:?} at {x:?}"
+        );
     }
 
     #[test]
@@ -237,7 +250,10 @@ mod tests {
             let (xa, xb) = (a.ask(10), b.ask(10));
             assert_eq!(xa, xb);
             assert!(xa.iter().flatten().all(|v| (0.0..=1.0).contains(v)));
-            let fit: Vec<Fitness> = xa.iter().map(|x| fit(x[0] - x[1] * g as f64, 0.0)).collect();
+            let fit: Vec<Fitness> = xa
+                .iter()
+                .map(|x| fit(x[0] - x[1] * g as f64, 0.0))
+                .collect();
             a.tell(&fit);
             b.tell(&fit);
         }

@@ -77,7 +77,11 @@ impl Nsga2 {
             let bu = beta_q(1.0 + 2.0 * (1.0 - y2) / (y2 - y1));
             let lo = (0.5 * ((y1 + y2) - bl * (y2 - y1))).clamp(0.0, 1.0);
             let hi = (0.5 * ((y1 + y2) + bu * (y2 - y1))).clamp(0.0, 1.0);
-            let (a, b) = if self.rng.uniform() <= 0.5 { (hi, lo) } else { (lo, hi) };
+            let (a, b) = if self.rng.uniform() <= 0.5 {
+                (hi, lo)
+            } else {
+                (lo, hi)
+            };
             c1[i] = a;
             c2[i] = b;
         }

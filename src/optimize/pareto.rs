@@ -86,7 +86,7 @@ pub fn crowding_distance(pop: &[Fitness], front: &[usize]) -> Vec<f64> {
         dist[order[0]] = f64::INFINITY;
         dist[order[m - 1]] = f64::INFINITY;
         let span = hi - lo;
-        if !(span > 0.0) || !span.is_finite() {
+        if !(span.is_finite() && span > 0.0) {
             continue;
         }
         for w in 1..m.saturating_sub(1) {
@@ -189,7 +189,10 @@ mod tests {
         assert_eq!(fr, vec![vec![0, 1, 4], vec![2], vec![5], vec![3]]);
         assert_eq!(pareto_set(&pop), vec![0, 1, 4]);
         let cd = crowding_distance(&pop, &fr[0]);
-        assert!(cd[0].is_infinite() && cd[2].is_infinite() && cd[1] == 2.0, "{cd:?}");
+        assert!(
+            cd[0].is_infinite() && cd[2].is_infinite() && cd[1] == 2.0,
+            "{cd:?}"
+        );
     }
 
     #[test]
@@ -200,12 +203,20 @@ mod tests {
         let s = vec![vec![1.0, 3.0], vec![3.0, 1.0]];
         assert_eq!(hypervolume(&s, &r), 3.0 + 3.0 - 1.0);
         // A dominated point and one outside the reference add nothing.
-        let s2 = vec![vec![1.0, 3.0], vec![3.0, 1.0], vec![3.5, 3.5], vec![0.0, 5.0]];
+        let s2 = vec![
+            vec![1.0, 3.0],
+            vec![3.0, 1.0],
+            vec![3.5, 3.5],
+            vec![0.0, 5.0],
+        ];
         assert_eq!(hypervolume(&s2, &r), 5.0);
         // 3-D: a unit cube corner and a brick.
         let c = hypervolume(&[vec![0.0, 0.0, 0.0]], &[1.0, 2.0, 3.0]);
         assert_eq!(c, 6.0);
-        let two = hypervolume(&[vec![0.0, 0.0, 1.0], vec![0.5, 0.5, 0.0]], &[1.0, 1.0, 2.0]);
+        let two = hypervolume(
+            &[vec![0.0, 0.0, 1.0], vec![0.5, 0.5, 0.0]],
+            &[1.0, 1.0, 2.0],
+        );
         assert!((two - (1.0 + 0.25 * 2.0 - 0.25)).abs() < 1e-12, "{two}");
     }
 }

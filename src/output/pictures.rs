@@ -471,6 +471,10 @@ pub(crate) fn track_run_plots(
     Ok(files)
 }
 
+/// The objective pairs of a two-objective optimisation: every feasible
+/// design, and the front sorted by the first objective.
+pub type ParetoPoints = (Vec<(f64, f64)>, Vec<(f64, f64)>);
+
 /// The plots of an optimisation, into `dir`: `convergence.{png,svg}` (the
 /// best feasible objective, or for several objectives the hypervolume of
 /// the feasible front, after each generation, against evaluations) and, for
@@ -484,7 +488,7 @@ pub fn optimisation_plots(
     objectives: &[(String, bool)],
     evaluations: &[f64],
     curve: &[f64],
-    scatter: Option<&(Vec<(f64, f64)>, Vec<(f64, f64)>)>,
+    scatter: Option<&ParetoPoints>,
 ) -> PolarsResult<Vec<PathBuf>> {
     let label = match objectives {
         [(name, max)] => format!(
@@ -495,7 +499,16 @@ pub fn optimisation_plots(
     };
     let series = vec![(label.clone(), curve.to_vec())];
     let mut out = write_png_and_svg(dir, "convergence", |p, f| {
-        write_line_plot(p, title, "evaluations", evaluations, &series, &label, DEFAULT_SIZE, f)
+        write_line_plot(
+            p,
+            title,
+            "evaluations",
+            evaluations,
+            &series,
+            &label,
+            DEFAULT_SIZE,
+            f,
+        )
     })?;
     if let (Some((all, front)), [(a, amax), (b, bmax)]) = (scatter, objectives) {
         // Isolated markers: a NaN between points leaves them unjoined.

@@ -121,7 +121,12 @@ impl Progress for BarProgress {
 
     fn work_total(&self, total: u64, done: u64) {
         self.by_work.store(true, Ordering::Relaxed);
-        let work = self.counts.labels.lock().map(|l| l.1.clone()).unwrap_or_default();
+        let work = self
+            .counts
+            .labels
+            .lock()
+            .map(|l| l.1.clone())
+            .unwrap_or_default();
         let template = format!("{{bar:40}} {{pos}}/{{len}} {work} {{msg}} ETA {{eta}} {{prefix}}");
         if let Ok(st) = indicatif::ProgressStyle::with_template(&template) {
             self.bar.set_style(st);
@@ -178,7 +183,13 @@ impl LogProgress {
         let status = self
             .status
             .lock()
-            .map(|s| if s.is_empty() { String::new() } else { format!(", {s}") })
+            .map(|s| {
+                if s.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {s}")
+                }
+            })
             .unwrap_or_default();
         eprintln!(
             "progress: {done}/{total} {unit}, {}, {secs:.0} s elapsed, ETA {eta}{status}",

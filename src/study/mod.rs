@@ -366,10 +366,18 @@ fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
     }
     use StudyKind::{FkStatic, Optimize, Track, Workspace};
     let sections: [(bool, &str, &[StudyKind]); 8] = [
-        (file.workspace.is_some(), "workspace", &[Workspace, Optimize]),
+        (
+            file.workspace.is_some(),
+            "workspace",
+            &[Workspace, Optimize],
+        ),
         (file.fk_static.is_some(), "fk_static", &[FkStatic]),
         (file.track.is_some(), "track", &[Track]),
-        (file.required_workspace.is_some(), "required_workspace", &[Workspace, Optimize]),
+        (
+            file.required_workspace.is_some(),
+            "required_workspace",
+            &[Workspace, Optimize],
+        ),
         (file.search.is_some(), "search", &[Optimize]),
         (file.objectives.is_some(), "objectives", &[Optimize]),
         (file.constraints.is_some(), "constraints", &[Optimize]),

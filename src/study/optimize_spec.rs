@@ -41,7 +41,10 @@ const NAMED: [(&str, Metric); 7] = [
     ("volume", Metric::Volume),
     ("required_coverage", Metric::RequiredCoverage),
     ("condition_max_required", Metric::ConditionMaxRequired),
-    ("min_strut_distance_required", Metric::MinStrutDistanceRequired),
+    (
+        "min_strut_distance_required",
+        Metric::MinStrutDistanceRequired,
+    ),
     ("stroke", Metric::Stroke),
     ("stroke_ratio", Metric::StrokeRatio),
     ("footprint", Metric::Footprint),
@@ -175,7 +178,11 @@ impl Objective {
     pub fn label(&self) -> String {
         format!(
             "{} {}",
-            if self.maximize { "maximize" } else { "minimize" },
+            if self.maximize {
+                "maximize"
+            } else {
+                "minimize"
+            },
             self.metric.name()
         )
     }
@@ -344,7 +351,12 @@ impl OptimizePlan {
             .objectives
             .as_ref()
             .filter(|o| !o.is_empty())
-            .ok_or_else(|| missing("objectives", "a list of {minimize: metric} / {maximize: metric}"))?;
+            .ok_or_else(|| {
+                missing(
+                    "objectives",
+                    "a list of {minimize: metric} / {maximize: metric}",
+                )
+            })?;
         let mut objectives = Vec::new();
         for (i, o) in specs.iter().enumerate() {
             let (name, maximize, key) = match (&o.minimize, &o.maximize) {
@@ -407,7 +419,11 @@ impl OptimizePlan {
         let plan_ranges = |m: Metric| metric_range(m, &vars, file);
         for (i, c) in constraints.iter().enumerate() {
             let (lo, hi) = plan_ranges(c.metric);
-            let never = if c.at_least { c.bound > hi } else { c.bound < lo };
+            let never = if c.at_least {
+                c.bound > hi
+            } else {
+                c.bound < lo
+            };
             if never {
                 return Err(Error::Invalid {
                     field: format!("constraints[{i}]"),
@@ -525,7 +541,10 @@ impl OptimizePlan {
             let Some(name) = param_columns(model).iter().find(|p| **p == key) else {
                 return Err(bad(
                     key.clone(),
-                    format!("a parameter of this model: {}", param_columns(model).join(", ")),
+                    format!(
+                        "a parameter of this model: {}",
+                        param_columns(model).join(", ")
+                    ),
                 ));
             };
             if vars.iter().any(|x| x.name == *name) {
@@ -533,7 +552,10 @@ impl OptimizePlan {
             }
             let spec: DomainSpec = serde_yaml::from_value(v.clone()).map_err(|_| {
                 bad(
-                    serde_yaml::to_string(v).unwrap_or_default().trim().to_string(),
+                    serde_yaml::to_string(v)
+                        .unwrap_or_default()
+                        .trim()
+                        .to_string(),
                     "[lower, upper] or {choices: [v1, v2, ...]}".into(),
                 )
             })?;
@@ -557,10 +579,7 @@ impl OptimizePlan {
                     Domain::Choices(choices)
                 }
             };
-            vars.push(Var {
-                name,
-                domain,
-            });
+            vars.push(Var { name, domain });
         }
         if vars.is_empty() {
             return Err(Error::Invalid {

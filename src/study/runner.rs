@@ -211,8 +211,9 @@ pub trait Kind: Sync {
     /// Rebuilds the kind's state from a unit finished by an earlier run,
     /// before any unit is evaluated; called in unit order for every
     /// journaled unit. Kinds whose units depend on the units before (an
-    /// optimiser's generations) replay them here; others need nothing.
-    fn replay(&self, _unit: usize, _rows: &[Self::Row]) -> Result<()> {
+    /// optimiser's generations) replay them here; others need nothing. An
+    /// error says why the journaled unit cannot be trusted.
+    fn replay(&self, _unit: usize, _rows: &[Self::Row]) -> std::result::Result<(), String> {
         Ok(())
     }
     /// Evaluates one unit into its rows, in table order. An error stops the
@@ -407,8 +408,13 @@ pub fn run_kind<K: Kind>(
             units.len()
         ));
     }
-    for (u, rows) in &finished {
-        kind.replay(*u, rows)?;
+    for (n, (u, rows)) in finished.iter().enumerate() {
+        // Kinds that replay run their units in order: unit n is on line n + 2.
+        kind.replay(*u, rows).map_err(|reason| Error::Journal {
+            path: dir.join(JOURNAL_FILE),
+            line: n + 2,
+            reason,
+        })?;
     }
     progress.start(
         unit_label,

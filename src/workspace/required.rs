@@ -210,7 +210,9 @@ impl RequiredWorkspace {
             if n == 0 {
                 return vec![0.0];
             }
-            (0..=n).map(|i| -0.5 * len + len * i as f64 / n as f64).collect()
+            (0..=n)
+                .map(|i| -0.5 * len + len * i as f64 / n as f64)
+                .collect()
         };
         // Rings of a disc of radius r: the centre, then rings j·r/n.
         let disc = |r: f64| -> Vec<(f64, f64)> {
@@ -316,7 +318,11 @@ pub fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>>> {
         }
     }
     if pts.is_empty() {
-        return Err(Error::invalid(what, "(no points)", "at least one x,y,z row"));
+        return Err(Error::invalid(
+            what,
+            "(no points)",
+            "at least one x,y,z row",
+        ));
     }
     Ok(pts)
 }
@@ -468,9 +474,16 @@ mod tests {
         // Every point of the solid has a sample within the spacing.
         let mut rng = crate::rng::SplitMix64::new(3);
         for _ in 0..200 {
-            let (r, a, z) = (10.0 * rng.uniform().sqrt(), rng.range(0.0, 6.3), rng.sym(5.0));
+            let (r, a, z) = (
+                10.0 * rng.uniform().sqrt(),
+                rng.range(0.0, 6.3),
+                rng.sym(5.0),
+            );
             let q = Vector3::new(r * a.cos(), r * a.sin(), 70.0 + z);
-            let d = pts.iter().map(|p| (p - q).norm()).fold(f64::INFINITY, f64::min);
+            let d = pts
+                .iter()
+                .map(|p| (p - q).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(d <= 2.0, "{q:?} is {d} from every sample");
         }
     }
@@ -494,7 +507,9 @@ mod tests {
             ..cyl()
         };
         let pts = s.sample_points().unwrap();
-        assert!(pts.iter().all(|p| (p - Vector3::new(0., 0., 70.)).norm() <= 10.0 + 1e-9));
+        assert!(pts
+            .iter()
+            .all(|p| (p - Vector3::new(0., 0., 70.)).norm() <= 10.0 + 1e-9));
         assert!(pts.iter().any(|p| (p.z - 80.0).abs() < 1e-9));
     }
 
@@ -502,14 +517,25 @@ mod tests {
     fn bad_blocks_name_the_field() {
         let mut r = cyl();
         r.radius = Some(-1.0);
-        assert!(r.validate().unwrap_err().to_string().contains("required_workspace.radius"));
+        assert!(r
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("required_workspace.radius"));
         let mut r = cyl();
         r.size = Some([1.0, 1.0, 1.0]);
         let e = r.validate().unwrap_err().to_string();
-        assert!(e.contains("required_workspace.size") && e.contains("cylinder"), "{e}");
+        assert!(
+            e.contains("required_workspace.size") && e.contains("cylinder"),
+            "{e}"
+        );
         let mut r = cyl();
         r.step = Some(1e-4);
-        assert!(r.validate().unwrap_err().to_string().contains("required_workspace.step"));
+        assert!(r
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("required_workspace.step"));
     }
 
     #[test]
@@ -517,9 +543,13 @@ mod tests {
         let p = points_from_csv("x,y,z\n0,0,70\n# c\n\n1, 2, 71\n", "f.csv").unwrap();
         assert_eq!(p.len(), 2);
         assert_eq!(p[1], Vector3::new(1.0, 2.0, 71.0));
-        let e = points_from_csv("x,y,z\n0,0\n", "f.csv").unwrap_err().to_string();
+        let e = points_from_csv("x,y,z\n0,0\n", "f.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("line 2") && e.contains("f.csv"), "{e}");
-        let e = points_from_csv("0,0,nan\n", "f.csv").unwrap_err().to_string();
+        let e = points_from_csv("0,0,nan\n", "f.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("nan"), "{e}");
     }
 

@@ -39,6 +39,52 @@ EXPECTED = [
     "status", "error", "eval_seconds",
 ]
 
+OPTIMIZE = """schema: 1
+name: pyopt
+kind: optimize
+design: {preset: table1}
+search:
+  r2: [10, 40]
+  lmax: [70, 130]
+objectives:
+  - minimize: lmax
+constraints:
+  - required_coverage >= 1
+required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 6, step: 5, theta_max_deg: 10}
+optimizer: {evaluations: 24, population: 8, seed: 2}
+output: {pictures: false}
+"""
+
+
+def check_optimize(stewart: str, tmp: pathlib.Path) -> None:
+    """The evaluations and pareto tables of an optimisation, in all three readers."""
+    study = tmp / "opt.yaml"
+    study.write_text(OPTIMIZE)
+    out = tmp / "opt"
+    subprocess.run([stewart, "run", str(study), "--out", str(out), "--progress", "none"],
+                   check=True, stdout=subprocess.DEVNULL)
+    ev = out / "evaluations.parquet"
+    df = pd.read_parquet(ev)
+    assert len(df) == 24 and list(df["eval_id"]) == list(range(24)), df
+    for c in ["generation", "r2", "lmax", "required_coverage", "condition_max_required",
+              "required_first_failure", "violation_required_coverage_ge", "violation",
+              "feasible", "status"]:
+        assert c in df.columns, c
+    pdf = pl.read_parquet(ev)
+    assert pdf.columns == list(df.columns)
+    assert pdf["feasible"].dtype == pl.Boolean
+    best = duckdb.connect().execute(
+        f"SELECT min(lmax) FROM read_parquet('{ev}') WHERE feasible"
+    ).fetchone()[0]
+    pareto = pl.read_parquet(out / "pareto.parquet")
+    assert pareto.height == 1 and pareto["lmax"][0] == best
+    csv = pd.read_csv(out / "evaluations.csv")
+    assert list(csv.columns) == list(df.columns) and len(csv) == 24
+    assert duckdb.connect().execute(
+        f"SELECT count(*) FROM read_csv_auto('{out / 'evaluations.csv'}')"
+    ).fetchone()[0] == 24
+    assert "lmax:" in (out / "best.yaml").read_text()
+
 
 def main() -> None:
     stewart = sys.argv[1]
@@ -77,6 +123,7 @@ def main() -> None:
 
         csv = pd.read_csv(out / "designs.csv")
         assert list(csv.columns) == EXPECTED and len(csv) == 4
+        check_optimize(stewart, tmp)
     print("python table check: ok (pandas, polars, DuckDB, pyarrow metadata)")
 
 

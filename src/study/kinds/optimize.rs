@@ -295,8 +295,15 @@ impl<'a> OptimizeKind<'a> {
                 )
             }
             (Some(r), false) => {
-                let pts: Vec<Vec<f64>> = front.iter().map(|&i| archive[i].objectives.clone()).collect();
-                format!("front of {}, hypervolume {}", front.len(), fmt6(hypervolume(&pts, r)))
+                let pts: Vec<Vec<f64>> = front
+                    .iter()
+                    .map(|&i| archive[i].objectives.clone())
+                    .collect();
+                format!(
+                    "front of {}, hypervolume {}",
+                    front.len(),
+                    fmt6(hypervolume(&pts, r))
+                )
             }
         }
     }
@@ -312,8 +319,20 @@ impl<'a> OptimizeKind<'a> {
                 .map(|k| front[k]);
         }
         let k = self.plan.objectives.len();
-        let lo: Vec<f64> = (0..k).map(|j| fits.iter().map(|f| f.objectives[j]).fold(f64::INFINITY, f64::min)).collect();
-        let hi: Vec<f64> = (0..k).map(|j| fits.iter().map(|f| f.objectives[j]).fold(f64::NEG_INFINITY, f64::max)).collect();
+        let lo: Vec<f64> = (0..k)
+            .map(|j| {
+                fits.iter()
+                    .map(|f| f.objectives[j])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let hi: Vec<f64> = (0..k)
+            .map(|j| {
+                fits.iter()
+                    .map(|f| f.objectives[j])
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect();
         let dist = |f: &Fitness| -> f64 {
             (0..k)
                 .map(|j| {
@@ -394,7 +413,10 @@ impl<'a> OptimizeKind<'a> {
         t.col(HEAD[0], rows.iter().map(|r| r.eval_id));
         t.col(HEAD[1], rows.iter().map(|r| r.generation));
         for (c, key) in param_columns(self.plan.model).iter().enumerate() {
-            t.col(*key, rows.iter().map(|r| r.params.get(c).copied().flatten()));
+            t.col(
+                *key,
+                rows.iter().map(|r| r.params.get(c).copied().flatten()),
+            );
         }
         for (c, m) in self.metrics.iter().enumerate() {
             t.col(m.name(), rows.iter().map(|r| r.metrics[c]));
@@ -474,17 +496,16 @@ impl Kind for OptimizeKind<'_> {
         self.generation_size(unit) as u64
     }
 
-    fn replay(&self, unit: usize, rows: &[EvalRow]) -> Result<()> {
+    fn replay(&self, unit: usize, rows: &[EvalRow]) -> std::result::Result<(), String> {
         let mut st = self
             .state
             .lock()
-            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
-        let bad = |why: String| Error::Internal(format!("resuming generation {unit}: {why}"));
+            .map_err(|_| "the optimiser lock is poisoned".to_string())?;
         if unit != st.next {
-            return Err(bad(format!(
-                "generation {} is missing from the journal",
+            return Err(format!(
+                "generation {unit} follows a missing generation {}",
                 st.next
-            )));
+            ));
         }
         let asked = st.optimizer.ask(self.generation_size(unit));
         let same = asked.len() == rows.len()
@@ -495,8 +516,8 @@ impl Kind for OptimizeKind<'_> {
                     && u.iter().zip(&r.u).all(|(a, b)| a.to_bits() == b.to_bits())
             });
         if !same {
-            return Err(bad(
-                "the journaled candidates are not the ones this optimiser draws from its seed (written by another version?); remove the output directory to start again".into(),
+            return Err(format!(
+                "the candidates of generation {unit} are not the ones this optimiser draws from its seed (written by another version?); remove the journal to start again"
             ));
         }
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
@@ -543,7 +564,10 @@ impl Kind for OptimizeKind<'_> {
     fn tables(&self, rows: &[EvalRow]) -> Vec<Table> {
         let all: Vec<&EvalRow> = rows.iter().collect();
         let front: Vec<&EvalRow> = self.front(rows).into_iter().map(|i| &rows[i]).collect();
-        vec![self.table("evaluations", &all), self.table("pareto", &front)]
+        vec![
+            self.table("evaluations", &all),
+            self.table("pareto", &front),
+        ]
     }
 
     fn extra_files(&self, rows: &[EvalRow], dir: &Path) -> Result<Vec<PathBuf>> {
@@ -590,13 +614,23 @@ impl Kind for OptimizeKind<'_> {
             .collect();
         let front = self.front(rows);
         let scatter = (objectives.len() == 2).then(|| {
-            let pick = |r: &EvalRow| (self.value(r, self.plan.objectives[0].metric), self.value(r, self.plan.objectives[1].metric));
+            let pick = |r: &EvalRow| {
+                (
+                    self.value(r, self.plan.objectives[0].metric),
+                    self.value(r, self.plan.objectives[1].metric),
+                )
+            };
             let feasible: Vec<(f64, f64)> = rows.iter().filter(|r| r.feasible).map(pick).collect();
             let mut f: Vec<(f64, f64)> = front.iter().map(|&i| pick(&rows[i])).collect();
             f.sort_by(|a, b| a.0.total_cmp(&b.0));
             (feasible, f)
         });
-        let title = format!("{} ({}, {} evaluations)", self.study.file.name, self.plan.algorithm.name(), rows.len());
+        let title = format!(
+            "{} ({}, {} evaluations)",
+            self.study.file.name,
+            self.plan.algorithm.name(),
+            rows.len()
+        );
         let mut files = crate::output::pictures::optimisation_plots(
             &pdir,
             &title,
@@ -627,8 +661,13 @@ impl Kind for OptimizeKind<'_> {
             )?;
             let bdir = pdir.join("best");
             files.extend(
-                pics.finish(&bdir, &design, &summary, &format!("{} best", self.study.file.name))
-                    .map_err(plot_error)?,
+                pics.finish(
+                    &bdir,
+                    &design,
+                    &summary,
+                    &format!("{} best", self.study.file.name),
+                )
+                .map_err(plot_error)?,
             );
         }
         Ok(files)

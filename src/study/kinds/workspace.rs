@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::required_task::RequiredTask;
 use crate::constraints::Failure;
 use crate::error::{Error, Result};
-use super::required_task::RequiredTask;
 use crate::study::design_spec::param_columns;
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignPoint, Model, Study};

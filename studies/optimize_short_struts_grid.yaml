@@ -1,0 +1,26 @@
+# The same-budget full-factorial grid of optimize_short_struts.yaml (the baseline the
+# optimiser must beat): the same search, objectives, constraints and
+# required workspace, algorithm: grid.
+# The shortest struts that hold a task workspace: a cylinder of tool
+# positions (radius 10, height 10, about z = 70) reachable with every tool
+# direction up to 15°, with a stroke ratio of at most 2 (a practical
+# actuator). The other parameters are the paper's Table 1 design.
+schema: 1
+name: optimize_short_struts_grid
+kind: optimize
+design: {preset: table1}
+search:
+  r2: [10, 40]
+  phi_deg: [10, 60]
+  theta_deg: [10, 60]
+  lmin: [30, 80]
+  lmax: [60, 130]
+objectives:
+  - minimize: lmax
+constraints:
+  - required_coverage >= 1
+  - stroke_ratio <= 2
+required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, step: 2, theta_max_deg: 15}
+optimizer: {algorithm: grid, evaluations: 600, population: 30, seed: 1}
+workspace: {grid_step: 2, theta_max_deg: 20}
+output: {dir: results/optimize_short_struts_grid, formats: [parquet, csv]}

@@ -334,3 +334,169 @@ fn an_optimisation_cannot_be_sharded_or_merged() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot be sharded"));
 }
+
+#[test]
+fn the_plots_are_redrawn_from_the_tables() {
+    let d = tmpdir("redraw");
+    let out = d.join("out");
+    run(PARETO, &out, None);
+    let pics = out.join("pictures");
+    let before: Vec<Vec<u8>> = ["convergence.svg", "pareto.svg"]
+        .iter()
+        .map(|f| std::fs::read(pics.join(f)).unwrap())
+        .collect();
+    for f in [
+        "convergence.svg",
+        "pareto.svg",
+        "convergence.png",
+        "pareto.png",
+    ] {
+        std::fs::remove_file(pics.join(f)).unwrap();
+    }
+    let o = stewart().arg("plot").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (f, b) in ["convergence.svg", "pareto.svg"].iter().zip(before) {
+        assert_eq!(std::fs::read(pics.join(f)).unwrap(), b, "{f} differs");
+    }
+    assert!(pics.join("best/section_x0.svg").exists());
+}
+
+#[test]
+fn model_2_designs_optimise_with_strut_distance_and_footprint() {
+    let d = tmpdir("model2");
+    let text = "schema: 1
+name: g2
+kind: optimize
+design: {preset: table2}
+search:
+  h: [30, 70]
+  r11: [60, 90]
+  l: [50, 90]
+objectives:
+  - minimize: footprint
+  - minimize: l
+constraints:
+  - required_coverage >= 1
+  - min_strut_distance_required >= 2
+required_workspace: {shape: sphere, center: [0, 0, 85], radius: 8, step: 4, theta_max_deg: 10}
+optimizer: {evaluations: 60, population: 20, seed: 4}
+workspace: {grid_step: 4, strut_diameter: 1}
+output: {pictures: false}
+";
+    run(text, &d.join("out"), None);
+    let e = read(&d.join("out/evaluations.parquet"));
+    // Parametric model 2: the guideway ends lie on the circles r11 and r12.
+    let (fp, r11, r12) = (
+        e.column("footprint").unwrap().f64().unwrap(),
+        e.column("r11").unwrap().f64().unwrap(),
+        e.column("r12").unwrap().f64().unwrap(),
+    );
+    for ((f, a), b) in fp.iter().zip(r11.iter()).zip(r12.iter()) {
+        let (f, a, b) = (f.unwrap(), a.unwrap(), b.unwrap());
+        assert!((f - a.max(b)).abs() < 1e-9, "{f} vs {a}, {b}");
+    }
+    let p = read(&d.join("out/pareto.parquet"));
+    assert!(p.height() >= 1);
+    let dist = p
+        .column("min_strut_distance_required")
+        .unwrap()
+        .f64()
+        .unwrap();
+    assert!(dist.into_no_null_iter().all(|v| v >= 2.0));
+    let offset = e.column("platform_offset_deg").unwrap().f64().unwrap();
+    assert!(offset.into_no_null_iter().all(|v| v == 60.0));
+}
+
+#[test]
+fn a_process_killed_mid_run_resumes_to_the_same_tables() {
+    // A real kill (SIGKILL) of `stewart run` after some generations are
+    // journaled, then the same command again.
+    let d = tmpdir("sigkill");
+    let text = PARETO
+        .replace(
+            "evaluations: 48, population: 12",
+            "evaluations: 200, population: 10",
+        )
+        .replace("grid_step: 5", "grid_step: 2.5");
+    let study = write_study(&d, &text);
+    let full = d.join("full");
+    run(&text, &full, None);
+    let out = d.join("killed");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("stewart"))
+        .arg("run")
+        .arg(&study)
+        .args(["--progress", "none", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = out.join("journal.jsonl");
+    let t0 = std::time::Instant::now();
+    let lines = || {
+        std::fs::read_to_string(&journal)
+            .map(|t| t.lines().count())
+            .unwrap_or(0)
+    };
+    while lines() < 4 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = lines().saturating_sub(1);
+    assert!(
+        (3..20).contains(&done),
+        "killed after {done} of 20 generations: the test needs a run in progress"
+    );
+    let o = stewart()
+        .arg("run")
+        .arg(&study)
+        .args(["--progress", "none", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("resuming"), "{err}");
+    same_tables(&full, &out);
+}
+
+#[test]
+fn a_points_file_is_a_required_workspace() {
+    let d = tmpdir("points");
+    std::fs::write(d.join("task.csv"), "x,y,z\n0,0,70\n5,0,72\n0,-5,68\n").unwrap();
+    let text = SHORT.replace(
+        "required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, step: 5, theta_max_deg: 15}",
+        "required_workspace: {shape: points, file: task.csv, theta_max_deg: 15}",
+    );
+    let study = write_study(&d, &text);
+    let o = stewart()
+        .arg("run")
+        .arg(&study)
+        .args(["--progress", "none", "--out"])
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = read(&d.join("out/evaluations.parquet"));
+    assert!(
+        e.column("required_coverage")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .max()
+            .unwrap()
+            == 1.0
+    );
+    // A bad row names the file and its line; a missing file is named too.
+    std::fs::write(d.join("task.csv"), "x,y,z\n0,0,70\n5,0\n").unwrap();
+    let o = stewart().arg("validate").arg(&study).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("line 3") && err.contains("task.csv"), "{err}");
+    std::fs::remove_file(d.join("task.csv")).unwrap();
+    let o = stewart().arg("validate").arg(&study).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("task.csv"), "{err}");
+}

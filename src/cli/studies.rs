@@ -28,6 +28,16 @@ fn base_dir(study: &Path) -> std::path::PathBuf {
 pub fn validate(a: &StudyArgs) -> Result<()> {
     let s = load_study(&a.study)?;
     let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
+    if let Some(plan) = &s.optimize {
+        println!(
+            "{}: ok (optimize study \"{}\", {} searched parameters, {} evaluations in {units} generations)",
+            a.study.display(),
+            s.file.name,
+            plan.vars.len(),
+            plan.evaluations,
+        );
+        return Ok(());
+    }
     println!(
         "{}: ok ({} study \"{}\", {} design{}, {units} work units)",
         a.study.display(),
@@ -41,6 +51,31 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
 
 pub fn expand(a: &StudyArgs) -> Result<()> {
     let s = load_study(&a.study)?;
+    if let Some(plan) = &s.optimize {
+        // An optimisation has no list of designs: its search space.
+        println!(
+            "{:>14} {:>12} {:>12}  values",
+            "parameter", "lower", "upper"
+        );
+        for v in &plan.vars {
+            let (lo, hi) = v.domain.bounds();
+            let kind = match &v.domain {
+                stewart::study::optimize_spec::Domain::Range(..) => "range".to_string(),
+                stewart::study::optimize_spec::Domain::Choices(c) => format!("{} choices", c.len()),
+            };
+            println!("{:>14} {lo:>12} {hi:>12}  {kind}", v.name);
+        }
+        let objectives: Vec<String> = plan.objectives.iter().map(|o| o.label()).collect();
+        println!(
+            "{}; {} constraints; {} with {} evaluations, {} per generation",
+            objectives.join(", "),
+            plan.constraints.len(),
+            plan.algorithm.name(),
+            plan.evaluations,
+            plan.population
+        );
+        return Ok(());
+    }
     print!("{:>9}", "design_id");
     for k in s.swept_keys() {
         print!(" {k:>12}");

@@ -41,11 +41,71 @@ pub fn redraw(dir: &Path) -> Result<usize> {
             }
         }
     }
+    let evaluations = dir.join("evaluations.parquet");
+    if evaluations.exists() && dir.join(super::study::RUN_FILE).exists() {
+        n += redraw_optimisation(dir, &evaluations)?;
+    }
     let samples = dir.join("track_samples.parquet");
     if samples.exists() {
         n += redraw_track(&samples, &dir.join("pictures"))?;
     }
     Ok(n)
+}
+
+/// The convergence and Pareto plots of an optimisation from its
+/// evaluations table and the study in `run.json`.
+fn redraw_optimisation(dir: &Path, evaluations: &Path) -> Result<usize> {
+    let meta = RunMeta::read(dir)?;
+    let study = crate::study::Study::from_yaml(&meta.study_yaml)
+        .map_err(|e| Error::input(&dir.join(super::study::RUN_FILE), format!("its study: {e}")))?;
+    let Some(plan) = &study.optimize else {
+        return Ok(0);
+    };
+    let err = table_error(evaluations);
+    let df = read_parquet(evaluations).map_err(&err)?;
+    let f64s = |c: &str| -> PolarsResult<Vec<f64>> {
+        Ok(df
+            .column(c)?
+            .cast(&DataType::Float64)?
+            .f64()?
+            .iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    };
+    let gens: Vec<usize> = f64s("generation")
+        .map_err(&err)?
+        .iter()
+        .map(|g| *g as usize)
+        .collect();
+    let violation = f64s("violation").map_err(&err)?;
+    let ok: Vec<bool> = df
+        .column("status")
+        .and_then(|c| Ok(c.str()?.iter().map(|s| s == Some("ok")).collect()))
+        .map_err(&err)?;
+    let objectives: Vec<Vec<f64>> = plan
+        .objectives
+        .iter()
+        .map(|o| f64s(o.metric.name()))
+        .collect::<PolarsResult<_>>()
+        .map_err(&err)?;
+    let fits: Vec<crate::optimize::Fitness> = (0..df.height())
+        .map(|i| crate::optimize::Fitness {
+            objectives: plan
+                .objectives
+                .iter()
+                .zip(&objectives)
+                .map(|(o, v)| o.user_value(if ok[i] { v[i] } else { f64::NAN }))
+                .collect(),
+            violation: violation[i],
+        })
+        .collect();
+    let pics = dir.join("pictures");
+    std::fs::create_dir_all(&pics).map_err(|e| Error::io("create", &pics, e))?;
+    Ok(
+        crate::study::kinds::optimize::draw_plots(&pics, &study, &gens, &fits)
+            .map_err(&err)?
+            .len(),
+    )
 }
 
 /// The workspace sections under `pictures/design_*/section_*.parquet`.

@@ -547,6 +547,19 @@ pub(crate) fn param_columns(model: Model) -> &'static [&'static str] {
     }
 }
 
+/// The values of a resolved spec's [`param_columns`], in order, with the
+/// defaults a build applies (`platform_offset_deg` 60° for a parametric
+/// model 2); `None` where a design gives no such parameter.
+pub(crate) fn param_values(filled: &DesignSpec, model: Model) -> Vec<Option<f64>> {
+    param_columns(model)
+        .iter()
+        .map(|k| match (*k, filled.get(k)) {
+            ("platform_offset_deg", None) if filled.guideway_start.is_none() => Some(60.0),
+            (_, v) => v,
+        })
+        .collect()
+}
+
 /// What an explicit joint list must hold.
 const SIX_POINTS: &str = "six [x, y, z] points";
 

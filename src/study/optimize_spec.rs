@@ -174,6 +174,15 @@ pub struct Objective {
 }
 
 impl Objective {
+    /// The objective's value in its own sign from the minimised form.
+    pub fn user_value(&self, minimised: f64) -> f64 {
+        if self.maximize {
+            -minimised
+        } else {
+            minimised
+        }
+    }
+
     /// `minimize lmax`.
     pub fn label(&self) -> String {
         format!(
@@ -680,8 +689,13 @@ fn metric_range(m: Metric, vars: &[Var], file: &StudyFile) -> (f64, f64) {
             ((c / b).max(1.0), d / a)
         }
         Metric::Footprint => match base.model {
-            // Parametric model 1: the base joints lie on the circle r1.
+            // Parametric designs: the base joints lie on the circle r1
+            // (model 1); the guideway ends on the circles r11 and r12 (model 2).
             Some(Model::Stewart) if base.base_joints.is_none() => param("r1"),
+            Some(Model::Guideway) if base.guideway_start.is_none() => {
+                let ((a, b), (c, d)) = (param("r11"), param("r12"));
+                (a.max(c), b.max(d))
+            }
             _ => (0.0, inf),
         },
     }

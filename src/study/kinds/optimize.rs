@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::geometry::Design;
 use crate::optimize::pareto::{hypervolume, pareto_set};
 use crate::optimize::{cmaes::CmaEs, feasibility_order, grid, nsga2::Nsga2, Fitness, Optimizer};
-use crate::study::design_spec::param_columns;
+use crate::study::design_spec::{param_columns, param_values};
 use crate::study::optimize_spec::{Algorithm, Metric, OptimizePlan};
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignSpec, Model, Study};
@@ -181,11 +181,8 @@ impl<'a> OptimizeKind<'a> {
                     } else {
                         f64::NAN
                     };
-                    if o.maximize {
-                        -v
-                    } else {
-                        v
-                    }
+                    // The minimised form is the user's value with the sign flipped for a maximum.
+                    o.user_value(v)
                 })
                 .collect(),
             violation: row.violation,
@@ -221,10 +218,7 @@ impl<'a> OptimizeKind<'a> {
         };
         let result = self.spec(u).and_then(|spec| {
             let filled = spec.resolved();
-            row.params = param_columns(self.plan.model)
-                .iter()
-                .map(|k| filled.get(k))
-                .collect();
+            row.params = param_values(&filled, self.plan.model);
             let design = spec.build(None)?;
             self.measure(&design, &filled, &mut row)
         });
@@ -287,12 +281,8 @@ impl<'a> OptimizeKind<'a> {
             (_, true) => "no feasible design yet".into(),
             (None, false) => {
                 let o = &self.plan.objectives[0];
-                let v = archive[front[0]].objectives[0];
-                format!(
-                    "best {} {}",
-                    o.metric.name(),
-                    fmt6(if o.maximize { -v } else { v })
-                )
+                let v = o.user_value(archive[front[0]].objectives[0]);
+                format!("best {} {}", o.metric.name(), fmt6(v))
             }
             (Some(r), false) => {
                 let pts: Vec<Vec<f64>> = front
@@ -371,43 +361,6 @@ impl<'a> OptimizeKind<'a> {
         ))
     }
 
-    /// The best objective (one objective) or the hypervolume (more) after
-    /// each generation: the convergence curve, against evaluations.
-    fn convergence(&self, rows: &[EvalRow]) -> (Vec<f64>, Vec<f64>) {
-        let mut xs = Vec::new();
-        let mut ys = Vec::new();
-        let mut front: Vec<Fitness> = Vec::new();
-        let mut start = 0;
-        while start < rows.len() {
-            let g = rows[start].generation;
-            let end = rows[start..]
-                .iter()
-                .position(|r| r.generation != g)
-                .map_or(rows.len(), |p| start + p);
-            front.extend(rows[start..end].iter().map(|r| self.fitness(r)));
-            let keep = pareto_set(&front);
-            front = keep.into_iter().map(|i| front[i].clone()).collect();
-            xs.push(end as f64);
-            ys.push(match (&self.plan.reference, front.first()) {
-                (_, None) => f64::NAN,
-                (None, Some(f)) => {
-                    let v = f.objectives[0];
-                    if self.plan.objectives[0].maximize {
-                        -v
-                    } else {
-                        v
-                    }
-                }
-                (Some(r), Some(_)) => {
-                    let pts: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
-                    hypervolume(&pts, r)
-                }
-            });
-            start = end;
-        }
-        (xs, ys)
-    }
-
     fn table(&self, name: &str, rows: &[&EvalRow]) -> Table {
         let mut t = Table::new(name);
         t.col(HEAD[0], rows.iter().map(|r| r.eval_id));
@@ -449,6 +402,85 @@ impl<'a> OptimizeKind<'a> {
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
         pareto_set(&fits)
     }
+}
+
+/// The best objective (one objective) or the hypervolume of the feasible
+/// front (more) after each generation, against evaluations: the
+/// convergence curve of evaluations given by generation and fitness.
+fn convergence(plan: &OptimizePlan, gens: &[usize], fits: &[Fitness]) -> (Vec<f64>, Vec<f64>) {
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    let mut front: Vec<Fitness> = Vec::new();
+    let mut start = 0;
+    while start < gens.len() {
+        let end = gens[start..]
+            .iter()
+            .position(|g| *g != gens[start])
+            .map_or(gens.len(), |p| start + p);
+        front.extend(fits[start..end].iter().cloned());
+        let keep = pareto_set(&front);
+        front = keep.into_iter().map(|i| front[i].clone()).collect();
+        xs.push(end as f64);
+        ys.push(match (&plan.reference, front.first()) {
+            (_, None) => f64::NAN,
+            (None, Some(f)) => plan.objectives[0].user_value(f.objectives[0]),
+            (Some(r), Some(_)) => {
+                let pts: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
+                hypervolume(&pts, r)
+            }
+        });
+        start = end;
+    }
+    (xs, ys)
+}
+
+/// Draws the convergence plot and, for two objectives, the Pareto scatter
+/// plot of a study's evaluations (generation and fitness of each, in
+/// evaluation order) into `dir`; also used to redraw them from the table.
+pub(crate) fn draw_plots(
+    dir: &Path,
+    study: &Study,
+    gens: &[usize],
+    fits: &[Fitness],
+) -> polars::prelude::PolarsResult<Vec<PathBuf>> {
+    let Some(plan) = &study.optimize else {
+        return Ok(Vec::new());
+    };
+    let (xs, ys) = convergence(plan, gens, fits);
+    let objectives: Vec<(String, bool)> = plan
+        .objectives
+        .iter()
+        .map(|o| (o.metric.name().to_string(), o.maximize))
+        .collect();
+    let scatter = (objectives.len() == 2).then(|| {
+        let user = |f: &Fitness| {
+            (
+                plan.objectives[0].user_value(f.objectives[0]),
+                plan.objectives[1].user_value(f.objectives[1]),
+            )
+        };
+        let feasible: Vec<(f64, f64)> = fits.iter().filter(|f| f.feasible()).map(user).collect();
+        let mut front: Vec<(f64, f64)> = pareto_set(fits)
+            .into_iter()
+            .map(|i| user(&fits[i]))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (feasible, front)
+    });
+    let title = format!(
+        "{} ({}, {} evaluations)",
+        study.file.name,
+        plan.algorithm.name(),
+        fits.len()
+    );
+    crate::output::pictures::optimisation_plots(
+        dir,
+        &title,
+        &objectives,
+        &xs,
+        &ys,
+        scatter.as_ref(),
+    )
 }
 
 /// Radius of the smallest base-centred circle holding every base joint
@@ -605,41 +637,10 @@ impl Kind for OptimizeKind<'_> {
             path: pdir.clone(),
             message: format!("drawing the optimisation plots: {e}"),
         };
-        let (xs, ys) = self.convergence(rows);
-        let objectives: Vec<(String, bool)> = self
-            .plan
-            .objectives
-            .iter()
-            .map(|o| (o.metric.name().to_string(), o.maximize))
-            .collect();
+        let gens: Vec<usize> = rows.iter().map(|r| r.generation).collect();
+        let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
+        let mut files = draw_plots(&pdir, self.study, &gens, &fits).map_err(plot_error)?;
         let front = self.front(rows);
-        let scatter = (objectives.len() == 2).then(|| {
-            let pick = |r: &EvalRow| {
-                (
-                    self.value(r, self.plan.objectives[0].metric),
-                    self.value(r, self.plan.objectives[1].metric),
-                )
-            };
-            let feasible: Vec<(f64, f64)> = rows.iter().filter(|r| r.feasible).map(pick).collect();
-            let mut f: Vec<(f64, f64)> = front.iter().map(|&i| pick(&rows[i])).collect();
-            f.sort_by(|a, b| a.0.total_cmp(&b.0));
-            (feasible, f)
-        });
-        let title = format!(
-            "{} ({}, {} evaluations)",
-            self.study.file.name,
-            self.plan.algorithm.name(),
-            rows.len()
-        );
-        let mut files = crate::output::pictures::optimisation_plots(
-            &pdir,
-            &title,
-            &objectives,
-            &xs,
-            &ys,
-            scatter.as_ref(),
-        )
-        .map_err(plot_error)?;
         if let Some(b) = self.best(rows, &front) {
             let spec = self.spec(&rows[b].u)?;
             let out = &self.study.file.output;

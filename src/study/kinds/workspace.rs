@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::required_task::RequiredTask;
 use crate::constraints::Failure;
 use crate::error::{Error, Result};
-use crate::study::design_spec::param_columns;
+use crate::study::design_spec::{param_columns, param_values};
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
 use crate::table::Table;
@@ -94,13 +94,7 @@ pub(crate) fn workspace_row(
     let spec = &point.spec;
     let filled = spec.resolved();
     let model = filled.model.unwrap_or(Model::Stewart);
-    let params = param_columns(model)
-        .iter()
-        .map(|k| match (*k, filled.get(k)) {
-            ("platform_offset_deg", None) if filled.guideway_start.is_none() => Some(60.0),
-            (_, v) => v,
-        })
-        .collect();
+    let params = param_values(&filled, model);
     let joint_axis = match &spec.joint_axis {
         None => "home-strut".to_string(),
         Some(crate::study::JointAxisSpec::Named(n)) => n.clone(),

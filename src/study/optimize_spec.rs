@@ -229,6 +229,30 @@ impl Constraint {
         }
     }
 
+    /// Refuses a constraint that no design of the search can meet, given
+    /// the range `(lo, hi)` of its metric (it is `constraints[index]`).
+    fn check_can_hold(&self, (lo, hi): (f64, f64), index: usize, src: &str) -> Result<()> {
+        let never = if self.at_least {
+            self.bound > hi
+        } else {
+            self.bound < lo
+        };
+        if !never {
+            return Ok(());
+        }
+        Err(Error::Invalid {
+            field: format!("constraints[{index}]"),
+            value: self.text.clone(),
+            allowed: format!(
+                "a bound that can hold: {} lies in [{}, {}] over this search",
+                self.metric.name(),
+                fmt_bound(lo),
+                fmt_bound(hi)
+            ),
+            line: find_text_line(src, self.text.trim()),
+        })
+    }
+
     /// The column of its violation: `violation_stroke_ratio_le`.
     pub fn column(&self) -> String {
         format!(
@@ -299,6 +323,111 @@ impl Default for OptimizerSpec {
     }
 }
 
+impl OptimizerSpec {
+    /// Checks the settings for `objectives` objectives; returns the algorithm
+    /// (`auto` resolved).
+    fn check(&self, objectives: usize, src: &str) -> Result<Algorithm> {
+        let at = |k: &str, e: Error| e.at_line(find_key_line(src, k));
+        let algorithm = match (self.algorithm, objectives) {
+            (Algorithm::Auto, 1) => Algorithm::Cmaes,
+            (Algorithm::Auto, _) => Algorithm::Nsga2,
+            (Algorithm::Cmaes, n) if n > 1 => {
+                return Err(at(
+                    "algorithm",
+                    Error::invalid(
+                        "optimizer.algorithm",
+                        "cmaes",
+                        format!("nsga2, grid or auto for {n} objectives (CMA-ES optimises one)"),
+                    ),
+                ))
+            }
+            (a, _) => a,
+        };
+        if !(4..=100_000).contains(&self.population) {
+            return Err(at(
+                "population",
+                Error::invalid("optimizer.population", self.population, "4 to 100000"),
+            ));
+        }
+        if !(self.population..=10_000_000).contains(&self.evaluations) {
+            return Err(at(
+                "evaluations",
+                Error::invalid(
+                    "optimizer.evaluations",
+                    self.evaluations,
+                    format!("{} (the population) to 10000000", self.population),
+                ),
+            ));
+        }
+        if !(self.sigma0.is_finite() && self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
+            return Err(at(
+                "sigma0",
+                Error::invalid("optimizer.sigma0", self.sigma0, "(0, 1]"),
+            ));
+        }
+        Ok(algorithm)
+    }
+
+    /// The hypervolume reference point in minimised form (`None` for one
+    /// objective): the `reference` setting, else each objective's worst
+    /// value over the search (`range` gives a metric's), which must be known.
+    fn reference_point(
+        &self,
+        objectives: &[Objective],
+        range: impl Fn(Metric) -> (f64, f64),
+        src: &str,
+    ) -> Result<Option<Vec<f64>>> {
+        if objectives.len() < 2 {
+            return Ok(None);
+        }
+        if let Some(r) = &self.reference {
+            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Invalid {
+                    field: "optimizer.reference".into(),
+                    value: format!("{r:?}"),
+                    allowed: format!("{} finite numbers, one per objective", objectives.len()),
+                    line: find_key_line(src, "reference"),
+                });
+            }
+            return Ok(Some(
+                objectives
+                    .iter()
+                    .zip(r)
+                    .map(|(o, v)| o.user_value(*v))
+                    .collect(),
+            ));
+        }
+        let mut r = Vec::new();
+        for o in objectives {
+            let (lo, hi) = range(o.metric);
+            let worst = if o.maximize { lo } else { hi };
+            if !worst.is_finite() {
+                return Err(Error::Invalid {
+                    field: "optimizer.reference".into(),
+                    value: "(missing)".into(),
+                    allowed: format!(
+                        "a hypervolume reference point, one value per objective: {} has no worst value over the search",
+                        o.metric.name()
+                    ),
+                    line: find_key_line(src, "optimizer"),
+                });
+            }
+            r.push(o.user_value(worst));
+        }
+        Ok(Some(r))
+    }
+}
+
+/// A section the kind needs is missing.
+fn missing(k: &str, what: &str) -> Error {
+    Error::Invalid {
+        field: k.into(),
+        value: "(missing)".into(),
+        allowed: format!("{what} (required for kind: optimize)"),
+        line: None,
+    }
+}
+
 /// A checked optimisation study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimizePlan {
@@ -335,20 +464,13 @@ impl OptimizePlan {
     /// for the lines of errors).
     pub(crate) fn from_file(file: &StudyFile, src: &str) -> Result<Self> {
         let model = file.design.resolved().model.unwrap_or(Model::Stewart);
-        let line = |k: &str| find_key_line(src, k);
-        let missing = |k: &str, what: &str| Error::Invalid {
-            field: k.into(),
-            value: "(missing)".into(),
-            allowed: format!("{what} (required for kind: optimize)"),
-            line: None,
-        };
         if file.sweep.is_some() {
             return Err(Error::Invalid {
                 field: "sweep".into(),
                 value: "(section present)".into(),
                 allowed: "no sweep in an optimisation study: its `search` section says what varies"
                     .into(),
-                line: line("sweep"),
+                line: find_key_line(src, "sweep"),
             });
         }
         let search = file
@@ -356,6 +478,57 @@ impl OptimizePlan {
             .as_ref()
             .ok_or_else(|| missing("search", "parameter: [lower, upper] entries"))?;
         let vars = Self::vars(search, model, src)?;
+        let objectives = Self::objectives(file, &vars, model, src)?;
+        let mut constraints = Vec::new();
+        for (i, text) in file.constraints.iter().flatten().enumerate() {
+            let at = find_text_line(src, text.trim()).or(find_key_line(src, "constraints"));
+            let c = Self::constraint(text, model, &format!("constraints[{i}]"))
+                .map_err(|e| e.at_line(at))?;
+            constraints.push(c);
+        }
+        let uses_required = objectives
+            .iter()
+            .map(|o| o.metric)
+            .chain(constraints.iter().map(|c| c.metric))
+            .find(|m| m.needs_required());
+        if let (Some(m), None) = (uses_required, &file.required_workspace) {
+            return Err(Error::Invalid {
+                field: "required_workspace".into(),
+                value: "(missing)".into(),
+                allowed: format!("a required_workspace block, which {} needs", m.name()),
+                line: None,
+            });
+        }
+        let range = |m: Metric| metric_range(m, &vars, file);
+        for (i, c) in constraints.iter().enumerate() {
+            c.check_can_hold(range(c.metric), i, src)?;
+        }
+        let spec = file.optimizer.clone().unwrap_or_default();
+        let algorithm = spec.check(objectives.len(), src)?;
+        let reference = spec.reference_point(&objectives, range, src)?;
+        Ok(Self {
+            model,
+            vars,
+            objectives,
+            constraints,
+            algorithm,
+            evaluations: spec.evaluations,
+            population: spec.population,
+            seed: spec.seed,
+            sigma0: spec.sigma0,
+            reference,
+        })
+    }
+
+    /// The `objectives` section: each a known metric once, a design
+    /// parameter only when it is searched.
+    fn objectives(
+        file: &StudyFile,
+        vars: &[Var],
+        model: Model,
+        src: &str,
+    ) -> Result<Vec<Objective>> {
+        let line = |k: &str| find_key_line(src, k);
         let specs = file
             .objectives
             .as_ref()
@@ -366,7 +539,7 @@ impl OptimizePlan {
                     "a list of {minimize: metric} / {maximize: metric}",
                 )
             })?;
-        let mut objectives = Vec::new();
+        let mut objectives: Vec<Objective> = Vec::new();
         for (i, o) in specs.iter().enumerate() {
             let (name, maximize, key) = match (&o.minimize, &o.maximize) {
                 (Some(n), None) => (n, false, "minimize"),
@@ -383,156 +556,25 @@ impl OptimizePlan {
             let field = format!("objectives[{i}].{key}");
             let at = find_text_line(src, &format!("{key}: {name}")).or(line("objectives"));
             let metric = Metric::parse(name, model, &field).map_err(|e| e.at_line(at))?;
-            if let Metric::Param(p) = metric {
-                if !vars.iter().any(|v| v.name == p) {
-                    return Err(Error::Invalid {
-                        field,
-                        value: p.into(),
-                        allowed: format!(
-                            "a searched parameter or another metric: {p} is fixed by the design; add it to `search`"
-                        ),
-                        line: at,
-                    });
-                }
-            }
-            if objectives.iter().any(|o: &Objective| o.metric == metric) {
+            let fixed = matches!(metric, Metric::Param(p) if !vars.iter().any(|v| v.name == p));
+            let twice = objectives.iter().any(|o| o.metric == metric);
+            if fixed || twice {
                 return Err(Error::Invalid {
                     field,
                     value: name.clone(),
-                    allowed: "each metric in one objective".into(),
+                    allowed: if fixed {
+                        format!(
+                            "a searched parameter or another metric: {name} is fixed by the design; add it to `search`"
+                        )
+                    } else {
+                        "each metric in one objective".into()
+                    },
                     line: at,
                 });
             }
             objectives.push(Objective { metric, maximize });
         }
-        let mut constraints = Vec::new();
-        for (i, text) in file.constraints.iter().flatten().enumerate() {
-            let field = format!("constraints[{i}]");
-            let at = find_text_line(src, text.trim()).or(line("constraints"));
-            let c = Self::constraint(text, model, &field).map_err(|e| e.at_line(at))?;
-            constraints.push(c);
-        }
-        let uses_required = objectives
-            .iter()
-            .map(|o| o.metric)
-            .chain(constraints.iter().map(|c| c.metric))
-            .find(|m| m.needs_required());
-        if let (Some(m), None) = (uses_required, &file.required_workspace) {
-            return Err(Error::Invalid {
-                field: "required_workspace".into(),
-                value: "(missing)".into(),
-                allowed: format!("a required_workspace block, which {} needs", m.name()),
-                line: None,
-            });
-        }
-        let plan_ranges = |m: Metric| metric_range(m, &vars, file);
-        for (i, c) in constraints.iter().enumerate() {
-            let (lo, hi) = plan_ranges(c.metric);
-            let never = if c.at_least {
-                c.bound > hi
-            } else {
-                c.bound < lo
-            };
-            if never {
-                return Err(Error::Invalid {
-                    field: format!("constraints[{i}]"),
-                    value: c.text.clone(),
-                    allowed: format!(
-                        "a bound that can hold: {} lies in [{}, {}] over this search",
-                        c.metric.name(),
-                        fmt_bound(lo),
-                        fmt_bound(hi)
-                    ),
-                    line: find_text_line(src, c.text.trim()),
-                });
-            }
-        }
-        let spec = file.optimizer.clone().unwrap_or_default();
-        let at = |k: &str, e: Error| e.at_line(line(k));
-        let algorithm = match (spec.algorithm, objectives.len()) {
-            (Algorithm::Auto, 1) => Algorithm::Cmaes,
-            (Algorithm::Auto, _) => Algorithm::Nsga2,
-            (Algorithm::Cmaes, n) if n > 1 => {
-                return Err(at(
-                    "algorithm",
-                    Error::invalid(
-                        "optimizer.algorithm",
-                        "cmaes",
-                        format!("nsga2, grid or auto for {n} objectives (CMA-ES optimises one)"),
-                    ),
-                ))
-            }
-            (a, _) => a,
-        };
-        if !(4..=100_000).contains(&spec.population) {
-            return Err(at(
-                "population",
-                Error::invalid("optimizer.population", spec.population, "4 to 100000"),
-            ));
-        }
-        if !(spec.population..=10_000_000).contains(&spec.evaluations) {
-            return Err(at(
-                "evaluations",
-                Error::invalid(
-                    "optimizer.evaluations",
-                    spec.evaluations,
-                    format!("{} (the population) to 10000000", spec.population),
-                ),
-            ));
-        }
-        if !(spec.sigma0.is_finite() && spec.sigma0 > 0.0 && spec.sigma0 <= 1.0) {
-            return Err(at(
-                "sigma0",
-                Error::invalid("optimizer.sigma0", spec.sigma0, "(0, 1]"),
-            ));
-        }
-        let sign = |o: &Objective, v: f64| if o.maximize { -v } else { v };
-        let reference = if objectives.len() < 2 {
-            None
-        } else if let Some(r) = &spec.reference {
-            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
-                return Err(at(
-                    "reference",
-                    Error::invalid(
-                        "optimizer.reference",
-                        format!("{r:?}"),
-                        format!("{} finite numbers, one per objective", objectives.len()),
-                    ),
-                ));
-            }
-            Some(objectives.iter().zip(r).map(|(o, v)| sign(o, *v)).collect())
-        } else {
-            let mut r = Vec::new();
-            for o in &objectives {
-                let (lo, hi) = plan_ranges(o.metric);
-                let worst = if o.maximize { lo } else { hi };
-                if !worst.is_finite() {
-                    return Err(Error::Invalid {
-                        field: "optimizer.reference".into(),
-                        value: "(missing)".into(),
-                        allowed: format!(
-                            "a hypervolume reference point, one value per objective: {} has no worst value over the search",
-                            o.metric.name()
-                        ),
-                        line: line("optimizer"),
-                    });
-                }
-                r.push(sign(o, worst));
-            }
-            Some(r)
-        };
-        Ok(Self {
-            model,
-            vars,
-            objectives,
-            constraints,
-            algorithm,
-            evaluations: spec.evaluations,
-            population: spec.population,
-            seed: spec.seed,
-            sigma0: spec.sigma0,
-            reference,
-        })
+        Ok(objectives)
     }
 
     fn vars(search: &serde_yaml::Mapping, model: Model, src: &str) -> Result<Vec<Var>> {

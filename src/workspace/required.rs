@@ -68,125 +68,143 @@ pub struct RequiredWorkspace {
 pub const MAX_REQUIRED_POINTS: usize = 1_000_000;
 
 impl RequiredWorkspace {
+    fn field(k: &str) -> String {
+        format!("required_workspace.{k}")
+    }
+
+    /// A number this shape needs, finite and > 0.
+    fn positive(&self, k: &str, v: Option<f64>) -> Result<f64> {
+        match v {
+            None => Err(Error::invalid(
+                Self::field(k),
+                "(missing)",
+                format!("a number > 0 (required for shape {})", self.shape_name()),
+            )),
+            Some(v) if !(v.is_finite() && v > 0.0) => {
+                Err(Error::invalid(Self::field(k), v, "a finite number > 0"))
+            }
+            Some(v) => Ok(v),
+        }
+    }
+
+    /// Refuses a field this shape does not use.
+    fn unused(&self, k: &str, present: bool) -> Result<()> {
+        if present {
+            return Err(Error::invalid(
+                Self::field(k),
+                "(present)",
+                format!("not used by shape {}", self.shape_name()),
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks every field against its allowed range and that the shape has
     /// exactly the fields it uses (errors name `required_workspace.FIELD`).
     pub fn validate(&self) -> Result<()> {
-        let f = |k: &str| format!("required_workspace.{k}");
-        let positive = |k: &str, v: Option<f64>| -> Result<f64> {
-            match v {
-                None => Err(Error::invalid(
-                    f(k),
-                    "(missing)",
-                    format!("a number > 0 (required for shape {})", self.shape_name()),
-                )),
-                Some(v) if !(v.is_finite() && v > 0.0) => {
-                    Err(Error::invalid(f(k), v, "a finite number > 0"))
-                }
-                Some(v) => Ok(v),
-            }
-        };
-        let unused = |k: &str, present: bool| -> Result<()> {
-            if present {
-                return Err(Error::invalid(
-                    f(k),
-                    "(present)",
-                    format!("not used by shape {}", self.shape_name()),
-                ));
-            }
-            Ok(())
-        };
         if !(self.theta_max_deg.is_finite() && (0.0..90.0).contains(&self.theta_max_deg)) {
             return Err(Error::invalid(
-                f("theta_max_deg"),
+                Self::field("theta_max_deg"),
                 self.theta_max_deg,
                 "[0, 90)",
             ));
         }
-        if let Some(c) = self.center {
-            if let Some(v) = c.iter().find(|v| !v.is_finite()) {
-                return Err(Error::invalid(f("center"), v, "finite coordinates"));
-            }
+        if let Some(v) = self.center.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                Self::field("center"),
+                v,
+                "finite coordinates",
+            ));
         }
-        match self.shape {
-            Shape::Points => {
-                if self.file.as_deref().is_none_or(|p| p.trim().is_empty()) {
-                    return Err(Error::invalid(
-                        f("file"),
-                        "(missing)",
-                        "a CSV file of x,y,z tool points (required for shape points)",
-                    ));
-                }
-                unused("radius", self.radius.is_some())?;
-                unused("height", self.height.is_some())?;
-                unused("size", self.size.is_some())?;
-                unused("step", self.step.is_some())?;
-                unused("center", self.center.is_some())?;
-                return Ok(());
-            }
-            _ => unused("file", self.file.is_some())?,
+        if self.shape == Shape::Points {
+            return self.validate_points();
         }
+        self.unused("file", self.file.is_some())?;
         if self.center.is_none() {
             return Err(Error::invalid(
-                f("center"),
+                Self::field("center"),
                 "(missing)",
                 "[x, y, z] (required for this shape)",
             ));
         }
-        let step = positive("step", self.step)?;
+        let step = self.positive("step", self.step)?;
         let extent = match self.shape {
-            Shape::Box => {
-                unused("radius", self.radius.is_some())?;
-                unused("height", self.height.is_some())?;
-                let s = self.size.ok_or_else(|| {
-                    Error::invalid(
-                        f("size"),
-                        "(missing)",
-                        "[sx, sy, sz] (required for shape box)",
-                    )
-                })?;
-                if let Some(v) = s.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-                    return Err(Error::invalid(f("size"), v, "finite side lengths ≥ 0"));
-                }
-                s.iter().fold(0.0f64, |a, b| a.max(*b))
+            Shape::Box => self.validate_box()?,
+            Shape::Cylinder => self.validate_cylinder()?,
+            _ => {
+                self.unused("size", self.size.is_some())?;
+                self.unused("height", self.height.is_some())?;
+                self.positive("radius", self.radius)?
             }
-            Shape::Cylinder => {
-                unused("size", self.size.is_some())?;
-                let r = positive("radius", self.radius)?;
-                let h = match self.height {
-                    Some(h) if !(h.is_finite() && h >= 0.0) => {
-                        return Err(Error::invalid(f("height"), h, "a finite number ≥ 0"))
-                    }
-                    Some(h) => h,
-                    None => {
-                        return Err(Error::invalid(
-                            f("height"),
-                            "(missing)",
-                            "a number ≥ 0 (required for shape cylinder)",
-                        ))
-                    }
-                };
-                r.max(h)
-            }
-            Shape::Sphere => {
-                unused("size", self.size.is_some())?;
-                unused("height", self.height.is_some())?;
-                positive("radius", self.radius)?
-            }
-            Shape::Points => unreachable!("handled above"),
         };
         // A rough bound on the sample count, before generating any point.
-        let per_side = extent / step + 2.0;
-        if per_side.powi(3) > MAX_REQUIRED_POINTS as f64 * 4.0 {
+        let cap = (MAX_REQUIRED_POINTS as f64 * 4.0).cbrt();
+        if extent / step + 2.0 > cap {
             return Err(Error::invalid(
-                f("step"),
+                Self::field("step"),
                 step,
                 format!(
                     "at least {:.3} for this shape (at most {MAX_REQUIRED_POINTS} sample points)",
-                    extent / ((MAX_REQUIRED_POINTS as f64 * 4.0).cbrt() - 2.0)
+                    extent / (cap - 2.0)
                 ),
             ));
         }
         Ok(())
+    }
+
+    fn validate_points(&self) -> Result<()> {
+        if self.file.as_deref().is_none_or(|p| p.trim().is_empty()) {
+            return Err(Error::invalid(
+                Self::field("file"),
+                "(missing)",
+                "a CSV file of x,y,z tool points (required for shape points)",
+            ));
+        }
+        self.unused("radius", self.radius.is_some())?;
+        self.unused("height", self.height.is_some())?;
+        self.unused("size", self.size.is_some())?;
+        self.unused("step", self.step.is_some())?;
+        self.unused("center", self.center.is_some())
+    }
+
+    /// The box's largest side.
+    fn validate_box(&self) -> Result<f64> {
+        self.unused("radius", self.radius.is_some())?;
+        self.unused("height", self.height.is_some())?;
+        let s = self.size.ok_or_else(|| {
+            Error::invalid(
+                Self::field("size"),
+                "(missing)",
+                "[sx, sy, sz] (required for shape box)",
+            )
+        })?;
+        if let Some(v) = s.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(Error::invalid(
+                Self::field("size"),
+                v,
+                "finite side lengths ≥ 0",
+            ));
+        }
+        Ok(s.iter().fold(0.0f64, |a, b| a.max(*b)))
+    }
+
+    /// The cylinder's larger extent (radius or height).
+    fn validate_cylinder(&self) -> Result<f64> {
+        self.unused("size", self.size.is_some())?;
+        let r = self.positive("radius", self.radius)?;
+        match self.height {
+            Some(h) if h.is_finite() && h >= 0.0 => Ok(r.max(h)),
+            Some(h) => Err(Error::invalid(
+                Self::field("height"),
+                h,
+                "a finite number ≥ 0",
+            )),
+            None => Err(Error::invalid(
+                Self::field("height"),
+                "(missing)",
+                "a number ≥ 0 (required for shape cylinder)",
+            )),
+        }
     }
 
     fn shape_name(&self) -> &'static str {
@@ -204,81 +222,93 @@ impl RequiredWorkspace {
         self.validate()?;
         let c = Vector3::from(self.center.unwrap_or_default());
         let step = self.step.unwrap_or(1.0);
-        // `n` equal intervals of at most `step` over `len`, ends included.
-        let ticks = |len: f64| -> Vec<f64> {
-            let n = (len / step - 1e-9).ceil().max(0.0) as usize;
-            if n == 0 {
-                return vec![0.0];
-            }
-            (0..=n)
-                .map(|i| -0.5 * len + len * i as f64 / n as f64)
-                .collect()
-        };
-        // Rings of a disc of radius r: the centre, then rings j·r/n.
-        let disc = |r: f64| -> Vec<(f64, f64)> {
-            let n = (r / step - 1e-9).ceil().max(1.0) as usize;
-            let mut out = vec![(0.0, 0.0)];
-            for j in 1..=n {
-                let rj = r * j as f64 / n as f64;
-                let m = (std::f64::consts::TAU * rj / step - 1e-9).ceil().max(3.0) as usize;
-                for a in 0..m {
-                    let phi = std::f64::consts::TAU * a as f64 / m as f64;
-                    out.push((rj * phi.cos(), rj * phi.sin()));
-                }
-            }
-            out
-        };
-        let mut pts = Vec::new();
-        match self.shape {
-            Shape::Box => {
-                let s = self.size.unwrap_or_default();
-                for x in ticks(s[0]) {
-                    for y in ticks(s[1]) {
-                        for z in ticks(s[2]) {
-                            pts.push(c + Vector3::new(x, y, z));
-                        }
-                    }
-                }
-            }
-            Shape::Cylinder => {
-                let (r, h) = (self.radius.unwrap_or(0.0), self.height.unwrap_or(0.0));
-                let ring = disc(r);
-                for z in ticks(h) {
-                    for &(x, y) in &ring {
-                        pts.push(c + Vector3::new(x, y, z));
-                    }
-                }
-            }
-            Shape::Sphere => {
-                let r = self.radius.unwrap_or(0.0);
-                let n = (r / step - 1e-9).ceil().max(1.0) as usize;
-                pts.push(c);
-                for j in 1..=n {
-                    let rj = r * j as f64 / n as f64;
-                    let lat = (std::f64::consts::PI * rj / step - 1e-9).ceil().max(2.0) as usize;
-                    for k in 0..=lat {
-                        let pol = std::f64::consts::PI * k as f64 / lat as f64;
-                        let (z, rho) = (rj * pol.cos(), rj * pol.sin());
-                        let m = if k == 0 || k == lat {
-                            1
-                        } else {
-                            (std::f64::consts::TAU * rho / step - 1e-9).ceil().max(3.0) as usize
-                        };
-                        for a in 0..m {
-                            let phi = std::f64::consts::TAU * a as f64 / m as f64;
-                            pts.push(c + Vector3::new(rho * phi.cos(), rho * phi.sin(), z));
-                        }
-                    }
-                }
-            }
+        let radius = self.radius.unwrap_or(0.0);
+        let offsets = match self.shape {
+            Shape::Box => box_points(self.size.unwrap_or_default(), step),
+            Shape::Cylinder => cylinder_points(radius, self.height.unwrap_or(0.0), step),
+            Shape::Sphere => sphere_points(radius, step),
             Shape::Points => {
                 return Err(Error::Internal(
                     "the points of shape points come from its file".into(),
                 ))
             }
-        }
-        Ok(pts)
+        };
+        Ok(offsets.into_iter().map(|p| c + p).collect())
     }
+}
+
+/// `n = ⌈len/step⌉` equal intervals over `[−len/2, len/2]`, ends included
+/// (the single value 0 for `len = 0`).
+fn ticks(len: f64, step: f64) -> Vec<f64> {
+    let n = (len / step - 1e-9).ceil().max(0.0) as usize;
+    if n == 0 {
+        return vec![0.0];
+    }
+    (0..=n)
+        .map(|i| -0.5 * len + len * i as f64 / n as f64)
+        .collect()
+}
+
+/// `m = ⌈2πr/step⌉` (at least 3) points on the circle of radius `r`,
+/// starting at azimuth 0.
+fn circle(r: f64, step: f64) -> impl Iterator<Item = (f64, f64)> {
+    let m = (std::f64::consts::TAU * r / step - 1e-9).ceil().max(3.0) as usize;
+    (0..m).map(move |a| {
+        let phi = std::f64::consts::TAU * a as f64 / m as f64;
+        (r * phi.cos(), r * phi.sin())
+    })
+}
+
+/// Radii `j·r/n`, `j = 1..=n`, `n = ⌈r/step⌉`.
+fn radii(r: f64, step: f64) -> impl Iterator<Item = f64> {
+    let n = (r / step - 1e-9).ceil().max(1.0) as usize;
+    (1..=n).map(move |j| r * j as f64 / n as f64)
+}
+
+/// The lattice of a box of `size` about the origin.
+fn box_points(size: [f64; 3], step: f64) -> Vec<Vector3<f64>> {
+    let mut pts = Vec::new();
+    for x in ticks(size[0], step) {
+        for y in ticks(size[1], step) {
+            for z in ticks(size[2], step) {
+                pts.push(Vector3::new(x, y, z));
+            }
+        }
+    }
+    pts
+}
+
+/// A vertical cylinder about the origin: on each level the centre and
+/// concentric rings out to the rim.
+fn cylinder_points(r: f64, h: f64, step: f64) -> Vec<Vector3<f64>> {
+    let mut disc = vec![(0.0, 0.0)];
+    for rj in radii(r, step) {
+        disc.extend(circle(rj, step));
+    }
+    let mut pts = Vec::new();
+    for z in ticks(h, step) {
+        pts.extend(disc.iter().map(|&(x, y)| Vector3::new(x, y, z)));
+    }
+    pts
+}
+
+/// A ball about the origin: the centre and shells out to the surface,
+/// each with latitude rings (a single point at each pole).
+fn sphere_points(r: f64, step: f64) -> Vec<Vector3<f64>> {
+    let mut pts = vec![Vector3::zeros()];
+    for rj in radii(r, step) {
+        let lat = (std::f64::consts::PI * rj / step - 1e-9).ceil().max(2.0) as usize;
+        for k in 0..=lat {
+            let pol = std::f64::consts::PI * k as f64 / lat as f64;
+            let (z, rho) = (rj * pol.cos(), rj * pol.sin());
+            if k == 0 || k == lat {
+                pts.push(Vector3::new(0.0, 0.0, z));
+            } else {
+                pts.extend(circle(rho, step).map(|(x, y)| Vector3::new(x, y, z)));
+            }
+        }
+    }
+    pts
 }
 
 /// Parses a points file: one `x,y,z` row per line, an optional header

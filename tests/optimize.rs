@@ -7,13 +7,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use polars::prelude::*;
 use stewart::study::runner::{run_study, NoProgress, RunOptions};
 use stewart::study::Study;
 
-use common::{stewart, tmpdir};
+use common::{stewart, tmpdir, validate_error, write_study};
 
 /// A small single-objective study (the shipped one, with a smaller budget
 /// and a coarser required cylinder).
@@ -253,31 +253,6 @@ output: {pictures: false}
     );
 }
 
-fn write_study(dir: &Path, text: &str) -> PathBuf {
-    let p = dir.join("study.yaml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// `stewart validate` on a broken optimisation study: exit 2 and the message.
-fn error_of(text: &str) -> String {
-    let d = tmpdir("err");
-    let s = write_study(&d, text);
-    let out = stewart().arg("validate").arg(&s).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let e = String::from_utf8(out.stderr).unwrap();
-    e.split_once("study.yaml: ")
-        .map(|x| x.1.to_string())
-        .unwrap_or(e)
-        .trim()
-        .to_string()
-}
-
 #[test]
 fn bad_optimisation_sections_name_the_field_and_line() {
     for (from, to, expect) in [
@@ -293,18 +268,18 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         ("output: {pictures: false}\n", "output: {pictures: false}\nsweep: {product: {r1: [40, 50]}}\n", "no sweep in an optimisation study"),
     ] {
         assert!(SHORT.contains(from), "{from}");
-        let e = error_of(&SHORT.replace(from, to));
+        let e = validate_error(&SHORT.replace(from, to));
         assert!(e.contains(expect), "{to}: {e}");
     }
     // Two objectives need a reference point where an objective has no worst value.
-    let e = error_of(
+    let e = validate_error(
         &PARETO
             .replace(", reference: [130, 0]", "")
             .replace("maximize: volume", "minimize: condition_max_required"),
     );
     assert!(e.contains("optimizer.reference"), "{e}");
     // A required-workspace metric without the block.
-    let e = error_of(&SHORT.replace(
+    let e = validate_error(&SHORT.replace(
         "required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, step: 5, theta_max_deg: 15}\n",
         "",
     ));
@@ -313,7 +288,7 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         "{e}"
     );
     // The sections of an optimisation study in a workspace study.
-    let e = error_of(&SHORT.replace("kind: optimize", "kind: workspace"));
+    let e = validate_error(&SHORT.replace("kind: optimize", "kind: workspace"));
     assert!(
         e.contains("`search`") && e.contains("kind: optimize"),
         "{e}"

@@ -3,17 +3,11 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use common::{stewart, tmpdir, SWEEP};
+use common::{stewart, tmpdir, validate_error, write_study, SWEEP};
 use polars::prelude::*;
 use predicates::prelude::*;
-
-fn write_study(dir: &Path, text: &str) -> PathBuf {
-    let p = dir.join("study.yaml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 fn table(dir: &Path) -> DataFrame {
     let f = std::fs::File::open(dir.join("designs.parquet")).unwrap();
@@ -58,69 +52,50 @@ fn validate_and_expand() {
     );
 }
 
-fn error_of(text: &str) -> String {
-    let d = tmpdir("err");
-    let s = write_study(&d, text);
-    let out = stewart().arg("validate").arg(&s).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let e = String::from_utf8(out.stderr).unwrap();
-    // Drop the temporary path in front of the message.
-    e.split_once("study.yaml: ")
-        .map(|x| x.1.to_string())
-        .unwrap_or(e)
-        .trim()
-        .to_string()
-}
-
 #[test]
 fn bad_study_messages() {
     insta::assert_snapshot!(
         "unknown_key",
-        error_of(&SWEEP.replace("azimuths: 6", "azimuth: 6"))
+        validate_error(&SWEEP.replace("azimuths: 6", "azimuth: 6"))
     );
     insta::assert_snapshot!(
         "wrong_type",
-        error_of(&SWEEP.replace("azimuths: 6", "azimuths: many"))
+        validate_error(&SWEEP.replace("azimuths: 6", "azimuths: many"))
     );
     insta::assert_snapshot!(
         "bad_schema",
-        error_of(&SWEEP.replace("schema: 1", "schema: 2"))
+        validate_error(&SWEEP.replace("schema: 1", "schema: 2"))
     );
     insta::assert_snapshot!(
         "bad_kind",
-        error_of(&SWEEP.replace("kind: workspace", "kind: volumes"))
+        validate_error(&SWEEP.replace("kind: workspace", "kind: volumes"))
     );
     insta::assert_snapshot!(
         "empty_sweep_values",
-        error_of(&SWEEP.replace("r2: [20, 25, 30]", "r2: []"))
+        validate_error(&SWEEP.replace("r2: [20, 25, 30]", "r2: []"))
     );
     insta::assert_snapshot!(
         "unknown_sweep_key",
-        error_of(&SWEEP.replace("r2: [20, 25, 30]", "radius: [20, 25, 30]"))
+        validate_error(&SWEEP.replace("r2: [20, 25, 30]", "radius: [20, 25, 30]"))
     );
     insta::assert_snapshot!(
         "zip_mismatch",
-        error_of(&SWEEP.replace(
+        validate_error(&SWEEP.replace(
             "    phi_deg: [20, 40]\n",
             "    phi_deg: [20, 40]\n  zip:\n    lmin: [45, 50]\n    lmax: [85, 90, 95]\n"
         ))
     );
     insta::assert_snapshot!(
         "out_of_range",
-        error_of(&SWEEP.replace("phi_deg: [20, 40]", "phi_deg: [20, 140]"))
+        validate_error(&SWEEP.replace("phi_deg: [20, 40]", "phi_deg: [20, 140]"))
     );
     insta::assert_snapshot!(
         "bad_setting",
-        error_of(&SWEEP.replace("grid_step: 4.0", "grid_step: -1"))
+        validate_error(&SWEEP.replace("grid_step: 4.0", "grid_step: -1"))
     );
     insta::assert_snapshot!(
         "empty_sweep",
-        error_of(&SWEEP.replace(
+        validate_error(&SWEEP.replace(
             "sweep:\n  product:\n    r2: [20, 25, 30]\n    phi_deg: [20, 40]\n",
             "sweep: {}\n"
         ))

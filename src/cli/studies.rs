@@ -34,7 +34,7 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
             a.study.display(),
             s.file.name,
             plan.vars.len(),
-            plan.evaluations,
+            plan.optimizer.evaluations,
         );
         return Ok(());
     }
@@ -70,9 +70,9 @@ pub fn expand(a: &StudyArgs) -> Result<()> {
             "{}; {} constraints; {} with {} evaluations, {} per generation",
             objectives.join(", "),
             plan.constraints.len(),
-            plan.algorithm.name(),
-            plan.evaluations,
-            plan.population
+            plan.optimizer.algorithm.name(),
+            plan.optimizer.evaluations,
+            plan.optimizer.population
         );
         return Ok(());
     }

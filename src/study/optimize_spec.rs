@@ -439,16 +439,8 @@ pub struct OptimizePlan {
     pub objectives: Vec<Objective>,
     /// Constraints, in file order.
     pub constraints: Vec<Constraint>,
-    /// The algorithm (never `Auto`).
-    pub algorithm: Algorithm,
-    /// Budget of design evaluations.
-    pub evaluations: usize,
-    /// Candidates per generation.
-    pub population: usize,
-    /// Optimiser seed.
-    pub seed: u64,
-    /// CMA-ES initial step.
-    pub sigma0: f64,
+    /// The checked `optimizer` section, its algorithm never `auto`.
+    pub optimizer: OptimizerSpec,
     /// Hypervolume reference point in minimised form (maximised objectives
     /// negated); `None` for one objective.
     pub reference: Option<Vec<f64>>,
@@ -503,19 +495,15 @@ impl OptimizePlan {
         for (i, c) in constraints.iter().enumerate() {
             c.check_can_hold(range(c.metric), i, src)?;
         }
-        let spec = file.optimizer.clone().unwrap_or_default();
-        let algorithm = spec.check(objectives.len(), src)?;
-        let reference = spec.reference_point(&objectives, range, src)?;
+        let mut optimizer = file.optimizer.clone().unwrap_or_default();
+        optimizer.algorithm = optimizer.check(objectives.len(), src)?;
+        let reference = optimizer.reference_point(&objectives, range, src)?;
         Ok(Self {
             model,
             vars,
             objectives,
             constraints,
-            algorithm,
-            evaluations: spec.evaluations,
-            population: spec.population,
-            seed: spec.seed,
-            sigma0: spec.sigma0,
+            optimizer,
             reference,
         })
     }

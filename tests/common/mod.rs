@@ -79,3 +79,30 @@ workspace:
   azimuths: 6
   strut_diameter: 2
 ";
+
+/// Writes `text` as `study.yaml` in `dir` and returns its path.
+pub fn write_study(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("study.yaml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// `stewart validate` on a broken study: checks the exit status 2 and
+/// returns the message without the study's path in front.
+pub fn validate_error(text: &str) -> String {
+    let d = tmpdir("err");
+    let s = write_study(&d, text);
+    let out = stewart().arg("validate").arg(&s).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let e = String::from_utf8(out.stderr).unwrap();
+    e.split_once("study.yaml: ")
+        .map(|x| x.1.to_string())
+        .unwrap_or(e)
+        .trim()
+        .to_string()
+}

@@ -99,16 +99,23 @@ impl<'a> OptimizeKind<'a> {
         workspace.validate()?;
         let required = RequiredTask::load(study, base_dir)?;
         let n = plan.vars.len();
-        let optimizer: Box<dyn Optimizer> = match plan.algorithm {
-            Algorithm::Cmaes | Algorithm::Auto => {
-                Box::new(CmaEs::new(n, plan.population, plan.sigma0, plan.seed))
-            }
-            Algorithm::Nsga2 => Box::new(Nsga2::new(n, plan.population, plan.seed)),
-            Algorithm::Grid => Box::new(grid::Grid::new(n, plan.evaluations)),
+        let optimizer: Box<dyn Optimizer> = match plan.optimizer.algorithm {
+            Algorithm::Cmaes | Algorithm::Auto => Box::new(CmaEs::new(
+                n,
+                plan.optimizer.population,
+                plan.optimizer.sigma0,
+                plan.optimizer.seed,
+            )),
+            Algorithm::Nsga2 => Box::new(Nsga2::new(
+                n,
+                plan.optimizer.population,
+                plan.optimizer.seed,
+            )),
+            Algorithm::Grid => Box::new(grid::Grid::new(n, plan.optimizer.evaluations)),
         };
-        let total = match plan.algorithm {
-            Algorithm::Grid => grid::Grid::new(n, plan.evaluations).len(),
-            _ => plan.evaluations,
+        let total = match plan.optimizer.algorithm {
+            Algorithm::Grid => grid::Grid::new(n, plan.optimizer.evaluations).len(),
+            _ => plan.optimizer.evaluations,
         };
         Ok(Self {
             study,
@@ -148,7 +155,7 @@ impl<'a> OptimizeKind<'a> {
 
     /// Candidates in generation `g`.
     fn generation_size(&self, g: usize) -> usize {
-        let pop = self.plan.population;
+        let pop = self.plan.optimizer.population;
         self.total.saturating_sub(g * pop).min(pop)
     }
 
@@ -470,7 +477,7 @@ pub(crate) fn draw_plots(
     let title = format!(
         "{} ({}, {} evaluations)",
         study.file.name,
-        plan.algorithm.name(),
+        plan.optimizer.algorithm.name(),
         fits.len()
     );
     crate::output::pictures::optimisation_plots(
@@ -505,7 +512,7 @@ impl Kind for OptimizeKind<'_> {
     }
 
     fn unit_count(&self) -> usize {
-        self.total.div_ceil(self.plan.population)
+        self.total.div_ceil(self.plan.optimizer.population)
     }
 
     fn labels(&self) -> (&'static str, &'static str) {
@@ -542,7 +549,7 @@ impl Kind for OptimizeKind<'_> {
         let asked = st.optimizer.ask(self.generation_size(unit));
         let same = asked.len() == rows.len()
             && asked.iter().zip(rows).enumerate().all(|(k, (u, r))| {
-                r.eval_id == unit * self.plan.population + k
+                r.eval_id == unit * self.plan.optimizer.population + k
                     && r.generation == unit
                     && u.len() == r.u.len()
                     && u.iter().zip(&r.u).all(|(a, b)| a.to_bits() == b.to_bits())
@@ -571,7 +578,7 @@ impl Kind for OptimizeKind<'_> {
             )));
         }
         let asked = st.optimizer.ask(self.generation_size(unit));
-        let first = unit * self.plan.population;
+        let first = unit * self.plan.optimizer.population;
         let rows: Vec<EvalRow> = asked
             .par_iter()
             .enumerate()
@@ -683,7 +690,7 @@ impl Kind for OptimizeKind<'_> {
             rows.len(),
             feasible,
             rows.iter().filter(|r| r.status != "ok").count(),
-            self.plan.algorithm.name()
+            self.plan.optimizer.algorithm.name()
         );
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
         let _ = writeln!(s, "{}", self.status_text(&fits));

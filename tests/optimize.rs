@@ -271,6 +271,12 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         let e = validate_error(&SHORT.replace(from, to));
         assert!(e.contains(expect), "{to}: {e}");
     }
+    // A reference point is for a front only.
+    let e = validate_error(&SHORT.replace("seed: 3}", "seed: 3, reference: [1]}"));
+    assert!(
+        e.contains("optimizer.reference") && e.contains("two or more"),
+        "{e}"
+    );
     // Two objectives need a reference point where an objective has no worst value.
     let e = validate_error(
         &PARETO
@@ -293,6 +299,26 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         e.contains("`search`") && e.contains("kind: optimize"),
         "{e}"
     );
+}
+
+#[test]
+fn overlapping_ranges_validate_and_their_bad_combinations_are_rows() {
+    // lmin > lmax at the middle of these ranges, but many designs are valid.
+    let text = SHORT
+        .replace("lmin: [30, 80]", "lmin: [70, 100]")
+        .replace("lmax: [60, 130]", "lmax: [60, 100]")
+        .replace("  - stroke_ratio <= 2\n", "");
+    let d = tmpdir("overlap");
+    let r = run(&text, &d.join("out"), None);
+    assert!(
+        r.failed > 0 && r.failed < r.rows,
+        "{} of {}",
+        r.failed,
+        r.rows
+    );
+    let e = read(&d.join("out/evaluations.parquet"));
+    let err = e.column("error").unwrap().str().unwrap();
+    assert!(err.iter().flatten().any(|m| m.contains("lmin")));
 }
 
 #[test]
@@ -469,6 +495,19 @@ fn a_points_file_is_a_required_workspace() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("line 3") && err.contains("task.csv"), "{err}");
+    // A resume on a changed points file is refused (the journal holds the
+    // file's hash): the finished generations were scored on other points.
+    std::fs::write(d.join("task.csv"), "x,y,z\n0,0,70\n5,0,71\n0,-5,68\n").unwrap();
+    let o = stewart()
+        .arg("run")
+        .arg(&study)
+        .args(["--progress", "none", "--out"])
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("other input files"), "{err}");
     std::fs::remove_file(d.join("task.csv")).unwrap();
     let o = stewart().arg("validate").arg(&study).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);

@@ -1,9 +1,11 @@
 //! The full-factorial grid of a budget: the baseline an optimiser must
 //! beat. Per variable, `k_i` evenly spaced values with both bounds (the
-//! midpoint when `k_i = 1`), the `k_i` as equal as possible with
-//! `∏ k_i ≤ budget` (every `k_i = ⌊budget^{1/n}⌋`, then one more for the
-//! first variables while the product stays within the budget). Candidates
-//! come in lexicographic order, the last variable fastest.
+//! midpoint when `k_i = 1`), or for a discrete variable of `c` choices at
+//! most `c` values at the centres of `k_i` equal cells (every choice when
+//! `k_i = c`). The `k_i` are as equal as possible with `∏ k_i ≤ budget`:
+//! each variable in turn gets one more value while the product stays
+//! within the budget and its choices allow. Candidates come in
+//! lexicographic order, the last variable fastest.
 
 use super::{Fitness, Optimizer};
 
@@ -11,29 +13,36 @@ use super::{Fitness, Optimizer};
 #[derive(Debug, Clone)]
 pub struct Grid {
     counts: Vec<usize>,
+    /// Per variable, its number of choices (`None`: continuous).
+    choices: Vec<Option<usize>>,
     next: usize,
 }
 
 impl Grid {
-    /// The grid of at most `budget` candidates in `n` dimensions.
-    pub fn new(n: usize, budget: usize) -> Self {
+    /// The grid of at most `budget` candidates over variables with these
+    /// numbers of choices (`None` for a continuous one).
+    pub fn new(choices: &[Option<usize>], budget: usize) -> Self {
         let budget = budget.max(1);
-        let mut k = (budget as f64).powf(1.0 / n.max(1) as f64).floor().max(1.0) as usize;
-        // Guard the floating-point root.
-        while k > 1 && k.checked_pow(n as u32).is_none_or(|p| p > budget) {
-            k -= 1;
-        }
-        while (k + 1).checked_pow(n as u32).is_some_and(|p| p <= budget) {
-            k += 1;
-        }
-        let mut counts = vec![k; n];
-        for i in 0..n {
-            let p: usize = counts.iter().product();
-            if p / counts[i] * (counts[i] + 1) <= budget {
-                counts[i] += 1;
+        let cap = |i: usize| choices[i].unwrap_or(usize::MAX).max(1);
+        let mut counts = vec![1usize; choices.len()];
+        loop {
+            let mut grew = false;
+            for i in 0..counts.len() {
+                let p: usize = counts.iter().product();
+                if counts[i] < cap(i) && p / counts[i] * (counts[i] + 1) <= budget {
+                    counts[i] += 1;
+                    grew = true;
+                }
+            }
+            if !grew {
+                break;
             }
         }
-        Self { counts, next: 0 }
+        Self {
+            counts,
+            choices: choices.to_vec(),
+            next: 0,
+        }
     }
 
     /// Values per variable.
@@ -58,10 +67,11 @@ impl Grid {
         for (i, &k) in self.counts.iter().enumerate().rev() {
             let j = rem % k;
             rem /= k;
-            x[i] = if k == 1 {
-                0.5
-            } else {
-                j as f64 / (k - 1) as f64
+            x[i] = match self.choices[i] {
+                // The centre of cell j of k: choice ⌊(j + ½)·c/k⌋.
+                Some(_) => (j as f64 + 0.5) / k as f64,
+                None if k == 1 => 0.5,
+                None => j as f64 / (k - 1) as f64,
             };
         }
         x
@@ -85,18 +95,34 @@ mod tests {
 
     #[test]
     fn counts_fill_the_budget() {
-        assert_eq!(Grid::new(5, 600).counts(), &[4, 4, 4, 3, 3]);
-        assert_eq!(Grid::new(5, 600).len(), 576);
-        assert_eq!(Grid::new(2, 100).counts(), &[10, 10]);
-        assert_eq!(Grid::new(3, 7).counts(), &[2, 2, 1]);
-        let g = Grid::new(2, 9);
+        let cont = |n: usize| vec![None; n];
+        assert_eq!(Grid::new(&cont(5), 600).counts(), &[4, 4, 4, 3, 3]);
+        assert_eq!(Grid::new(&cont(5), 600).len(), 576);
+        assert_eq!(Grid::new(&cont(2), 100).counts(), &[10, 10]);
+        assert_eq!(Grid::new(&cont(3), 7).counts(), &[3, 2, 1]);
+        let g = Grid::new(&cont(2), 9);
         assert_eq!(g.point(0), vec![0.0, 0.0]);
         assert_eq!(g.point(5), vec![0.5, 1.0]);
-        let mut g = Grid::new(3, 30);
+        let mut g = Grid::new(&cont(3), 30);
         let n = g.len();
         let a = g.ask(20);
         let b = g.ask(20);
         assert_eq!(a.len() + b.len(), n);
         assert!(g.ask(5).is_empty());
+    }
+
+    #[test]
+    fn a_discrete_variable_gets_each_choice_once_and_frees_the_budget() {
+        // Three choices and a continuous variable, budget 100: 3 × 33.
+        let g = Grid::new(&[None, Some(3)], 100);
+        assert_eq!(g.counts(), &[33, 3]);
+        let picks: Vec<usize> = (0..3)
+            .map(|j| ((g.point(j)[1] * 3.0) as usize).min(2))
+            .collect();
+        assert_eq!(picks, vec![0, 1, 2]);
+        // Fewer values than choices: cell centres spread over the choices.
+        let g = Grid::new(&[Some(5)], 2);
+        assert_eq!(g.point(0), vec![0.25]);
+        assert_eq!(g.point(1), vec![0.75]);
     }
 }

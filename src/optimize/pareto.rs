@@ -98,18 +98,24 @@ pub fn crowding_distance(pop: &[Fitness], front: &[usize]) -> Vec<f64> {
 
 /// Indices of the feasible candidates that no other feasible candidate
 /// dominates (duplicates of a point kept once: the first), in index order.
+/// Built in one pass, keeping the front so far: `O(N·F)` for `N`
+/// candidates and a front of `F`.
 pub fn pareto_set(pop: &[Fitness]) -> Vec<usize> {
-    let feasible: Vec<usize> = (0..pop.len()).filter(|&i| pop[i].feasible()).collect();
-    feasible
-        .iter()
-        .copied()
-        .filter(|&i| {
-            !feasible.iter().any(|&j| {
-                dominates(&pop[j].objectives, &pop[i].objectives)
-                    || (j < i && pop[j].objectives == pop[i].objectives)
-            })
-        })
-        .collect()
+    let mut front: Vec<usize> = Vec::new();
+    for (i, f) in pop.iter().enumerate() {
+        if !f.feasible() {
+            continue;
+        }
+        let covered = front.iter().any(|&j| {
+            pop[j].objectives == f.objectives || dominates(&pop[j].objectives, &f.objectives)
+        });
+        if covered {
+            continue;
+        }
+        front.retain(|&j| !dominates(&f.objectives, &pop[j].objectives));
+        front.push(i);
+    }
+    front
 }
 
 /// The hypervolume of `points` (minimised objectives) with respect to

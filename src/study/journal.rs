@@ -43,6 +43,10 @@ pub(crate) struct JournalHeader {
     pub shard: String,
     /// Work units in the whole study.
     pub units: usize,
+    /// SHA-256 of the input files the study names (a required workspace's
+    /// points file, trajectory files); empty when it names none.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub inputs_sha256: String,
 }
 
 /// The finished units of a journal: unit id → its rows.
@@ -186,6 +190,16 @@ fn read_lines<R: DeserializeOwned>(
             match expect {
                 Some(e) if e != &h => {
                     let dir = path.parent().unwrap_or(path);
+                    let same_study = JournalHeader {
+                        inputs_sha256: e.inputs_sha256.clone(),
+                        ..h.clone()
+                    } == *e;
+                    if same_study {
+                        return Err(Error::input(
+                            dir,
+                            "holds a run of this study on other input files (a points or trajectory file changed since); use another --out or remove the directory",
+                        ));
+                    }
                     return Err(Error::input(
                         dir,
                         format!(
@@ -339,6 +353,7 @@ mod tests {
             kind: "workspace".into(),
             shard: "all".into(),
             units: 4,
+            inputs_sha256: String::new(),
         }
     }
 

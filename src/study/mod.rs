@@ -554,8 +554,16 @@ impl Study {
             for (k, v) in plan.values(&vec![0.5; plan.vars.len()]) {
                 mid.set(k, v)?;
             }
+            // An error on a searched parameter is a result of that candidate
+            // (e.g. lmin > lmax at the middle of overlapping ranges).
+            let searched = |e: &Error| {
+                e.field()
+                    .and_then(|f| f.split(['[', '.', ' ']).next())
+                    .is_some_and(|f| plan.vars.iter().any(|v| v.name == f))
+            };
             match mid.build(None) {
                 Ok(_) | Err(Error::Infeasible(_)) => {}
+                Err(e) if searched(&e) => {}
                 Err(e) => return Err(at_key_line(src, e)),
             }
             let designs = vec![DesignPoint {

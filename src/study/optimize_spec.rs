@@ -378,6 +378,14 @@ impl OptimizerSpec {
         src: &str,
     ) -> Result<Option<Vec<f64>>> {
         if objectives.len() < 2 {
+            if self.reference.is_some() {
+                return Err(Error::Invalid {
+                    field: "optimizer.reference".into(),
+                    value: "(present)".into(),
+                    allowed: "only with two or more objectives (the hypervolume of a front)".into(),
+                    line: find_key_line(src, "reference"),
+                });
+            }
             return Ok(None);
         }
         if let Some(r) = &self.reference {

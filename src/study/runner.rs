@@ -235,6 +235,11 @@ pub trait Kind: Sync {
         dir: &Path,
         partial: bool,
     ) -> Result<Vec<PathBuf>>;
+    /// SHA-256 of the input files the study names (empty: none), kept in
+    /// the journal header so that a resume refuses a changed input.
+    fn inputs_sha256(&self) -> String {
+        String::new()
+    }
     /// Files other than tables and pictures, written into `dir` after the
     /// tables (e.g. the best design of an optimisation as a design file).
     fn extra_files(&self, _rows: &[Self::Row], _dir: &Path) -> Result<Vec<PathBuf>> {
@@ -391,6 +396,7 @@ pub fn run_kind<K: Kind>(
         kind: kind.name().into(),
         shard: Shard::label(opts.shard),
         units: kind.unit_count(),
+        inputs_sha256: kind.inputs_sha256(),
     };
     let (journal, finished): (Journal, Finished<K::Row>) = Journal::open(&dir, &header, &in_shard)?;
     let units: Vec<usize> = (0..kind.unit_count()).filter(|&u| in_shard(u)).collect();
@@ -603,6 +609,7 @@ fn merge_kind<K: Kind>(
     let mut count = None;
     let mut seen: BTreeMap<usize, PathBuf> = BTreeMap::new();
     let mut all: Finished<K::Row> = BTreeMap::new();
+    let mut inputs: Option<String> = None;
     for d in dirs {
         let (h, finished) = read_journal::<K::Row>(&d.join(JOURNAL_FILE))?;
         let shard = Shard::parse_label(&h.shard)
@@ -613,6 +620,13 @@ fn merge_kind<K: Kind>(
                 "{} holds another study (sha256 {}…) than {}",
                 d.display(),
                 &h.study_sha256[..12.min(h.study_sha256.len())],
+                dirs[0].display()
+            )));
+        }
+        if *inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {
+            return Err(Error::Merge(format!(
+                "{} ran on other input files (a points or trajectory file) than {}",
+                d.display(),
                 dirs[0].display()
             )));
         }
@@ -669,7 +683,7 @@ fn merge_kind<K: Kind>(
     }
     let complete = all.len() == total;
     if complete {
-        write_merged_journal(kind, study, out, &all)?;
+        write_merged_journal(kind, study, out, &all, inputs.as_deref().unwrap_or(""))?;
     }
     let units = all.len();
     let rows: Vec<K::Row> = all.into_values().flatten().collect();
@@ -693,6 +707,7 @@ fn write_merged_journal<K: Kind>(
     study: &Study,
     out: &Path,
     all: &Finished<K::Row>,
+    inputs: &str,
 ) -> Result<()> {
     let path = out.join(JOURNAL_FILE);
     if path.exists() {
@@ -703,6 +718,7 @@ fn write_merged_journal<K: Kind>(
         kind: kind.name().into(),
         shard: Shard::label(None),
         units: kind.unit_count(),
+        inputs_sha256: inputs.to_string(),
     };
     let (mut journal, _) = Journal::open::<K::Row>(out, &header, &|_| true)?;
     for (u, rows) in all {

@@ -137,15 +137,18 @@ impl RequiredWorkspace {
                 self.positive("radius", self.radius)?
             }
         };
-        // A rough bound on the sample count, before generating any point.
-        let cap = (MAX_REQUIRED_POINTS as f64 * 4.0).cbrt();
-        if extent / step + 2.0 > cap {
+        // The exact sample count, counted (not stored) up to the limit.
+        let mut n = 0usize;
+        self.each_offset(&mut |_| {
+            n += 1;
+            n <= MAX_REQUIRED_POINTS
+        });
+        if n > MAX_REQUIRED_POINTS {
             return Err(Error::invalid(
                 Self::field("step"),
                 step,
                 format!(
-                    "at least {:.3} for this shape (at most {MAX_REQUIRED_POINTS} sample points)",
-                    extent / (cap - 2.0)
+                    "a larger step: this shape would have more than {MAX_REQUIRED_POINTS} sample points (its extent is {extent})"
                 ),
             ));
         }
@@ -220,20 +223,30 @@ impl RequiredWorkspace {
     /// shape `points` takes its points from [`points_from_csv`].
     pub fn sample_points(&self) -> Result<Vec<Vector3<f64>>> {
         self.validate()?;
+        if self.shape == Shape::Points {
+            return Err(Error::Internal(
+                "the points of shape points come from its file".into(),
+            ));
+        }
         let c = Vector3::from(self.center.unwrap_or_default());
-        let step = self.step.unwrap_or(1.0);
-        let radius = self.radius.unwrap_or(0.0);
-        let offsets = match self.shape {
-            Shape::Box => box_points(self.size.unwrap_or_default(), step),
-            Shape::Cylinder => cylinder_points(radius, self.height.unwrap_or(0.0), step),
-            Shape::Sphere => sphere_points(radius, step),
-            Shape::Points => {
-                return Err(Error::Internal(
-                    "the points of shape points come from its file".into(),
-                ))
-            }
-        };
-        Ok(offsets.into_iter().map(|p| c + p).collect())
+        let mut pts = Vec::new();
+        self.each_offset(&mut |p| {
+            pts.push(c + p);
+            true
+        });
+        Ok(pts)
+    }
+
+    /// The sample points' offsets from the centre, one at a time to `f`.
+    fn each_offset(&self, f: &mut dyn FnMut(Vector3<f64>) -> bool) {
+        each_point(
+            self.shape,
+            self.size.unwrap_or_default(),
+            self.radius.unwrap_or(0.0),
+            self.height.unwrap_or(0.0),
+            self.step.unwrap_or(1.0),
+            f,
+        );
     }
 }
 
@@ -265,50 +278,75 @@ fn radii(r: f64, step: f64) -> impl Iterator<Item = f64> {
     (1..=n).map(move |j| r * j as f64 / n as f64)
 }
 
-/// The lattice of a box of `size` about the origin.
-fn box_points(size: [f64; 3], step: f64) -> Vec<Vector3<f64>> {
-    let mut pts = Vec::new();
-    for x in ticks(size[0], step) {
-        for y in ticks(size[1], step) {
-            for z in ticks(size[2], step) {
-                pts.push(Vector3::new(x, y, z));
+/// The sample points of a box, cylinder or sphere about the origin, one at
+/// a time to `f`, until `f` returns false (so counting stops early).
+fn each_point(
+    shape: Shape,
+    size: [f64; 3],
+    r: f64,
+    h: f64,
+    step: f64,
+    f: &mut dyn FnMut(Vector3<f64>) -> bool,
+) {
+    match shape {
+        Shape::Box => {
+            let (xs, ys, zs) = (
+                ticks(size[0], step),
+                ticks(size[1], step),
+                ticks(size[2], step),
+            );
+            for &x in &xs {
+                for &y in &ys {
+                    for &z in &zs {
+                        if !f(Vector3::new(x, y, z)) {
+                            return;
+                        }
+                    }
+                }
             }
         }
-    }
-    pts
-}
-
-/// A vertical cylinder about the origin: on each level the centre and
-/// concentric rings out to the rim.
-fn cylinder_points(r: f64, h: f64, step: f64) -> Vec<Vector3<f64>> {
-    let mut disc = vec![(0.0, 0.0)];
-    for rj in radii(r, step) {
-        disc.extend(circle(rj, step));
-    }
-    let mut pts = Vec::new();
-    for z in ticks(h, step) {
-        pts.extend(disc.iter().map(|&(x, y)| Vector3::new(x, y, z)));
-    }
-    pts
-}
-
-/// A ball about the origin: the centre and shells out to the surface,
-/// each with latitude rings (a single point at each pole).
-fn sphere_points(r: f64, step: f64) -> Vec<Vector3<f64>> {
-    let mut pts = vec![Vector3::zeros()];
-    for rj in radii(r, step) {
-        let lat = (std::f64::consts::PI * rj / step - 1e-9).ceil().max(2.0) as usize;
-        for k in 0..=lat {
-            let pol = std::f64::consts::PI * k as f64 / lat as f64;
-            let (z, rho) = (rj * pol.cos(), rj * pol.sin());
-            if k == 0 || k == lat {
-                pts.push(Vector3::new(0.0, 0.0, z));
-            } else {
-                pts.extend(circle(rho, step).map(|(x, y)| Vector3::new(x, y, z)));
+        // On each level the centre and concentric rings out to the rim.
+        Shape::Cylinder => {
+            for z in ticks(h, step) {
+                if !f(Vector3::new(0.0, 0.0, z)) {
+                    return;
+                }
+                for rj in radii(r, step) {
+                    for (x, y) in circle(rj, step) {
+                        if !f(Vector3::new(x, y, z)) {
+                            return;
+                        }
+                    }
+                }
             }
         }
+        // The centre and shells out to the surface, each with latitude
+        // rings (a single point at each pole).
+        Shape::Sphere => {
+            if !f(Vector3::zeros()) {
+                return;
+            }
+            for rj in radii(r, step) {
+                let lat = (std::f64::consts::PI * rj / step - 1e-9).ceil().max(2.0) as usize;
+                for k in 0..=lat {
+                    let pol = std::f64::consts::PI * k as f64 / lat as f64;
+                    let (z, rho) = (rj * pol.cos(), rj * pol.sin());
+                    if k == 0 || k == lat {
+                        if !f(Vector3::new(0.0, 0.0, z)) {
+                            return;
+                        }
+                        continue;
+                    }
+                    for (x, y) in circle(rho, step) {
+                        if !f(Vector3::new(x, y, z)) {
+                            return;
+                        }
+                    }
+                }
+            }
+        }
+        Shape::Points => {}
     }
-    pts
 }
 
 /// Parses a points file: one `x,y,z` row per line, an optional header
@@ -371,8 +409,8 @@ pub struct RequiredSummary {
     /// Worst Jacobian condition number over the points at the vertical
     /// direction (∞ where the inverse kinematics has no solution).
     pub condition_max: f64,
-    /// Smallest distance between two struts over the passing pairs (∞ when
-    /// none passes); computed only when asked for.
+    /// Smallest distance between two struts over the passing pairs;
+    /// computed only when asked for, `None` when no pair passes.
     pub min_strut_distance: Option<f64>,
 }
 
@@ -448,7 +486,8 @@ pub fn evaluate_required(
         },
         failures,
         condition_max,
-        min_strut_distance: distance.then_some(min_dist),
+        // No passing pair: no distance (not ∞, which would pass any bound).
+        min_strut_distance: (distance && pass > 0).then_some(min_dist),
     })
 }
 
@@ -566,6 +605,51 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("required_workspace.step"));
+    }
+
+    #[test]
+    fn sample_counts_are_exact_and_bounded() {
+        let s = RequiredWorkspace {
+            shape: Shape::Sphere,
+            height: None,
+            radius: Some(156.0),
+            step: Some(1.0),
+            ..cyl()
+        };
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("required_workspace.step") && e.contains("1000000"),
+            "{e}"
+        );
+        // Just under the limit passes, and the count is what is generated.
+        let b = RequiredWorkspace {
+            shape: Shape::Box,
+            size: Some([99.0, 99.0, 99.0]),
+            radius: None,
+            height: None,
+            step: Some(1.0),
+            ..cyl()
+        };
+        assert_eq!(b.sample_points().unwrap().len(), 1_000_000);
+    }
+
+    #[test]
+    fn no_passing_pair_has_no_strut_distance() {
+        let design = crate::study::DesignSpec::preset("table1")
+            .unwrap()
+            .build(None)
+            .unwrap();
+        let ws = WorkspaceSettings::default();
+        let far = [Vector3::new(0.0, 0.0, 500.0)];
+        let s = evaluate_required(&design, &ws, &far, true).unwrap();
+        assert_eq!((s.coverage, s.min_strut_distance), (0.0, None));
+        let near = [Vector3::new(0.0, 0.0, 70.0)];
+        let s = evaluate_required(&design, &ws, &near, true).unwrap();
+        assert!(
+            s.coverage > 0.0
+                && s.min_strut_distance
+                    .is_some_and(|d| d > 0.0 && d.is_finite())
+        );
     }
 
     #[test]

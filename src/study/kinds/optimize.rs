@@ -28,7 +28,7 @@ use crate::geometry::Design;
 use crate::optimize::pareto::{hypervolume, pareto_set};
 use crate::optimize::{cmaes::CmaEs, feasibility_order, grid, nsga2::Nsga2, Fitness, Optimizer};
 use crate::study::design_spec::{param_columns, param_values};
-use crate::study::optimize_spec::{Algorithm, Metric, OptimizePlan};
+use crate::study::optimize_spec::{Algorithm, Domain, Metric, OptimizePlan};
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignSpec, Model, Study};
 use crate::table::Table;
@@ -68,8 +68,18 @@ struct State {
     optimizer: Box<dyn Optimizer>,
     /// The next generation to ask for.
     next: usize,
-    /// Fitness of every evaluation so far, in `eval_id` order.
-    archive: Vec<Fitness>,
+    /// The feasible non-dominated fitness values so far (for one
+    /// objective, the best).
+    front: Vec<Fitness>,
+}
+
+impl State {
+    /// Adds a generation's fitness values to the front.
+    fn absorb(&mut self, fits: Vec<Fitness>) {
+        self.front.extend(fits);
+        let keep = pareto_set(&self.front);
+        self.front = keep.into_iter().map(|i| self.front[i].clone()).collect();
+    }
 }
 
 /// The optimisation study kind.
@@ -111,10 +121,10 @@ impl<'a> OptimizeKind<'a> {
                 plan.optimizer.population,
                 plan.optimizer.seed,
             )),
-            Algorithm::Grid => Box::new(grid::Grid::new(n, plan.optimizer.evaluations)),
+            Algorithm::Grid => Box::new(Self::grid(plan)),
         };
         let total = match plan.optimizer.algorithm {
-            Algorithm::Grid => grid::Grid::new(n, plan.optimizer.evaluations).len(),
+            Algorithm::Grid => Self::grid(plan).len(),
             _ => plan.optimizer.evaluations,
         };
         Ok(Self {
@@ -127,9 +137,22 @@ impl<'a> OptimizeKind<'a> {
             state: Mutex::new(State {
                 optimizer,
                 next: 0,
-                archive: Vec::new(),
+                front: Vec::new(),
             }),
         })
+    }
+
+    /// The grid baseline of a plan's search and budget.
+    fn grid(plan: &OptimizePlan) -> grid::Grid {
+        let choices: Vec<Option<usize>> = plan
+            .vars
+            .iter()
+            .map(|v| match &v.domain {
+                Domain::Choices(c) => Some(c.len()),
+                Domain::Range(..) => None,
+            })
+            .collect();
+        grid::Grid::new(&choices, plan.optimizer.evaluations)
     }
 
     /// The metric columns: `stroke` and `stroke_ratio` (model 1),
@@ -281,21 +304,21 @@ impl<'a> OptimizeKind<'a> {
         Ok(())
     }
 
-    /// The best so far, as a short text (`best lmax 71.2`).
-    fn status_text(&self, archive: &[Fitness]) -> String {
-        let front = pareto_set(archive);
-        match (&self.plan.reference, front.is_empty()) {
-            (_, true) => "no feasible design yet".into(),
-            (None, false) => {
+    /// The best so far, as a short text (`best lmax 71.2`), from the
+    /// feasible front.
+    fn status_text(&self, front: &[Fitness]) -> String {
+        match (&self.plan.reference, front.first()) {
+            (_, None) => "no feasible design yet".into(),
+            (None, Some(f)) => {
                 let o = &self.plan.objectives[0];
-                let v = o.user_value(archive[front[0]].objectives[0]);
-                format!("best {} {}", o.metric.name(), fmt6(v))
+                format!(
+                    "best {} {}",
+                    o.metric.name(),
+                    fmt6(o.user_value(f.objectives[0]))
+                )
             }
-            (Some(r), false) => {
-                let pts: Vec<Vec<f64>> = front
-                    .iter()
-                    .map(|&i| archive[i].objectives.clone())
-                    .collect();
+            (Some(r), Some(_)) => {
+                let pts: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
                 format!(
                     "front of {}, hypervolume {}",
                     front.len(),
@@ -561,7 +584,7 @@ impl Kind for OptimizeKind<'_> {
         }
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
         st.optimizer.tell(&fits);
-        st.archive.extend(fits);
+        st.absorb(fits);
         st.next += 1;
         Ok(())
     }
@@ -590,10 +613,17 @@ impl Kind for OptimizeKind<'_> {
             .collect();
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
         st.optimizer.tell(&fits);
-        st.archive.extend(fits);
+        st.absorb(fits);
         st.next += 1;
-        ctx.status(&self.status_text(&st.archive));
+        ctx.status(&self.status_text(&st.front));
         Ok(rows)
+    }
+
+    fn inputs_sha256(&self) -> String {
+        self.required
+            .as_ref()
+            .map(|r| r.digest.clone())
+            .unwrap_or_default()
     }
 
     fn failed(&self, row: &EvalRow) -> bool {
@@ -692,8 +722,8 @@ impl Kind for OptimizeKind<'_> {
             rows.iter().filter(|r| r.status != "ok").count(),
             self.plan.optimizer.algorithm.name()
         );
-        let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
-        let _ = writeln!(s, "{}", self.status_text(&fits));
+        let front_fits: Vec<Fitness> = front.iter().map(|&i| self.fitness(&rows[i])).collect();
+        let _ = writeln!(s, "{}", self.status_text(&front_fits));
         let names: Vec<&str> = self.plan.vars.iter().map(|v| v.name).collect();
         let _ = write!(s, "{:>8}", "eval_id");
         for n in &names {

@@ -20,6 +20,8 @@ use crate::workspace::WorkspaceSettings;
 pub(crate) struct RequiredTask {
     settings: WorkspaceSettings,
     points: Vec<Vector3<f64>>,
+    /// SHA-256 of the points file's text (empty for a generated shape).
+    pub digest: String,
 }
 
 impl RequiredTask {
@@ -29,6 +31,7 @@ impl RequiredTask {
         let Some(req) = &study.file.required_workspace else {
             return Ok(None);
         };
+        let mut digest = String::new();
         let points = match req.shape {
             Shape::Points => {
                 let name = req.file.as_deref().unwrap_or_default();
@@ -37,6 +40,7 @@ impl RequiredTask {
                     path: path.clone(),
                     reason: format!("cannot read the required_workspace.file: {e}"),
                 })?;
+                digest = crate::output::study::sha256_hex(&text);
                 points_from_csv(&text, &format!("required_workspace.file {name}"))?
             }
             _ => req.sample_points()?,
@@ -44,6 +48,7 @@ impl RequiredTask {
         Ok(Some(Self {
             settings: required_settings(&study.workspace_settings(), req),
             points,
+            digest,
         }))
     }
 

@@ -249,6 +249,8 @@ pub(crate) struct TrackKind {
     joints: Vec<(Joints, Joints)>,
     /// The trajectories, loaded and checked (empty for [`TrackKind::plan`]).
     trajectories: Vec<Trajectory>,
+    /// SHA-256 of the trajectory files' texts (empty without files).
+    inputs: String,
     /// Assembly modes per design × trajectory × speed: they depend on the
     /// true poses only, so the runs of one group share them.
     modes: Mutex<HashMap<(usize, usize, usize), ModesAlong>>,
@@ -266,6 +268,19 @@ impl TrackKind {
             .iter()
             .map(|name| trajectory(name, base_dir))
             .collect::<Result<_>>()?;
+        let files: Vec<String> = kind
+            .settings
+            .trajectories
+            .iter()
+            .filter(|n| !matches!(n.as_str(), "A" | "a" | "B" | "b"))
+            .map(|n| {
+                let text = std::fs::read_to_string(base_dir.join(n)).unwrap_or_default();
+                format!("{n}\0{text}\0")
+            })
+            .collect();
+        if !files.is_empty() {
+            kind.inputs = crate::output::study::sha256_hex(&files.concat());
+        }
         for t in &kind.trajectories {
             for &speed in &kind.settings.speeds {
                 let mut cfg = TrackConfig::new(t.clone()).with_speed(speed);
@@ -319,6 +334,7 @@ impl TrackKind {
             plans,
             joints,
             trajectories: Vec::new(),
+            inputs: String::new(),
             modes: Mutex::new(HashMap::new()),
         })
     }
@@ -394,6 +410,10 @@ impl Kind for TrackKind {
             summary,
             modes,
         }])
+    }
+
+    fn inputs_sha256(&self) -> String {
+        self.inputs.clone()
     }
 
     fn tables(&self, runs: &[TrackRun]) -> Vec<Table> {

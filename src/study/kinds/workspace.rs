@@ -276,6 +276,13 @@ impl Kind for WorkspaceKind<'_> {
         Ok(vec![self.design_row(&self.study.designs[unit], ctx)?])
     }
 
+    fn inputs_sha256(&self) -> String {
+        self.required
+            .as_ref()
+            .map(|r| r.digest.clone())
+            .unwrap_or_default()
+    }
+
     fn failed(&self, row: &DesignRow) -> bool {
         row.status != "ok"
     }

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 use serde_json::json;
 use stewart::geometry::Design;
 use stewart::pose::PoseDeg;
-use stewart::Result;
+use stewart::{Error, Result};
 
 use super::{bad, load_design, parse_array, print_json, DesignSource, FkArgs, IkArgs};
 
@@ -12,9 +12,34 @@ fn v3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// The largest tool-point coordinate a pose may have: far beyond any
+/// hexapod, and small enough that lengths and directions stay finite.
+const MAX_COORDINATE: f64 = 1e9;
+
+/// Refuses a pose whose position is so far out that the kinematics would
+/// compute infinities (exit 2), and angles beyond ±1e6 degrees.
+fn check_pose(flag: &str, p: &[f64; 6]) -> Result<()> {
+    if let Some(v) = p[..3].iter().find(|v| v.abs() > MAX_COORDINATE) {
+        return Err(Error::invalid(
+            format!("--{flag}"),
+            format!("x, y or z = {}", super::num(*v)),
+            format!("coordinates within ±{MAX_COORDINATE:e}"),
+        ));
+    }
+    if let Some(v) = p[3..].iter().find(|v| v.abs() > 1e6) {
+        return Err(Error::invalid(
+            format!("--{flag}"),
+            format!("roll, pitch or yaw = {}", super::num(*v)),
+            "angles within ±1e6 degrees",
+        ));
+    }
+    Ok(())
+}
+
 pub fn ik(a: &IkArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
     let p = parse_array::<6>("pose", &a.pose)?;
+    check_pose("pose", &p)?;
     let pose = PoseDeg::from_array(p).to_pose();
     let r = stewart::ik::ik(&design, &pose);
     let guideway = matches!(design, Design::Guideway(_));
@@ -47,7 +72,7 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         print_json(&out)?;
         return Ok(());
     }
-    println!(
+    outln!(
         "{name} ({}), pose x={} y={} z={} roll={}° pitch={}° yaw={}°",
         design.model_name(),
         p[0],
@@ -58,14 +83,25 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         p[5]
     );
     if guideway {
-        println!(
+        outln!(
             "{:>5} {:>12} {:>12} {:>12} {:>27} {:>27} {:>8}",
-            "strut", "s", "s_low", "s_high", "slider (base joint)", "platform joint", "in range"
+            "strut",
+            "s",
+            "s_low",
+            "s_high",
+            "slider (base joint)",
+            "platform joint",
+            "in range"
         );
     } else {
-        println!(
+        outln!(
             "{:>5} {:>12} {:>27} {:>27} {:>27} {:>8}",
-            "strut", "length", "direction", "base joint", "platform joint", "in range"
+            "strut",
+            "length",
+            "direction",
+            "base joint",
+            "platform joint",
+            "in range"
         );
     }
     let f3 = |v: &Vector3<f64>| format!("{:8.3} {:8.3} {:8.3}", v.x, v.y, v.z);
@@ -75,7 +111,7 @@ pub fn ik(a: &IkArgs) -> Result<()> {
     };
     for (i, s) in r.struts.iter().enumerate() {
         if guideway {
-            println!(
+            outln!(
                 "{:>5} {} {} {} {:>27} {:>27} {:>8}",
                 i + 1,
                 opt(s.s),
@@ -86,7 +122,7 @@ pub fn ik(a: &IkArgs) -> Result<()> {
                 if s.in_range { "yes" } else { "NO" }
             );
         } else {
-            println!(
+            outln!(
                 "{:>5} {:12.6} {:>27} {:>27} {:>27} {:>8}",
                 i + 1,
                 s.length,
@@ -97,7 +133,7 @@ pub fn ik(a: &IkArgs) -> Result<()> {
             );
         }
     }
-    println!("reachable: {}", if r.reachable { "yes" } else { "no" });
+    outln!("reachable: {}", if r.reachable { "yes" } else { "no" });
     Ok(())
 }
 
@@ -136,38 +172,40 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
         print_json(&o)?;
         return Ok(());
     }
-    println!("{name} ({})", design.model_name());
+    outln!("{name} ({})", design.model_name());
     let f3 = |v: &[f64; 3]| format!("{:9.4} {:9.4} {:9.4}", v[0], v[1], v[2]);
     let start = if matches!(design, Design::Guideway(_)) {
         "guideway start B_p"
     } else {
         "base joint"
     };
-    println!(
+    outln!(
         "{:>5} {:>29} {:>29}",
-        "joint", start, "platform joint (platform frame)"
+        "joint",
+        start,
+        "platform joint (platform frame)"
     );
     for i in 0..6 {
-        println!("{:>5} {:>29} {:>29}", i + 1, f3(&base[i]), f3(&plat[i]));
+        outln!("{:>5} {:>29} {:>29}", i + 1, f3(&base[i]), f3(&plat[i]));
     }
     if let Design::Guideway(d) = &design {
-        println!("guideway ends B_k:");
+        outln!("guideway ends B_k:");
         for (i, b) in d.bk.iter().enumerate() {
-            println!("{:>5} {:>29}", i + 1, f3(&v3(b)));
+            outln!("{:>5} {:>29}", i + 1, f3(&v3(b)));
         }
-        println!("strut length l = {}, root rule {}", d.l, d.root.name());
+        outln!("strut length l = {}, root rule {}", d.l, d.root.name());
     }
     if let Design::Stewart(d) = &design {
-        println!("strut length range [{}, {}]", d.lmin, d.lmax);
+        outln!("strut length range [{}, {}]", d.lmin, d.lmax);
     }
-    println!(
+    outln!(
         "joint cone ψ = {}",
         design
             .psi_rad()
             .map(|p| format!("{}°", p.to_degrees()))
             .unwrap_or_else(|| "unlimited".into())
     );
-    println!("home pose: tool at (0, 0, {:.6}), level", home.t.z);
+    outln!("home pose: tool at (0, 0, {:.6}), level", home.t.z);
     Ok(())
 }
 
@@ -220,19 +258,27 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         ))
     })?;
     let guess = match &a.guess {
-        Some(g) => PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose(),
+        Some(g) => {
+            let p = parse_array::<6>("guess", g)?;
+            check_pose("guess", &p)?;
+            PoseDeg::from_array(p).to_pose()
+        }
         None => design.home_pose(),
     };
     let mut settings = FkSettings::for_method(method);
     if let Some(t) = a.tol {
+        // The objective is a sum of squared scaled residuals: above 1e-6
+        // (residuals of about 1e-3 of the platform size) a pose far from
+        // the lengths would be called converged.
+        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
+            return Err(Error::invalid("--tol", super::num(t), "0 to 1e-6"));
+        }
         settings.tol = t;
     }
     if let Some(m) = a.max_iter {
-        settings.max_iter = m;
+        settings.max_iter = super::whole("max-iter", m, 1, 1_000_000)?;
     }
-    settings
-        .validate()
-        .map_err(|e| bad(format!("invalid FK settings: {e}")))?;
+    settings.validate().map_err(|e| bad(e.to_string()))?;
     let mut prep = Prepared::new(&base, &platform, formulation)?;
     prep.set_lengths(&lengths)?;
     let r = prep.solve(&guess, method, &settings)?;
@@ -252,18 +298,26 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         print_json(&out)?;
         return Ok(());
     }
-    println!(
+    outln!(
         "{name}: forward kinematics with {} and {}",
         formulation.name(),
         method.name()
     );
-    println!(
+    outln!(
         "pose: x={:.12} y={:.12} z={:.12} roll={:.12}° pitch={:.12}° yaw={:.12}°",
-        p.x, p.y, p.z, p.roll, p.pitch, p.yaw
+        p.x,
+        p.y,
+        p.z,
+        p.roll,
+        p.pitch,
+        p.yaw
     );
-    println!(
+    outln!(
         "status: {} after {} iterations, objective {:.3e}, max length error {:.3e}",
-        r.status, r.iterations, r.objective, r.max_length_error
+        r.status,
+        r.iterations,
+        r.objective,
+        r.max_length_error
     );
     Ok(())
 }
@@ -327,25 +381,33 @@ fn fk_all(
         print_json(&out)?;
         return Ok(());
     }
-    println!(
+    outln!(
         "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",
         all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
     );
     if all.degenerate {
-        println!("WARNING: the design has a positive-dimensional solution set (self-motion); its poses are not isolated and are not listed");
+        outln!("WARNING: the design has a positive-dimensional solution set (self-motion); its poses are not isolated and are not listed");
     } else if all.deficient {
-        println!("note: fewer finite solutions than the generic count: the design is special, or solutions were missed");
+        outln!("note: fewer finite solutions than the generic count: the design is special, or solutions were missed");
     }
     for n in &all.notes {
-        println!("note: {n}");
+        outln!("note: {n}");
     }
-    println!(
+    outln!(
         "{:>3} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10} {:>11} {:>10}",
-        "#", "x", "y", "z", "roll°", "pitch°", "yaw°", "condition", "distance"
+        "#",
+        "x",
+        "y",
+        "z",
+        "roll°",
+        "pitch°",
+        "yaw°",
+        "condition",
+        "distance"
     );
     for (i, (d, _, _, s)) in sols.iter().enumerate() {
         let p = s.pose.to_deg();
-        println!(
+        outln!(
             "{:>3} {:>12.6} {:>12.6} {:>12.6} {:>10.4} {:>10.4} {:>10.4} {:>11.3e} {:>10.4}",
             i + 1,
             p.x,

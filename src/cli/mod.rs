@@ -5,6 +5,18 @@
 //! could not be written); 2 bad input (usage, unreadable or invalid design or
 //! study file, malformed values), with the message on stderr.
 
+/// `println!` to standard output through [`write_out`]: a closed pipe
+/// ends the program quietly.
+macro_rules! outln {
+    () => { $crate::cli::write_out(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::cli::write_out(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// `print!` through [`write_out`].
+macro_rules! out {
+    ($($t:tt)*) => { $crate::cli::write_out(format_args!($($t)*)) };
+}
+
 mod kinematics;
 mod studies;
 mod workspace;
@@ -32,6 +44,20 @@ pub fn dispatch(cli: Cli) -> Result<()> {
     }
 }
 
+/// Writes to standard output. When the reader has gone (`stewart expand
+/// study.yaml | head -1`) the program ends quietly with status 0, as Unix
+/// tools do; any other write error ends it with status 1.
+pub fn write_out(args: std::fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
 /// An input error with a ready message (exit status 2).
 pub fn bad(message: impl Into<String>) -> Error {
     Error::Parse {
@@ -43,7 +69,7 @@ pub fn bad(message: impl Into<String>) -> Error {
 /// Prints a JSON value, pretty.
 pub fn print_json(v: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(v).map_err(|e| Error::Internal(e.to_string()))?;
-    println!("{text}");
+    outln!("{text}");
     Ok(())
 }
 
@@ -69,6 +95,27 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
             .to_string()
     });
     Ok((name, d))
+}
+
+/// A number as a user would write it: `1e300` rather than 301 digits.
+pub fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// A whole-number flag in `lo..=hi`, or an error naming it, its value and the range.
+pub fn whole(flag: &str, v: i64, lo: i64, hi: i64) -> Result<usize> {
+    if (lo..=hi).contains(&v) {
+        return Ok(v as usize);
+    }
+    Err(Error::invalid(
+        format!("--{flag}"),
+        v,
+        format!("{lo} to {hi}"),
+    ))
 }
 
 /// Parses exactly `N` comma-separated finite numbers for `--what`.
@@ -121,19 +168,19 @@ pub struct WorkspaceArgs {
     #[command(flatten)]
     pub source: DesignSource,
     /// Grid spacing (design length unit).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub grid_step: f64,
     /// ϑmax, degrees.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     pub theta_max: f64,
     /// Ring spacing, degrees.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub theta_step: f64,
     /// Directions per ring.
-    #[arg(long, default_value_t = 12)]
-    pub azimuths: usize,
+    #[arg(long, default_value_t = 12, allow_negative_numbers = true)]
+    pub azimuths: i64,
     /// Strut diameter (0: no strut collision check).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub strut_diameter: f64,
     /// Distance solver for strut collisions.
     #[arg(long, value_enum, default_value_t = DistanceSolverArg::ClosedForm)]
@@ -154,14 +201,14 @@ pub struct WorkspaceArgs {
     #[arg(long)]
     pub condition: bool,
     /// Reject points whose condition number at the vertical direction exceeds this.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_condition: Option<f64>,
     /// Section plane for --pictures, e.g. "x=0" (default), "y=10", "z=60".
     #[arg(long, default_value = "x=0")]
     pub section: String,
     /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    pub threads: Option<i64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -192,7 +239,8 @@ pub struct DesignSource {
     /// A design file (YAML).
     #[arg(long, value_name = "FILE")]
     pub design: Option<PathBuf>,
-    /// A built-in design: table1 (paper Table 1) or table2 (paper Table 2).
+    /// A built-in design: table1 (paper Table 1), table2 (paper Table 2) or
+    /// track (the tracking design of the movement-A/B studies).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
 }
@@ -248,11 +296,11 @@ pub struct FkArgs {
     #[arg(long)]
     pub all: bool,
     /// Objective tolerance (default: the method's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tol: Option<f64>,
     /// Iteration limit (default: the method's).
-    #[arg(long)]
-    pub max_iter: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    pub max_iter: Option<i64>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -275,8 +323,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    pub threads: Option<i64>,
     /// Run only shard K of N ("K/N", 0 ≤ K < N). Defaults from
     /// SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT, or from
     /// JOB_COMPLETION_INDEX with STEWART_SHARD_COUNT (Kubernetes Indexed Jobs).

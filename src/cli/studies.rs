@@ -29,7 +29,7 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
     let s = load_study(&a.study)?;
     let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
     if let Some(plan) = &s.optimize {
-        println!(
+        outln!(
             "{}: ok (optimize study \"{}\", {} searched parameters, {} evaluations in {units} generations)",
             a.study.display(),
             s.file.name,
@@ -38,7 +38,7 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "{}: ok ({} study \"{}\", {} design{}, {units} work units)",
         a.study.display(),
         s.file.kind.name(),
@@ -53,9 +53,11 @@ pub fn expand(a: &StudyArgs) -> Result<()> {
     let s = load_study(&a.study)?;
     if let Some(plan) = &s.optimize {
         // An optimisation has no list of designs: its search space.
-        println!(
+        outln!(
             "{:>14} {:>12} {:>12}  values",
-            "parameter", "lower", "upper"
+            "parameter",
+            "lower",
+            "upper"
         );
         for v in &plan.vars {
             let (lo, hi) = v.domain.bounds();
@@ -63,10 +65,10 @@ pub fn expand(a: &StudyArgs) -> Result<()> {
                 stewart::study::optimize_spec::Domain::Range(..) => "range".to_string(),
                 stewart::study::optimize_spec::Domain::Choices(c) => format!("{} choices", c.len()),
             };
-            println!("{:>14} {lo:>12} {hi:>12}  {kind}", v.name);
+            outln!("{:>14} {lo:>12} {hi:>12}  {kind}", v.name);
         }
         let objectives: Vec<String> = plan.objectives.iter().map(|o| o.label()).collect();
-        println!(
+        outln!(
             "{}; {} constraints; {} with {} evaluations, {} per generation",
             objectives.join(", "),
             plan.constraints.len(),
@@ -76,17 +78,17 @@ pub fn expand(a: &StudyArgs) -> Result<()> {
         );
         return Ok(());
     }
-    print!("{:>9}", "design_id");
+    out!("{:>9}", "design_id");
     for k in s.swept_keys() {
-        print!(" {k:>12}");
+        out!(" {k:>12}");
     }
-    println!();
+    outln!();
     for d in &s.designs {
-        print!("{:>9}", d.design_id);
+        out!("{:>9}", d.design_id);
         for (_, v) in &d.values {
-            print!(" {v:>12}");
+            out!(" {v:>12}");
         }
-        println!();
+        outln!();
     }
     Ok(())
 }
@@ -110,13 +112,14 @@ pub fn run(a: &RunArgs) -> Result<()> {
         Some(s) => Some(Shard::parse(s, "--shard")?),
         None => Shard::from_env()?,
     };
-    if a.threads == Some(0) {
-        return Err(bad("invalid value for `--threads`: 0 (allowed: 1 or more)"));
-    }
+    let threads = a
+        .threads
+        .map(|t| super::whole("threads", t, 1, 4096))
+        .transpose()?;
     let opts = RunOptions {
         out: a.out.clone(),
         shard,
-        threads: a.threads,
+        threads,
         base_dir: base_dir(&a.study),
     };
     let report = runner::run_study(&study, &opts, progress(a.progress).as_ref())?;
@@ -126,7 +129,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             eprintln!("note: {n}");
         }
     }
-    print!("{}", report.summary);
+    out!("{}", report.summary);
     eprintln!(
         "{} {} ({} evaluated now, {} failed) in {:.2} s; tables in {}",
         report.units,
@@ -141,7 +144,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
 
 pub fn merge(a: &MergeArgs) -> Result<()> {
     let r = runner::merge(&a.dirs, &a.out, a.partial)?;
-    println!(
+    outln!(
         "merged {} of {} units ({} rows, {} study) from {} directories into {}",
         r.units,
         r.study_units,
@@ -155,23 +158,26 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
 
 pub fn plot(a: &PlotArgs) -> Result<()> {
     let n = stewart::output::redraw::redraw(&a.dir)?;
-    println!("redrew {n} picture files in {}", a.dir.display());
+    outln!("redrew {n} picture files in {}", a.dir.display());
     Ok(())
 }
 
 pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
     let lines = stewart::study::reproduce::reproduce(&a.out, &NoProgress)?;
-    println!();
-    println!("{:<42} {:<36} {:<40}", "figure", "paper", "ours");
+    outln!();
+    outln!("{:<42} {:<36} {:<40}", "figure", "paper", "ours");
     for l in &lines {
-        println!(
+        outln!(
             "{:<42} {:<36} {:<40} {}",
-            l.figure, l.paper, l.ours, l.verdict
+            l.figure,
+            l.paper,
+            l.ours,
+            l.verdict
         );
     }
-    println!(
+    outln!(
         "(Table 2: no reading consistent with the text reaches the paper's figure; see README and results/table2-readings.csv)"
     );
-    println!("outputs, pictures and tables in {}", a.out.display());
+    outln!("outputs, pictures and tables in {}", a.out.display());
     Ok(())
 }

@@ -20,7 +20,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         grid_step: a.grid_step,
         theta_max_deg: a.theta_max,
         theta_step_deg: a.theta_step,
-        azimuths: a.azimuths,
+        azimuths: super::whole("azimuths", a.azimuths, 1, 3600)?,
         strut_diameter: a.strut_diameter,
         distance_solver: match a.distance_solver {
             DistanceSolverArg::ClosedForm => DistanceSolver::ClosedForm,
@@ -34,10 +34,42 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         condition: a.condition,
         max_condition: a.max_condition,
     };
-    settings
-        .validate()
-        .map_err(|e| bad(e.to_string().replace('`', "`--").replace('_', "-")))?;
+    settings.validate().map_err(flag_error)?;
     Ok(settings)
+}
+
+/// A settings error in the words of the command line: the field becomes
+/// the flag that sets it (`theta_max_deg` → `--theta-max`).
+fn flag_error(e: Error) -> Error {
+    match e {
+        Error::Invalid {
+            field,
+            value,
+            allowed,
+            line,
+        } => {
+            let flag = match field.split('[').next().unwrap_or(&field) {
+                "theta_max_deg" => "theta-max",
+                "theta_step_deg" => "theta-step",
+                "spin_search_deg" => "spin-search",
+                other => {
+                    return Error::Invalid {
+                        field: format!("--{}", other.replace('_', "-")),
+                        value,
+                        allowed,
+                        line,
+                    }
+                }
+            };
+            Error::Invalid {
+                field: format!("--{flag}"),
+                value,
+                allowed,
+                line,
+            }
+        }
+        e => e,
+    }
 }
 
 /// The section plane from `--section x=V`.
@@ -73,11 +105,17 @@ fn points_bar() -> Option<indicatif::ProgressBar> {
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
     let settings = settings(a)?;
+    // Output paths are checked before any work.
+    if let Some(p) = &a.points {
+        stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--points: {e}")))?;
+    }
+    if let Some(d) = &a.pictures {
+        stewart::output::check_output_dir(d)
+            .map_err(|e| Error::input(d, format!("--pictures: {e}")))?;
+    }
     let (axis, value) = section(a)?;
     if let Some(n) = a.threads {
-        if n == 0 {
-            return Err(bad("invalid value for `--threads`: 0 (allowed: 1 or more)"));
-        }
+        let n = super::whole("threads", n, 1, 4096)?;
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()
@@ -195,23 +233,25 @@ fn print_summary(
     s: &WorkspaceSummary,
     secs: f64,
 ) {
-    println!(
+    outln!(
         "{name} ({}): workspace on a grid of step {}",
         design.model_name(),
         settings.grid_step
     );
-    println!("{:>10} {:>14} {:>12}", "theta_deg", "volume", "points");
+    outln!("{:>10} {:>14} {:>12}", "theta_deg", "volume", "points");
     for ((t, v), c) in s.rings_deg.iter().zip(&s.volumes).zip(&s.counts) {
-        println!("{t:>10} {v:>14} {c:>12}");
+        outln!("{t:>10} {v:>14} {c:>12}");
     }
-    println!("V = {} (ϑmax = {}°)", s.volume, settings.theta_max_deg);
+    outln!("V = {} (ϑmax = {}°)", s.volume, settings.theta_max_deg);
     if let Some(c) = s.condition {
-        println!(
+        outln!(
             "condition number at the vertical direction: min {:.3}, median {:.3}, max {:.3}",
-            c[0], c[1], c[2]
+            c[0],
+            c[1],
+            c[2]
         );
     }
-    println!(
+    outln!(
         "{} grid points in {secs:.3} s ({:.2} M points/s)",
         s.grid_points,
         s.grid_points as f64 / secs / 1e6

@@ -46,10 +46,17 @@ pub(crate) fn parent_dir(path: &Path) -> &Path {
 /// over `path`. The temporary file is removed if anything fails. This is
 /// the one atomic write of the crate: tables, pictures, solids and
 /// `run.json` all go through it.
+///
+/// A symlink is written through: its target is replaced (the link stays).
+/// Anything that is not a regular file or a new path (a directory, a
+/// device such as `/dev/full`, a pipe) is refused with `InvalidInput`, so
+/// the rename never replaces it.
 pub(crate) fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
+    let target = output_target(path)?;
+    let path = target.as_path();
     std::fs::create_dir_all(parent_dir(path))?;
     let tmp = tmp_path(path)?;
     let result = (|| {
@@ -64,6 +71,74 @@ pub(crate) fn write_atomic_with(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// The file an atomic write of `path` replaces: `path` itself, or for a
+/// symlink the file it points to. Refuses an existing path that is not a
+/// regular file and a parent that exists but is not a directory.
+pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
+    let refuse = |why: &str| std::io::Error::new(std::io::ErrorKind::InvalidInput, why.to_string());
+    let mut target = path.to_path_buf();
+    // Follow a chain of links (at most 40, as the kernel does).
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&target)?;
+                target = parent_dir(&target).join(link);
+            }
+            Ok(m) if m.is_file() => return Ok(target),
+            Ok(m) if m.is_dir() => return Err(refuse("is a directory, not a file")),
+            Ok(_) => {
+                return Err(refuse(
+                    "is not a regular file (a device, pipe or socket); give a file path",
+                ))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                // A new file: every existing ancestor must be a directory.
+                let mut dir = parent_dir(&target);
+                loop {
+                    match std::fs::metadata(dir) {
+                        Ok(m) if m.is_dir() => return Ok(target),
+                        Ok(_) => {
+                            return Err(refuse(&format!(
+                                "cannot be created: {} is not a directory",
+                                dir.display()
+                            )))
+                        }
+                        Err(_) => match dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+                            Some(p) => dir = p,
+                            None => return Ok(target),
+                        },
+                    }
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Err(refuse("is a chain of more than 40 symbolic links"))
+}
+
+/// Checks a directory for outputs before any work: it exists as a
+/// directory, or can be created (every existing ancestor is a directory).
+pub fn check_output_dir(dir: &Path) -> std::io::Result<()> {
+    let refuse = |why: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, why);
+    let mut d = dir;
+    loop {
+        match std::fs::metadata(d) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(_) if d == dir => return Err(refuse("exists and is not a directory".into())),
+            Ok(_) => {
+                return Err(refuse(format!(
+                    "cannot be created: {} is not a directory",
+                    d.display()
+                )))
+            }
+            Err(_) => match d.parent().filter(|p| !p.as_os_str().is_empty()) {
+                Some(p) => d = p,
+                None => return Ok(()),
+            },
+        }
+    }
 }
 
 /// Writes `bytes` to `path` atomically (see [`write_atomic_with`]).
@@ -109,6 +184,37 @@ mod tests {
         std::fs::write(dir.join("keep.tmp"), b"not hidden").unwrap();
         assert_eq!(remove_stale_temporaries(&dir).unwrap(), 1);
         assert!(dir.join("keep.tmp").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn outputs_refuse_devices_and_directories_and_write_through_links() {
+        let dir = std::env::temp_dir().join(format!("stewart-targets-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let kind = |p: &Path| write_atomic(p, b"x").unwrap_err().kind();
+        assert_eq!(
+            kind(Path::new("/dev/null")),
+            std::io::ErrorKind::InvalidInput
+        );
+        assert_eq!(kind(&dir), std::io::ErrorKind::InvalidInput);
+        std::fs::write(dir.join("file"), b"f").unwrap();
+        assert_eq!(
+            kind(&dir.join("file/sub.csv")),
+            std::io::ErrorKind::InvalidInput
+        );
+        assert!(check_output_dir(&dir.join("file")).is_err());
+        assert!(check_output_dir(&dir.join("file/out")).is_err());
+        assert!(check_output_dir(&dir.join("new/out")).is_ok());
+        // A symlink: its target is replaced, the link stays.
+        std::fs::write(dir.join("target.csv"), b"old").unwrap();
+        std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();
+        write_atomic(&dir.join("link.csv"), b"new").unwrap();
+        assert_eq!(std::fs::read(dir.join("target.csv")).unwrap(), b"new");
+        assert!(std::fs::symlink_metadata(dir.join("link.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

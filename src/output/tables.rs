@@ -113,6 +113,9 @@ impl StreamingParquet {
         schema: &Schema,
         metadata: &[(String, String)],
     ) -> PolarsResult<Self> {
+        // The same target rules as every atomic write (links followed,
+        // devices and directories refused).
+        let path = &super::output_target(path)?;
         std::fs::create_dir_all(super::parent_dir(path))?;
         let tmp = super::tmp_path(path)?;
         let f = File::create(&tmp)?;

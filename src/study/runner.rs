@@ -374,6 +374,8 @@ pub fn run_kind<K: Kind>(
         )));
     }
     let dir = output_dir(study, opts.out.as_deref(), opts.shard);
+    crate::output::check_output_dir(&dir)
+        .map_err(|e| Error::input(&dir, format!("the output directory {e}")))?;
     std::fs::create_dir_all(&dir).map_err(|e| Error::io("create", &dir, e))?;
     let _lock = DirLock::acquire(&dir)?;
     let notes = Mutex::new(Vec::new());
@@ -676,6 +678,8 @@ fn merge_kind<K: Kind>(
             if missing.len() == 1 { "is" } else { "are" }
         )));
     }
+    crate::output::check_output_dir(out)
+        .map_err(|e| Error::input(out, format!("the output directory {e}")))?;
     std::fs::create_dir_all(out).map_err(|e| Error::io("create", out, e))?;
     let _lock = DirLock::acquire(out)?;
     for d in seen.values() {

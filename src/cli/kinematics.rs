@@ -206,6 +206,20 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
             .unwrap_or_else(|| "unlimited".into())
     );
     outln!("home pose: tool at (0, 0, {:.6}), level", home.t.z);
+    outln!(
+        "{:>5} {:>29} {:>29}",
+        "axis",
+        "base joint axis",
+        "platform joint axis (platform frame)"
+    );
+    for i in 0..6 {
+        outln!(
+            "{:>5} {:>29} {:>29}",
+            i + 1,
+            f3(&v3(&axes.base[i])),
+            f3(&v3(&axes.platform[i]))
+        );
+    }
     Ok(())
 }
 

@@ -203,6 +203,10 @@ pub struct WorkspaceArgs {
     /// Reject points whose condition number at the vertical direction exceeds this.
     #[arg(long, allow_negative_numbers = true)]
     pub max_condition: Option<f64>,
+    /// The most grid nodes the evaluation may have; a finer grid is refused
+    /// before any work (raise it to allow more).
+    #[arg(long, default_value_t = stewart::workspace::DEFAULT_MAX_POINTS)]
+    pub max_points: u64,
     /// Section plane for --pictures, e.g. "x=0" (default), "y=10", "z=60".
     #[arg(long, default_value = "x=0")]
     pub section: String,

@@ -97,6 +97,7 @@ pub fn expand(a: &StudyArgs) -> Result<()> {
 fn progress(mode: ProgressArg) -> Box<dyn Progress> {
     let terminal = std::io::stderr().is_terminal();
     match mode {
+        ProgressArg::Bar if !terminal => Box::new(BarProgress::forced()),
         ProgressArg::Bar => Box::new(BarProgress::new()),
         ProgressArg::Auto if terminal => Box::new(BarProgress::new()),
         ProgressArg::Auto | ProgressArg::Plain => {
@@ -158,6 +159,12 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
 
 pub fn plot(a: &PlotArgs) -> Result<()> {
     let n = stewart::output::redraw::redraw(&a.dir)?;
+    if n == 0 {
+        return Err(Error::input(
+            &a.dir,
+            "nothing to redraw: no saved section tables (pictures/*/section_*.parquet), no designs table of a sweep, no evaluations table of an optimisation and no track_samples table; run the study with output.pictures: true",
+        ));
+    }
     outln!("redrew {n} picture files in {}", a.dir.display());
     Ok(())
 }

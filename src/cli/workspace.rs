@@ -33,6 +33,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         },
         condition: a.condition,
         max_condition: a.max_condition,
+        max_points: a.max_points,
     };
     settings.validate().map_err(flag_error)?;
     Ok(settings)
@@ -48,23 +49,17 @@ fn flag_error(e: Error) -> Error {
             allowed,
             line,
         } => {
-            let flag = match field.split('[').next().unwrap_or(&field) {
-                "theta_max_deg" => "theta-max",
-                "theta_step_deg" => "theta-step",
-                "spin_search_deg" => "spin-search",
-                other => {
-                    return Error::Invalid {
-                        field: format!("--{}", other.replace('_', "-")),
-                        value,
-                        allowed,
-                        line,
-                    }
-                }
+            let root = field.split('[').next().unwrap_or(&field);
+            let flag = match root {
+                "theta_max_deg" => "theta-max".to_string(),
+                "theta_step_deg" => "theta-step".to_string(),
+                "spin_search_deg" => "spin-search".to_string(),
+                other => other.replace('_', "-"),
             };
             Error::Invalid {
                 field: format!("--{flag}"),
                 value,
-                allowed,
+                allowed: allowed.replace("max_points", "--max-points"),
                 line,
             }
         }
@@ -105,6 +100,7 @@ fn points_bar() -> Option<indicatif::ProgressBar> {
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
     let settings = settings(a)?;
+    stewart::workspace::check_work(&design, &settings).map_err(flag_error)?;
     // Output paths are checked before any work.
     if let Some(p) = &a.points {
         stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--points: {e}")))?;
@@ -167,6 +163,9 @@ fn evaluate(
         (Some(_), Some(ev)) => Some(WorkspacePictures::new(ev.grid(), axis, value)),
         _ => None,
     };
+    if let Some(why) = pics.as_ref().and_then(|p| p.solids_skipped()) {
+        eprintln!("note: {why}");
+    }
     let bar = points_bar();
     let summary = stewart::workspace::evaluate(
         design,

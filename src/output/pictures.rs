@@ -67,6 +67,17 @@ impl WorkspacePictures {
         }
     }
 
+    /// Why the VTK and PLY solids will be missing (the grid has more than
+    /// [`MAX_SOLID_NODES`] nodes), or `None` when they will be written.
+    pub fn solids_skipped(&self) -> Option<String> {
+        self.full.is_none().then(|| {
+            format!(
+                "the VTK and PLY solids are not written: the grid has {} nodes, more than {MAX_SOLID_NODES} (use a coarser grid_step for them); the sections are",
+                self.grid.len()
+            )
+        })
+    }
+
     /// Takes one slab.
     pub fn push(&mut self, slab: &Slab) {
         if let Some(b) = self.section.as_mut() {

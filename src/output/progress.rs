@@ -74,6 +74,67 @@ impl BarProgress {
     }
 }
 
+impl BarProgress {
+    /// A bar drawn on stderr even when it is not a terminal (`--progress
+    /// bar` into a log file): plain carriage returns and ANSI line clears.
+    pub fn forced() -> Self {
+        let b = Self::new();
+        b.bar
+            .set_draw_target(indicatif::ProgressDrawTarget::term_like_with_hz(
+                Box::new(StderrTerm),
+                5,
+            ));
+        b
+    }
+}
+
+/// Standard error as indicatif's terminal, whatever it is connected to.
+#[derive(Debug)]
+struct StderrTerm;
+
+impl StderrTerm {
+    /// Moves the cursor `n` cells (`dir`: A up, B down, C right, D left).
+    fn cursor(&self, n: usize, dir: char) -> std::io::Result<()> {
+        use indicatif::TermLike;
+        if n == 0 {
+            return Ok(());
+        }
+        self.write_str(&format!("\x1b[{n}{dir}"))
+    }
+}
+
+impl indicatif::TermLike for StderrTerm {
+    fn width(&self) -> u16 {
+        120
+    }
+    fn move_cursor_up(&self, n: usize) -> std::io::Result<()> {
+        self.cursor(n, 'A')
+    }
+    fn move_cursor_down(&self, n: usize) -> std::io::Result<()> {
+        self.cursor(n, 'B')
+    }
+    fn move_cursor_right(&self, n: usize) -> std::io::Result<()> {
+        self.cursor(n, 'C')
+    }
+    fn move_cursor_left(&self, n: usize) -> std::io::Result<()> {
+        self.cursor(n, 'D')
+    }
+    fn write_line(&self, s: &str) -> std::io::Result<()> {
+        self.write_str(&format!("{s}\n"))
+    }
+    fn write_str(&self, s: &str) -> std::io::Result<()> {
+        use std::io::Write;
+        std::io::stderr().write_all(s.as_bytes())
+    }
+    fn clear_line(&self) -> std::io::Result<()> {
+        self.write_str("\r\x1b[2K")
+    }
+    fn flush(&self) -> std::io::Result<()> {
+        use std::io::Write;
+        std::io::stderr().flush()
+    }
+}
+
 impl Default for BarProgress {
     fn default() -> Self {
         Self::new()

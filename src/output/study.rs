@@ -65,6 +65,9 @@ pub(crate) struct RunMeta {
     /// Work units in this output (designs, pose batches or runs).
     #[serde(alias = "designs")]
     pub units: usize,
+    /// The run's notes (e.g. solids skipped for a large grid), in `run.json`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 impl RunMeta {
@@ -79,6 +82,7 @@ impl RunMeta {
             shard: Shard::label(shard),
             created: now_rfc3339(),
             units,
+            notes: Vec::new(),
         }
     }
 

@@ -457,7 +457,8 @@ pub fn run_kind<K: Kind>(
     let mut all: BTreeMap<usize, Vec<K::Row>> = finished;
     all.extend(evaluated);
     let rows: Vec<K::Row> = all.into_values().flatten().collect();
-    let meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
+    let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
+    meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
     let files = write_outputs(kind, study, &rows, &dir, &meta, opts.shard.is_some())?;
     let report = RunReport {
         dir,

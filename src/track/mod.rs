@@ -145,6 +145,10 @@ pub struct TrackConfig {
     pub predictor: Predictor,
     /// Solver tolerances (default [`FkSettings::for_method`] of `method`).
     pub settings: FkSettings,
+    /// The design's strut length range `[lmin, lmax]`: a sample whose true
+    /// pose needs a strut outside it is marked unreachable (`None`: every
+    /// sample counts as reachable).
+    pub strut_range: Option<(f64, f64)>,
 }
 
 impl TrackConfig {
@@ -159,6 +163,7 @@ impl TrackConfig {
             method: Method::Nr,
             predictor: Predictor::None,
             settings: FkSettings::for_method(Method::Nr),
+            strut_range: None,
         }
     }
 
@@ -234,6 +239,15 @@ pub struct TrackSample {
     /// On an equivalent trajectory: objective ≤ tolerance but largest error
     /// above [`OFF_BRANCH_ERROR`].
     pub off_branch: bool,
+    /// The true pose is within the design's strut range
+    /// ([`TrackConfig::strut_range`]); a sample outside it is tracked on
+    /// the kinematics alone, by a machine that could not be there.
+    #[serde(default = "yes")]
+    pub reachable: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A switch from the true solution branch to an equivalent trajectory.
@@ -269,6 +283,9 @@ pub struct TrackSummary {
     pub branch_switches: usize,
     /// Samples on an equivalent trajectory.
     pub off_branch_samples: usize,
+    /// Samples whose true pose is outside the strut range.
+    #[serde(default)]
+    pub unreachable_samples: usize,
     /// Each switch: time, true and solved pose.
     pub switches: Vec<BranchSwitch>,
 }
@@ -452,7 +469,11 @@ pub fn run(
     for k in 1..=n {
         let t = k as f64 * cfg.period_s;
         let truth = traj.pose_at(t0 + cfg.speed * t);
-        tracker.set_lengths(&strut_lengths(base, platform, &truth.to_pose()))?;
+        let lengths = strut_lengths(base, platform, &truth.to_pose());
+        let reachable = cfg
+            .strut_range
+            .is_none_or(|(lo, hi)| lengths.iter().all(|l| (lo..=hi).contains(l)));
+        tracker.set_lengths(&lengths)?;
         let guess = tracker.guess();
         let clock = Instant::now();
         let result = tracker.solve(&guess)?;
@@ -487,6 +508,7 @@ pub fn run(
             error,
             solve_ns,
             off_branch,
+            reachable,
         });
     }
     let summary = summarize(&samples, switches);
@@ -551,6 +573,7 @@ fn summarize(samples: &[TrackSample], switches: Vec<BranchSwitch>) -> TrackSumma
         p99_solve_ns: pick(0.99),
         branch_switches: switches.len(),
         off_branch_samples: samples.iter().filter(|s| s.off_branch).count(),
+        unreachable_samples: samples.iter().filter(|s| !s.reachable).count(),
         switches,
     }
 }

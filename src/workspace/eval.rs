@@ -173,6 +173,65 @@ fn guide_axes(design: &Design) -> Vec<(Vector3<f64>, f64, f64)> {
     out
 }
 
+/// The grid box of a design's workspace. Every workspace point passes the
+/// vertical direction; without spin search that is R = I, so the box of
+/// the translation workspace at R = I bounds the workspace: for model 1
+/// each `t + a_i` within lmax of `B_i`, for model 2 within l of guideway i.
+/// With spin search, the general reach bound. One extra node on every side
+/// so that the faces are provably outside.
+pub(crate) fn grid_box(design: &Design, s: &WorkspaceSettings) -> Grid {
+    let platform = *design.platform_joints();
+    let spin = !s.spin_search_deg.iter().all(|&v| v == 0.0);
+    let (lo, hi) = if spin {
+        let (rho, zmin, zmax) = design.reach_bound();
+        ([-rho, -rho, zmin], [rho, rho, zmax])
+    } else {
+        let mut lo = [f64::NEG_INFINITY; 3];
+        let mut hi = [f64::INFINITY; 3];
+        for i in 0..6 {
+            let (a, b, r) = match design {
+                Design::Stewart(d) => (d.base[i] - platform[i], d.base[i] - platform[i], d.lmax),
+                Design::Guideway(d) => (d.bp[i] - platform[i], d.bk[i] - platform[i], d.l),
+            };
+            for c in 0..3 {
+                lo[c] = lo[c].max(a[c].min(b[c]) - r);
+                hi[c] = hi[c].min(a[c].max(b[c]) + r);
+            }
+        }
+        (lo, hi)
+    };
+    let step = s.grid_step;
+    Grid::covering(
+        step,
+        [lo[0] - step, lo[1] - step, lo[2] - step],
+        [hi[0] + step, hi[1] + step, hi[2] + step],
+    )
+}
+
+/// Refuses a grid with more nodes than `max_points`, naming the estimate
+/// and the settings that change it.
+pub(crate) fn check_grid_size(grid: &Grid, s: &WorkspaceSettings) -> Result<()> {
+    // The node count in floating point: the integer product may overflow.
+    let (a, b, c) = (
+        (grid.ix.1 - grid.ix.0 + 1).max(0) as f64,
+        (grid.iy.1 - grid.iy.0 + 1).max(0) as f64,
+        (grid.iz.1 - grid.iz.0 + 1).max(0) as f64,
+    );
+    let nodes = a * b * c;
+    if nodes > s.max_points as f64 {
+        let min_step = s.grid_step * (nodes / s.max_points as f64).cbrt();
+        return Err(crate::error::Error::invalid(
+            "grid_step",
+            s.grid_step,
+            format!(
+                "at least {min_step:.3e} for this design: the grid would have {nodes:.3e} nodes, more than max_points = {} (raise max_points to allow more)",
+                s.max_points
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Evaluator {
     /// Prepares the evaluator (validates the settings, builds the cone and the grid box).
     pub fn new(design: &Design, s: &WorkspaceSettings) -> Result<Self> {
@@ -232,38 +291,8 @@ impl Evaluator {
             },
         };
         let spin = !s.spin_search_deg.iter().all(|&v| v == 0.0);
-        // The grid box. Every workspace point passes the vertical direction;
-        // without spin search that is R = I, so the box of the translation
-        // workspace at R = I bounds the workspace: for model 1 each
-        // `t + a_i` within lmax of `B_i`, for model 2 within l of guideway i.
-        // With spin search, the general reach bound.
-        let (lo, hi) = if spin {
-            let (rho, zmin, zmax) = design.reach_bound();
-            ([-rho, -rho, zmin], [rho, rho, zmax])
-        } else {
-            let mut lo = [f64::NEG_INFINITY; 3];
-            let mut hi = [f64::INFINITY; 3];
-            for i in 0..6 {
-                let (a, b, r) = match design {
-                    Design::Stewart(d) => {
-                        (d.base[i] - platform[i], d.base[i] - platform[i], d.lmax)
-                    }
-                    Design::Guideway(d) => (d.bp[i] - platform[i], d.bk[i] - platform[i], d.l),
-                };
-                for c in 0..3 {
-                    lo[c] = lo[c].max(a[c].min(b[c]) - r);
-                    hi[c] = hi[c].min(a[c].max(b[c]) + r);
-                }
-            }
-            (lo, hi)
-        };
-        let step = s.grid_step;
-        // One extra node on every side so that the faces are provably outside.
-        let grid = Grid::covering(
-            step,
-            [lo[0] - step, lo[1] - step, lo[2] - step],
-            [hi[0] + step, hi[1] + step, hi[2] + step],
-        );
+        let grid = grid_box(design, s);
+        check_grid_size(&grid, s)?;
         let lens = match (design, spin) {
             (Design::Stewart(d), false) => Some(std::array::from_fn(|i| d.base[i] - platform[i])),
             _ => None,

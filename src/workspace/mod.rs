@@ -16,6 +16,7 @@ mod eval;
 pub mod required;
 
 pub use directions::{Cone, Direction, Tilt};
+pub(crate) use eval::{check_grid_size, grid_box};
 pub use eval::{Evaluator, Slab};
 
 use serde::{Deserialize, Serialize};
@@ -65,7 +66,17 @@ pub struct WorkspaceSettings {
     /// vertical tool direction exceeds this fails (first failure
     /// `singularity`). Implies `condition`.
     pub max_condition: Option<f64>,
+    /// The most grid nodes one design's evaluation may have: a finer grid
+    /// is refused before any work, with the estimate (raise it to allow
+    /// more; 10⁹ nodes take minutes and about 6 MB per x slab).
+    pub max_points: u64,
 }
+
+/// Default [`WorkspaceSettings::max_points`]: 10⁹ grid nodes.
+pub const DEFAULT_MAX_POINTS: u64 = 1_000_000_000;
+
+/// The most tool directions a cone may have (rings × azimuths × spins).
+pub const MAX_DIRECTIONS: u64 = 100_000;
 
 impl Default for WorkspaceSettings {
     fn default() -> Self {
@@ -80,6 +91,7 @@ impl Default for WorkspaceSettings {
             tilt: Tilt::Rpy,
             condition: false,
             max_condition: None,
+            max_points: DEFAULT_MAX_POINTS,
         }
     }
 }
@@ -119,6 +131,23 @@ impl WorkspaceSettings {
             if !(c.is_finite() && c >= 1.0) {
                 return Err(Error::invalid("max_condition", c, "a finite number ≥ 1"));
             }
+        }
+        if s.max_points == 0 {
+            return Err(Error::invalid("max_points", 0, "1 or more grid nodes"));
+        }
+        let rings = (s.theta_max_deg / s.theta_step_deg + 1e-9).floor() + 1.0;
+        let directions = 1.0 + rings * s.azimuths as f64 * (1 + s.spin_search_deg.len()) as f64;
+        if directions > MAX_DIRECTIONS as f64 {
+            let min_step =
+                s.theta_max_deg * s.azimuths as f64 * (1 + s.spin_search_deg.len()) as f64
+                    / MAX_DIRECTIONS as f64;
+            return Err(Error::invalid(
+                "theta_step_deg",
+                s.theta_step_deg,
+                format!(
+                    "at least {min_step:.3e} here: the cone would have about {directions:.3e} tool directions (at most {MAX_DIRECTIONS})"
+                ),
+            ));
         }
         for (i, v) in s.spin_search_deg.iter().enumerate() {
             if !(v.is_finite() && (-180.0..=180.0).contains(v)) {
@@ -388,6 +417,16 @@ pub fn evaluate(
     }
     summary.finish();
     Ok(summary)
+}
+
+/// Checks a design's work before evaluating it: its grid has at most
+/// `max_points` nodes (else an error naming `grid_step`, the estimate and
+/// the smallest step allowed). Returns the node count.
+pub fn check_work(design: &crate::geometry::Design, settings: &WorkspaceSettings) -> Result<u64> {
+    settings.validate()?;
+    let grid = grid_box(design, settings);
+    check_grid_size(&grid, settings)?;
+    Ok(grid.len())
 }
 
 /// [`evaluate`] without a sink or progress: just the summary.

@@ -43,7 +43,14 @@ pub struct TrackSettings {
     /// pose's strut lengths (polynomial homotopy) and the distance to the
     /// nearest other one, the assembly-mode margin (0: off).
     pub modes_every: usize,
+    /// The most samples the whole study may have (every run's samples are
+    /// rows of `track_samples`); more is refused before any work, with the
+    /// estimate (raise it to allow more).
+    pub max_samples: u64,
 }
+
+/// Default [`TrackSettings::max_samples`]: 20 million rows of `track_samples`.
+pub const DEFAULT_MAX_SAMPLES: u64 = 20_000_000;
 
 impl Default for TrackSettings {
     fn default() -> Self {
@@ -55,6 +62,7 @@ impl Default for TrackSettings {
             methods: vec![Method::Nr],
             period_s: 0.002,
             modes_every: 0,
+            max_samples: DEFAULT_MAX_SAMPLES,
         }
     }
 }
@@ -247,6 +255,8 @@ pub(crate) struct TrackKind {
     plans: Vec<Plan>,
     /// Per design: base and platform joints (model 1 only).
     joints: Vec<(Joints, Joints)>,
+    /// Per design: the strut length range `[lmin, lmax]`.
+    ranges: Vec<(f64, f64)>,
     /// The trajectories, loaded and checked (empty for [`TrackKind::plan`]).
     trajectories: Vec<Trajectory>,
     /// SHA-256 of the trajectory files' texts (empty without files).
@@ -281,12 +291,30 @@ impl TrackKind {
         if !files.is_empty() {
             kind.inputs = crate::output::study::sha256_hex(&files.concat());
         }
+        // The samples of the whole study, estimated before any work.
+        let mut per_design = 0u64;
         for t in &kind.trajectories {
             for &speed in &kind.settings.speeds {
                 let mut cfg = TrackConfig::new(t.clone()).with_speed(speed);
                 cfg.period_s = kind.settings.period_s;
-                cfg.sample_count()?;
+                per_design += cfg.sample_count()? as u64;
             }
+        }
+        let s = &kind.settings;
+        let runs_per_sample = (s.predictors.len() * s.formulations.len() * s.methods.len()) as u64;
+        let total = per_design
+            .saturating_mul(runs_per_sample)
+            .saturating_mul(study.designs.len() as u64);
+        if total > s.max_samples {
+            return Err(Error::Invalid {
+                field: "track.period_s".into(),
+                value: s.period_s.to_string(),
+                allowed: format!(
+                    "a longer period, fewer trajectories, speeds or runs: the study would have {total} samples, more than track.max_samples = {} (raise it to allow more)",
+                    s.max_samples
+                ),
+                line: crate::study::find_key_line(&study.source, "period_s"),
+            });
         }
         Ok(kind)
     }
@@ -296,11 +324,11 @@ impl TrackKind {
     pub(crate) fn plan(study: &Study) -> Result<Self> {
         let settings = study.file.track.clone().unwrap_or_default();
         settings.validate()?;
-        let joints = study
+        let built: Vec<crate::geometry::StewartDesign> = study
             .designs
             .iter()
             .map(|d| match d.spec.build(None)? {
-                Design::Stewart(s) => Ok((s.base, s.platform)),
+                Design::Stewart(s) => Ok(s),
                 Design::Guideway(_) => Err(Error::invalid(
                     "design.model",
                     "guideway",
@@ -308,6 +336,8 @@ impl TrackKind {
                 )),
             })
             .collect::<Result<_>>()?;
+        let joints = built.iter().map(|s| (s.base, s.platform)).collect();
+        let ranges = built.iter().map(|s| (s.lmin, s.lmax)).collect();
         let mut plans = Vec::new();
         for design in 0..study.designs.len() {
             for trajectory in 0..settings.trajectories.len() {
@@ -333,6 +363,7 @@ impl TrackKind {
             settings,
             plans,
             joints,
+            ranges,
             trajectories: Vec::new(),
             inputs: String::new(),
             modes: Mutex::new(HashMap::new()),
@@ -389,11 +420,21 @@ impl Kind for TrackKind {
             method: p.method,
             predictor: p.predictor,
             settings: FkSettings::for_method(p.method),
+            strut_range: Some(self.ranges[p.design]),
         };
         let (base, platform) = &self.joints[p.design];
         let (samples, summary) = crate::track::run(base, platform, &cfg)
             .map_err(|e| Error::Unsupported(format!("tracking run {unit}: {e}")))?;
         ctx.work(samples.len() as u64);
+        if summary.unreachable_samples > 0 {
+            let (lo, hi) = self.ranges[p.design];
+            ctx.note(format!(
+                "run {unit}: {} of {} samples of trajectory {} need a strut outside [{lo}, {hi}] (reachable: false); their errors are of the kinematics alone",
+                summary.unreachable_samples,
+                summary.samples,
+                self.settings.trajectories[p.trajectory]
+            ));
+        }
         let modes = self.modes(&p, &cfg, &samples)?;
         let info = RunInfo {
             run_id: unit,
@@ -539,6 +580,7 @@ fn samples_table(runs: &[TrackRun]) -> Table {
     t.col("objective", samples().map(|s| s.objective));
     t.col("converged", samples().map(|s| s.converged));
     t.col("off_branch", samples().map(|s| s.off_branch));
+    t.col("reachable", samples().map(|s| s.reachable));
     for (k, name) in ERROR_COLUMNS.iter().enumerate() {
         t.col(*name, samples().map(|s| s.error[k]));
     }
@@ -575,6 +617,7 @@ fn summary_table(runs: &[TrackRun]) -> Table {
     t.col("p99_solve_ns", s().map(|s| s.p99_solve_ns));
     t.col("branch_switches", s().map(|s| s.branch_switches));
     t.col("off_branch_samples", s().map(|s| s.off_branch_samples));
+    t.col("unreachable_samples", s().map(|s| s.unreachable_samples));
     t.col(
         "mode_count_changes",
         runs.iter().map(|r| {

@@ -199,6 +199,27 @@ impl<'a> WorkspaceKind<'a> {
             .first()
             .and_then(|d| d.spec.resolved().model)
             .unwrap_or(Model::Stewart);
+        // The work of every design, estimated before any work starts.
+        for d in &study.designs {
+            let Ok(design) = d.spec.build(None) else {
+                continue; // an infeasible design is its row's result
+            };
+            let grid = crate::workspace::grid_box(&design, &settings);
+            crate::workspace::check_grid_size(&grid, &settings).map_err(|e| match e {
+                Error::Invalid {
+                    field,
+                    value,
+                    allowed,
+                    ..
+                } => Error::Invalid {
+                    field: format!("workspace.{field} (design {})", d.design_id),
+                    value,
+                    allowed: allowed.replace("raise max_points", "raise workspace.max_points"),
+                    line: crate::study::find_key_line(&study.source, "grid_step"),
+                },
+                e => e,
+            })?;
+        }
         Ok(Self {
             study,
             settings,
@@ -243,6 +264,12 @@ impl<'a> WorkspaceKind<'a> {
                 }
             }
             row.eval_seconds += t0.elapsed().as_secs_f64();
+        }
+        if let Some(Some(why)) = pics
+            .as_ref()
+            .map(|p| p.as_ref().and_then(|p| p.solids_skipped()))
+        {
+            ctx.note(format!("design {}: {why}", d.design_id));
         }
         if let (Some(Some(p)), Some((design, summary)), Some(dir)) = (pics, extra, ctx.pictures_dir)
         {

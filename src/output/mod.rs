@@ -93,7 +93,12 @@ pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
                     "is not a regular file (a device, pipe or socket); give a file path",
                 ))
             }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
                 // A new file: every existing ancestor must be a directory.
                 let mut dir = parent_dir(&target);
                 loop {

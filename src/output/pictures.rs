@@ -328,54 +328,92 @@ pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
 }
 
 /// Sweep plots from a designs table: for each swept key with several
-/// values, volume against it, one line per value of the next swept key.
+/// values, volume against it, one line per combination of the other swept
+/// keys (so a line joins designs that differ only in that key; a key that
+/// moves with it, its `zip` partner, is not another key). Past [`MAX_SWEEP_LINES`] combinations, only the
+/// designs with the keys after the first other one at their first design's
+/// values are drawn, one line per value of the first other key.
 pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult<Vec<PathBuf>> {
     let mut out = Vec::new();
     let col =
         |k: &str| -> PolarsResult<Vec<Option<f64>>> { Ok(df.column(k)?.f64()?.iter().collect()) };
     let vol = col("volume")?;
+    let cols: Vec<Vec<Option<f64>>> = swept.iter().map(|k| col(k)).collect::<PolarsResult<_>>()?;
     for (a, x) in swept.iter().enumerate() {
-        let xs = col(x)?;
+        let xs = &cols[a];
         let mut distinct: Vec<f64> = xs.iter().flatten().copied().collect();
         distinct.sort_by(f64::total_cmp);
         distinct.dedup();
         if distinct.len() < 2 {
             continue;
         }
-        let other = swept
-            .iter()
-            .enumerate()
-            .find(|(b, _)| *b != a)
-            .map(|(_, k)| k.clone());
-        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        match &other {
-            Some(o) => {
-                let os = col(o)?;
-                let mut ovals: Vec<f64> = os.iter().flatten().copied().collect();
-                ovals.sort_by(f64::total_cmp);
-                ovals.dedup();
-                for ov in ovals {
-                    let mut pts: Vec<(f64, f64)> = (0..df.height())
-                        .filter(|&i| os[i] == Some(ov))
-                        .filter_map(|i| Some((xs[i]?, vol[i]?)))
-                        .collect();
-                    pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-                    series.push((format!("{o} = {ov}"), pts));
-                }
-            }
-            None => {
-                let mut pts: Vec<(f64, f64)> = (0..df.height())
-                    .filter_map(|i| Some((xs[i]?, vol[i]?)))
-                    .collect();
-                pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-                series.push(("volume".into(), pts));
-            }
+        // The other keys, without those that move with x (a `zip` partner:
+        // every design with one value of x has one value of it).
+        let partner = |b: usize| {
+            let mut seen: std::collections::HashMap<u64, Option<u64>> = Default::default();
+            (0..df.height()).all(|i| {
+                let xv = xs[i].map_or(u64::MAX, f64::to_bits);
+                let bv = cols[b][i].map(f64::to_bits);
+                *seen.entry(xv).or_insert(bv) == bv
+            })
+        };
+        let others: Vec<usize> = (0..swept.len())
+            .filter(|&b| b != a && !partner(b))
+            .collect();
+        let key = |i: usize, keys: &[usize]| -> Vec<u64> {
+            keys.iter()
+                .map(|&b| cols[b][i].map_or(u64::MAX, f64::to_bits))
+                .collect()
+        };
+        let mut rows: Vec<usize> = (0..df.height()).collect();
+        let mut group_keys = others.clone();
+        let count = |rows: &[usize], keys: &[usize]| {
+            let mut g: Vec<Vec<u64>> = rows.iter().map(|&i| key(i, keys)).collect();
+            g.sort();
+            g.dedup();
+            g.len()
+        };
+        let mut title = format!("Workspace volume against {x}");
+        if count(&rows, &group_keys) > MAX_SWEEP_LINES && others.len() > 1 {
+            let fixed = &others[1..];
+            let first = key(0, fixed);
+            rows.retain(|&i| key(i, fixed) == first);
+            group_keys = vec![others[0]];
+            let at: Vec<String> = fixed
+                .iter()
+                .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][0]?)))
+                .collect();
+            title = format!("{title} ({})", at.join(", "));
         }
-        let stem = match &other {
-            Some(o) => format!("sweep_volume_vs_{x}_by_{o}"),
+        let mut groups: std::collections::BTreeMap<Vec<u64>, Vec<usize>> = Default::default();
+        for &i in &rows {
+            groups.entry(key(i, &group_keys)).or_default().push(i);
+        }
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        for members in groups.values() {
+            let mut pts: Vec<(f64, f64)> = members
+                .iter()
+                .filter_map(|&i| Some((xs[i]?, vol[i]?)))
+                .collect();
+            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+            let label: Vec<String> = group_keys
+                .iter()
+                .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][members[0]]?)))
+                .collect();
+            let label = if label.is_empty() {
+                "volume".to_string()
+            } else {
+                label.join(", ")
+            };
+            series.push((label, pts));
+        }
+        if series.len() > MAX_SWEEP_LINES {
+            series.truncate(MAX_SWEEP_LINES);
+        }
+        let stem = match others.first() {
+            Some(&o) => format!("sweep_volume_vs_{x}_by_{}", swept[o]),
             None => format!("sweep_volume_vs_{x}"),
         };
-        let title = format!("Workspace volume against {x}");
         let y_label = "volume V(ϑmax)";
         out.extend(write_png_and_svg(dir, &stem, |p, format| {
             write_sweep_plot(p, x, &series, y_label, &title, DEFAULT_SIZE, format)
@@ -383,6 +421,9 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
     }
     Ok(out)
 }
+
+/// The most lines a sweep plot draws.
+pub(crate) const MAX_SWEEP_LINES: usize = 24;
 
 /// Error plots of one tracking run (Figs. 2–5): the largest absolute error
 /// of the last `window` samples, angles (degrees) and coordinates separately.

@@ -173,14 +173,81 @@ pub(crate) fn find_key_line(src: &str, key: &str) -> Option<usize> {
 
 /// Converts a YAML deserialisation error into the library's error, keeping
 /// the line.
-pub(crate) fn yaml_error(e: &serde_yaml::Error) -> Error {
-    let line = e.location().map(|l| l.line());
+pub(crate) fn yaml_error(e: &serde_yaml::Error, src: &str) -> Error {
+    let mut line = e.location().map(|l| l.line());
     let mut message = e.to_string();
     // The message ends with " at line L column C"; the line goes in front instead.
     if let Some(pos) = message.find(" at line ") {
         message.truncate(pos);
     }
+    let message = in_user_words(&message);
+    // The parser places some errors at the start of the enclosing mapping:
+    // a duplicated key is reported where its second occurrence is, an
+    // invalid value where its key is.
+    if let Some(key) = message
+        .strip_prefix("duplicate field `")
+        .and_then(|r| r.split('`').next())
+    {
+        line = nth_key_line(src, key, 2).or(line);
+    } else if let Some((path, _)) = message.split_once(": ") {
+        let last = path.rsplit('.').next().unwrap_or(path);
+        let last = last.split('[').next().unwrap_or(last);
+        if !last.contains(' ') {
+            line = find_key_line(src, last).or(line);
+        }
+    }
     Error::Parse { message, line }
+}
+
+/// 1-based line of the `n`-th `key:` in a YAML text.
+fn nth_key_line(src: &str, key: &str, n: usize) -> Option<usize> {
+    src.lines()
+        .enumerate()
+        .filter(|(_, line)| {
+            let t = line.trim_start().trim_start_matches("- ");
+            t.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with(':'))
+        })
+        .nth(n - 1)
+        .map(|(i, _)| i + 1)
+}
+
+/// What each of the schema's alternatives ("untagged" types) accepts, in
+/// the words of the file.
+const ALTERNATIVES: [(&str, &str, &str); 3] = [
+    (
+        "JointAxisSpec",
+        "joint_axis",
+        "home-strut, vertical, or {base: [six [x, y, z]], platform: [six [x, y, z]]}",
+    ),
+    (
+        "Values",
+        "sweep",
+        "a list of numbers, {linspace: [start, stop, count]} or {range: [start, stop, step]}",
+    ),
+    (
+        "DomainSpec",
+        "search",
+        "[lower, upper] or {choices: [v1, v2, ...]}",
+    ),
+];
+
+/// A parser message with the schema's type names replaced by what they
+/// accept: `joint_axis: data did not match any variant of untagged enum
+/// JointAxisSpec` → `joint_axis: expected home-strut, vertical, or …`.
+pub(crate) fn in_user_words(message: &str) -> String {
+    for (ty, key, words) in ALTERNATIVES {
+        let tail = format!("data did not match any variant of untagged enum {ty}");
+        if let Some(pos) = message.find(&tail) {
+            // Without a path in front, the key the type belongs to.
+            let path = match &message[..pos] {
+                "" => format!("{key}: "),
+                p => p.to_string(),
+            };
+            return format!("{path}expected {words}");
+        }
+    }
+    message.to_string()
 }
 
 fn joints(field: &str, v: &Option<Vec<[f64; 3]>>) -> Result<Option<Joints>> {
@@ -228,7 +295,7 @@ numeric_parameters! {
 impl DesignSpec {
     /// Parses a design file's text. Errors carry the line.
     pub fn from_yaml(src: &str) -> Result<Self> {
-        serde_yaml::from_str(src).map_err(|e| yaml_error(&e))
+        serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))
     }
 
     /// The spec of a built-in preset (`table1`, `table2`).

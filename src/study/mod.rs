@@ -269,14 +269,10 @@ fn mapping_entries(
                 line,
             });
         }
-        let vals: Values = serde_yaml::from_value(v.clone()).map_err(|e| Error::Invalid {
+        let vals: Values = serde_yaml::from_value(v.clone()).map_err(|_| Error::Invalid {
             field: format!("sweep.{section}.{key}"),
-            value: format!("{}", e)
-                .split(" at line")
-                .next()
-                .unwrap_or("")
-                .to_string(),
-            allowed: "a list of numbers, {linspace: [a, b, n]} or {range: [start, stop, step]}"
+            value: serde_json::to_string(v).unwrap_or_default(),
+            allowed: "a list of numbers, {linspace: [start, stop, count]} or {range: [start, stop, step]}"
                 .into(),
             line,
         })?;
@@ -290,15 +286,15 @@ type KeyValues = Vec<(String, Vec<f64>)>;
 
 /// Attaches the line of the error's field (its last path component) in `src`.
 fn at_key_line(src: &str, e: Error) -> Error {
+    // The innermost component of the field's path that starts a line:
+    // `sweep.product.r2.linspace[2]` → `r2` when the values are inline.
     let l = e.field().and_then(|f| {
-        let root = f
-            .rsplit('.')
+        f.split(' ')
             .next()
             .unwrap_or(f)
-            .split('[')
-            .next()
-            .unwrap_or(f);
-        find_key_line(src, root)
+            .rsplit('.')
+            .map(|c| c.split('[').next().unwrap_or(c))
+            .find_map(|c| find_key_line(src, c))
     });
     e.at_line(l)
 }
@@ -543,7 +539,7 @@ impl Study {
     /// Parses and validates a study file's text: schema, keys, sweep, every
     /// expanded design and the evaluation settings, before any work starts.
     pub fn from_yaml(src: &str) -> Result<Self> {
-        let file: StudyFile = serde_yaml::from_str(src).map_err(|e| yaml_error(&e))?;
+        let file: StudyFile = serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))?;
         check_header(&file, src)?;
         check_sections(&file, src)?;
         if file.kind == StudyKind::Optimize {

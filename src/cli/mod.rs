@@ -402,3 +402,107 @@ pub fn parse_list(what: &str, s: &str, n: usize) -> Result<Vec<f64>, String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Words a command line may hold: every subcommand and flag, values
+    /// good and bad, and junk.
+    const WORDS: &[&str] = &[
+        "ik",
+        "fk",
+        "show",
+        "workspace",
+        "validate",
+        "expand",
+        "run",
+        "merge",
+        "plot",
+        "reproduce",
+        "--preset",
+        "--design",
+        "--pose",
+        "--lengths",
+        "--sliders",
+        "--guess",
+        "--formulation",
+        "--method",
+        "--all",
+        "--tol",
+        "--max-iter",
+        "--json",
+        "--grid-step",
+        "--theta-max",
+        "--theta-step",
+        "--azimuths",
+        "--strut-diameter",
+        "--distance-solver",
+        "--tilt",
+        "--spin-search",
+        "--points",
+        "--pictures",
+        "--condition",
+        "--max-condition",
+        "--max-points",
+        "--section",
+        "--threads",
+        "--out",
+        "--shard",
+        "--progress",
+        "--partial",
+        "--help",
+        "-h",
+        "--version",
+        "table1",
+        "table2",
+        "track",
+        "0",
+        "-1",
+        "1e300",
+        "NaN",
+        "inf",
+        "-inf",
+        "0,0,70,0,0,0",
+        "70,70,70,70,70,70",
+        "1/2",
+        "x=0",
+        "bar",
+        "none",
+        "f3",
+        "nr",
+        "",
+        "-",
+        "--",
+        "=",
+        "--tol=-1",
+        "--grid-step=0",
+        "é",
+        "\u{0}",
+        "a b",
+        "18446744073709551616",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+        /// Any argument list parses or gives clap's error; never a panic.
+        #[test]
+        fn arbitrary_command_lines_never_panic(
+            words in prop::collection::vec(prop::sample::select(WORDS.to_vec()), 0..8),
+            junk in ".{0,12}",
+        ) {
+            let mut args = vec!["stewart".to_string()];
+            args.extend(words.iter().map(|w| w.to_string()));
+            args.push(junk);
+            let _ = Cli::try_parse_from(args);
+        }
+    }
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

@@ -340,6 +340,25 @@ fn the_small_things() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("base joint axis"));
     let out = stewart().args(["ik", "--help"]).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stdout).contains("track"));
+    // FK reports convergence by the length residual as well.
+    let out = stewart()
+        .args([
+            "fk",
+            "--preset",
+            "table1",
+            "--lengths",
+            "72,72,72,72,72,72",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["lengths_within_tolerance"],
+        serde_json::json!(true),
+        "{v}"
+    );
+    assert_eq!(v["converged"], serde_json::json!(true), "{v}");
     // `plot` on a directory without pictures says why.
     std::fs::create_dir_all(d.join("empty")).unwrap();
     let e = refused(&["plot", d.join("empty").to_str().unwrap()]);

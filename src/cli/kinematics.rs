@@ -12,6 +12,10 @@ fn v3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// The largest strut-length residual of a converged solve, relative to the
+/// longest strut.
+const LENGTH_RESIDUAL: f64 = 1e-6;
+
 /// The largest tool-point coordinate a pose may have: far beyond any
 /// hexapod, and small enough that lengths and directions stay finite.
 const MAX_COORDINATE: f64 = 1e9;
@@ -297,14 +301,20 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     prep.set_lengths(&lengths)?;
     let r = prep.solve(&guess, method, &settings)?;
     let p = r.pose.to_deg();
+    // Converged by the objective and by the lengths themselves: the largest
+    // strut-length residual within 1e-6 of the longest strut.
+    let longest = lengths.iter().copied().fold(0.0f64, f64::max).max(1.0);
+    let lengths_ok = r.max_length_error <= LENGTH_RESIDUAL * longest;
+    let converged = r.converged() && lengths_ok;
     if a.json {
         let out = json!({
             "design": name,
             "formulation": formulation.name(),
             "method": method.name(),
             "pose": {"x": p.x, "y": p.y, "z": p.z, "roll": p.roll, "pitch": p.pitch, "yaw": p.yaw},
-            "converged": r.converged(),
+            "converged": converged,
             "status": r.status.to_string(),
+            "lengths_within_tolerance": lengths_ok,
             "iterations": r.iterations,
             "objective": r.objective,
             "max_length_error": r.max_length_error,
@@ -333,6 +343,13 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         r.objective,
         r.max_length_error
     );
+    if r.converged() && !lengths_ok {
+        outln!(
+            "not converged by the lengths: the largest residual {:.3e} exceeds {:.1e} of the longest strut",
+            r.max_length_error,
+            LENGTH_RESIDUAL
+        );
+    }
     Ok(())
 }
 

@@ -180,6 +180,7 @@ pub(crate) fn yaml_error(e: &serde_yaml::Error, src: &str) -> Error {
     if let Some(pos) = message.find(" at line ") {
         message.truncate(pos);
     }
+    let alternatives = message.contains("untagged enum");
     let message = in_user_words(&message);
     // The parser places some errors at the start of the enclosing mapping:
     // a duplicated key is reported where its second occurrence is, an
@@ -189,7 +190,7 @@ pub(crate) fn yaml_error(e: &serde_yaml::Error, src: &str) -> Error {
         .and_then(|r| r.split('`').next())
     {
         line = nth_key_line(src, key, 2).or(line);
-    } else if let Some((path, _)) = message.split_once(": ") {
+    } else if let Some((path, _)) = message.split_once(": ").filter(|_| alternatives) {
         let last = path.rsplit('.').next().unwrap_or(path);
         let last = last.split('[').next().unwrap_or(last);
         if !last.contains(' ') {

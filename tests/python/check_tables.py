@@ -56,6 +56,19 @@ output: {pictures: false}
 """
 
 
+def check_readme_pivot(stewart: str, tmp: pathlib.Path) -> None:
+    """README's polars pivot works on a sweep with a zip pair."""
+    text = STUDY.replace("    phi_deg: [20, 40]\n", "    phi_deg: [20, 40]\n  zip:\n    lmin: [45, 50]\n    lmax: [85, 90]\n")
+    study = tmp / "zip.yaml"
+    study.write_text(text)
+    out = tmp / "zip"
+    subprocess.run([stewart, "run", str(study), "--out", str(out), "--progress", "none"],
+                   check=True, stdout=subprocess.DEVNULL)
+    df = pl.read_parquet(out / "designs.parquet")
+    wide = df.pivot(on="phi_deg", index=["r2", "lmin", "lmax"], values="volume")
+    assert wide.height == 4 and wide.width == 5, wide
+
+
 def check_optimize(stewart: str, tmp: pathlib.Path) -> None:
     """The evaluations and pareto tables of an optimisation, in all three readers."""
     study = tmp / "opt.yaml"
@@ -124,6 +137,7 @@ def main() -> None:
         csv = pd.read_csv(out / "designs.csv")
         assert list(csv.columns) == EXPECTED and len(csv) == 4
         check_optimize(stewart, tmp)
+        check_readme_pivot(stewart, tmp)
     print("python table check: ok (pandas, polars, DuckDB, pyarrow metadata)")
 
 

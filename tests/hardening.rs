@@ -7,7 +7,7 @@ mod common;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
-use common::{stewart, tmpdir, validate_error, write_study, SWEEP};
+use common::{run_cli, stewart, tmpdir, validate_error, write_study, SWEEP};
 
 /// Runs `stewart ARGS` expecting exit 2 and returns standard error.
 fn refused(args: &[&str]) -> String {
@@ -71,13 +71,7 @@ fn work_is_estimated_before_it_starts() {
         e.contains("workspace.grid_step") && e.contains("max_points"),
         "{e}"
     );
-    let out = stewart()
-        .arg("run")
-        .arg(&study)
-        .arg("--out")
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = run_cli(&study, &d.join("out"), &[]);
     assert_eq!(out.status.code(), Some(2));
     assert!(!d.join("out/journal.jsonl").exists());
     let e = validate_error(&SWEEP.replace("theta_step_deg: 5", "theta_step_deg: 1e-9"));
@@ -202,13 +196,7 @@ fn outputs_refuse_devices_and_directories_and_write_through_links() {
         .is_symlink());
     // A study's output directory that is a file.
     let study = write_study(&d, SWEEP);
-    let out = stewart()
-        .arg("run")
-        .arg(&study)
-        .arg("--out")
-        .arg(d.join("afile"))
-        .output()
-        .unwrap();
+    let out = run_cli(&study, &d.join("afile"), &[]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a directory"));
     // No table format at all.
@@ -296,13 +284,7 @@ fn tracking_off_the_strut_range_is_marked() {
         &d,
         "schema: 1\nname: up\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [up.csv]\n  period_s: 0.01\noutput: {pictures: false}\n",
     );
-    let out = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "none", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = run_cli(&study, &d.join("out"), &["--progress", "none"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(err.contains("reachable: false"), "{err}");
@@ -323,13 +305,7 @@ fn the_small_things() {
     // `--progress bar` draws into a log file too.
     let d = tmpdir("small");
     let study = write_study(&d, SWEEP);
-    let out = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "bar", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = run_cli(&study, &d.join("out"), &["--progress", "bar"]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/6 designs"));
     // `show` prints the joint axes; the help names every preset.
@@ -375,13 +351,7 @@ fn sweep_plots_draw_one_line_per_combination() {
         "phi_deg: [20, 40]\n  zip:\n    lmin: [45, 50]\n    lmax: [85, 90]",
     );
     let study = write_study(&d, &text);
-    let out = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "none", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = run_cli(&study, &d.join("out"), &["--progress", "none"]);
     assert!(
         out.status.success(),
         "{}",

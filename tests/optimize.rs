@@ -13,7 +13,7 @@ use polars::prelude::*;
 use stewart::study::runner::{run_study, NoProgress, RunOptions};
 use stewart::study::Study;
 
-use common::{stewart, tmpdir, validate_error, write_study};
+use common::{run_cli, stewart, tmpdir, validate_error, write_study};
 
 /// A small single-objective study (the shipped one, with a smaller budget
 /// and a coarser required cylinder).
@@ -325,13 +325,7 @@ fn overlapping_ranges_validate_and_their_bad_combinations_are_rows() {
 fn an_optimisation_cannot_be_sharded_or_merged() {
     let d = tmpdir("shard");
     let s = write_study(&d, SHORT);
-    let out = stewart()
-        .arg("run")
-        .arg(&s)
-        .args(["--shard", "0/2", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = run_cli(&s, &d.join("out"), &["--shard", "0/2"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot be sharded"));
 }
@@ -449,13 +443,7 @@ fn a_process_killed_mid_run_resumes_to_the_same_tables() {
         (3..20).contains(&done),
         "killed after {done} of 20 generations: the test needs a run in progress"
     );
-    let o = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "none", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = run_cli(&study, &out, &["--progress", "none"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("resuming"), "{err}");
@@ -471,13 +459,7 @@ fn a_points_file_is_a_required_workspace() {
         "required_workspace: {shape: points, file: task.csv, theta_max_deg: 15}",
     );
     let study = write_study(&d, &text);
-    let o = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "none", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let o = run_cli(&study, &d.join("out"), &["--progress", "none"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let e = read(&d.join("out/evaluations.parquet"));
     assert!(
@@ -498,13 +480,7 @@ fn a_points_file_is_a_required_workspace() {
     // A resume on a changed points file is refused (the journal holds the
     // file's hash): the finished generations were scored on other points.
     std::fs::write(d.join("task.csv"), "x,y,z\n0,0,70\n5,0,71\n0,-5,68\n").unwrap();
-    let o = stewart()
-        .arg("run")
-        .arg(&study)
-        .args(["--progress", "none", "--out"])
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let o = run_cli(&study, &d.join("out"), &["--progress", "none"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("other input files"), "{err}");

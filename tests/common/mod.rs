@@ -106,3 +106,15 @@ pub fn validate_error(text: &str) -> String {
         .trim()
         .to_string()
 }
+
+/// `stewart run STUDY --out OUT EXTRA...`, its output whatever the status.
+pub fn run_cli(study: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    stewart()
+        .arg("run")
+        .arg(study)
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the binary runs")
+}

@@ -368,3 +368,48 @@ fn sweep_plots_draw_one_line_per_combination() {
     let svg = std::fs::read_to_string(d.join("out/sweep_volume_vs_lmin_by_r2.svg")).unwrap();
     assert!(svg.contains("r2 = 20, phi_deg = 20") && !svg.contains("lmax = 85"));
 }
+
+#[test]
+fn the_smallest_step_named_passes_and_tiny_steps_never_overflow() {
+    use stewart::workspace::{check_work, WorkspaceSettings};
+    let design = stewart::study::DesignSpec::preset("table1")
+        .unwrap()
+        .build(None)
+        .unwrap();
+    let named = |e: stewart::Error| -> f64 {
+        let t = e.to_string();
+        let at = t.split("at least ").nth(1).unwrap_or_else(|| panic!("{t}"));
+        at.split(' ').next().unwrap().parse().unwrap()
+    };
+    for (step, max) in [(0.5, 100_000u64), (1e-17, 1_000_000), (1e-300, 1_000_000)] {
+        let s = WorkspaceSettings {
+            grid_step: step,
+            max_points: max,
+            ..Default::default()
+        };
+        let suggested = named(check_work(&design, &s).unwrap_err());
+        let ok = WorkspaceSettings {
+            grid_step: suggested,
+            ..s.clone()
+        };
+        assert!(check_work(&design, &ok).is_ok(), "{suggested} from {step}");
+    }
+    let cone = WorkspaceSettings {
+        theta_step_deg: 1e-9,
+        ..Default::default()
+    };
+    let suggested = named(cone.validate().unwrap_err());
+    let ok = WorkspaceSettings {
+        theta_step_deg: suggested,
+        ..Default::default()
+    };
+    assert!(ok.validate().is_ok(), "{suggested}");
+    // A vertical-only cone has one direction whatever the azimuths.
+    let vertical = WorkspaceSettings {
+        theta_max_deg: 0.0,
+        azimuths: 3600,
+        spin_search_deg: vec![10.0; 20],
+        ..Default::default()
+    };
+    assert!(vertical.validate().is_ok());
+}

@@ -97,13 +97,9 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
     Ok((name, d))
 }
 
-/// A number as a user would write it: `1e300` rather than 301 digits.
+/// A number as a user would write it (see [`stewart::error::number`]).
 pub fn num(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
+    stewart::error::number(v)
 }
 
 /// A whole-number flag in `lo..=hi`, or an error naming it, its value and the range.
@@ -205,8 +201,8 @@ pub struct WorkspaceArgs {
     pub max_condition: Option<f64>,
     /// The most grid nodes the evaluation may have; a finer grid is refused
     /// before any work (raise it to allow more).
-    #[arg(long, default_value_t = stewart::workspace::DEFAULT_MAX_POINTS)]
-    pub max_points: u64,
+    #[arg(long, default_value_t = stewart::workspace::DEFAULT_MAX_POINTS as i64, allow_negative_numbers = true)]
+    pub max_points: i64,
     /// Section plane for --pictures, e.g. "x=0" (default), "y=10", "z=60".
     #[arg(long, default_value = "x=0")]
     pub section: String,

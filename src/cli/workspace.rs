@@ -33,7 +33,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         },
         condition: a.condition,
         max_condition: a.max_condition,
-        max_points: a.max_points,
+        max_points: super::whole("max-points", a.max_points, 1, i64::MAX)? as u64,
     };
     settings.validate().map_err(flag_error)?;
     Ok(settings)

@@ -78,6 +78,18 @@ pub(crate) fn write_atomic_with(
 /// regular file and a parent that exists but is not a directory.
 pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
     let refuse = |why: &str| std::io::Error::new(std::io::ErrorKind::InvalidInput, why.to_string());
+    // What the path finally is (links followed): a pipe behind
+    // `/dev/stdout`, a device behind a link, a directory.
+    if let Ok(m) = std::fs::metadata(path) {
+        if m.is_dir() {
+            return Err(refuse("is a directory, not a file"));
+        }
+        if !m.is_file() {
+            return Err(refuse(
+                "is not a regular file (a device, pipe or socket); give a file path",
+            ));
+        }
+    }
     let mut target = path.to_path_buf();
     // Follow a chain of links (at most 40, as the kernel does).
     for _ in 0..40 {
@@ -127,6 +139,7 @@ pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
 /// directory, or can be created (every existing ancestor is a directory).
 pub fn check_output_dir(dir: &Path) -> std::io::Result<()> {
     let refuse = |why: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, why);
+    let is_link = |p: &Path| std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink());
     let mut d = dir;
     loop {
         match std::fs::metadata(d) {
@@ -137,6 +150,13 @@ pub fn check_output_dir(dir: &Path) -> std::io::Result<()> {
                     "cannot be created: {} is not a directory",
                     d.display()
                 )))
+            }
+            // A link that leads nowhere (dangling, or a loop) cannot be created through.
+            Err(_) if is_link(d) => {
+                return Err(refuse(format!(
+                "cannot be created: {} is a symbolic link that leads nowhere (dangling or a loop)",
+                d.display()
+            )))
             }
             Err(_) => match d.parent().filter(|p| !p.as_os_str().is_empty()) {
                 Some(p) => d = p,
@@ -211,6 +231,9 @@ mod tests {
         assert!(check_output_dir(&dir.join("file")).is_err());
         assert!(check_output_dir(&dir.join("file/out")).is_err());
         assert!(check_output_dir(&dir.join("new/out")).is_ok());
+        std::os::unix::fs::symlink("loop", dir.join("loop")).unwrap();
+        assert!(check_output_dir(&dir.join("loop")).is_err());
+        assert!(check_output_dir(&dir.join("loop/sub")).is_err());
         // A symlink: its target is replaced, the link stays.
         std::fs::write(dir.join("target.csv"), b"old").unwrap();
         std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();

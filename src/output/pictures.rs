@@ -349,16 +349,17 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
         }
         // The other keys, without those that move with x (a `zip` partner:
         // every design with one value of x has one value of it).
-        let partner = |b: usize| {
+        // Whether key `b` moves with key `k`: one value of k, one of b.
+        let moves_with = |k: usize, b: usize| {
             let mut seen: std::collections::HashMap<u64, Option<u64>> = Default::default();
             (0..df.height()).all(|i| {
-                let xv = xs[i].map_or(u64::MAX, f64::to_bits);
+                let kv = cols[k][i].map_or(u64::MAX, f64::to_bits);
                 let bv = cols[b][i].map(f64::to_bits);
-                *seen.entry(xv).or_insert(bv) == bv
+                *seen.entry(kv).or_insert(bv) == bv
             })
         };
         let others: Vec<usize> = (0..swept.len())
-            .filter(|&b| b != a && !partner(b))
+            .filter(|&b| b != a && !moves_with(a, b))
             .collect();
         let key = |i: usize, keys: &[usize]| -> Vec<u64> {
             keys.iter()
@@ -375,7 +376,13 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
         };
         let mut title = format!("Workspace volume against {x}");
         if count(&rows, &group_keys) > MAX_SWEEP_LINES && others.len() > 1 {
-            let fixed = &others[1..];
+            // Keys that move with the first other key stay free with it.
+            let fixed: Vec<usize> = others[1..]
+                .iter()
+                .copied()
+                .filter(|&b| !moves_with(others[0], b))
+                .collect();
+            let fixed = &fixed[..];
             let first = key(0, fixed);
             rows.retain(|&i| key(i, fixed) == first);
             group_keys = vec![others[0]];

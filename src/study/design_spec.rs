@@ -186,8 +186,8 @@ pub(crate) fn yaml_error(e: &serde_yaml::Error, src: &str) -> Error {
     // a duplicated key is reported where its second occurrence is, an
     // invalid value where its key is.
     if let Some(key) = message
-        .strip_prefix("duplicate field `")
-        .and_then(|r| r.split('`').next())
+        .split_once("duplicate field `")
+        .and_then(|(_, r)| r.split('`').next())
     {
         line = nth_key_line(src, key, 2).or(line);
     } else if let Some((path, _)) = message.split_once(": ").filter(|_| alternatives) {

@@ -208,28 +208,72 @@ pub(crate) fn grid_box(design: &Design, s: &WorkspaceSettings) -> Grid {
     )
 }
 
-/// Refuses a grid with more nodes than `max_points`, naming the estimate
-/// and the settings that change it.
-pub(crate) fn check_grid_size(grid: &Grid, s: &WorkspaceSettings) -> Result<()> {
-    // The node count in floating point: the integer product may overflow.
-    let (a, b, c) = (
-        (grid.ix.1 - grid.ix.0 + 1).max(0) as f64,
-        (grid.iy.1 - grid.iy.0 + 1).max(0) as f64,
-        (grid.iz.1 - grid.iz.0 + 1).max(0) as f64,
-    );
-    let nodes = a * b * c;
-    if nodes > s.max_points as f64 {
-        let min_step = s.grid_step * (nodes / s.max_points as f64).cbrt();
-        return Err(crate::error::Error::invalid(
-            "grid_step",
-            s.grid_step,
-            format!(
-                "at least {min_step:.3e} for this design: the grid would have {nodes:.3e} nodes, more than max_points = {} (raise max_points to allow more)",
-                s.max_points
-            ),
-        ));
+/// The node count of a grid in floating point (the integer product, and
+/// even an index range of a saturated grid, may overflow).
+fn node_count_f64(grid: &Grid) -> f64 {
+    let (a, b, c) = grid.dims();
+    a as f64 * b as f64 * c as f64
+}
+
+/// Refuses a design's grid with more nodes than `max_points`, naming the
+/// estimate and the smallest step that fits (found by trying, since the
+/// box's padding and rounding move with the step).
+pub(crate) fn check_grid_size(design: &Design, s: &WorkspaceSettings) -> Result<()> {
+    let max = s.max_points as f64;
+    let nodes = node_count_f64(&grid_box(design, s));
+    if nodes <= max {
+        return Ok(());
     }
-    Ok(())
+    let fits = |step: f64| {
+        let t = WorkspaceSettings {
+            grid_step: step,
+            ..s.clone()
+        };
+        node_count_f64(&grid_box(design, &t)) <= max
+    };
+    // Double until the grid fits (from any step: 2¹⁰⁷⁵ spans every f64),
+    // then halve the gap to the smallest step that fits.
+    let (mut lo, mut hi) = (s.grid_step, s.grid_step);
+    let mut found = false;
+    for _ in 0..2100 {
+        hi *= 2.0;
+        if !hi.is_finite() {
+            break;
+        }
+        if fits(hi) {
+            found = true;
+            break;
+        }
+        lo = hi;
+    }
+    if found {
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+    }
+    let hint = if found {
+        // Rounded up, so the step named passes.
+        let mut named = crate::error::number_up(hi, 4);
+        if !named.parse::<f64>().is_ok_and(fits) {
+            named = crate::error::number_up(hi * 1.001, 4);
+        }
+        format!("at least {named} for this design")
+    } else {
+        "no step fits: the smallest grid has 27 nodes".to_string()
+    };
+    Err(crate::error::Error::invalid(
+        "grid_step",
+        crate::error::number(s.grid_step),
+        format!(
+            "{hint}: the grid would have {nodes:.3e} nodes, more than max_points = {} (raise max_points to allow more)",
+            s.max_points
+        ),
+    ))
 }
 
 impl Evaluator {
@@ -291,8 +335,8 @@ impl Evaluator {
             },
         };
         let spin = !s.spin_search_deg.iter().all(|&v| v == 0.0);
+        check_grid_size(design, s)?;
         let grid = grid_box(design, s);
-        check_grid_size(&grid, s)?;
         let lens = match (design, spin) {
             (Design::Stewart(d), false) => Some(std::array::from_fn(|i| d.base[i] - platform[i])),
             _ => None,

@@ -135,18 +135,35 @@ impl WorkspaceSettings {
         if s.max_points == 0 {
             return Err(Error::invalid("max_points", 0, "1 or more grid nodes"));
         }
-        let rings = (s.theta_max_deg / s.theta_step_deg + 1e-9).floor() + 1.0;
-        let directions = 1.0 + rings * s.azimuths as f64 * (1 + s.spin_search_deg.len()) as f64;
-        if directions > MAX_DIRECTIONS as f64 {
-            let min_step =
-                s.theta_max_deg * s.azimuths as f64 * (1 + s.spin_search_deg.len()) as f64
-                    / MAX_DIRECTIONS as f64;
+        // Rotations of the cone: the vertical and every ring's azimuths, each
+        // with its spins (a last ring at ϑmax counted when it is not a multiple).
+        let spins = (1 + s.spin_search_deg.len()) as f64;
+        let per_ring = s.azimuths as f64;
+        let rings = if s.theta_max_deg > 0.0 {
+            (s.theta_max_deg / s.theta_step_deg + 1e-9).floor() + 1.0
+        } else {
+            0.0
+        };
+        let rotations = (1.0 + rings * per_ring) * spins;
+        if rotations > MAX_DIRECTIONS as f64 {
+            // Rings allowed: (1 + r·azimuths)·spins ≤ MAX, and r = ⌊ϑ/Δϑ⌋ + 1.
+            let r_max = ((MAX_DIRECTIONS as f64 / spins - 1.0) / per_ring).floor();
+            let allowed = if r_max >= 2.0 {
+                format!(
+                    "at least {} here: the cone would have about {rotations:.3e} tool rotations (at most {MAX_DIRECTIONS})",
+                    crate::error::number_up(s.theta_max_deg / (r_max - 1.0), 4)
+                )
+            } else {
+                format!(
+                    "no step fits: {} azimuths × {} spins already exceed {MAX_DIRECTIONS} rotations; use fewer",
+                    s.azimuths,
+                    spins
+                )
+            };
             return Err(Error::invalid(
                 "theta_step_deg",
-                s.theta_step_deg,
-                format!(
-                    "at least {min_step:.3e} here: the cone would have about {directions:.3e} tool directions (at most {MAX_DIRECTIONS})"
-                ),
+                crate::error::number(s.theta_step_deg),
+                allowed,
             ));
         }
         for (i, v) in s.spin_search_deg.iter().enumerate() {
@@ -424,9 +441,8 @@ pub fn evaluate(
 /// the smallest step allowed). Returns the node count.
 pub fn check_work(design: &crate::geometry::Design, settings: &WorkspaceSettings) -> Result<u64> {
     settings.validate()?;
-    let grid = grid_box(design, settings);
-    check_grid_size(&grid, settings)?;
-    Ok(grid.len())
+    check_grid_size(design, settings)?;
+    Ok(grid_box(design, settings).len())
 }
 
 /// [`evaluate`] without a sink or progress: just the summary.

@@ -204,8 +204,7 @@ impl<'a> WorkspaceKind<'a> {
             let Ok(design) = d.spec.build(None) else {
                 continue; // an infeasible design is its row's result
             };
-            let grid = crate::workspace::grid_box(&design, &settings);
-            crate::workspace::check_grid_size(&grid, &settings).map_err(|e| match e {
+            crate::workspace::check_grid_size(&design, &settings).map_err(|e| match e {
                 Error::Invalid {
                     field,
                     value,

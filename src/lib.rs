@@ -19,7 +19,10 @@
 //! * [`conditioning`]: the condition number of the strut lines at a pose;
 //! * [`study`]: the YAML schema of design and study files;
 //! * [`optimize`]: CMA-ES and NSGA-II on the unit box, ask/tell, seeded;
-//! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds.
+//! * [`rng`]: the seeded random generator (SplitMix64) and derived seeds;
+//! * [`batch`]: inverse kinematics of many poses with every constraint, and
+//!   the forward-kinematics replay of a length log ([`io`] reads and writes
+//!   their data files).
 //!
 //! The math modules do no I/O; reading and writing files is the binary's and
 //! [`output`]'s business.
@@ -27,6 +30,7 @@
 // Joint arrays are indexed in parallel (base[i], platform[i], axes[i]): index loops read best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod batch;
 pub mod conditioning;
 pub mod constraints;
 pub mod error;
@@ -34,6 +38,7 @@ pub mod fk;
 pub mod fk_all;
 pub mod geometry;
 pub mod ik;
+pub mod io;
 pub mod optimize;
 pub mod output;
 pub mod pose;

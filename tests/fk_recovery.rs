@@ -619,8 +619,14 @@ fn invalid_inputs_are_errors() {
         solve(&good, &nan_guess, Formulation::F5, Method::Nr, &s),
         Err(FkError::NonFinite { what: "guess", .. })
     ));
+    // Joints 0, 1, 2 collinear: F2 takes another triple; with every
+    // platform joint on one line no triple works.
     let mut collinear = good;
     collinear.platform[2] = (platform[0] + platform[1]) * 0.5;
+    assert!(solve(&collinear, &pose, Formulation::F2, Method::Nr, &s).is_ok());
+    for i in 2..6 {
+        collinear.platform[i] = platform[0] + (platform[1] - platform[0]) * (i as f64 * 0.3);
+    }
     assert!(matches!(
         solve(&collinear, &pose, Formulation::F2, Method::Nr, &s),
         Err(FkError::DegenerateGeometry(_))

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use serde_json::json;
-use stewart::geometry::Design;
+use stewart::geometry::{Design, SharedEnd};
 use stewart::pose::PoseDeg;
 use stewart::{Error, Result};
 
@@ -42,7 +42,10 @@ fn check_pose(flag: &str, p: &[f64; 6]) -> Result<()> {
 
 pub fn ik(a: &IkArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
-    let p = parse_array::<6>("pose", &a.pose)?;
+    if let (Some(poses), Some(out)) = (&a.poses, &a.out) {
+        return super::data_files::ik_poses(a, &name, &design, poses, out);
+    }
+    let p = parse_array::<6>("pose", a.pose.as_deref().unwrap_or_default())?;
     check_pose("pose", &p)?;
     let pose = PoseDeg::from_array(p).to_pose();
     let r = stewart::ik::ik(&design, &pose);
@@ -155,6 +158,11 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
             "design": name,
             "model": design.model_name(),
             "platform_joints": plat,
+            "layout": design.layout(),
+            "shared_joints": design.shared_pairs().iter().map(|(i, j, e)| json!({
+                "struts": [i + 1, j + 1],
+                "end": match e { SharedEnd::Base => "base", SharedEnd::Platform => "platform" },
+            })).collect::<Vec<_>>(),
             "home_pose": {"x": home.t.x, "y": home.t.y, "z": home.t.z, "roll": 0.0, "pitch": 0.0, "yaw": 0.0},
             "base_axes": axes.base.iter().map(v3).collect::<Vec<_>>(),
             "platform_axes": axes.platform.iter().map(v3).collect::<Vec<_>>(),
@@ -177,6 +185,22 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
         return Ok(());
     }
     outln!("{name} ({})", design.model_name());
+    let shared = design.shared_pairs();
+    if shared.is_empty() {
+        outln!("layout {}", design.layout());
+    } else {
+        let pairs: Vec<String> = shared
+            .iter()
+            .map(|(i, j, e)| {
+                let end = match e {
+                    SharedEnd::Base => "base",
+                    SharedEnd::Platform => "platform",
+                };
+                format!("struts {} and {} share a {end} joint", i + 1, j + 1)
+            })
+            .collect();
+        outln!("layout {}: {}", design.layout(), pairs.join(", "));
+    }
     let f3 = |v: &[f64; 3]| format!("{:9.4} {:9.4} {:9.4}", v[0], v[1], v[2]);
     let start = if matches!(design, Design::Guideway(_)) {
         "guideway start B_p"
@@ -228,8 +252,20 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
 }
 
 pub fn fk(a: &FkArgs) -> Result<()> {
-    use stewart::fk::{FkSettings, Formulation, Method, Prepared};
+    use stewart::fk::Prepared;
     let (name, design) = load_design(&a.source)?;
+    if a.lengths_file.is_some() {
+        let (formulation, method, guess, settings) = solver_options(a, &design)?;
+        return super::data_files::fk_lengths(
+            a,
+            &name,
+            &design,
+            formulation,
+            method,
+            &guess,
+            settings,
+        );
+    }
     let (base, lengths) = match (&design, &a.lengths, &a.sliders) {
         (Design::Stewart(d), Some(l), None) => {
             let v = parse_array::<6>("lengths", l)?;
@@ -260,43 +296,7 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     if a.all {
         return fk_all(&name, &base, &platform, &lengths, &a.guess, &design, a.json);
     }
-    let formulation = match &a.formulation {
-        Some(f) => f.parse::<Formulation>().map_err(|_| {
-            bad(format!(
-                "invalid value for `--formulation`: {f} (allowed: f1, f2, f3, f5)"
-            ))
-        })?,
-        None if stewart::fk::is_planar(&platform, 1e-9) => Formulation::F3,
-        None => Formulation::F1,
-    };
-    let method = a.method.parse::<Method>().map_err(|_| {
-        bad(format!(
-            "invalid value for `--method`: {} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)",
-            a.method
-        ))
-    })?;
-    let guess = match &a.guess {
-        Some(g) => {
-            let p = parse_array::<6>("guess", g)?;
-            check_pose("guess", &p)?;
-            PoseDeg::from_array(p).to_pose()
-        }
-        None => design.home_pose(),
-    };
-    let mut settings = FkSettings::for_method(method);
-    if let Some(t) = a.tol {
-        // The objective is a sum of squared scaled residuals: above 1e-6
-        // (residuals of about 1e-3 of the platform size) a pose far from
-        // the lengths would be called converged.
-        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
-            return Err(Error::invalid("--tol", super::num(t), "0 to 1e-6"));
-        }
-        settings.tol = t;
-    }
-    if let Some(m) = a.max_iter {
-        settings.max_iter = super::whole("max-iter", m, 1, 1_000_000)?;
-    }
-    settings.validate().map_err(|e| bad(e.to_string()))?;
+    let (formulation, method, guess, settings) = solver_options(a, &design)?;
     let mut prep = Prepared::new(&base, &platform, formulation)?;
     prep.set_lengths(&lengths)?;
     let r = prep.solve(&guess, method, &settings)?;
@@ -353,6 +353,58 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     Ok(())
 }
 
+/// The formulation, method, first guess and solver settings of `fk`.
+fn solver_options(
+    a: &FkArgs,
+    design: &Design,
+) -> Result<(
+    stewart::fk::Formulation,
+    stewart::fk::Method,
+    stewart::pose::Pose,
+    stewart::fk::FkSettings,
+)> {
+    use stewart::fk::{FkSettings, Formulation, Method};
+    let platform = *design.platform_joints();
+    let formulation = match &a.formulation {
+        Some(f) => f.parse::<Formulation>().map_err(|_| {
+            bad(format!(
+                "invalid value for `--formulation`: {f} (allowed: f1, f2, f3, f5)"
+            ))
+        })?,
+        None if stewart::fk::is_planar(&platform, 1e-9) => Formulation::F3,
+        None => Formulation::F1,
+    };
+    let method = a.method.parse::<Method>().map_err(|_| {
+        bad(format!(
+            "invalid value for `--method`: {} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)",
+            a.method
+        ))
+    })?;
+    let guess = match &a.guess {
+        Some(g) => {
+            let p = parse_array::<6>("guess", g)?;
+            check_pose("guess", &p)?;
+            PoseDeg::from_array(p).to_pose()
+        }
+        None => design.home_pose(),
+    };
+    let mut settings = FkSettings::for_method(method);
+    if let Some(t) = a.tol {
+        // The objective is a sum of squared scaled residuals: above 1e-6
+        // (residuals of about 1e-3 of the platform size) a pose far from
+        // the lengths would be called converged.
+        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
+            return Err(Error::invalid("--tol", super::num(t), "0 to 1e-6"));
+        }
+        settings.tol = t;
+    }
+    if let Some(m) = a.max_iter {
+        settings.max_iter = super::whole("max-iter", m, 1, 1_000_000)?;
+    }
+    settings.validate().map_err(|e| bad(e.to_string()))?;
+    Ok((formulation, method, guess, settings))
+}
+
 /// `stewart fk --all`: every real assembly mode, sorted by distance to the
 /// guess (or home) pose.
 fn fk_all(
@@ -405,6 +457,8 @@ fn fk_all(
             "at_infinity": all.at_infinity,
             "failed": all.failed,
             "generic_count": all.generic_count,
+            "design_count": all.design_count,
+            "layout": design.layout(),
             "deficient": all.deficient,
             "degenerate": all.degenerate,
             "notes": all.notes,
@@ -412,13 +466,20 @@ fn fk_all(
         print_json(&out)?;
         return Ok(());
     }
-    outln!(
-        "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",
-        all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
-    );
+    match all.design_count {
+        Some(n) if n < all.generic_count => outln!(
+            "{name} (layout {}): {} real assembly modes; {} finite of the design's {n} for generic lengths (a general 6-6 has {}) ({} paths, {} at infinity, {} failed)",
+            design.layout(), all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
+        ),
+        _ => outln!(
+            "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",
+            all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
+        ),
+    }
+    let complete = all.design_count == Some(all.finite);
     if all.degenerate {
         outln!("WARNING: the design has a positive-dimensional solution set (self-motion); its poses are not isolated and are not listed");
-    } else if all.deficient {
+    } else if all.deficient && !complete {
         outln!("note: fewer finite solutions than the generic count: the design is special, or solutions were missed");
     }
     for n in &all.notes {

@@ -17,6 +17,7 @@ macro_rules! out {
     ($($t:tt)*) => { $crate::cli::write_out(format_args!($($t)*)) };
 }
 
+mod data_files;
 mod kinematics;
 mod studies;
 mod workspace;
@@ -264,9 +265,31 @@ pub struct IkArgs {
     pub source: DesignSource,
     /// The pose "x,y,z,roll,pitch,yaw" (angles in degrees; roll, pitch, yaw
     /// about the fixed x, y, z axes).
-    #[arg(long, allow_hyphen_values = true, value_name = "X,Y,Z,ROLL,PITCH,YAW")]
-    pub pose: String,
-    /// Print JSON instead of a table.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "X,Y,Z,ROLL,PITCH,YAW",
+        required_unless_present = "poses",
+        conflicts_with = "poses"
+    )]
+    pub pose: Option<String>,
+    /// A file of poses (CSV or Parquet, by extension): columns x, y, z,
+    /// roll, pitch, yaw (degrees); other columns are copied through.
+    #[arg(long, value_name = "FILE", requires = "out")]
+    pub poses: Option<PathBuf>,
+    /// With --poses: the output file (CSV or Parquet, by extension).
+    #[arg(long, value_name = "FILE", requires = "poses")]
+    pub out: Option<PathBuf>,
+    /// With --poses: the Jacobian condition number of each pose.
+    #[arg(long, requires = "poses")]
+    pub condition: bool,
+    /// With --poses: strut diameter for the strut–strut distance check (0: none).
+    #[arg(long, allow_negative_numbers = true, requires = "poses")]
+    pub strut_diameter: Option<f64>,
+    /// With --poses: keep a bad row as `status: error` instead of stopping.
+    #[arg(long, requires = "poses")]
+    pub skip_bad: bool,
+    /// Print JSON instead of a table (with --poses: the summary).
     #[arg(long)]
     pub json: bool,
 }
@@ -278,8 +301,40 @@ pub struct FkArgs {
     #[command(flatten)]
     pub source: DesignSource,
     /// Model 1: the six strut lengths "l1,...,l6".
-    #[arg(long, allow_hyphen_values = true, value_name = "L1,...,L6")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "L1,...,L6",
+        conflicts_with = "lengths_file"
+    )]
     pub lengths: Option<String>,
+    /// A log of strut lengths to replay (CSV or Parquet): columns l1..l6
+    /// (model 2: s1..s6), optional t; other columns are copied through.
+    #[arg(long, value_name = "FILE", requires = "out", conflicts_with_all = ["sliders", "all"])]
+    pub lengths_file: Option<PathBuf>,
+    /// With --lengths-file: the output file (CSV or Parquet, by extension).
+    #[arg(long, value_name = "FILE", requires = "lengths_file")]
+    pub out: Option<PathBuf>,
+    /// With --lengths-file: the initial guess of each row after the first
+    /// (paper eq. 15): none (the previous solution), linear, damped, midpoint.
+    #[arg(long, requires = "lengths_file")]
+    pub predictor: Option<String>,
+    /// With --lengths-file: every real assembly mode at every N-th row, and
+    /// the margin to the nearest other one.
+    #[arg(
+        long,
+        value_name = "N",
+        allow_negative_numbers = true,
+        requires = "lengths_file"
+    )]
+    pub modes_every: Option<i64>,
+    /// With --modes-every: flag rows whose margin is below this (default 1 %
+    /// of the platform radius).
+    #[arg(long, allow_negative_numbers = true, requires = "modes_every")]
+    pub margin_threshold: Option<f64>,
+    /// With --lengths-file: keep a bad row as `status: error` instead of stopping.
+    #[arg(long, requires = "lengths_file")]
+    pub skip_bad: bool,
     /// Model 2: the six guideway parameters "s1,...,s6".
     #[arg(long, allow_hyphen_values = true, value_name = "S1,...,S6")]
     pub sliders: Option<String>,

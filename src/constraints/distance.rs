@@ -67,6 +67,8 @@ use clarabel::solver::{
 use nalgebra::Vector3;
 use thiserror::Error;
 
+use crate::geometry::SharedEnd;
+
 /// Below this value of `sin² θ` (θ the angle between the segments) the
 /// segments are treated as parallel. The cross product resolves `sin θ` down
 /// to a few ulps, so anything smaller is rounding noise.
@@ -148,6 +150,41 @@ pub fn segment_distance_sq(
     q1: &Vector3<f64>,
 ) -> f64 {
     closest_params(p0, p1, q0, q1).2
+}
+
+/// Squared distance of two struts that share the end `o` (one joint of a
+/// 3-6, 6-3 or 3-3 layout) and have the free ends `a` and `b`.
+///
+/// Such struts meet at `o` by construction, so their segment distance is 0
+/// at every pose; the check skips the shared end. Two struts leaving one
+/// joint can only collide by closing like scissors, and the measure of how
+/// far they are from that is the distance of each free end from the other
+/// strut: `min(d(a, [o, b]), d(b, [o, a]))`. For struts of lengths `L_a`,
+/// `L_b` at an angle `α ≤ 90°` this is `min(L_a, L_b)·sin α`; it is 0 only
+/// when the struts lie on one line, one along the other.
+#[inline]
+pub fn shared_end_distance_sq(o: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    closest_params(a, a, o, b)
+        .2
+        .min(closest_params(b, b, o, a).2)
+}
+
+/// Squared distance of struts `[b_i, a_i]` and `[b_j, a_j]` (base end,
+/// platform end): [`segment_distance_sq`], or [`shared_end_distance_sq`]
+/// when they share an end by construction.
+#[inline]
+pub fn strut_pair_distance_sq(
+    bi: &Vector3<f64>,
+    ai: &Vector3<f64>,
+    bj: &Vector3<f64>,
+    aj: &Vector3<f64>,
+    shared: Option<SharedEnd>,
+) -> f64 {
+    match shared {
+        None => segment_distance_sq(bi, ai, bj, aj),
+        Some(SharedEnd::Base) => shared_end_distance_sq(bi, ai, aj),
+        Some(SharedEnd::Platform) => shared_end_distance_sq(ai, bi, bj),
+    }
 }
 
 /// Minimum distance between the segments `[p0, p1]` and `[q0, q1]`.

@@ -557,6 +557,62 @@ pub struct Prepared {
     q2: [f64; 6],
     k: Constants,
     offset: Vector3<f64>,
+    /// The leg order of the canonical formulations: canonical leg `k` is
+    /// design leg `perm[k]`.
+    perm: [usize; 6],
+}
+
+const IDENTITY: [usize; 6] = [0, 1, 2, 3, 4, 5];
+
+/// Leg orders for the canonical frames: every triple `i < j < k` in
+/// lexicographic order (the identity first) followed by the other legs.
+fn leg_orders() -> impl Iterator<Item = [usize; 6]> {
+    (0..6).flat_map(|i| {
+        (i + 1..6).flat_map(move |j| {
+            (j + 1..6).map(move |k| {
+                let mut o = [i, j, k, 0, 0, 0];
+                for (n, l) in (3..).zip((0..6).filter(|&l| l != i && l != j && l != k)) {
+                    o[n] = l;
+                }
+                o
+            })
+        })
+    })
+}
+
+/// The F2/F3 model for the legs in `order` (see [`Prepared::new`]).
+fn canonical_model(
+    sbase: &[Vector3<f64>; 6],
+    splatform: &[Vector3<f64>; 6],
+    order: &[usize; 6],
+    formulation: Formulation,
+    scale: f64,
+) -> Result<Model, FkError> {
+    let b = order.map(|i| sbase[i]);
+    let p = order.map(|i| splatform[i]);
+    let canon = Canonical::new(&b, &p).map_err(|e| {
+        FkError::DegenerateGeometry(match e {
+            (Side::Base, FrameError::Coincident) => "base joints 0 and 1 coincide",
+            (Side::Base, FrameError::Collinear) => "base joints 0, 1 and 2 are collinear",
+            (Side::Platform, FrameError::Coincident) => "platform joints 0 and 1 coincide",
+            (Side::Platform, FrameError::Collinear) => "platform joints 0, 1 and 2 are collinear",
+        })
+    })?;
+    let (joint, off) = canon.platform_offset;
+    if off > PLANARITY_TOL {
+        return Err(FkError::NonPlanarPlatform {
+            formulation,
+            joint: order[joint],
+            distance: off * scale,
+        });
+    }
+    if formulation == Formulation::F2 {
+        return Ok(Model::Canonical(canon));
+    }
+    let red = canon.reduce().ok_or(FkError::DegenerateGeometry(
+        "the linear canonical equations (legs 3, 4, 5) are dependent",
+    ))?;
+    Ok(Model::Reduced(canon, red))
 }
 
 fn check_points(points: &[Vector3<f64>; 6], what: &'static str) -> Result<(), FkError> {
@@ -595,38 +651,34 @@ impl Prepared {
         }
         let sbase = base.map(|b| b / scale);
         let splatform = platform.map(|p| p / scale);
+        let mut perm = IDENTITY;
         let model = match formulation {
             Formulation::F1 | Formulation::F5 => Model::Direct,
             Formulation::F2 | Formulation::F3 => {
-                let canon = Canonical::new(&sbase, &splatform).map_err(|e| {
-                    FkError::DegenerateGeometry(match e {
-                        (Side::Base, FrameError::Coincident) => "base joints 0 and 1 coincide",
-                        (Side::Base, FrameError::Collinear) => {
-                            "base joints 0, 1 and 2 are collinear"
+                // The canonical frames use legs 0, 1, 2; a design whose
+                // joints 0 and 1 coincide (a 3-6 or 6-3 layout) or are
+                // collinear with joint 2 uses the first other triple that
+                // works, the legs renumbered (the pose does not depend on
+                // the numbering).
+                let mut first_error = None;
+                let mut found = None;
+                for order in leg_orders() {
+                    match canonical_model(&sbase, &splatform, &order, formulation, scale) {
+                        Ok(m) => {
+                            found = Some((m, order));
+                            break;
                         }
-                        (Side::Platform, FrameError::Coincident) => {
-                            "platform joints 0 and 1 coincide"
+                        Err(e) => {
+                            first_error.get_or_insert(e);
                         }
-                        (Side::Platform, FrameError::Collinear) => {
-                            "platform joints 0, 1 and 2 are collinear"
-                        }
-                    })
-                })?;
-                let (joint, off) = canon.platform_offset;
-                if off > PLANARITY_TOL {
-                    return Err(FkError::NonPlanarPlatform {
-                        formulation,
-                        joint,
-                        distance: off * scale,
-                    });
+                    }
                 }
-                if formulation == Formulation::F2 {
-                    Model::Canonical(canon)
-                } else {
-                    let red = canon.reduce().ok_or(FkError::DegenerateGeometry(
-                        "the linear canonical equations (legs 3, 4, 5) are dependent",
-                    ))?;
-                    Model::Reduced(canon, red)
+                match found {
+                    Some((m, order)) => {
+                        perm = order;
+                        m
+                    }
+                    None => return Err(first_error.expect("at least one order tried")),
                 }
             }
         };
@@ -642,7 +694,28 @@ impl Prepared {
             q2: [0.0; 6],
             k: Constants::default(),
             offset: Vector3::zeros(),
+            perm,
         })
+    }
+
+    /// The legs whose joints span the canonical frames of F2/F3 (legs
+    /// numbered from 0): `[0, 1, 2]` unless joints coincide there (3-6,
+    /// 6-3 layouts); `None` for F1 and F5.
+    pub fn canonical_legs(&self) -> Option<[usize; 3]> {
+        match self.model {
+            Model::Direct => None,
+            _ => Some([self.perm[0], self.perm[1], self.perm[2]]),
+        }
+    }
+
+    /// The base joints the solver was prepared for.
+    pub fn base(&self) -> &[Vector3<f64>; 6] {
+        &self.base
+    }
+
+    /// The platform joints the solver was prepared for.
+    pub fn platform(&self) -> &[Vector3<f64>; 6] {
+        &self.platform
     }
 
     /// The formulation.
@@ -685,11 +758,12 @@ impl Prepared {
         }
         let inv = 1.0 / self.scale;
         self.q2 = lengths.map(|q| (q * inv) * (q * inv));
+        let q2c = self.perm.map(|i| self.q2[i]);
         match &self.model {
             Model::Direct => {}
-            Model::Canonical(c) => self.k = c.constants(&self.q2),
+            Model::Canonical(c) => self.k = c.constants(&q2c),
             Model::Reduced(c, red) => {
-                self.k = c.constants(&self.q2);
+                self.k = c.constants(&q2c);
                 self.offset = red.m * self.k.rhs;
             }
         }
@@ -917,5 +991,44 @@ mod tests {
         assert!((dp - 4.0).abs() < 1e-15 && (da - 0.25).abs() < 1e-12);
         assert_eq!(mode_distance(&a, &b, 2.0), dp + da * 2.0);
         assert_eq!(mode_distance(&a, &a, 2.0), 0.0);
+    }
+
+    /// 3-6 (φ = 0: base joints shared in pairs) and 6-3 (θ = 0: platform
+    /// joints shared) layouts of Table 1: every formulation solves them,
+    /// F2/F3 on the first leg triple with distinct joints.
+    #[test]
+    fn shared_joint_layouts_solve_in_every_formulation() {
+        use crate::geometry::StewartParams;
+        for (phi, theta, legs) in [
+            (0.0, 30.0, [0, 2, 4]),
+            (30.0, 0.0, [0, 1, 3]),
+            (0.0, 0.0, [0, 2, 4]),
+        ] {
+            let (base, platform) = StewartParams {
+                phi_deg: phi,
+                theta_deg: theta,
+                ..StewartParams::table1()
+            }
+            .joints();
+            let truth = Pose {
+                t: Vector3::new(3.0, -2.0, 72.0),
+                r: rot_rpy(0.05, -0.03, 0.1),
+            };
+            let guess = Pose {
+                t: Vector3::new(0.0, 0.0, 70.0),
+                r: rot_rpy(0.0, 0.0, 0.0),
+            };
+            let q = strut_lengths(&base, &platform, &truth);
+            for f in Formulation::ALL {
+                let mut p = Prepared::new(&base, &platform, f).unwrap();
+                p.set_lengths(&q).unwrap();
+                let r = p.solve(&guess, Method::Nr, &FkSettings::default()).unwrap();
+                assert!(r.converged(), "φ {phi} θ {theta} {f}: {:?}", r.status);
+                let (dp, da) = pose_error(&r.pose, &truth);
+                assert!(dp < 1e-9 && da < 1e-10, "φ {phi} θ {theta} {f}: {dp} {da}");
+                let expect = f.needs_planar_platform().then_some(legs);
+                assert_eq!(p.canonical_legs(), expect, "φ {phi} θ {theta} {f}");
+            }
+        }
     }
 }

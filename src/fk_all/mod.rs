@@ -145,6 +145,11 @@ pub struct AllSolutions {
     pub generic_count: usize,
     /// `finite < generic_count`: some solutions are missing or the design is special.
     pub deficient: bool,
+    /// The design's own number of complex solutions for generic lengths,
+    /// when its start solutions were prepared (40 for a general 6-6
+    /// platform, 16 for a 3-6 or 6-3 layout, fewer for special geometry):
+    /// the number of paths the length homotopy tracks.
+    pub design_count: Option<usize>,
     /// A positive-dimensional solution set (self-motion) was detected; the
     /// poses on it are not reported.
     pub degenerate: bool,
@@ -154,6 +159,27 @@ pub struct AllSolutions {
     pub steps: usize,
     /// Human-readable remarks.
     pub notes: Vec<String>,
+}
+
+/// The assembly-mode margin at `reference`, a pose that is itself one of
+/// the modes (the true pose of a simulation, the tracked pose of a replay):
+/// the distance ([`crate::fk::mode_distance`] with `radius`, normally the
+/// platform radius) to the nearest other real mode; `None` when there is
+/// none. A mode within `1e-6` of `reference` is `reference` itself. When
+/// the margin is small, a solver started from the last solution may jump
+/// to that other mode.
+pub fn mode_margin(all: &AllSolutions, reference: &Pose, radius: f64) -> Option<f64> {
+    let mut d: Vec<f64> = all
+        .solutions
+        .iter()
+        .map(|a| crate::fk::mode_distance(&a.pose, reference, radius))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    if d.first().is_some_and(|&x| x < 1e-6) {
+        d.get(1).copied()
+    } else {
+        d.first().copied()
+    }
 }
 
 /// Errors of [`solve_all`].
@@ -600,6 +626,7 @@ fn finish(
         failed,
         generic_count: GENERIC_COUNT,
         deficient,
+        design_count: None,
         degenerate,
         runs,
         steps,

@@ -191,12 +191,14 @@ impl PreparedDesign {
         let mut acc = Collected::default();
         let last = acc.add(&sys, &ends);
         let mut notes = Vec::new();
-        if st.solutions.len() < GENERIC_COUNT {
-            notes.push(format!(
-                "special design: {} complex solutions for generic lengths (a general 6-6 platform has {GENERIC_COUNT}), so {} paths were tracked",
-                st.solutions.len(),
-                st.solutions.len()
-            ));
+        let count = st.solutions.len();
+        if count < GENERIC_COUNT {
+            let layout = crate::geometry::layout_name(&self.base, &self.platform);
+            notes.push(if layout == "6-6" {
+                format!("special design: {count} complex solutions for generic lengths (a general 6-6 platform has {GENERIC_COUNT}), so {count} paths were tracked")
+            } else {
+                format!("{layout} layout: {count} complex solutions for generic lengths (a general 6-6 platform has {GENERIC_COUNT}), so {count} paths were tracked")
+            });
         }
         if last.failed > 0 || last.collisions > 0 {
             return fallback(format!(
@@ -204,7 +206,7 @@ impl PreparedDesign {
                 last.failed, last.collisions
             ));
         }
-        Ok(finish(
+        let mut all = finish(
             &self.norm,
             &self.base,
             &self.platform,
@@ -218,7 +220,14 @@ impl PreparedDesign {
                 steps,
             },
             notes,
-        ))
+        );
+        all.design_count = Some(count);
+        if all.finite == count {
+            // Every solution of the design's family was found: the count
+            // below the general 40 is the design's, said in the note above.
+            all.notes.retain(|n| !n.starts_with("only "));
+        }
+        Ok(all)
     }
 }
 

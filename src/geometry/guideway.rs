@@ -4,7 +4,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_joints, in_range, on_circle, positive, resolve_axes, JointAxes, JointAxis, Joints,
+    check_finite, check_joints, in_range, on_circle, positive, resolve_axes, same_joint, JointAxes,
+    JointAxis, Joints,
 };
 use crate::error::{Error, Result};
 use crate::pose::Pose;
@@ -137,7 +138,8 @@ impl GuidewayDesign {
         positive("r12", p.r12)?;
         positive("r2", p.r2)?;
         positive("l", p.l)?;
-        in_range("theta_deg", p.theta_deg, 0.0, 120.0, true)?;
+        // θ = 0° or 120°: platform joints shared in pairs (a 6-3 layout).
+        in_range("theta_deg", p.theta_deg, 0.0, 120.0, false)?;
         in_range("psi_deg", p.psi_deg, 0.0, 180.0, false)?;
         in_range(
             "platform_offset_deg",
@@ -201,8 +203,10 @@ impl GuidewayDesign {
         root: RootRule,
         joint_axis: JointAxis,
     ) -> Result<Self> {
-        check_joints("guideway_start", &bp)?;
-        check_joints("guideway_end", &bk)?;
+        // Guideways may start or end at one point (and be parallel, or
+        // start on one line); only the platform joints must span a plane.
+        check_finite("guideway_start", &bp)?;
+        check_finite("guideway_end", &bk)?;
         check_joints("platform_joints", &platform)?;
         positive("l", l)?;
         if let Some(psi) = psi_deg {
@@ -218,6 +222,23 @@ impl GuidewayDesign {
                     ),
                     "a guideway of non-zero length",
                 ));
+            }
+            for j in 0..i {
+                if same_joint(&bp[i], &bp[j])
+                    && same_joint(&bk[i], &bk[j])
+                    && same_joint(&platform[i], &platform[j])
+                {
+                    return Err(Error::invalid(
+                        format!("platform_joints[{i}]"),
+                        format!(
+                            "{:?}: strut {} would join the same guideway and platform joint as strut {}",
+                            [platform[i].x, platform[i].y, platform[i].z],
+                            i + 1,
+                            j + 1
+                        ),
+                        "struts that differ in their guideway or their platform joint",
+                    ));
+                }
             }
         }
         let mut g = Self {

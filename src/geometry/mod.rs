@@ -100,6 +100,36 @@ impl Design {
         }
     }
 
+    /// The end struts `i` and `j` share by construction, if any: their
+    /// design joints coincide (a 3-6, 6-3 or 3-3 layout). Model-2 base joints
+    /// are sliders and are never shared.
+    pub fn shared_end(&self, i: usize, j: usize) -> Option<SharedEnd> {
+        let p = self.platform_joints();
+        match self {
+            Design::Stewart(d) if same_joint(&d.base[i], &d.base[j]) => Some(SharedEnd::Base),
+            _ if same_joint(&p[i], &p[j]) => Some(SharedEnd::Platform),
+            _ => None,
+        }
+    }
+
+    /// Every pair of struts `(i, j)`, `i < j`, that shares an end.
+    pub fn shared_pairs(&self) -> Vec<(usize, usize, SharedEnd)> {
+        (0..6)
+            .flat_map(|i| (i + 1..6).map(move |j| (i, j)))
+            .filter_map(|(i, j)| self.shared_end(i, j).map(|e| (i, j, e)))
+            .collect()
+    }
+
+    /// The joint layout, distinct base joints then distinct platform joints:
+    /// `"6-6"`, `"3-6"` (base joints shared in pairs), `"6-3"`, `"3-3"`, ….
+    /// A model-2 base joint is counted per guideway.
+    pub fn layout(&self) -> String {
+        match self {
+            Design::Stewart(d) => layout_name(&d.base, &d.platform),
+            Design::Guideway(d) => format!("6-{}", distinct_points(&d.platform)),
+        }
+    }
+
     /// Resolved joint axes.
     pub fn joint_axes(&self) -> &JointAxes {
         match self {
@@ -175,8 +205,33 @@ pub(crate) fn resolve_axes(
     }
 }
 
-/// Checks that six points are finite and pairwise distinct.
+/// Distance below which two joints count as one shared joint (length units).
+pub(crate) const SAME_JOINT: f64 = 1e-9;
+
+/// Checks that six joints have finite coordinates and do not all lie on one
+/// line. Joints may coincide: struts that share a joint (3-6, 6-3 and 3-3
+/// layouts) are allowed, but with every joint on one line the platform
+/// could turn about that line at any strut lengths.
 pub(crate) fn check_joints(field: &str, pts: &Joints) -> Result<()> {
+    check_finite(field, pts)?;
+    if collinear(pts) {
+        let distinct = distinct_points(pts);
+        let what = if distinct == 1 {
+            "all six joints at one point".to_string()
+        } else {
+            format!("all six joints on one line ({distinct} distinct points)")
+        };
+        return Err(Error::invalid(
+            field,
+            what,
+            "joints not all on one line (the platform could turn about it at any strut lengths)",
+        ));
+    }
+    Ok(())
+}
+
+/// Checks that six points have finite coordinates.
+pub(crate) fn check_finite(field: &str, pts: &Joints) -> Result<()> {
     for (i, p) in pts.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
             return Err(Error::invalid(
@@ -186,21 +241,77 @@ pub(crate) fn check_joints(field: &str, pts: &Joints) -> Result<()> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Whether all six points lie on one line (within [`SAME_JOINT`], relative
+/// to their spread when that is larger than one length unit).
+fn collinear(pts: &Joints) -> bool {
+    let p0 = pts[0];
+    let far =
+        pts.iter().map(|p| p - p0).fold(
+            Vector3::zeros(),
+            |a: Vector3<f64>, b| if b.norm() > a.norm() { b } else { a },
+        );
+    let span = far.norm();
+    if span <= SAME_JOINT {
+        return true;
+    }
+    let u = far / span;
+    let tol = SAME_JOINT * span.max(1.0);
+    pts.iter().all(|p| u.cross(&(p - p0)).norm() <= tol)
+}
+
+/// Number of distinct points among six (joints within [`SAME_JOINT`] count once).
+pub(crate) fn distinct_points(pts: &Joints) -> usize {
+    (0..6)
+        .filter(|&i| (0..i).all(|j| !same_joint(&pts[i], &pts[j])))
+        .count()
+}
+
+/// Whether two joints coincide (one shared joint).
+#[inline]
+pub(crate) fn same_joint(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (a - b).norm() <= SAME_JOINT
+}
+
+/// Refuses two struts that join the same two joints (`end_a`/`end_b` name
+/// the two ends' fields): they would be one strut twice, singular at every pose.
+pub(crate) fn check_struts_distinct(end_a: (&str, &Joints), end_b: (&str, &Joints)) -> Result<()> {
     for i in 0..6 {
         for j in i + 1..6 {
-            if (pts[i] - pts[j]).norm() < 1e-9 {
+            if same_joint(&end_a.1[i], &end_a.1[j]) && same_joint(&end_b.1[i], &end_b.1[j]) {
                 return Err(Error::invalid(
-                    format!("{field}[{j}]"),
+                    format!("{}[{j}]", end_b.0),
                     format!(
-                        "{:?} (same as {field}[{i}])",
-                        [pts[j].x, pts[j].y, pts[j].z]
+                        "{:?}: strut {} would join the same {} and {} as strut {}",
+                        [end_b.1[j].x, end_b.1[j].y, end_b.1[j].z],
+                        j + 1,
+                        end_a.0,
+                        end_b.0,
+                        i + 1
                     ),
-                    "six distinct joints",
+                    "struts that share a joint at one end only (two struts on the same two joints are one strut twice)",
                 ));
             }
         }
     }
     Ok(())
+}
+
+/// Which end two struts share by construction (coincident design joints).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SharedEnd {
+    /// The base joints coincide (model 1 only: a model-2 slider moves).
+    Base,
+    /// The platform joints coincide.
+    Platform,
+}
+
+/// The joint layout: distinct base and platform joints, `"6-6"`, `"3-6"`,
+/// `"6-3"`, `"3-3"`, … (base count first).
+pub(crate) fn layout_name(base: &Joints, platform: &Joints) -> String {
+    format!("{}-{}", distinct_points(base), distinct_points(platform))
 }
 
 /// Point on a circle of radius `r` at angle `deg` (degrees), height `z`.

@@ -3,7 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_joints, in_range, on_circle, positive, resolve_axes, JointAxes, JointAxis, Joints,
+    check_joints, check_struts_distinct, in_range, on_circle, positive, resolve_axes, JointAxes,
+    JointAxis, Joints,
 };
 use crate::error::{Error, Result};
 use crate::pose::Pose;
@@ -15,9 +16,11 @@ pub struct StewartParams {
     pub r1: f64,
     /// Radius of the platform joint circle.
     pub r2: f64,
-    /// φ: angle between the two closest base joints, degrees, in (0°, 120°).
+    /// φ: angle between the two closest base joints, degrees, in [0°, 120°]
+    /// (0°: the pair shares one joint, a 3-6 layout).
     pub phi_deg: f64,
-    /// θ: angle between the two closest platform joints, degrees, in (0°, 120°).
+    /// θ: angle between the two closest platform joints, degrees, in
+    /// [0°, 120°] (0° or 120°: platform joints shared in pairs, a 6-3 layout).
     pub theta_deg: f64,
     /// Minimum strut length.
     pub lmin: f64,
@@ -110,8 +113,11 @@ impl StewartDesign {
     pub fn from_params(p: &StewartParams, joint_axis: JointAxis) -> Result<Self> {
         positive("r1", p.r1)?;
         positive("r2", p.r2)?;
-        in_range("phi_deg", p.phi_deg, 0.0, 120.0, true)?;
-        in_range("theta_deg", p.theta_deg, 0.0, 120.0, true)?;
+        // The closed ends are shared-joint layouts: φ = 0 pairs the base
+        // joints (3-6), θ = 0 and θ = 120° pair the platform joints (6-3),
+        // φ = 120° pairs base joints of neighbouring pairs.
+        in_range("phi_deg", p.phi_deg, 0.0, 120.0, false)?;
+        in_range("theta_deg", p.theta_deg, 0.0, 120.0, false)?;
         in_range("psi_deg", p.psi_deg, 0.0, 180.0, false)?;
         if !p.l_tool.is_finite() {
             return Err(Error::invalid("l_tool", p.l_tool, "a finite number"));
@@ -135,6 +141,7 @@ impl StewartDesign {
     ) -> Result<Self> {
         check_joints("base_joints", &base)?;
         check_joints("platform_joints", &platform)?;
+        check_struts_distinct(("base_joints", &base), ("platform_joints", &platform))?;
         positive("lmin", lmin)?;
         positive("lmax", lmax)?;
         if lmin > lmax {

@@ -22,7 +22,7 @@ pub(crate) const TMP_SUFFIX: &str = ".tmp";
 
 /// The temporary path for an atomic write of `path`: hidden, in the same
 /// directory, unique per process and call.
-fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
+pub(crate) fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
         std::io::Error::new(

@@ -135,6 +135,11 @@ impl StreamingParquet {
         self.writer.write_batch(df)
     }
 
+    /// Gives up: removes the temporary file.
+    pub fn abandon(self) {
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+
     /// Writes the footer and renames the file into place.
     pub fn finish(self) -> PolarsResult<()> {
         self.writer.finish()?;

@@ -663,7 +663,7 @@ mod tests {
             .unwrap_err();
         assert_eq!(
             e.to_string(),
-            "line 4: invalid value for `phi_deg`: 130 (allowed: (0, 120))"
+            "line 4: invalid value for `phi_deg`: 130 (allowed: [0, 120])"
         );
     }
 

@@ -362,6 +362,19 @@ impl Tracker {
         })
     }
 
+    /// Moves the base joints (model 2: the sliders of this cycle), keeping
+    /// the platform, the formulation and the history.
+    pub fn set_base(&mut self, base: &[Vector3<f64>; 6]) -> Result<(), TrackError> {
+        let platform = *self.fk.platform();
+        self.fk = Prepared::new(base, &platform, self.fk.formulation())?;
+        Ok(())
+    }
+
+    /// The FK solver of the current cycle.
+    pub fn prepared(&self) -> &Prepared {
+        &self.fk
+    }
+
     /// Sets the measured strut lengths of this cycle (eq. 4).
     pub fn set_lengths(&mut self, lengths: &[f64; 6]) -> Result<(), TrackError> {
         Ok(self.fk.set_lengths(lengths)?)

@@ -6,10 +6,10 @@ use nalgebra::Vector3;
 
 use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
 use crate::conditioning::{plucker_condition, Moments};
-use crate::constraints::distance::{segment_distance_sq, ClarabelDistance};
+use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq, ClarabelDistance};
 use crate::constraints::Failure;
 use crate::error::Result;
-use crate::geometry::{Design, Joints};
+use crate::geometry::{Design, Joints, SharedEnd};
 use crate::ik::guideway_roots;
 
 /// One slab of constant x: per (y, z) node the level (−1 … K) and the first
@@ -46,6 +46,31 @@ struct Rot {
     sep_i: [f64; 15],
     /// `n_p·(R·a_j)` for pair p = (i, j).
     sep_j: [f64; 15],
+}
+
+impl Rot {
+    /// The rotated data of rotation `r`.
+    #[inline]
+    fn new(
+        r: &nalgebra::Matrix3<f64>,
+        platform: &Joints,
+        platform_axes: &Joints,
+        axes_sep: &[Vector3<f64>; 15],
+    ) -> Self {
+        let ra = platform.map(|a| r * a);
+        let rax = platform_axes.map(|x| r * x);
+        Rot {
+            ra,
+            px: ra.map(|v| v.x),
+            py: ra.map(|v| v.y),
+            pz: ra.map(|v| v.z),
+            qx: rax.map(|v| v.x),
+            qy: rax.map(|v| v.y),
+            qz: rax.map(|v| v.z),
+            sep_i: std::array::from_fn(|p| axes_sep[p].dot(&ra[PAIRS[p].0])),
+            sep_j: std::array::from_fn(|p| axes_sep[p].dot(&ra[PAIRS[p].1])),
+        }
+    }
 }
 
 /// The 15 strut pairs.
@@ -129,6 +154,8 @@ pub struct Evaluator {
     solver: DistanceSolver,
     clarabel: ClarabelDistance,
     axes_sep: [Vector3<f64>; 15],
+    /// Per pair, the end its struts share by construction (3-6, 6-3 layouts).
+    shared: [Option<SharedEnd>; 15],
     /// Model 2: per (strut i, guideway j) at index `6i + j`, a separating
     /// axis from the home pose and the guideway's projected interval.
     guide_sep: Vec<(Vector3<f64>, f64, f64)>,
@@ -279,6 +306,42 @@ pub(crate) fn check_grid_size(design: &Design, s: &WorkspaceSettings) -> Result<
 impl Evaluator {
     /// Prepares the evaluator (validates the settings, builds the cone and the grid box).
     pub fn new(design: &Design, s: &WorkspaceSettings) -> Result<Self> {
+        Self::build(design, s, true)
+    }
+
+    /// An evaluator for single poses ([`Evaluator::check_pose`]): the
+    /// constraints of `s` (strut diameter, distance solver) without a grid
+    /// or a cone of tool directions.
+    pub fn for_poses(design: &Design, s: &WorkspaceSettings) -> Result<Self> {
+        let s = WorkspaceSettings {
+            theta_max_deg: 0.0,
+            ..s.clone()
+        };
+        Self::build(design, &s, false)
+    }
+
+    /// The first constraint that fails at `pose` — checked in the grid's
+    /// order (actuator, joint cone, strut collision, base collision) by the
+    /// grid's own code — or [`Failure::None`]. `max_condition` is not
+    /// checked here (see [`Evaluator::condition_at`] for the grid's).
+    #[inline]
+    pub fn check_pose(&self, pose: &crate::pose::Pose) -> Failure {
+        let axes = self.design.joint_axes();
+        let rot = Rot::new(
+            &pose.r,
+            self.design.platform_joints(),
+            &axes.platform,
+            &self.axes_sep,
+        );
+        let nt: [f64; 15] = if self.diameter > 0.0 {
+            std::array::from_fn(|p| self.axes_sep[p].dot(&pose.t))
+        } else {
+            [0.0; 15]
+        };
+        self.check(&pose.t, &nt, &rot)
+    }
+
+    fn build(design: &Design, s: &WorkspaceSettings, with_grid: bool) -> Result<Self> {
         s.validate()?;
         let cone = Cone::new(
             s.theta_max_deg,
@@ -293,25 +356,12 @@ impl Evaluator {
         let mut dir_rots = Vec::new();
         let mut ring_ends = Vec::new();
         let axes_sep = separating_axes(design);
+        let shared = PAIRS.map(|(i, j)| design.shared_end(i, j));
         for ring in &cone.rings {
             for d in ring {
                 let start = rots.len();
                 for r in &d.rotations {
-                    let ra = platform.map(|a| r * a);
-                    let sep_i = std::array::from_fn(|p| axes_sep[p].dot(&ra[PAIRS[p].0]));
-                    let sep_j = std::array::from_fn(|p| axes_sep[p].dot(&ra[PAIRS[p].1]));
-                    let rax = axes.platform.map(|x| r * x);
-                    rots.push(Rot {
-                        ra,
-                        px: ra.map(|v| v.x),
-                        py: ra.map(|v| v.y),
-                        pz: ra.map(|v| v.z),
-                        qx: rax.map(|v| v.x),
-                        qy: rax.map(|v| v.y),
-                        qz: rax.map(|v| v.z),
-                        sep_i,
-                        sep_j,
-                    });
+                    rots.push(Rot::new(r, &platform, &axes.platform, &axes_sep));
                 }
                 dir_rots.push((start, rots.len()));
             }
@@ -335,7 +385,9 @@ impl Evaluator {
             },
         };
         let spin = !s.spin_search_deg.iter().all(|&v| v == 0.0);
-        check_grid_size(design, s)?;
+        if with_grid {
+            check_grid_size(design, s)?;
+        }
         let grid = grid_box(design, s);
         let lens = match (design, spin) {
             (Design::Stewart(d), false) => Some(std::array::from_fn(|i| d.base[i] - platform[i])),
@@ -355,6 +407,7 @@ impl Evaluator {
             solver: s.distance_solver,
             clarabel: ClarabelDistance::new(),
             axes_sep,
+            shared,
             guide_sep: guide_axes(design),
             base_sep: match design {
                 Design::Stewart(d) => Some((
@@ -675,9 +728,15 @@ impl Evaluator {
                 let (i, j) = PAIRS[p];
                 let ai = b[i] + w(i);
                 let aj = b[j] + w(j);
-                let too_close = match self.solver {
-                    DistanceSolver::ClosedForm => segment_distance_sq(&b[i], &ai, &b[j], &aj) < d2,
-                    DistanceSolver::Clarabel => {
+                let too_close = match (self.solver, self.shared[p]) {
+                    // Struts on one joint: the exact closed form (point–segment).
+                    (_, shared @ Some(_)) => {
+                        strut_pair_distance_sq(&b[i], &ai, &b[j], &aj, shared) < d2
+                    }
+                    (DistanceSolver::ClosedForm, None) => {
+                        segment_distance_sq(&b[i], &ai, &b[j], &aj) < d2
+                    }
+                    (DistanceSolver::Clarabel, None) => {
                         match self.clarabel.distance(&b[i], &ai, &b[j], &aj) {
                             Ok(dist) => dist < self.diameter,
                             // A failed reference solve falls back to the closed form.

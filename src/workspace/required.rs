@@ -466,7 +466,7 @@ pub fn evaluate_required(
             if f == Failure::None {
                 pass += 1;
                 if distance {
-                    if let Some(d) = struts.map(|s| min_pair_distance(&s)) {
+                    if let Some(d) = struts.map(|s| min_pair_distance(design, &s)) {
                         min_dist = min_dist.min(d);
                     }
                 }
@@ -494,13 +494,19 @@ pub fn evaluate_required(
 /// Strut segments `(base end, platform end)` of one pose.
 pub(crate) type Struts = [(Vector3<f64>, Vector3<f64>); 6];
 
-/// The smallest distance between two of the six struts.
-fn min_pair_distance(s: &Struts) -> f64 {
+/// The smallest distance between two of the six struts (struts that share
+/// a joint by their free ends, see
+/// [`crate::constraints::distance::shared_end_distance_sq`]).
+fn min_pair_distance(design: &Design, s: &Struts) -> f64 {
     let mut m = f64::INFINITY;
     for i in 0..6 {
         for j in i + 1..6 {
-            let d2 = crate::constraints::distance::segment_distance_sq(
-                &s[i].0, &s[i].1, &s[j].0, &s[j].1,
+            let d2 = crate::constraints::distance::strut_pair_distance_sq(
+                &s[i].0,
+                &s[i].1,
+                &s[j].0,
+                &s[j].1,
+                design.shared_end(i, j),
             );
             m = m.min(d2);
         }

@@ -144,18 +144,7 @@ pub(crate) fn modes_along(
             let all = design
                 .solve(&lengths, &HomotopyOptions::default())
                 .map_err(|e| Error::Unsupported(format!("assembly modes at t = {}: {e}", s.t)))?;
-            let mut d: Vec<f64> = all
-                .solutions
-                .iter()
-                .map(|a| crate::fk::mode_distance(&a.pose, &truth, radius))
-                .collect();
-            d.sort_by(f64::total_cmp);
-            // The nearest solution is the true pose itself (distance ~0).
-            let margin = if d.first().is_some_and(|&x| x < 1e-6) {
-                d.get(1).copied()
-            } else {
-                d.first().copied()
-            };
+            let margin = crate::fk_all::mode_margin(&all, &truth, radius);
             Ok((i, s.t, all.real, all.deficient || all.degenerate, margin))
         })
         .collect::<Result<_>>()?;

@@ -1,0 +1,174 @@
+//! Inverse kinematics of many poses with the workspace's constraints.
+//!
+//! Per pose ([`BatchIk::row`]): the six strut lengths (eq. 3–4, 16–17) or,
+//! for model 2, the six slider parameters (eq. 18, the design's root rule),
+//! the first constraint that fails — strut or guideway limits, joint cones,
+//! strut distance (when a strut diameter is given), base collision — checked
+//! by the workspace evaluator's own code in its order
+//! ([`Evaluator::check_pose`]), and optionally the condition number of the
+//! strut lines at the pose. Rows are independent: [`BatchIk::rows`] runs
+//! them in parallel, in chunks, without allocating per row.
+
+use rayon::prelude::*;
+
+use crate::conditioning::{plucker_condition, Moments};
+use crate::constraints::Failure;
+use crate::error::Result;
+use crate::geometry::Design;
+use crate::pose::{Pose, PoseDeg};
+use crate::workspace::{Evaluator, WorkspaceSettings};
+
+/// Settings of a batch IK run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchIkSettings {
+    /// Strut diameter for the strut–strut distance check (0: no check).
+    pub strut_diameter: f64,
+    /// Compute the condition number of the strut lines at each pose.
+    pub condition: bool,
+}
+
+impl Default for BatchIkSettings {
+    fn default() -> Self {
+        Self {
+            strut_diameter: 0.0,
+            condition: false,
+        }
+    }
+}
+
+/// The result of one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkRow {
+    /// Model 1: strut lengths `l1..l6`; model 2: slider parameters
+    /// `s1..s6` (NaN where the guideway quadratic has no real root).
+    pub values: [f64; 6],
+    /// The first constraint that fails, [`Failure::None`] when the pose is
+    /// reachable.
+    pub first_failure: Failure,
+    /// Condition number of the strut lines ([`plucker_condition`], moments
+    /// about the base origin; ∞ at a singularity), NaN unless requested.
+    pub condition: f64,
+}
+
+impl IkRow {
+    /// Every constraint holds.
+    pub fn reachable(&self) -> bool {
+        self.first_failure == Failure::None
+    }
+}
+
+/// A prepared batch IK solver for one design.
+#[derive(Debug)]
+pub struct BatchIk {
+    design: Design,
+    eval: Evaluator,
+    condition: bool,
+}
+
+/// Rows per parallel work unit.
+const CHUNK: usize = 4096;
+
+impl BatchIk {
+    /// Prepares the design's constraint checks (errors: an invalid strut
+    /// diameter).
+    pub fn new(design: &Design, s: &BatchIkSettings) -> Result<Self> {
+        let ws = WorkspaceSettings {
+            strut_diameter: s.strut_diameter,
+            ..WorkspaceSettings::default()
+        };
+        Ok(Self {
+            design: design.clone(),
+            eval: Evaluator::for_poses(design, &ws)?,
+            condition: s.condition,
+        })
+    }
+
+    /// The design.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    /// Strut lengths (model 1) or slider parameters (model 2) of one pose,
+    /// nothing else: the same numbers as [`crate::ik::ik`].
+    #[inline]
+    pub fn values(&self, pose: &Pose) -> [f64; 6] {
+        match &self.design {
+            Design::Stewart(d) => crate::ik::stewart_lengths(d, pose),
+            Design::Guideway(_) => {
+                let r = crate::ik::ik(&self.design, pose);
+                r.struts.map(|s| s.s.unwrap_or(f64::NAN))
+            }
+        }
+    }
+
+    /// One pose, `[x, y, z, roll, pitch, yaw]` with angles in degrees.
+    #[inline]
+    pub fn row(&self, pose_deg: &[f64; 6]) -> IkRow {
+        let pose = PoseDeg::from_array(*pose_deg).to_pose();
+        let values = self.values(&pose);
+        let first_failure = self.eval.check_pose(&pose);
+        let condition = if self.condition {
+            let base = match &self.design {
+                Design::Stewart(d) => d.base,
+                Design::Guideway(g) => {
+                    if values.iter().any(|s| s.is_nan()) {
+                        return IkRow {
+                            values,
+                            first_failure,
+                            condition: f64::NAN,
+                        };
+                    }
+                    g.slider_positions(&values)
+                }
+            };
+            plucker_condition(
+                &base,
+                self.design.platform_joints(),
+                &pose,
+                Moments::BaseOrigin,
+            )
+        } else {
+            f64::NAN
+        };
+        IkRow {
+            values,
+            first_failure,
+            condition,
+        }
+    }
+
+    /// Every pose of `poses` into `out` (resized to match), in parallel.
+    pub fn rows(&self, poses: &[[f64; 6]], out: &mut Vec<IkRow>) {
+        out.resize(
+            poses.len(),
+            IkRow {
+                values: [f64::NAN; 6],
+                first_failure: Failure::None,
+                condition: f64::NAN,
+            },
+        );
+        out.par_chunks_mut(CHUNK)
+            .zip(poses.par_chunks(CHUNK))
+            .for_each(|(o, p)| {
+                for (o, p) in o.iter_mut().zip(p) {
+                    *o = self.row(p);
+                }
+            });
+    }
+
+    /// Strut lengths (or slider parameters) only, in parallel: `out[i]`
+    /// for `poses[i]` (`out` must be as long as `poses`).
+    ///
+    /// # Panics
+    /// If the lengths differ.
+    pub fn values_into(&self, poses: &[[f64; 6]], out: &mut [[f64; 6]]) {
+        assert_eq!(poses.len(), out.len(), "values_into: one output per pose");
+        out.par_chunks_mut(CHUNK)
+            .zip(poses.par_chunks(CHUNK))
+            .for_each(|(o, p)| {
+                for (o, p) in o.iter_mut().zip(p) {
+                    *o = self.values(&PoseDeg::from_array(*p).to_pose());
+                }
+            });
+    }
+}

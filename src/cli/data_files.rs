@@ -1,0 +1,293 @@
+//! `stewart ik --poses FILE --out FILE` and `stewart fk --lengths-file FILE
+//! --out FILE`: the batch commands over data files (the library's
+//! [`stewart::io`]), with a progress bar on a terminal and a summary.
+
+use std::path::Path;
+
+use serde_json::json;
+use stewart::batch::{BatchIkSettings, ReplaySettings};
+use stewart::fk::{FkSettings, Formulation, Method};
+use stewart::geometry::Design;
+use stewart::io::{FileOptions, FileReport};
+use stewart::pose::Pose;
+use stewart::track::Predictor;
+use stewart::{Error, Result};
+
+use super::{bad, num, print_json, FkArgs, IkArgs};
+
+/// A rows bar on stderr when it is a terminal (else no display).
+fn rows_bar() -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(0);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows {per_sec} ETA {eta}")
+    {
+        b.set_style(style);
+    }
+    Some(b)
+}
+
+fn times(f: &FileReport) -> serde_json::Value {
+    json!({"read_s": f.read_s, "compute_s": f.compute_s, "write_s": f.write_s, "renamed_input_columns": f.renamed})
+}
+
+fn time_line(f: &FileReport) -> String {
+    let mut s = format!(
+        "read {:.3} s, compute {:.3} s, write {:.3} s",
+        f.read_s, f.compute_s, f.write_s
+    );
+    if !f.renamed.is_empty() {
+        let kept: Vec<String> = f.renamed.iter().map(|n| format!("{n}_input")).collect();
+        s.push_str(&format!(
+            "; the input's {} kept as {}",
+            f.renamed.join(", "),
+            kept.join(", ")
+        ));
+    }
+    s
+}
+
+pub fn ik_poses(a: &IkArgs, name: &str, design: &Design, poses: &Path, out: &Path) -> Result<()> {
+    let diameter = a.strut_diameter.unwrap_or(0.0);
+    if !(diameter.is_finite() && diameter >= 0.0) {
+        return Err(Error::invalid(
+            "--strut-diameter",
+            num(diameter),
+            "a length ≥ 0",
+        ));
+    }
+    let settings = BatchIkSettings {
+        strut_diameter: diameter,
+        condition: a.condition,
+    };
+    let bar = rows_bar();
+    let progress = |done: u64, total: u64| {
+        if let Some(b) = &bar {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    };
+    let r = stewart::io::ik_file(
+        design,
+        poses,
+        out,
+        &settings,
+        &FileOptions {
+            skip_bad: a.skip_bad,
+            progress: &progress,
+        },
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if a.json {
+        let failures: serde_json::Map<String, serde_json::Value> = r
+            .failures
+            .iter()
+            .map(|(k, v)| (k.clone(), json!(v)))
+            .collect();
+        return print_json(&json!({
+            "design": name,
+            "model": design.model_name(),
+            "input": poses.display().to_string(),
+            "output": out.display().to_string(),
+            "rows": r.file.rows,
+            "bad_rows": r.file.bad_rows,
+            "reachable": r.reachable,
+            "unreachable_by_first_failure": failures,
+            "times": times(&r.file),
+        }));
+    }
+    let ok = r.file.rows - r.file.bad_rows;
+    let mut line = format!(
+        "{name}: {} rows, {} reachable, {} unreachable",
+        r.file.rows,
+        r.reachable,
+        ok - r.reachable
+    );
+    if !r.failures.is_empty() {
+        let by: Vec<String> = r.failures.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        line.push_str(&format!(" (first failure: {})", by.join(", ")));
+    }
+    if r.file.bad_rows > 0 {
+        line.push_str(&format!(
+            ", {} bad rows kept as status error",
+            r.file.bad_rows
+        ));
+    }
+    outln!("{line}");
+    outln!("wrote {} ({})", out.display(), time_line(&r.file));
+    Ok(())
+}
+
+/// Rows (0-based) as runs `971–976` (1-based), with their times when known.
+fn runs(rows: &[usize], t: &[(usize, f64)], limit: usize) -> String {
+    let time = |i: usize| t.iter().find(|(k, _)| *k == i).map(|p| p.1);
+    let mut parts = Vec::new();
+    let mut k = 0;
+    while k < rows.len() {
+        let mut e = k;
+        while e + 1 < rows.len() && rows[e + 1] == rows[e] + 1 {
+            e += 1;
+        }
+        let (a, b) = (rows[k], rows[e]);
+        let mut s = if a == b {
+            format!("row {}", a + 1)
+        } else {
+            format!("rows {}–{}", a + 1, b + 1)
+        };
+        match (time(a), time(b)) {
+            (Some(ta), Some(tb)) if a != b => s.push_str(&format!(" (t {ta}–{tb})")),
+            (Some(ta), _) => s.push_str(&format!(" (t {ta})")),
+            _ => {}
+        }
+        parts.push(s);
+        k = e + 1;
+    }
+    let n = parts.len();
+    if n > limit {
+        parts.truncate(limit);
+        parts.push(format!("… {} more runs", n - limit));
+    }
+    parts.join(", ")
+}
+
+pub fn fk_lengths(
+    a: &FkArgs,
+    name: &str,
+    design: &Design,
+    formulation: Formulation,
+    method: Method,
+    guess: &Pose,
+    fk: FkSettings,
+) -> Result<()> {
+    let (Some(input), Some(out)) = (&a.lengths_file, &a.out) else {
+        return Err(bad("--lengths-file needs --out FILE"));
+    };
+    let predictor = match &a.predictor {
+        Some(p) => p.parse::<Predictor>().map_err(|_| {
+            bad(format!(
+                "invalid value for `--predictor`: {p} (allowed: none, linear, damped, midpoint)"
+            ))
+        })?,
+        None => Predictor::None,
+    };
+    let modes_every = match a.modes_every {
+        Some(n) => super::whole("modes-every", n, 1, 1_000_000_000)?,
+        None => 0,
+    };
+    if let Some(t) = a.margin_threshold {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(Error::invalid("--margin-threshold", num(t), "a length ≥ 0"));
+        }
+    }
+    let settings = ReplaySettings {
+        formulation,
+        method,
+        predictor,
+        fk,
+        modes_every,
+        margin_threshold: a.margin_threshold,
+    };
+    let bar = rows_bar();
+    let progress = |done: u64, total: u64| {
+        if let Some(b) = &bar {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    };
+    let r = stewart::io::fk_file(
+        design,
+        input,
+        out,
+        guess,
+        &settings,
+        &FileOptions {
+            skip_bad: a.skip_bad,
+            progress: &progress,
+        },
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let s = &r.replay;
+    let row_t = |i: usize| r.times.iter().find(|(k, _)| *k == i).map(|p| p.1);
+    if a.json {
+        let one = |i: &usize| json!(i + 1);
+        return print_json(&json!({
+            "design": name,
+            "input": input.display().to_string(),
+            "output": out.display().to_string(),
+            "formulation": formulation.name(),
+            "method": method.name(),
+            "predictor": predictor.name(),
+            "rows": r.file.rows,
+            "bad_rows": r.file.bad_rows,
+            "solved": s.rows,
+            "converged": s.converged,
+            "not_converged_rows": s.not_converged.iter().map(one).collect::<Vec<_>>(),
+            "max_length_error": r.max_length_error,
+            "modes_every": modes_every,
+            "modes_rows": s.modes_rows,
+            "modes_flagged": s.modes_flagged,
+            "margin_threshold": (modes_every > 0).then_some(s.margin_threshold),
+            "low_margin_rows": s.low_margin.iter().map(one).collect::<Vec<_>>(),
+            "min_margin": s.min_margin.map(|(i, m)| json!({"row": i + 1, "margin": m, "t": row_t(i)})),
+            "times": times(&r.file),
+        }));
+    }
+    outln!(
+        "{name}: replayed {} rows with {} + {}, predictor {}: {} converged, max length error {:.3e}",
+        s.rows,
+        formulation.name(),
+        method.name(),
+        predictor.name(),
+        s.converged,
+        r.max_length_error
+    );
+    if !s.not_converged.is_empty() {
+        outln!(
+            "not converged at {} rows: {}",
+            s.not_converged.len(),
+            runs(&s.not_converged, &r.times, 10)
+        );
+    }
+    if r.file.bad_rows > 0 {
+        outln!("{} bad rows kept as status error", r.file.bad_rows);
+    }
+    if modes_every > 0 {
+        let min = s
+            .min_margin
+            .map(|(i, m)| {
+                let at = row_t(i).map(|t| format!(" (t {t})")).unwrap_or_default();
+                format!("; smallest margin {m:.4} at row {}{at}", i + 1)
+            })
+            .unwrap_or_default();
+        if s.low_margin.is_empty() {
+            outln!(
+                "assembly modes at {} rows: margin never below {}{min}",
+                s.modes_rows,
+                num(s.margin_threshold)
+            );
+        } else {
+            outln!(
+                "assembly modes at {} rows: margin below {} at {} rows, where the solver may jump to another assembly mode: {}{min}",
+                s.modes_rows,
+                num(s.margin_threshold),
+                s.low_margin.len(),
+                runs(&s.low_margin, &r.times, 10)
+            );
+        }
+        if s.modes_flagged > 0 {
+            outln!(
+                "note: at {} rows the assembly-mode solver flagged missing solutions or a self-motion",
+                s.modes_flagged
+            );
+        }
+    }
+    outln!("wrote {} ({})", out.display(), time_line(&r.file));
+    Ok(())
+}

@@ -1,0 +1,404 @@
+//! The batch commands on data files: inverse kinematics of a file of poses
+//! ([`ik_file`]) and the forward-kinematics replay of a file of strut
+//! lengths ([`fk_file`]). Every input column is copied through; the
+//! results are appended as new columns.
+
+use std::path::Path;
+use std::time::Instant;
+
+use polars::prelude::*;
+
+use super::rows::{Chunk, RowReader, RowWriter};
+use crate::batch::{
+    check_row, BatchIk, BatchIkSettings, IkRow, Replay, ReplayRow, ReplaySettings, ReplaySummary,
+};
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+use crate::pose::Pose;
+
+/// The pose columns of a poses file, angles in degrees.
+pub const POSE_COLUMNS: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// What a batch command did, with the time split (seconds).
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct FileReport {
+    /// Rows read.
+    pub rows: usize,
+    /// Rows kept as `status: error` (with `skip_bad`).
+    pub bad_rows: usize,
+    /// Reading and checking the input.
+    pub read_s: f64,
+    /// The kinematics.
+    pub compute_s: f64,
+    /// Building and writing the output.
+    pub write_s: f64,
+    /// Input columns kept as `NAME_input` because the output adds `NAME`.
+    pub renamed: Vec<String>,
+}
+
+/// Totals of [`ik_file`].
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct IkFileReport {
+    /// Rows and times.
+    #[serde(flatten)]
+    pub file: FileReport,
+    /// Rows where every constraint holds.
+    pub reachable: usize,
+    /// Unreachable rows by the constraint that failed first (by name).
+    pub failures: Vec<(String, usize)>,
+}
+
+/// Totals of [`fk_file`].
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct FkFileReport {
+    /// Rows and times.
+    #[serde(flatten)]
+    pub file: FileReport,
+    /// The replay's totals (row indices 0-based, counting every row).
+    pub replay: ReplaySummary,
+    /// The largest `max_length_error` over the solved rows.
+    pub max_length_error: f64,
+    /// The `t` column at the rows named in `replay` (when the file has
+    /// one), by row index.
+    #[serde(skip)]
+    pub times: Vec<(usize, f64)>,
+}
+
+/// Options of the file commands.
+pub struct FileOptions<'a> {
+    /// Keep bad rows as `status: error` instead of stopping with exit 2.
+    pub skip_bad: bool,
+    /// Progress: rows done, rows in all.
+    pub progress: &'a (dyn Fn(u64, u64) + Sync),
+}
+
+fn names(prefix: &str) -> [String; 6] {
+    std::array::from_fn(|i| format!("{prefix}{}", i + 1))
+}
+
+fn table_err(path: &Path, e: PolarsError) -> Error {
+    Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Suffix of an input column renamed because the output adds a column of
+/// its name (a replay of an IK output keeps the input poses as `x_input`, …).
+pub const INPUT_SUFFIX: &str = "_input";
+
+/// Renames the input columns that an output column would replace to
+/// `NAME_input` (refusing when that name is taken too); returns the renamed names.
+fn rename_clashes(reader: &RowReader, chunk: &mut Chunk, new: &[String]) -> Result<Vec<String>> {
+    let mut renamed = Vec::new();
+    for n in new {
+        if chunk.frame.column(n).is_err() {
+            continue;
+        }
+        let to = format!("{n}{INPUT_SUFFIX}");
+        if chunk.frame.column(&to).is_ok() || new.contains(&to) {
+            return Err(Error::Input {
+                path: reader.path().to_path_buf(),
+                reason: format!(
+                    "has columns `{n}` and `{to}`; the output adds `{n}` and keeps the input's as `{to}` (rename one)"
+                ),
+            });
+        }
+        chunk
+            .frame
+            .rename(n, to.as_str().into())
+            .map_err(|e| Error::Internal(e.to_string()))?;
+        renamed.push(n.clone());
+    }
+    Ok(renamed)
+}
+
+fn f64_col(name: &str, v: impl Iterator<Item = Option<f64>>) -> Column {
+    Column::new(name.into(), v.collect::<Vec<Option<f64>>>())
+}
+
+fn status_cols(bad: &[Option<String>], skip_bad: bool) -> Vec<Column> {
+    let mut c = vec![Column::new(
+        "status".into(),
+        bad.iter()
+            .map(|b| if b.is_some() { "error" } else { "ok" })
+            .collect::<Vec<_>>(),
+    )];
+    if skip_bad {
+        c.push(Column::new(
+            "error".into(),
+            bad.iter()
+                .map(|b| b.as_deref())
+                .collect::<Vec<Option<&str>>>(),
+        ));
+    }
+    c
+}
+
+/// Runs `chunks` of the input through `compute` (rows → new columns) into
+/// the output, checking the new column names against the input and
+/// timing the three parts.
+fn transform(
+    input: &Path,
+    output: &Path,
+    numeric: &[String; 6],
+    new_columns: &[String],
+    opts: &FileOptions,
+    mut compute: impl FnMut(&Chunk, &[[f64; 6]], &[Option<String>]) -> Result<(Vec<Column>, usize)>,
+) -> Result<FileReport> {
+    let clock = Instant::now();
+    let mut reader = RowReader::open(input, "--input", numeric)?;
+    let total = reader.rows();
+    let mut report = FileReport {
+        rows: total,
+        ..FileReport::default()
+    };
+    report.read_s += clock.elapsed().as_secs_f64();
+    let mut writer: Option<RowWriter> = None;
+    let mut done = 0usize;
+    (opts.progress)(0, total as u64);
+    loop {
+        let clock = Instant::now();
+        let Some(mut chunk) = reader.next_chunk()? else {
+            break;
+        };
+        let (rows, bad) = reader.numbers(&chunk, numeric, opts.skip_bad)?;
+        report.renamed = rename_clashes(&reader, &mut chunk, new_columns)?;
+        report.read_s += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let (cols, bad_rows) = compute(&chunk, &rows, &bad)?;
+        report.bad_rows += bad_rows;
+        report.compute_s += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let mut frame = chunk.frame;
+        for c in cols {
+            frame.with_column(c).map_err(|e| table_err(output, e))?;
+        }
+        if writer.is_none() {
+            writer = Some(RowWriter::create(output, "--out", frame.schema(), input)?);
+        }
+        writer.as_mut().expect("created").write(&frame)?;
+        done += frame.height();
+        report.write_s += clock.elapsed().as_secs_f64();
+        (opts.progress)(done as u64, total as u64);
+    }
+    let clock = Instant::now();
+    writer.expect("at least one row").finish()?;
+    report.write_s += clock.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Inverse kinematics of every pose of `input` (columns `x, y, z, roll,
+/// pitch, yaw`, degrees; other columns copied through) into `output`:
+/// `l1..l6` (model 2: `s1..s6`), `reachable`, `first_failure`, with
+/// `settings.condition` `condition`, then `status` (and `error` with
+/// `skip_bad`).
+pub fn ik_file(
+    design: &Design,
+    input: &Path,
+    output: &Path,
+    settings: &BatchIkSettings,
+    opts: &FileOptions,
+) -> Result<IkFileReport> {
+    let ik = BatchIk::new(design, settings)?;
+    let values = match design {
+        Design::Stewart(_) => names("l"),
+        Design::Guideway(_) => names("s"),
+    };
+    let mut new: Vec<String> = values.to_vec();
+    new.extend(["reachable", "first_failure"].map(String::from));
+    if settings.condition {
+        new.push("condition".into());
+    }
+    new.extend(["status".into()]);
+    if opts.skip_bad {
+        new.push("error".into());
+    }
+    let numeric = POSE_COLUMNS.map(String::from);
+    let mut counts = [0usize; 7];
+    let mut out: Vec<IkRow> = Vec::new();
+    let file = transform(input, output, &numeric, &new, opts, |_, rows, bad| {
+        ik.rows(rows, &mut out);
+        let ok = |i: usize| bad[i].is_none();
+        let mut cols = Vec::with_capacity(9);
+        for (k, name) in values.iter().enumerate() {
+            cols.push(f64_col(
+                name,
+                out.iter()
+                    .enumerate()
+                    .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+            ));
+        }
+        cols.push(Column::new(
+            "reachable".into(),
+            out.iter()
+                .enumerate()
+                .map(|(i, r)| ok(i).then_some(r.reachable()))
+                .collect::<Vec<Option<bool>>>(),
+        ));
+        cols.push(Column::new(
+            "first_failure".into(),
+            out.iter()
+                .enumerate()
+                .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
+                .collect::<Vec<Option<&str>>>(),
+        ));
+        if settings.condition {
+            cols.push(f64_col(
+                "condition",
+                out.iter()
+                    .enumerate()
+                    .map(|(i, r)| (ok(i) && !r.condition.is_nan()).then_some(r.condition)),
+            ));
+        }
+        for (i, r) in out.iter().enumerate() {
+            if ok(i) {
+                counts[r.first_failure as usize] += 1;
+            }
+        }
+        cols.extend(status_cols(bad, opts.skip_bad));
+        Ok((cols, bad.iter().filter(|b| b.is_some()).count()))
+    })?;
+    Ok(IkFileReport {
+        file,
+        reachable: counts[0],
+        failures: crate::constraints::Failure::ALL[1..]
+            .iter()
+            .filter(|f| counts[**f as usize] > 0)
+            .map(|f| (f.name().to_string(), counts[*f as usize]))
+            .collect(),
+    })
+}
+
+/// The forward-kinematics replay of the length log `input` (columns
+/// `l1..l6`, model 2 `s1..s6`; other columns such as `t` copied through)
+/// into `output`: `x, y, z, roll, pitch, yaw` (degrees, unwrapped along the
+/// log), `iterations`, `converged`, `max_length_error`, with assembly modes
+/// `real_modes` and `mode_margin`, then `status` (and `error` with
+/// `skip_bad`). The first row starts from `start`.
+pub fn fk_file(
+    design: &Design,
+    input: &Path,
+    output: &Path,
+    start: &Pose,
+    settings: &ReplaySettings,
+    opts: &FileOptions,
+) -> Result<FkFileReport> {
+    let numeric = match design {
+        Design::Stewart(_) => names("l"),
+        Design::Guideway(_) => names("s"),
+    };
+    let mut new: Vec<String> = crate::io::batch_files::POSE_COLUMNS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    new.extend(["iterations", "converged", "max_length_error"].map(String::from));
+    if settings.modes_every > 0 {
+        new.extend(["real_modes", "mode_margin"].map(String::from));
+    }
+    new.push("status".into());
+    if opts.skip_bad {
+        new.push("error".into());
+    }
+    let mut replay = Replay::new(design, start, settings)?;
+    let mut max_err = 0.0f64;
+    let mut times: Vec<(usize, f64)> = Vec::new();
+    let mut out: Vec<Option<ReplayRow>> = Vec::new();
+    let mut checked_bad: Vec<Option<String>> = Vec::new();
+    let file = transform(input, output, &numeric, &new, opts, |chunk, rows, bad| {
+        // Semantic checks (lengths > 0), with the row number.
+        checked_bad.clear();
+        checked_bad.extend(bad.iter().cloned());
+        let mut present: Vec<Option<[f64; 6]>> = Vec::with_capacity(rows.len());
+        for (i, r) in rows.iter().enumerate() {
+            if checked_bad[i].is_some() {
+                present.push(None);
+                continue;
+            }
+            match check_row(design, r) {
+                Ok(()) => present.push(Some(*r)),
+                Err(msg) if opts.skip_bad => {
+                    checked_bad[i] = Some(msg);
+                    present.push(None);
+                }
+                Err(msg) => {
+                    return Err(Error::Input {
+                        path: input.to_path_buf(),
+                        reason: format!("{}: {msg}", locate(input, chunk.offset + i)),
+                    })
+                }
+            }
+        }
+        out.clear();
+        replay.push(&present, &mut out, &|_, _| {})?;
+        let t_col = RowReader::optional_numbers(chunk, "t").unwrap_or_default();
+        let mut cols = Vec::with_capacity(12);
+        for (k, name) in POSE_COLUMNS.iter().enumerate() {
+            cols.push(f64_col(name, out.iter().map(|r| r.map(|r| r.pose_deg[k]))));
+        }
+        cols.push(Column::new(
+            "iterations".into(),
+            out.iter()
+                .map(|r| r.map(|r| r.iterations as u32))
+                .collect::<Vec<Option<u32>>>(),
+        ));
+        cols.push(Column::new(
+            "converged".into(),
+            out.iter()
+                .map(|r| r.map(|r| r.converged))
+                .collect::<Vec<Option<bool>>>(),
+        ));
+        cols.push(f64_col(
+            "max_length_error",
+            out.iter().map(|r| r.map(|r| r.max_length_error)),
+        ));
+        for r in out.iter().flatten() {
+            max_err = max_err.max(r.max_length_error);
+        }
+        if settings.modes_every > 0 {
+            cols.push(Column::new(
+                "real_modes".into(),
+                out.iter()
+                    .map(|r| r.and_then(|r| r.real_modes))
+                    .collect::<Vec<Option<u32>>>(),
+            ));
+            cols.push(f64_col(
+                "mode_margin",
+                out.iter().map(|r| r.and_then(|r| r.mode_margin)),
+            ));
+        }
+        if !t_col.is_empty() {
+            for (i, t) in t_col.iter().enumerate() {
+                if let Some(t) = t {
+                    times.push((chunk.offset + i, *t));
+                }
+            }
+        }
+        // The semantic errors join the parse errors in `status`/`error`.
+        cols.extend(status_cols(&checked_bad, opts.skip_bad));
+        Ok((cols, checked_bad.iter().filter(|b| b.is_some()).count()))
+    })?;
+    let summary = replay.finish();
+    // Keep only the times a report needs.
+    let wanted: std::collections::BTreeSet<usize> = summary
+        .not_converged
+        .iter()
+        .chain(&summary.low_margin)
+        .copied()
+        .chain(summary.min_margin.map(|m| m.0))
+        .collect();
+    times.retain(|(i, _)| wanted.contains(i));
+    Ok(FkFileReport {
+        file,
+        replay: summary,
+        max_length_error: max_err,
+        times,
+    })
+}
+
+fn locate(input: &Path, index: usize) -> String {
+    match super::rows::TableFormat::of(input, "--input") {
+        Ok(super::rows::TableFormat::Csv) => format!("row {} (line {})", index + 1, index + 2),
+        _ => format!("row {}", index + 1),
+    }
+}

@@ -1,0 +1,406 @@
+//! Data files of rows (CSV or Parquet, chosen by the extension), read a
+//! chunk at a time, with six numeric columns taken out by name and checked
+//! row by row; and the matching writer, atomic (a temporary file renamed
+//! into place when complete, removed when the run fails).
+//!
+//! Parquet inputs are read in slices of [`CHUNK_ROWS`] rows (bounded memory
+//! for any length); CSV inputs are read whole (text has no row groups to
+//! seek to). Rows are numbered from 1 in messages; for CSV the line (the
+//! header is line 1) is given too.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::output::tables::StreamingParquet;
+
+/// Rows per chunk of a Parquet input.
+pub const CHUNK_ROWS: usize = 1 << 20;
+
+/// The format of a data file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableFormat {
+    /// Comma-separated text with a header line.
+    Csv,
+    /// Apache Parquet.
+    Parquet,
+}
+
+impl TableFormat {
+    /// The format of `path` by its extension (`.csv`, `.parquet` or
+    /// `.pq`); `flag` names the option in the error.
+    pub fn of(path: &Path, flag: &str) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("csv") => Ok(Self::Csv),
+            Some("parquet") | Some("pq") => Ok(Self::Parquet),
+            _ => Err(Error::invalid(
+                flag,
+                path.display(),
+                "a file name ending in .csv or .parquet",
+            )),
+        }
+    }
+}
+
+fn table_error(path: &Path, e: PolarsError) -> Error {
+    Error::Input {
+        path: path.to_path_buf(),
+        reason: format!("cannot read it as a table: {e}"),
+    }
+}
+
+/// A chunk of an input file: its first row's 0-based index and its rows.
+pub struct Chunk {
+    /// Index of the chunk's first row in the file (0-based).
+    pub offset: usize,
+    /// The rows, every column of the file.
+    pub frame: DataFrame,
+}
+
+/// Rows of six numbers, and per row the message of a bad row.
+pub type NumberRows = (Vec<[f64; 6]>, Vec<Option<String>>);
+
+/// A data file read a chunk at a time.
+pub struct RowReader {
+    path: PathBuf,
+    format: TableFormat,
+    rows: usize,
+    next: usize,
+    whole: Option<DataFrame>,
+}
+
+impl RowReader {
+    /// Opens `path` (format by extension; `flag` names the option in
+    /// errors). `numeric` are the columns that must hold numbers: a CSV
+    /// file reads them as numbers (and, when that fails, as text to find
+    /// the row that is not one).
+    pub fn open(path: &Path, flag: &str, numeric: &[String]) -> Result<Self> {
+        let format = TableFormat::of(path, flag)?;
+        if !path.is_file() {
+            return Err(Error::Input {
+                path: path.to_path_buf(),
+                reason: if path.exists() {
+                    "not a file".into()
+                } else {
+                    "no such file".into()
+                },
+            });
+        }
+        let (rows, whole) = match format {
+            TableFormat::Parquet => {
+                let f = File::open(path).map_err(|e| Error::io("read", path, e))?;
+                let n = ParquetReader::new(f)
+                    .num_rows()
+                    .map_err(|e| table_error(path, e))?;
+                (n, None)
+            }
+            TableFormat::Csv => {
+                let df = read_csv(path, numeric, DataType::Float64)
+                    .or_else(|_| read_csv(path, numeric, DataType::String))
+                    .map_err(|e| table_error(path, e))?;
+                (df.height(), Some(df))
+            }
+        };
+        if rows == 0 {
+            return Err(Error::Input {
+                path: path.to_path_buf(),
+                reason: "no data rows".into(),
+            });
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            format,
+            rows,
+            next: 0,
+            whole,
+        })
+    }
+
+    /// Number of data rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The file's format.
+    pub fn format(&self) -> TableFormat {
+        self.format
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The next chunk, `None` at the end.
+    pub fn next_chunk(&mut self) -> Result<Option<Chunk>> {
+        if self.next >= self.rows {
+            return Ok(None);
+        }
+        let offset = self.next;
+        let frame = match self.whole.take() {
+            Some(df) => df,
+            None => {
+                let f = File::open(&self.path).map_err(|e| Error::io("read", &self.path, e))?;
+                ParquetReader::new(f)
+                    .with_slice(Some((offset, CHUNK_ROWS)))
+                    .finish()
+                    .map_err(|e| table_error(&self.path, e))?
+            }
+        };
+        self.next = offset + frame.height().max(1);
+        Ok(Some(Chunk { offset, frame }))
+    }
+
+    /// Where row `index` (0-based) is, for messages: `row 17 (line 18)` for
+    /// CSV, `row 17` for Parquet.
+    pub fn locate(&self, index: usize) -> String {
+        match self.format {
+            TableFormat::Csv => format!("row {} (line {})", index + 1, index + 2),
+            TableFormat::Parquet => format!("row {}", index + 1),
+        }
+    }
+
+    /// The six columns `names` of `chunk` as rows of numbers. A missing
+    /// column is an error; a missing, non-numeric or non-finite value is an
+    /// error naming its row, or with `skip_bad` a row of NaN with its
+    /// message in the second vector.
+    pub fn numbers(
+        &self,
+        chunk: &Chunk,
+        names: &[String; 6],
+        skip_bad: bool,
+    ) -> Result<NumberRows> {
+        let n = chunk.frame.height();
+        let mut rows = vec![[0.0f64; 6]; n];
+        let mut bad: Vec<Option<String>> = vec![None; n];
+        for (c, name) in names.iter().enumerate() {
+            let col = chunk.frame.column(name).map_err(|_| {
+                let have: Vec<&str> = chunk
+                    .frame
+                    .get_column_names()
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect();
+                Error::Input {
+                    path: self.path.clone(),
+                    reason: format!(
+                        "no column `{name}` (the file has {}; it needs {})",
+                        have.join(", "),
+                        names.join(", ")
+                    ),
+                }
+            })?;
+            // Each value, or what it is and what is allowed instead.
+            type Cell = std::result::Result<f64, (String, &'static str)>;
+            let finite = |x: f64, shown: &dyn Fn() -> String| -> Cell {
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err((shown(), "a finite number"))
+                }
+            };
+            let cells: Vec<Cell> = match col.dtype() {
+                DataType::String => {
+                    let ca = col.str().map_err(|e| table_error(&self.path, e))?;
+                    ca.iter()
+                        .map(|v| match v {
+                            None => Err(("(missing)".to_string(), "a number")),
+                            Some(s) => match s.trim().parse::<f64>() {
+                                Ok(x) => finite(x, &|| format!("{s:?}")),
+                                Err(_) => Err((format!("{s:?}"), "a number")),
+                            },
+                        })
+                        .collect()
+                }
+                t if t.is_primitive_numeric() => {
+                    let f = col
+                        .cast(&DataType::Float64)
+                        .map_err(|e| table_error(&self.path, e))?;
+                    let ca = f.f64().map_err(|e| table_error(&self.path, e))?;
+                    ca.iter()
+                        .map(|v| match v {
+                            None => Err(("(missing)".to_string(), "a number")),
+                            Some(x) => finite(x, &|| crate::error::number(x)),
+                        })
+                        .collect()
+                }
+                t => {
+                    return Err(Error::Input {
+                        path: self.path.clone(),
+                        reason: format!("column `{name}` holds {t} values (allowed: numbers)"),
+                    })
+                }
+            };
+            for (i, cell) in cells.into_iter().enumerate() {
+                match cell {
+                    Ok(x) => rows[i][c] = x,
+                    Err((value, allowed)) => {
+                        let msg =
+                            format!("invalid value for `{name}`: {value} (allowed: {allowed})");
+                        bad[i].get_or_insert(msg);
+                    }
+                }
+            }
+        }
+        if !skip_bad {
+            // The first bad row of the file (any column) stops the run.
+            if let Some(i) = bad.iter().position(Option::is_some) {
+                return Err(Error::Input {
+                    path: self.path.clone(),
+                    reason: format!(
+                        "{}: {}",
+                        self.locate(chunk.offset + i),
+                        bad[i].as_deref().unwrap_or_default()
+                    ),
+                });
+            }
+        }
+        for (r, b) in rows.iter_mut().zip(&bad) {
+            if b.is_some() {
+                *r = [f64::NAN; 6];
+            }
+        }
+        Ok((rows, bad))
+    }
+
+    /// The float column `name` of `chunk`, when it has one that is numeric
+    /// (e.g. a time column `t` for messages).
+    pub fn optional_numbers(chunk: &Chunk, name: &str) -> Option<Vec<Option<f64>>> {
+        let col = chunk.frame.column(name).ok()?;
+        if !col.dtype().is_primitive_numeric() {
+            return None;
+        }
+        let f = col.cast(&DataType::Float64).ok()?;
+        Some(f.f64().ok()?.iter().collect())
+    }
+}
+
+/// Reads a whole CSV file with the `numeric` columns as `dtype`.
+fn read_csv(path: &Path, numeric: &[String], dtype: DataType) -> PolarsResult<DataFrame> {
+    let overwrite = Schema::from_iter(
+        numeric
+            .iter()
+            .map(|n| Field::new(n.as_str().into(), dtype.clone())),
+    );
+    CsvReadOptions::default()
+        .with_has_header(true)
+        .with_schema_overwrite(Some(Arc::new(overwrite)))
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))?
+        .finish()
+}
+
+enum Sink {
+    Parquet(Box<StreamingParquet>),
+    Csv {
+        writer: polars::io::csv::write::BatchedWriter<File>,
+        tmp: PathBuf,
+        path: PathBuf,
+    },
+}
+
+/// An output data file written a chunk at a time, renamed into place by
+/// [`RowWriter::finish`]; dropped unfinished, it leaves nothing behind.
+pub struct RowWriter {
+    sink: Option<Sink>,
+    path: PathBuf,
+}
+
+impl RowWriter {
+    /// Creates the output (format by extension; `flag` names the option in
+    /// errors) for frames of `schema`, refusing to overwrite `input`.
+    pub fn create(path: &Path, flag: &str, schema: &Schema, input: &Path) -> Result<Self> {
+        let format = TableFormat::of(path, flag)?;
+        let same = std::fs::canonicalize(input)
+            .ok()
+            .is_some_and(|a| std::fs::canonicalize(path).ok().is_some_and(|b| a == b));
+        if same {
+            return Err(Error::invalid(
+                flag,
+                path.display(),
+                "a file other than the input",
+            ));
+        }
+        let write_error = |e: PolarsError| Error::Table {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let sink = match format {
+            TableFormat::Parquet => Sink::Parquet(Box::new(
+                StreamingParquet::create(path, schema, &[]).map_err(write_error)?,
+            )),
+            TableFormat::Csv => {
+                let target =
+                    crate::output::output_target(path).map_err(|e| Error::io("write", path, e))?;
+                std::fs::create_dir_all(crate::output::parent_dir(&target))
+                    .map_err(|e| Error::io("create", path, e))?;
+                let tmp =
+                    crate::output::tmp_path(&target).map_err(|e| Error::io("write", path, e))?;
+                let f = File::create(&tmp).map_err(|e| Error::io("create", &tmp, e))?;
+                let writer = CsvWriter::new(f)
+                    .include_header(true)
+                    .batched(schema)
+                    .map_err(write_error)?;
+                Sink::Csv {
+                    writer,
+                    tmp,
+                    path: target,
+                }
+            }
+        };
+        Ok(Self {
+            sink: Some(sink),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Appends rows.
+    pub fn write(&mut self, df: &DataFrame) -> Result<()> {
+        let r = match self.sink.as_mut().expect("not finished") {
+            Sink::Parquet(p) => p.write(df),
+            Sink::Csv { writer, .. } => writer.write_batch(df),
+        };
+        r.map_err(|e| Error::Table {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Completes the file and renames it into place.
+    pub fn finish(mut self) -> Result<()> {
+        let path = self.path.clone();
+        let err = |e: PolarsError| Error::Table {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        match self.sink.take().expect("not finished") {
+            Sink::Parquet(p) => p.finish().map_err(err),
+            Sink::Csv {
+                mut writer,
+                tmp,
+                path: target,
+            } => {
+                writer.finish().map_err(err)?;
+                drop(writer);
+                std::fs::rename(&tmp, &target).map_err(|e| Error::io("write", &target, e))
+            }
+        }
+    }
+}
+
+impl Drop for RowWriter {
+    fn drop(&mut self) {
+        match self.sink.take() {
+            Some(Sink::Csv { tmp, .. }) => {
+                let _ = std::fs::remove_file(tmp);
+            }
+            Some(Sink::Parquet(p)) => p.abandon(),
+            None => {}
+        }
+    }
+}

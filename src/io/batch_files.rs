@@ -113,8 +113,14 @@ fn rename_clashes(reader: &RowReader, chunk: &mut Chunk, new: &[String]) -> Resu
     Ok(renamed)
 }
 
+/// A float column; without nulls it is built without a validity mask.
 fn f64_col(name: &str, v: impl Iterator<Item = Option<f64>>) -> Column {
-    Column::new(name.into(), v.collect::<Vec<Option<f64>>>())
+    let v: Vec<Option<f64>> = v.collect();
+    if v.iter().all(Option::is_some) {
+        Column::new(name.into(), v.into_iter().flatten().collect::<Vec<f64>>())
+    } else {
+        Column::new(name.into(), v)
+    }
 }
 
 fn status_cols(bad: &[Option<String>], skip_bad: bool) -> Vec<Column> {
@@ -135,6 +141,14 @@ fn status_cols(bad: &[Option<String>], skip_bad: bool) -> Vec<Column> {
     c
 }
 
+/// What `compute` made of a chunk.
+struct Computed {
+    columns: Vec<Column>,
+    bad_rows: usize,
+    /// Seconds spent in the kinematics (the rest is building columns).
+    kinematics_s: f64,
+}
+
 /// Runs `chunks` of the input through `compute` (rows → new columns) into
 /// the output, checking the new column names against the input and
 /// timing the three parts.
@@ -144,7 +158,7 @@ fn transform(
     numeric: &[String; 6],
     new_columns: &[String],
     opts: &FileOptions,
-    mut compute: impl FnMut(&Chunk, &[[f64; 6]], &[Option<String>]) -> Result<(Vec<Column>, usize)>,
+    mut compute: impl FnMut(&Chunk, &[[f64; 6]], &[Option<String>]) -> Result<Computed>,
 ) -> Result<FileReport> {
     let clock = Instant::now();
     let mut reader = RowReader::open(input, "--input", numeric)?;
@@ -166,14 +180,24 @@ fn transform(
         report.renamed = rename_clashes(&reader, &mut chunk, new_columns)?;
         report.read_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let (cols, bad_rows) = compute(&chunk, &rows, &bad)?;
+        let Computed {
+            columns: cols,
+            bad_rows,
+            kinematics_s,
+        } = compute(&chunk, &rows, &bad)?;
         report.bad_rows += bad_rows;
-        report.compute_s += clock.elapsed().as_secs_f64();
+        // The kinematics is `compute`; turning its results into columns
+        // counts as writing.
+        report.compute_s += kinematics_s;
+        report.write_s += clock.elapsed().as_secs_f64() - kinematics_s;
         let clock = Instant::now();
         let mut frame = chunk.frame;
         for c in cols {
             frame.with_column(c).map_err(|e| table_err(output, e))?;
         }
+        // One chunk per column: the Parquet writer's row groups need the
+        // columns read from the file and the new ones aligned.
+        frame.rechunk_mut_par();
         if writer.is_none() {
             writer = Some(RowWriter::create(output, "--out", frame.schema(), input)?);
         }
@@ -218,31 +242,57 @@ pub fn ik_file(
     let mut counts = [0usize; 7];
     let mut out: Vec<IkRow> = Vec::new();
     let file = transform(input, output, &numeric, &new, opts, |_, rows, bad| {
+        let clock = Instant::now();
         ik.rows(rows, &mut out);
+        let kinematics_s = clock.elapsed().as_secs_f64();
+        let clean = bad.iter().all(Option::is_none);
         let ok = |i: usize| bad[i].is_none();
-        let mut cols = Vec::with_capacity(9);
+        let mut cols = Vec::with_capacity(11);
+        let mut dense: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(out.len()));
+        let mut any_nan = false;
+        if clean {
+            // One pass over the rows for all six columns.
+            for r in &out {
+                for (col, &v) in dense.iter_mut().zip(&r.values) {
+                    col.push(v);
+                    any_nan |= v.is_nan();
+                }
+            }
+        }
         for (k, name) in values.iter().enumerate() {
-            cols.push(f64_col(
-                name,
+            if clean && !any_nan {
+                let v = std::mem::take(&mut dense[k]);
+                cols.push(Column::new(name.as_str().into(), v));
+            } else {
+                cols.push(f64_col(
+                    name,
+                    out.iter()
+                        .enumerate()
+                        .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+                ));
+            }
+        }
+        if clean {
+            let reach: Vec<bool> = out.iter().map(IkRow::reachable).collect();
+            cols.push(Column::new("reachable".into(), reach));
+            let names: Vec<&str> = out.iter().map(|r| r.first_failure.name()).collect();
+            cols.push(Column::new("first_failure".into(), names));
+        } else {
+            cols.push(Column::new(
+                "reachable".into(),
                 out.iter()
                     .enumerate()
-                    .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+                    .map(|(i, r)| ok(i).then_some(r.reachable()))
+                    .collect::<Vec<Option<bool>>>(),
+            ));
+            cols.push(Column::new(
+                "first_failure".into(),
+                out.iter()
+                    .enumerate()
+                    .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
+                    .collect::<Vec<Option<&str>>>(),
             ));
         }
-        cols.push(Column::new(
-            "reachable".into(),
-            out.iter()
-                .enumerate()
-                .map(|(i, r)| ok(i).then_some(r.reachable()))
-                .collect::<Vec<Option<bool>>>(),
-        ));
-        cols.push(Column::new(
-            "first_failure".into(),
-            out.iter()
-                .enumerate()
-                .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
-                .collect::<Vec<Option<&str>>>(),
-        ));
         if settings.condition {
             cols.push(f64_col(
                 "condition",
@@ -257,7 +307,11 @@ pub fn ik_file(
             }
         }
         cols.extend(status_cols(bad, opts.skip_bad));
-        Ok((cols, bad.iter().filter(|b| b.is_some()).count()))
+        Ok(Computed {
+            columns: cols,
+            bad_rows: bad.iter().filter(|b| b.is_some()).count(),
+            kinematics_s,
+        })
     })?;
     Ok(IkFileReport {
         file,
@@ -330,7 +384,9 @@ pub fn fk_file(
             }
         }
         out.clear();
+        let clock = Instant::now();
         replay.push(&present, &mut out, &|_, _| {})?;
+        let kinematics_s = clock.elapsed().as_secs_f64();
         let t_col = RowReader::optional_numbers(chunk, "t").unwrap_or_default();
         let mut cols = Vec::with_capacity(12);
         for (k, name) in POSE_COLUMNS.iter().enumerate() {
@@ -376,7 +432,11 @@ pub fn fk_file(
         }
         // The semantic errors join the parse errors in `status`/`error`.
         cols.extend(status_cols(&checked_bad, opts.skip_bad));
-        Ok((cols, checked_bad.iter().filter(|b| b.is_some()).count()))
+        Ok(Computed {
+            columns: cols,
+            bad_rows: checked_bad.iter().filter(|b| b.is_some()).count(),
+            kinematics_s,
+        })
     })?;
     let summary = replay.finish();
     // Keep only the times a report needs.

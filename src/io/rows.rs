@@ -205,6 +205,25 @@ impl RowReader {
                     Err((shown(), "a finite number"))
                 }
             };
+            if col.dtype() == &DataType::Float64 && col.null_count() == 0 {
+                // The common case: plain finite doubles, no per-cell work.
+                let ca = col.f64().map_err(|e| table_error(&self.path, e))?;
+                let mut i = 0;
+                for arr in ca.downcast_iter() {
+                    for &x in arr.values().iter() {
+                        if x.is_finite() {
+                            rows[i][c] = x;
+                        } else {
+                            bad[i].get_or_insert(format!(
+                                "invalid value for `{name}`: {} (allowed: a finite number)",
+                                crate::error::number(x)
+                            ));
+                        }
+                        i += 1;
+                    }
+                }
+                continue;
+            }
             let cells: Vec<Cell> = match col.dtype() {
                 DataType::String => {
                     let ca = col.str().map_err(|e| table_error(&self.path, e))?;

@@ -1,0 +1,81 @@
+"""Batch inverse kinematics in vectorised NumPy: the same formula as
+`stewart ik --poses` (lengths l_i = |t + R p_i - b_i|, R = Rz(yaw) Ry(pitch)
+Rx(roll), angles in degrees) for the Table 1 design, for 1 M poses of the
+path of `benches/batch.rs`. Prints the median time of 7 runs and checks
+the lengths against `stewart ik --poses` when given its output:
+
+    python3 benches/numpy_ik.py [OUT.parquet from stewart ik --poses]
+"""
+
+import sys
+import time
+
+import numpy as np
+
+
+def table1_joints():
+    r1, r2, phi, theta, l_tool = 50.0, 25.0, 30.0, 30.0, 10.0
+    base, plat = [], []
+    for k in range(3):
+        c = 120.0 * k
+        for a in (c - phi / 2, c + phi / 2):
+            base.append([r1 * np.cos(np.radians(a)), r1 * np.sin(np.radians(a)), 0.0])
+        for a in (c - 60 + theta / 2, c + 60 - theta / 2):
+            plat.append([r2 * np.cos(np.radians(a)), r2 * np.sin(np.radians(a)), -l_tool])
+    return np.array(base), np.array(plat)
+
+
+def path(n):
+    t = np.arange(n) / n
+    return np.stack(
+        [
+            5 * np.sin(7 * t),
+            5 * np.cos(5 * t),
+            70 + 3 * np.sin(3 * t),
+            10 * np.sin(2 * t),
+            8 * np.cos(4 * t),
+            6 * t,
+        ],
+        axis=1,
+    )
+
+
+def lengths(poses, base, plat):
+    a, b, g = (np.radians(poses[:, k]) for k in (3, 4, 5))
+    sa, ca, sb, cb, sg, cg = np.sin(a), np.cos(a), np.sin(b), np.cos(b), np.sin(g), np.cos(g)
+    r = np.empty((len(poses), 3, 3))
+    r[:, 0, 0] = cg * cb
+    r[:, 0, 1] = cg * sb * sa - sg * ca
+    r[:, 0, 2] = cg * sb * ca + sg * sa
+    r[:, 1, 0] = sg * cb
+    r[:, 1, 1] = sg * sb * sa + cg * ca
+    r[:, 1, 2] = sg * sb * ca - cg * sa
+    r[:, 2, 0] = -sb
+    r[:, 2, 1] = cb * sa
+    r[:, 2, 2] = cb * ca
+    # (N, 6, 3): t + R p_i - b_i, then the norms.
+    w = np.einsum("nij,kj->nki", r, plat) + poses[:, None, :3] - base[None, :, :]
+    return np.sqrt(np.einsum("nki,nki->nk", w, w))
+
+
+def main():
+    base, plat = table1_joints()
+    poses = path(1_000_000)
+    times = []
+    for _ in range(7):
+        t0 = time.perf_counter()
+        l = lengths(poses, base, plat)
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    print(f"numpy batch IK, 1M poses: median {times[3] * 1e3:.1f} ms ({times[3] * 1e3:.1f} ns/pose), best {times[0] * 1e3:.1f} ms")
+    if len(sys.argv) > 1:
+        import polars as pl
+
+        d = pl.read_parquet(sys.argv[1])
+        ours = d.select([f"l{i}" for i in range(1, 7)]).to_numpy()
+        mine = lengths(d.select(["x", "y", "z", "roll", "pitch", "yaw"]).to_numpy(), base, plat)
+        print(f"max |numpy - stewart| = {np.abs(ours - mine).max():.3e}")
+
+
+if __name__ == "__main__":
+    main()

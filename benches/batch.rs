@@ -61,13 +61,24 @@ fn bench(c: &mut Criterion) {
     let smooth: Vec<[f64; 6]> = (0..m)
         .map(|k| {
             let t = 0.002 * k as f64;
-            [2.0 * t.sin(), 2.0 * t.cos(), 70.0 + t, 5.0 * t.sin(), 4.0 * t.cos(), 3.0 * t]
+            [
+                2.0 * t.sin(),
+                2.0 * t.cos(),
+                70.0 + t,
+                5.0 * t.sin(),
+                4.0 * t.cos(),
+                3.0 * t,
+            ]
         })
         .collect();
-    let Design::Stewart(d) = &design else { unreachable!() };
+    let Design::Stewart(d) = &design else {
+        unreachable!()
+    };
     let log: Vec<[f64; 6]> = smooth
         .iter()
-        .map(|p| stewart::fk::strut_lengths(&d.base, &d.platform, &PoseDeg::from_array(*p).to_pose()))
+        .map(|p| {
+            stewart::fk::strut_lengths(&d.base, &d.platform, &PoseDeg::from_array(*p).to_pose())
+        })
         .collect();
     let start = PoseDeg::from_array(smooth[0]).to_pose();
     let mut g = c.benchmark_group("fk_replay");

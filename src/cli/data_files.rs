@@ -78,6 +78,7 @@ pub fn ik_poses(a: &IkArgs, name: &str, design: &Design, poses: &Path, out: &Pat
         &FileOptions {
             skip_bad: a.skip_bad,
             progress: &progress,
+            chunk_rows: stewart::io::rows::CHUNK_ROWS,
         },
     )?;
     if let Some(b) = bar {
@@ -208,6 +209,7 @@ pub fn fk_lengths(
         &FileOptions {
             skip_bad: a.skip_bad,
             progress: &progress,
+            chunk_rows: stewart::io::rows::CHUNK_ROWS,
         },
     )?;
     if let Some(b) = bar {
@@ -268,15 +270,15 @@ pub fn fk_lengths(
             .unwrap_or_default();
         if s.low_margin.is_empty() {
             outln!(
-                "assembly modes at {} rows: margin never below {}{min}",
+                "assembly modes at {} rows: margin never below {:.4}{min}",
                 s.modes_rows,
-                num(s.margin_threshold)
+                s.margin_threshold
             );
         } else {
             outln!(
-                "assembly modes at {} rows: margin below {} at {} rows, where the solver may jump to another assembly mode: {}{min}",
+                "assembly modes at {} rows: margin below {:.4} at {} rows, where the solver may jump to another assembly mode: {}{min}",
                 s.modes_rows,
-                num(s.margin_threshold),
+                s.margin_threshold,
                 s.low_margin.len(),
                 runs(&s.low_margin, &r.times, 10)
             );

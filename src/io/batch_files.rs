@@ -70,6 +70,9 @@ pub struct FileOptions<'a> {
     pub skip_bad: bool,
     /// Progress: rows done, rows in all.
     pub progress: &'a (dyn Fn(u64, u64) + Sync),
+    /// Rows per chunk of a Parquet input (memory is bounded by a chunk);
+    /// [`super::rows::CHUNK_ROWS`] unless testing.
+    pub chunk_rows: usize,
 }
 
 fn names(prefix: &str) -> [String; 6] {
@@ -153,6 +156,7 @@ struct Computed {
 /// the output, checking the new column names against the input and
 /// timing the three parts.
 fn transform(
+    input_flag: &str,
     input: &Path,
     output: &Path,
     numeric: &[String; 6],
@@ -160,8 +164,15 @@ fn transform(
     opts: &FileOptions,
     mut compute: impl FnMut(&Chunk, &[[f64; 6]], &[Option<String>]) -> Result<Computed>,
 ) -> Result<FileReport> {
+    // The output is checked before any work: its format, and a place a
+    // file can be written to.
+    super::rows::TableFormat::of(output, "--out")?;
+    crate::output::output_target(output).map_err(|e| Error::Input {
+        path: output.to_path_buf(),
+        reason: format!("--out: {e}"),
+    })?;
     let clock = Instant::now();
-    let mut reader = RowReader::open(input, "--input", numeric)?;
+    let mut reader = RowReader::open(input, input_flag, numeric)?.with_chunk_rows(opts.chunk_rows);
     let total = reader.rows();
     let mut report = FileReport {
         rows: total,
@@ -241,78 +252,86 @@ pub fn ik_file(
     let numeric = POSE_COLUMNS.map(String::from);
     let mut counts = [0usize; 7];
     let mut out: Vec<IkRow> = Vec::new();
-    let file = transform(input, output, &numeric, &new, opts, |_, rows, bad| {
-        let clock = Instant::now();
-        ik.rows(rows, &mut out);
-        let kinematics_s = clock.elapsed().as_secs_f64();
-        let clean = bad.iter().all(Option::is_none);
-        let ok = |i: usize| bad[i].is_none();
-        let mut cols = Vec::with_capacity(11);
-        let mut dense: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(out.len()));
-        let mut any_nan = false;
-        if clean {
-            // One pass over the rows for all six columns.
-            for r in &out {
-                for (col, &v) in dense.iter_mut().zip(&r.values) {
-                    col.push(v);
-                    any_nan |= v.is_nan();
+    let file = transform(
+        "--poses",
+        input,
+        output,
+        &numeric,
+        &new,
+        opts,
+        |_, rows, bad| {
+            let clock = Instant::now();
+            ik.rows(rows, &mut out);
+            let kinematics_s = clock.elapsed().as_secs_f64();
+            let clean = bad.iter().all(Option::is_none);
+            let ok = |i: usize| bad[i].is_none();
+            let mut cols = Vec::with_capacity(11);
+            let mut dense: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(out.len()));
+            let mut any_nan = false;
+            if clean {
+                // One pass over the rows for all six columns.
+                for r in &out {
+                    for (col, &v) in dense.iter_mut().zip(&r.values) {
+                        col.push(v);
+                        any_nan |= v.is_nan();
+                    }
                 }
             }
-        }
-        for (k, name) in values.iter().enumerate() {
-            if clean && !any_nan {
-                let v = std::mem::take(&mut dense[k]);
-                cols.push(Column::new(name.as_str().into(), v));
+            for (k, name) in values.iter().enumerate() {
+                if clean && !any_nan {
+                    let v = std::mem::take(&mut dense[k]);
+                    cols.push(Column::new(name.as_str().into(), v));
+                } else {
+                    cols.push(f64_col(
+                        name,
+                        out.iter()
+                            .enumerate()
+                            .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+                    ));
+                }
+            }
+            if clean {
+                let reach: Vec<bool> = out.iter().map(IkRow::reachable).collect();
+                cols.push(Column::new("reachable".into(), reach));
+                let names: Vec<&str> = out.iter().map(|r| r.first_failure.name()).collect();
+                cols.push(Column::new("first_failure".into(), names));
             } else {
-                cols.push(f64_col(
-                    name,
+                cols.push(Column::new(
+                    "reachable".into(),
                     out.iter()
                         .enumerate()
-                        .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+                        .map(|(i, r)| ok(i).then_some(r.reachable()))
+                        .collect::<Vec<Option<bool>>>(),
+                ));
+                cols.push(Column::new(
+                    "first_failure".into(),
+                    out.iter()
+                        .enumerate()
+                        .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
+                        .collect::<Vec<Option<&str>>>(),
                 ));
             }
-        }
-        if clean {
-            let reach: Vec<bool> = out.iter().map(IkRow::reachable).collect();
-            cols.push(Column::new("reachable".into(), reach));
-            let names: Vec<&str> = out.iter().map(|r| r.first_failure.name()).collect();
-            cols.push(Column::new("first_failure".into(), names));
-        } else {
-            cols.push(Column::new(
-                "reachable".into(),
-                out.iter()
-                    .enumerate()
-                    .map(|(i, r)| ok(i).then_some(r.reachable()))
-                    .collect::<Vec<Option<bool>>>(),
-            ));
-            cols.push(Column::new(
-                "first_failure".into(),
-                out.iter()
-                    .enumerate()
-                    .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
-                    .collect::<Vec<Option<&str>>>(),
-            ));
-        }
-        if settings.condition {
-            cols.push(f64_col(
-                "condition",
-                out.iter()
-                    .enumerate()
-                    .map(|(i, r)| (ok(i) && !r.condition.is_nan()).then_some(r.condition)),
-            ));
-        }
-        for (i, r) in out.iter().enumerate() {
-            if ok(i) {
-                counts[r.first_failure as usize] += 1;
+            if settings.condition {
+                cols.push(f64_col(
+                    "condition",
+                    out.iter()
+                        .enumerate()
+                        .map(|(i, r)| (ok(i) && !r.condition.is_nan()).then_some(r.condition)),
+                ));
             }
-        }
-        cols.extend(status_cols(bad, opts.skip_bad));
-        Ok(Computed {
-            columns: cols,
-            bad_rows: bad.iter().filter(|b| b.is_some()).count(),
-            kinematics_s,
-        })
-    })?;
+            for (i, r) in out.iter().enumerate() {
+                if ok(i) {
+                    counts[r.first_failure as usize] += 1;
+                }
+            }
+            cols.extend(status_cols(bad, opts.skip_bad));
+            Ok(Computed {
+                columns: cols,
+                bad_rows: bad.iter().filter(|b| b.is_some()).count(),
+                kinematics_s,
+            })
+        },
+    )?;
     Ok(IkFileReport {
         file,
         reachable: counts[0],
@@ -359,85 +378,93 @@ pub fn fk_file(
     let mut times: Vec<(usize, f64)> = Vec::new();
     let mut out: Vec<Option<ReplayRow>> = Vec::new();
     let mut checked_bad: Vec<Option<String>> = Vec::new();
-    let file = transform(input, output, &numeric, &new, opts, |chunk, rows, bad| {
-        // Semantic checks (lengths > 0), with the row number.
-        checked_bad.clear();
-        checked_bad.extend(bad.iter().cloned());
-        let mut present: Vec<Option<[f64; 6]>> = Vec::with_capacity(rows.len());
-        for (i, r) in rows.iter().enumerate() {
-            if checked_bad[i].is_some() {
-                present.push(None);
-                continue;
-            }
-            match check_row(design, r) {
-                Ok(()) => present.push(Some(*r)),
-                Err(msg) if opts.skip_bad => {
-                    checked_bad[i] = Some(msg);
+    let file = transform(
+        "--lengths-file",
+        input,
+        output,
+        &numeric,
+        &new,
+        opts,
+        |chunk, rows, bad| {
+            // Semantic checks (lengths > 0), with the row number.
+            checked_bad.clear();
+            checked_bad.extend(bad.iter().cloned());
+            let mut present: Vec<Option<[f64; 6]>> = Vec::with_capacity(rows.len());
+            for (i, r) in rows.iter().enumerate() {
+                if checked_bad[i].is_some() {
                     present.push(None);
+                    continue;
                 }
-                Err(msg) => {
-                    return Err(Error::Input {
-                        path: input.to_path_buf(),
-                        reason: format!("{}: {msg}", locate(input, chunk.offset + i)),
-                    })
+                match check_row(design, r) {
+                    Ok(()) => present.push(Some(*r)),
+                    Err(msg) if opts.skip_bad => {
+                        checked_bad[i] = Some(msg);
+                        present.push(None);
+                    }
+                    Err(msg) => {
+                        return Err(Error::Input {
+                            path: input.to_path_buf(),
+                            reason: format!("{}: {msg}", locate(input, chunk.offset + i)),
+                        })
+                    }
                 }
             }
-        }
-        out.clear();
-        let clock = Instant::now();
-        replay.push(&present, &mut out, &|_, _| {})?;
-        let kinematics_s = clock.elapsed().as_secs_f64();
-        let t_col = RowReader::optional_numbers(chunk, "t").unwrap_or_default();
-        let mut cols = Vec::with_capacity(12);
-        for (k, name) in POSE_COLUMNS.iter().enumerate() {
-            cols.push(f64_col(name, out.iter().map(|r| r.map(|r| r.pose_deg[k]))));
-        }
-        cols.push(Column::new(
-            "iterations".into(),
-            out.iter()
-                .map(|r| r.map(|r| r.iterations as u32))
-                .collect::<Vec<Option<u32>>>(),
-        ));
-        cols.push(Column::new(
-            "converged".into(),
-            out.iter()
-                .map(|r| r.map(|r| r.converged))
-                .collect::<Vec<Option<bool>>>(),
-        ));
-        cols.push(f64_col(
-            "max_length_error",
-            out.iter().map(|r| r.map(|r| r.max_length_error)),
-        ));
-        for r in out.iter().flatten() {
-            max_err = max_err.max(r.max_length_error);
-        }
-        if settings.modes_every > 0 {
+            out.clear();
+            let clock = Instant::now();
+            replay.push(&present, &mut out, &|_, _| {})?;
+            let kinematics_s = clock.elapsed().as_secs_f64();
+            let t_col = RowReader::optional_numbers(chunk, "t").unwrap_or_default();
+            let mut cols = Vec::with_capacity(12);
+            for (k, name) in POSE_COLUMNS.iter().enumerate() {
+                cols.push(f64_col(name, out.iter().map(|r| r.map(|r| r.pose_deg[k]))));
+            }
             cols.push(Column::new(
-                "real_modes".into(),
+                "iterations".into(),
                 out.iter()
-                    .map(|r| r.and_then(|r| r.real_modes))
+                    .map(|r| r.map(|r| r.iterations as u32))
                     .collect::<Vec<Option<u32>>>(),
             ));
-            cols.push(f64_col(
-                "mode_margin",
-                out.iter().map(|r| r.and_then(|r| r.mode_margin)),
+            cols.push(Column::new(
+                "converged".into(),
+                out.iter()
+                    .map(|r| r.map(|r| r.converged))
+                    .collect::<Vec<Option<bool>>>(),
             ));
-        }
-        if !t_col.is_empty() {
-            for (i, t) in t_col.iter().enumerate() {
-                if let Some(t) = t {
-                    times.push((chunk.offset + i, *t));
+            cols.push(f64_col(
+                "max_length_error",
+                out.iter().map(|r| r.map(|r| r.max_length_error)),
+            ));
+            for r in out.iter().flatten() {
+                max_err = max_err.max(r.max_length_error);
+            }
+            if settings.modes_every > 0 {
+                cols.push(Column::new(
+                    "real_modes".into(),
+                    out.iter()
+                        .map(|r| r.and_then(|r| r.real_modes))
+                        .collect::<Vec<Option<u32>>>(),
+                ));
+                cols.push(f64_col(
+                    "mode_margin",
+                    out.iter().map(|r| r.and_then(|r| r.mode_margin)),
+                ));
+            }
+            if !t_col.is_empty() {
+                for (i, t) in t_col.iter().enumerate() {
+                    if let Some(t) = t {
+                        times.push((chunk.offset + i, *t));
+                    }
                 }
             }
-        }
-        // The semantic errors join the parse errors in `status`/`error`.
-        cols.extend(status_cols(&checked_bad, opts.skip_bad));
-        Ok(Computed {
-            columns: cols,
-            bad_rows: checked_bad.iter().filter(|b| b.is_some()).count(),
-            kinematics_s,
-        })
-    })?;
+            // The semantic errors join the parse errors in `status`/`error`.
+            cols.extend(status_cols(&checked_bad, opts.skip_bad));
+            Ok(Computed {
+                columns: cols,
+                bad_rows: checked_bad.iter().filter(|b| b.is_some()).count(),
+                kinematics_s,
+            })
+        },
+    )?;
     let summary = replay.finish();
     // Keep only the times a report needs.
     let wanted: std::collections::BTreeSet<usize> = summary
@@ -457,7 +484,7 @@ pub fn fk_file(
 }
 
 fn locate(input: &Path, index: usize) -> String {
-    match super::rows::TableFormat::of(input, "--input") {
+    match super::rows::TableFormat::of(input, "--lengths-file") {
         Ok(super::rows::TableFormat::Csv) => format!("row {} (line {})", index + 1, index + 2),
         _ => format!("row {}", index + 1),
     }

@@ -73,6 +73,7 @@ pub struct RowReader {
     rows: usize,
     next: usize,
     whole: Option<DataFrame>,
+    chunk_rows: usize,
 }
 
 impl RowReader {
@@ -119,7 +120,14 @@ impl RowReader {
             rows,
             next: 0,
             whole,
+            chunk_rows: CHUNK_ROWS,
         })
+    }
+
+    /// Reads Parquet inputs `n` rows at a time (at least 1).
+    pub fn with_chunk_rows(mut self, n: usize) -> Self {
+        self.chunk_rows = n.max(1);
+        self
     }
 
     /// Number of data rows.
@@ -148,7 +156,7 @@ impl RowReader {
             None => {
                 let f = File::open(&self.path).map_err(|e| Error::io("read", &self.path, e))?;
                 ParquetReader::new(f)
-                    .with_slice(Some((offset, CHUNK_ROWS)))
+                    .with_slice(Some((offset, self.chunk_rows)))
                     .finish()
                     .map_err(|e| table_error(&self.path, e))?
             }

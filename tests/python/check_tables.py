@@ -99,6 +99,38 @@ def check_optimize(stewart: str, tmp: pathlib.Path) -> None:
     assert "lmax:" in (out / "best.yaml").read_text()
 
 
+def check_batch_files(stewart: str, tmp: pathlib.Path) -> None:
+    """`ik --poses` and `fk --lengths-file` outputs, Parquet and CSV, in all
+    three readers; the replay recovers the poses the IK started from."""
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    design = str(repo / "examples" / "tool_above.yaml")
+    poses = str(repo / "examples" / "movement_B.csv")
+    for ext in ["parquet", "csv"]:
+        lengths = tmp / f"B_lengths.{ext}"
+        replay = tmp / f"B_replay.{ext}"
+        subprocess.run([stewart, "ik", "--design", design, "--poses", poses, "--out", str(lengths)],
+                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([stewart, "fk", "--design", design, "--lengths-file", str(lengths),
+                        "--out", str(replay), "--guess", "0,2.2,8,0,5,-19.887264955020488",
+                        "--predictor", "linear"], check=True, stdout=subprocess.DEVNULL)
+        read = pd.read_parquet if ext == "parquet" else pd.read_csv
+        ik = read(lengths)
+        assert list(ik.columns)[:7] == ["t", "x", "y", "z", "roll", "pitch", "yaw"], ik.columns
+        for c in ["l1", "l6", "reachable", "first_failure", "status"]:
+            assert c in ik.columns, c
+        assert len(ik) == 2001 and (ik["status"] == "ok").all()
+        pl_read = pl.read_parquet if ext == "parquet" else pl.read_csv
+        rp = pl_read(replay)
+        assert rp.height == 2001 and rp["converged"].all()
+        worst = max((rp[c] - rp[c + "_input"]).abs().max() for c in ["x", "y", "z", "roll", "pitch", "yaw"])
+        assert worst < 1e-9, worst
+        src = "read_parquet" if ext == "parquet" else "read_csv_auto"
+        n = duckdb.connect().execute(
+            f"SELECT count(*) FROM {src}('{replay}') WHERE converged AND status = 'ok'"
+        ).fetchone()[0]
+        assert n == 2001, n
+
+
 def main() -> None:
     stewart = sys.argv[1]
     with tempfile.TemporaryDirectory() as tmp:
@@ -138,6 +170,7 @@ def main() -> None:
         assert list(csv.columns) == EXPECTED and len(csv) == 4
         check_optimize(stewart, tmp)
         check_readme_pivot(stewart, tmp)
+        check_batch_files(stewart, tmp)
     print("python table check: ok (pandas, polars, DuckDB, pyarrow metadata)")
 
 

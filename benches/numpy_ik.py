@@ -41,21 +41,23 @@ def path(n):
 
 
 def lengths(poses, base, plat):
+    """Per strut, whole-column arithmetic: the fastest of the NumPy forms
+    tried (an einsum over (N, 3, 3) rotations and a batched matmul were
+    1.7-2x slower)."""
     a, b, g = (np.radians(poses[:, k]) for k in (3, 4, 5))
     sa, ca, sb, cb, sg, cg = np.sin(a), np.cos(a), np.sin(b), np.cos(b), np.sin(g), np.cos(g)
-    r = np.empty((len(poses), 3, 3))
-    r[:, 0, 0] = cg * cb
-    r[:, 0, 1] = cg * sb * sa - sg * ca
-    r[:, 0, 2] = cg * sb * ca + sg * sa
-    r[:, 1, 0] = sg * cb
-    r[:, 1, 1] = sg * sb * sa + cg * ca
-    r[:, 1, 2] = sg * sb * ca - cg * sa
-    r[:, 2, 0] = -sb
-    r[:, 2, 1] = cb * sa
-    r[:, 2, 2] = cb * ca
-    # (N, 6, 3): t + R p_i - b_i, then the norms.
-    w = np.einsum("nij,kj->nki", r, plat) + poses[:, None, :3] - base[None, :, :]
-    return np.sqrt(np.einsum("nki,nki->nk", w, w))
+    r00, r01, r02 = cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa
+    r10, r11, r12 = sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa
+    r20, r21, r22 = -sb, cb * sa, cb * ca
+    x, y, z = poses[:, 0], poses[:, 1], poses[:, 2]
+    out = np.empty((len(poses), 6))
+    for i in range(6):
+        (px, py, pz), (bx, by, bz) = plat[i], base[i]
+        wx = r00 * px + r01 * py + r02 * pz + x - bx
+        wy = r10 * px + r11 * py + r12 * pz + y - by
+        wz = r20 * px + r21 * py + r22 * pz + z - bz
+        out[:, i] = np.sqrt(wx * wx + wy * wy + wz * wz)
+    return out
 
 
 def main():
@@ -67,7 +69,7 @@ def main():
         l = lengths(poses, base, plat)
         times.append(time.perf_counter() - t0)
     times.sort()
-    print(f"numpy batch IK, 1M poses: median {times[3] * 1e3:.1f} ms ({times[3] * 1e3:.1f} ns/pose), best {times[0] * 1e3:.1f} ms")
+    print(f"numpy batch IK, 1M poses: median {times[3] * 1e3:.1f} ms ({times[3] * 1e3:.0f} ns per pose), best {times[0] * 1e3:.1f} ms")
     if len(sys.argv) > 1:
         import polars as pl
 

@@ -308,3 +308,39 @@ fn degenerate_layouts_are_refused_with_the_reason() {
         assert!(err.contains(field) && err.contains(why), "{what}: {err}");
     }
 }
+
+/// Pictures (section, failures, solids) are drawn for a shared-joint
+/// design like for any other.
+#[test]
+fn pictures_of_a_6_3_design() {
+    let dir = common::tmpdir("pictures63");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/hexapod_6-3.yaml");
+    let out = stewart()
+        .args([
+            "workspace",
+            "--design",
+            file,
+            "--grid-step",
+            "4",
+            "--strut-diameter",
+            "2",
+            "--pictures",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "section_x0.svg",
+        "failures_x0.svg",
+        "workspace.vtk",
+        "hexapod.vtk",
+    ] {
+        let p = dir.join(f);
+        assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{f}");
+    }
+}

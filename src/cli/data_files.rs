@@ -13,22 +13,7 @@ use stewart::pose::Pose;
 use stewart::track::Predictor;
 use stewart::{Error, Result};
 
-use super::{bad, num, print_json, FkArgs, IkArgs};
-
-/// A rows bar on stderr when it is a terminal (else no display).
-fn rows_bar() -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let b = indicatif::ProgressBar::new(0);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows {per_sec} ETA {eta}")
-    {
-        b.set_style(style);
-    }
-    Some(b)
-}
+use super::{bad, num, print_json, FkArgs, IkArgs, TermBar};
 
 fn times(f: &FileReport) -> serde_json::Value {
     json!({"read_s": f.read_s, "compute_s": f.compute_s, "write_s": f.write_s, "renamed_input_columns": f.renamed})
@@ -63,13 +48,8 @@ pub fn ik_poses(a: &IkArgs, name: &str, design: &Design, poses: &Path, out: &Pat
         strut_diameter: diameter,
         condition: a.condition,
     };
-    let bar = rows_bar();
-    let progress = |done: u64, total: u64| {
-        if let Some(b) = &bar {
-            b.set_length(total);
-            b.set_position(done);
-        }
-    };
+    let bar = TermBar::new("rows");
+    let progress = |done: u64, total: u64| bar.update(done, total);
     let r = stewart::io::ik_file(
         design,
         poses,
@@ -81,9 +61,7 @@ pub fn ik_poses(a: &IkArgs, name: &str, design: &Design, poses: &Path, out: &Pat
             chunk_rows: stewart::io::rows::CHUNK_ROWS,
         },
     )?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     if a.json {
         let failures: serde_json::Map<String, serde_json::Value> = r
             .failures
@@ -193,13 +171,8 @@ pub fn fk_lengths(
         modes_every,
         margin_threshold: a.margin_threshold,
     };
-    let bar = rows_bar();
-    let progress = |done: u64, total: u64| {
-        if let Some(b) = &bar {
-            b.set_length(total);
-            b.set_position(done);
-        }
-    };
+    let bar = TermBar::new("rows");
+    let progress = |done: u64, total: u64| bar.update(done, total);
     let r = stewart::io::fk_file(
         design,
         input,
@@ -212,9 +185,7 @@ pub fn fk_lengths(
             chunk_rows: stewart::io::rows::CHUNK_ROWS,
         },
     )?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let s = &r.replay;
     let row_t = |i: usize| r.times.iter().find(|(k, _)| *k == i).map(|p| p.1);
     if a.json {

@@ -59,6 +59,42 @@ pub fn write_out(args: std::fmt::Arguments) {
     }
 }
 
+/// A progress bar of `unit`s (`points`, `rows`) on stderr when it is a
+/// terminal, else `None`; [`TermBar::update`] sets its length and position.
+pub struct TermBar(Option<indicatif::ProgressBar>);
+
+impl TermBar {
+    /// The bar, shown only on a terminal.
+    pub fn new(unit: &str) -> Self {
+        use std::io::IsTerminal;
+        if !std::io::stderr().is_terminal() {
+            return Self(None);
+        }
+        let b = indicatif::ProgressBar::new(0);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {unit} {{per_sec}} ETA {{eta}}"
+        )) {
+            b.set_style(style);
+        }
+        Self(Some(b))
+    }
+
+    /// Shows `done` of `total`.
+    pub fn update(&self, done: u64, total: u64) {
+        if let Some(b) = &self.0 {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(self) {
+        if let Some(b) = self.0 {
+            b.finish_and_clear();
+        }
+    }
+}
+
 /// An input error with a ready message (exit status 2).
 pub fn bad(message: impl Into<String>) -> Error {
     Error::Parse {

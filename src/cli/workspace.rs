@@ -82,21 +82,6 @@ fn section(a: &WorkspaceArgs) -> Result<(char, f64)> {
     })
 }
 
-/// An indicatif bar on stderr when it is a terminal, else `None`.
-fn points_bar() -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let b = indicatif::ProgressBar::new(0);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points {per_sec} ETA {eta}")
-    {
-        b.set_style(style);
-    }
-    Some(b)
-}
-
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
     let settings = settings(a)?;
@@ -166,7 +151,7 @@ fn evaluate(
     if let Some(why) = pics.as_ref().and_then(|p| p.solids_skipped()) {
         eprintln!("note: {why}");
     }
-    let bar = points_bar();
+    let bar = super::TermBar::new("points");
     let summary = stewart::workspace::evaluate(
         design,
         settings,
@@ -180,16 +165,9 @@ fn evaluate(
             }
             Ok(())
         },
-        |done, total| {
-            if let Some(b) = &bar {
-                b.set_length(total);
-                b.set_position(done);
-            }
-        },
+        |done, total| bar.update(done, total),
     )?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     if let Some((w, p)) = writer {
         w.finish().map_err(|e| Error::Table {
             path: p.clone(),

@@ -57,6 +57,35 @@ pub struct PoseDeg {
     pub yaw: f64,
 }
 
+/// The largest tool-point coordinate a pose may have: far beyond any
+/// hexapod, and small enough that lengths and directions stay finite.
+pub const MAX_COORDINATE: f64 = 1e9;
+
+/// The largest roll, pitch or yaw a pose may have, degrees.
+pub const MAX_ANGLE_DEG: f64 = 1e6;
+
+/// Checks a pose `[x, y, z, roll, pitch, yaw]` (degrees) against
+/// [`MAX_COORDINATE`] and [`MAX_ANGLE_DEG`]; `Err` says which value and the
+/// allowed range, e.g. `invalid value for `x`: 1e300 (allowed: within ±1e9)`.
+pub fn check_pose_deg(p: &[f64; 6]) -> std::result::Result<(), String> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+    for (k, v) in p.iter().enumerate() {
+        let (limit, what) = if k < 3 {
+            (MAX_COORDINATE, "")
+        } else {
+            (MAX_ANGLE_DEG, " degrees")
+        };
+        if v.is_nan() || v.abs() > limit {
+            return Err(format!(
+                "invalid value for `{}`: {} (allowed: within ±{limit:e}{what})",
+                NAMES[k],
+                crate::error::number(*v)
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Rotation about the x axis by `a` radians.
 #[inline]
 pub fn rot_x(a: f64) -> Matrix3<f64> {

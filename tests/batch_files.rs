@@ -499,3 +499,146 @@ fn chunked_parquet_gives_the_same_output() {
         }
     }
 }
+
+/// CSV details: blank lines are skipped, line numbers count quoted line
+/// breaks, one bad cell leaves the pose columns numeric, poses beyond the
+/// single command's limits are bad rows, a duplicated header is refused,
+/// and the output may not be the input however it is spelled.
+#[test]
+fn csv_details_and_limits() {
+    let dir = tmpdir("csv");
+    let run = |input: &Path, out: &Path, extra: &[&str]| {
+        stewart()
+            .args(["ik", "--preset", "table1", "--poses"])
+            .arg(input)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let f = dir.join("blank.csv");
+    std::fs::write(&f, "x,y,z,roll,pitch,yaw\n0,0,70,0,0,0\n\n1,0,70,0,0,0\n\n").unwrap();
+    let o = run(&f, &dir.join("blank-out.csv"), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read_csv(&dir.join("blank-out.csv")).1.len(), 2);
+    let cases = [
+        (
+            "quoted",
+            "x,y,z,roll,pitch,yaw,note\n0,0,70,0,0,0,\"a\nb\"\n0,abc,70,0,0,0,c\n",
+            "row 2 (line 4)",
+        ),
+        (
+            "after-blank",
+            "x,y,z,roll,pitch,yaw\n0,0,70,0,0,0\n\n0,abc,70,0,0,0\n",
+            "row 2 (line 4)",
+        ),
+        (
+            "huge",
+            "x,y,z,roll,pitch,yaw\n0,0,70,0,0,0\n1e300,0,70,0,0,0\n",
+            "row 2 (line 3): invalid value for `x`: 1e300",
+        ),
+        (
+            "angle",
+            "x,y,z,roll,pitch,yaw\n0,0,70,0,0,2e7\n",
+            "row 1 (line 2): invalid value for `yaw`",
+        ),
+        (
+            "duplicate",
+            "x,y,z,roll,pitch,yaw,x\n0,0,70,0,0,0,1\n",
+            "column `x` appears twice",
+        ),
+    ];
+    for (what, text, want) in cases {
+        let f = dir.join(format!("{what}.csv"));
+        std::fs::write(&f, text).unwrap();
+        let o = run(&f, &dir.join(format!("{what}-out.csv")), &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(want), "{what}: {err}");
+    }
+    // --skip-bad with a text cell: the pose columns stay numbers.
+    let f = dir.join("quoted.csv");
+    let out = dir.join("quoted-skip.parquet");
+    assert!(run(&f, &out, &["--skip-bad"]).status.success());
+    use polars::prelude::SerReader;
+    let df = polars::prelude::ParquetReader::new(std::fs::File::open(&out).unwrap())
+        .finish()
+        .unwrap();
+    for c in ["x", "y", "z", "l1"] {
+        assert_eq!(
+            df.column(c).unwrap().dtype(),
+            &polars::prelude::DataType::Float64,
+            "{c}"
+        );
+    }
+    // The input, spelled through a folder that does not exist.
+    let f = dir.join("blank.csv");
+    let sneaky = dir.join("nowhere").join("..").join("blank.csv");
+    let o = run(&f, &sneaky, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a file other than the input"));
+    assert!(std::fs::read_to_string(&f).unwrap().starts_with("x,y,z"));
+}
+
+/// The replay: a diverged row has no length error (null, not 0), slider
+/// parameters outside [0, 1] are bad rows.
+#[test]
+fn replay_rows_that_cannot_be_trusted() {
+    let dir = tmpdir("replay-bad");
+    let f = dir.join("L.csv");
+    std::fs::write(&f, "t,l1,l2,l3,l4,l5,l6\n0,1e300,6.8,6.6,6.4,8.8,7.9\n").unwrap();
+    let o = stewart()
+        .args(["fk", "--design"])
+        .arg(repo("examples/tool_above.yaml"))
+        .arg("--lengths-file")
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("o.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("row 1 (line 2)") && err.contains("`l1`"),
+        "{err}"
+    );
+    let f = dir.join("S.csv");
+    std::fs::write(
+        &f,
+        "s1,s2,s3,s4,s5,s6\n0.5,0.5,0.5,0.5,0.5,0.5\n0.5,0.5,5,0.5,0.5,0.5\n",
+    )
+    .unwrap();
+    let o = stewart()
+        .args(["fk", "--preset", "table2", "--lengths-file"])
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("s.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("row 2 (line 3)") && err.contains("`s3`") && err.contains("[0, 1]"),
+        "{err}"
+    );
+    // Lengths the solver cannot reach (far too long for any pose): the
+    // row does not converge and its error is not claimed to be 0.
+    let d = Design::Stewart(StewartDesign::table1());
+    let rows = [[60.0; 6], [60.0, 60.0, 60.0, 60.0, 60.0, 1e6]];
+    let (out, sum) = stewart::batch::replay(
+        &d,
+        &rows,
+        &d.home_pose(),
+        &ReplaySettings::for_design(&d),
+        |_, _| {},
+    )
+    .unwrap();
+    assert!(!out[1].converged);
+    assert!(
+        out[1].max_length_error.is_nan() || out[1].max_length_error > 1.0,
+        "{:?}",
+        out[1]
+    );
+    assert_eq!(sum.not_converged, vec![1]);
+}

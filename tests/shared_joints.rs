@@ -292,6 +292,13 @@ fn degenerate_layouts_are_refused_with_the_reason() {
             "platform_joints[1]",
             "same base_joints and platform_joints as strut 1",
         ),
+        (
+            "four struts on one joint",
+            "base_joints: [[50,0,0],[50,0,0],[50,0,0],[50,0,0],[-25,-43.3,0],[-25,-44,0]]\n\
+             platform_joints: [[21.65,-12.5,-10],[21.65,12.5,-10],[0,25,-10],[-21.65,12.5,-10],[-21.65,-12.5,-10],[0,-25,-10]]\n",
+            "base_joints[3]",
+            "at most three struts per joint",
+        ),
     ];
     for (what, joints, field, why) in cases {
         let f = write(
@@ -343,4 +350,47 @@ fn pictures_of_a_6_3_design() {
         let p = dir.join(f);
         assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{f}");
     }
+}
+
+/// Parametric layouts at the ends of their ranges: the one pairing that
+/// would put two struts on the same two joints is refused on `theta_deg`,
+/// with its line; model 2 refuses guideways all on one line.
+#[test]
+fn degenerate_parameter_choices_name_the_parameter() {
+    for (phi, theta) in [(0, 120), (120, 0)] {
+        let f = write(
+            &format!("p{phi}-{theta}.yaml"),
+            &format!("preset: table1\nphi_deg: {phi}\ntheta_deg: {theta}\n"),
+        );
+        let out = stewart()
+            .args(["show", "--design"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("line 3") && err.contains("`theta_deg`"),
+            "{err}"
+        );
+    }
+    let f = write(
+        "gline.yaml",
+        "model: guideway\n\
+         guideway_start: [[0,0,0],[1,0,0],[2,0,0],[3,0,0],[4,0,0],[5,0,0]]\n\
+         guideway_end: [[10,0,0],[11,0,0],[12,0,0],[13,0,0],[14,0,0],[15,0,0]]\n\
+         platform_joints: [[21.65,-12.5,-10],[21.65,12.5,-10],[0,25,-10],[-21.65,12.5,-10],[-21.65,-12.5,-10],[0,-25,-10]]\n\
+         l: 60\n",
+    );
+    let out = stewart()
+        .args(["show", "--design"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("guideway") && err.contains("one line"),
+        "{err}"
+    );
 }

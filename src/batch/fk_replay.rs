@@ -111,20 +111,20 @@ pub struct ReplaySummary {
 }
 
 /// Checks a row of the log: model 1 lengths finite and > 0, model 2
-/// slider parameters finite. `Err` names the column and the allowed range.
+/// slider parameters in [0, 1] (on the guideway). `Err` names the column and the allowed range.
 pub fn check_row(design: &Design, row: &[f64; 6]) -> std::result::Result<(), String> {
     for (i, &v) in row.iter().enumerate() {
         match design {
-            Design::Stewart(_) if !(v.is_finite() && v > 0.0) => {
+            Design::Stewart(_) if !(v > 0.0 && v <= crate::pose::MAX_COORDINATE) => {
                 return Err(format!(
-                    "invalid value for `l{}`: {} (allowed: a length > 0)",
+                    "invalid value for `l{}`: {} (allowed: a length in (0, 1e9])",
                     i + 1,
                     crate::error::number(v)
                 ))
             }
-            Design::Guideway(_) if !v.is_finite() => {
+            Design::Guideway(_) if !(0.0..=1.0).contains(&v) => {
                 return Err(format!(
-                    "invalid value for `s{}`: {} (allowed: a finite number)",
+                    "invalid value for `s{}`: {} (allowed: [0, 1], the guideway from B_p to B_k)",
                     i + 1,
                     crate::error::number(v)
                 ))
@@ -236,11 +236,14 @@ impl Replay {
             }
             let r = self.tracker.step(&lengths)?;
             let p = self.tracker.pose_vector_deg();
+            // A solve that left the finite numbers keeps the last finite
+            // pose (written), so its length error is unknown: NaN (null).
+            let finite = r.pose.is_finite();
             out.push(Some(ReplayRow {
                 pose_deg: p.to_array(),
                 iterations: r.iterations,
-                converged: r.converged(),
-                max_length_error: r.max_length_error,
+                converged: r.converged() && finite,
+                max_length_error: if finite { r.max_length_error } else { f64::NAN },
                 real_modes: None,
                 mode_margin: None,
             }));
@@ -310,6 +313,11 @@ impl Replay {
         }
         self.seen += rows.len();
         Ok(())
+    }
+
+    /// The totals so far.
+    pub fn summary(&self) -> &ReplaySummary {
+        &self.summary
     }
 
     /// The totals.

@@ -16,28 +16,10 @@ fn v3(v: &Vector3<f64>) -> [f64; 3] {
 /// longest strut.
 const LENGTH_RESIDUAL: f64 = 1e-6;
 
-/// The largest tool-point coordinate a pose may have: far beyond any
-/// hexapod, and small enough that lengths and directions stay finite.
-const MAX_COORDINATE: f64 = 1e9;
-
 /// Refuses a pose whose position is so far out that the kinematics would
-/// compute infinities (exit 2), and angles beyond ±1e6 degrees.
+/// compute infinities, or whose angles are beyond ±1e6 degrees (exit 2).
 fn check_pose(flag: &str, p: &[f64; 6]) -> Result<()> {
-    if let Some(v) = p[..3].iter().find(|v| v.abs() > MAX_COORDINATE) {
-        return Err(Error::invalid(
-            format!("--{flag}"),
-            format!("x, y or z = {}", super::num(*v)),
-            format!("coordinates within ±{MAX_COORDINATE:e}"),
-        ));
-    }
-    if let Some(v) = p[3..].iter().find(|v| v.abs() > 1e6) {
-        return Err(Error::invalid(
-            format!("--{flag}"),
-            format!("roll, pitch or yaw = {}", super::num(*v)),
-            "angles within ±1e6 degrees",
-        ));
-    }
-    Ok(())
+    stewart::pose::check_pose_deg(p).map_err(|m| bad(format!("--{flag}: {m}")))
 }
 
 pub fn ik(a: &IkArgs) -> Result<()> {
@@ -279,6 +261,17 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         }
         (Design::Guideway(g), None, Some(s)) => {
             let s6 = parse_array::<6>("sliders", s)?;
+            if let Some((i, x)) = s6
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(0.0..=1.0).contains(*x))
+            {
+                return Err(bad(format!(
+                    "invalid value for `--sliders`: value {} is {} (allowed: [0, 1], the guideway from B_p to B_k)",
+                    i + 1,
+                    super::num(*x)
+                )));
+            }
             (g.slider_positions(&s6), [g.l; 6])
         }
         (Design::Stewart(_), _, _) => {
@@ -458,7 +451,7 @@ fn fk_all(
             "failed": all.failed,
             "generic_count": all.generic_count,
             "design_count": all.design_count,
-            "layout": design.layout(),
+            "layout": stewart::geometry::layout_name(base, platform),
             "deficient": all.deficient,
             "degenerate": all.degenerate,
             "notes": all.notes,
@@ -469,7 +462,7 @@ fn fk_all(
     match all.design_count {
         Some(n) if n < all.generic_count => outln!(
             "{name} (layout {}): {} real assembly modes; {} finite of the design's {n} for generic lengths (a general 6-6 has {}) ({} paths, {} at infinity, {} failed)",
-            design.layout(), all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
+            stewart::geometry::layout_name(base, platform), all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
         ),
         _ => outln!(
             "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",

@@ -452,13 +452,14 @@ impl FkResult {
 pub enum FkError {
     /// F2/F3 need a planar platform.
     #[error(
-        "formulation {formulation} needs a planar platform, but platform joint {joint} is \
-         {distance:.6e} length units off the plane through platform joints 0, 1 and 2; use f1 or f5"
+        "formulation {formulation} needs a planar platform, but platform joint {} is \
+         {distance:.6e} length units off the plane through three of the others; use f1 or f5",
+        .joint + 1
     )]
     NonPlanarPlatform {
         /// The formulation asked for.
         formulation: Formulation,
-        /// Index of the joint farthest from the plane.
+        /// Index (0-based) of the joint farthest from the plane.
         joint: usize,
         /// Its distance from the plane, length units.
         distance: f64,
@@ -592,10 +593,10 @@ fn canonical_model(
     let p = order.map(|i| splatform[i]);
     let canon = Canonical::new(&b, &p).map_err(|e| {
         FkError::DegenerateGeometry(match e {
-            (Side::Base, FrameError::Coincident) => "base joints 0 and 1 coincide",
-            (Side::Base, FrameError::Collinear) => "base joints 0, 1 and 2 are collinear",
-            (Side::Platform, FrameError::Coincident) => "platform joints 0 and 1 coincide",
-            (Side::Platform, FrameError::Collinear) => "platform joints 0, 1 and 2 are collinear",
+            (Side::Base, FrameError::Coincident) => "base joints 1 and 2 coincide",
+            (Side::Base, FrameError::Collinear) => "base joints 1, 2 and 3 are collinear",
+            (Side::Platform, FrameError::Coincident) => "platform joints 1 and 2 coincide",
+            (Side::Platform, FrameError::Collinear) => "platform joints 1, 2 and 3 are collinear",
         })
     })?;
     let (joint, off) = canon.platform_offset;
@@ -661,12 +662,16 @@ impl Prepared {
                 // works, the legs renumbered (the pose does not depend on
                 // the numbering).
                 let mut first_error = None;
+                let mut non_planar = None;
                 let mut found = None;
                 for order in leg_orders() {
                     match canonical_model(&sbase, &splatform, &order, formulation, scale) {
                         Ok(m) => {
                             found = Some((m, order));
                             break;
+                        }
+                        Err(e @ FkError::NonPlanarPlatform { .. }) => {
+                            non_planar.get_or_insert(e);
                         }
                         Err(e) => {
                             first_error.get_or_insert(e);
@@ -678,7 +683,13 @@ impl Prepared {
                         perm = order;
                         m
                     }
-                    None => return Err(first_error.expect("at least one order tried")),
+                    // No triple works: say why for the design's own legs,
+                    // unless the platform is not planar (no triple helps).
+                    None => {
+                        return Err(non_planar
+                            .or(first_error)
+                            .expect("at least one order tried"))
+                    }
                 }
             }
         };
@@ -854,10 +865,17 @@ impl Prepared {
             return f64::NAN;
         };
         let l = strut_lengths(&self.base, &self.platform, pose);
+        // NaN-propagating: a non-finite pose has no length error.
         l.iter()
             .zip(q)
             .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
+            .fold(0.0, |m, e| {
+                if m.is_nan() || e.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(e)
+                }
+            })
     }
 
     fn check_ready(&self, pose: &Pose) -> Result<(), FkError> {

@@ -4,8 +4,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_finite, check_joints, in_range, on_circle, positive, resolve_axes, same_joint, JointAxes,
-    JointAxis, Joints,
+    all_collinear, check_finite, check_joint_load, check_joints, in_range, on_circle, positive,
+    resolve_axes, same_joint, JointAxes, JointAxis, Joints,
 };
 use crate::error::{Error, Result};
 use crate::pose::Pose;
@@ -208,6 +208,15 @@ impl GuidewayDesign {
         check_finite("guideway_start", &bp)?;
         check_finite("guideway_end", &bk)?;
         check_joints("platform_joints", &platform)?;
+        check_joint_load("platform_joints", &platform)?;
+        let ends: Vec<Vector3<f64>> = bp.iter().chain(bk.iter()).copied().collect();
+        if all_collinear(&ends) {
+            return Err(Error::invalid(
+                "guideway_end",
+                "all six guideways on one line",
+                "guideways not all on one line (the sliders would stay on it and the platform could turn about it)",
+            ));
+        }
         positive("l", l)?;
         if let Some(psi) = psi_deg {
             in_range("psi_deg", psi, 0.0, 180.0, false)?;

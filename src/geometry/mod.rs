@@ -247,19 +247,7 @@ pub(crate) fn check_finite(field: &str, pts: &Joints) -> Result<()> {
 /// Whether all six points lie on one line (within [`SAME_JOINT`], relative
 /// to their spread when that is larger than one length unit).
 fn collinear(pts: &Joints) -> bool {
-    let p0 = pts[0];
-    let far =
-        pts.iter().map(|p| p - p0).fold(
-            Vector3::zeros(),
-            |a: Vector3<f64>, b| if b.norm() > a.norm() { b } else { a },
-        );
-    let span = far.norm();
-    if span <= SAME_JOINT {
-        return true;
-    }
-    let u = far / span;
-    let tol = SAME_JOINT * span.max(1.0);
-    pts.iter().all(|p| u.cross(&(p - p0)).norm() <= tol)
+    all_collinear(pts)
 }
 
 /// Number of distinct points among six (joints within [`SAME_JOINT`] count once).
@@ -273,6 +261,45 @@ pub(crate) fn distinct_points(pts: &Joints) -> usize {
 #[inline]
 pub(crate) fn same_joint(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
     (a - b).norm() <= SAME_JOINT
+}
+
+/// Refuses a joint that carries four or more struts: the platform keeps
+/// that point fixed and turns about it, with at most two other struts left
+/// to hold three rotations (a self-motion at any lengths).
+pub(crate) fn check_joint_load(field: &str, pts: &Joints) -> Result<()> {
+    for i in 0..6 {
+        let on: Vec<usize> = (0..6).filter(|&j| same_joint(&pts[i], &pts[j])).collect();
+        if on.len() >= 4 {
+            let struts: Vec<String> = on.iter().map(|j| (j + 1).to_string()).collect();
+            return Err(Error::invalid(
+                format!("{field}[{}]", on[3]),
+                format!(
+                    "{:?}: struts {} would share one joint",
+                    [pts[i].x, pts[i].y, pts[i].z],
+                    struts.join(", ")
+                ),
+                "at most three struts per joint (with four the platform turns about it at any lengths)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether all points lie on one line (see [`check_joints`]).
+pub(crate) fn all_collinear(pts: &[Vector3<f64>]) -> bool {
+    let p0 = pts[0];
+    let far =
+        pts.iter().map(|p| p - p0).fold(
+            Vector3::zeros(),
+            |a: Vector3<f64>, b| if b.norm() > a.norm() { b } else { a },
+        );
+    let span = far.norm();
+    if span <= SAME_JOINT {
+        return true;
+    }
+    let u = far / span;
+    let tol = SAME_JOINT * span.max(1.0);
+    pts.iter().all(|p| u.cross(&(p - p0)).norm() <= tol)
 }
 
 /// Refuses two struts that join the same two joints (`end_a`/`end_b` name
@@ -310,7 +337,7 @@ pub enum SharedEnd {
 
 /// The joint layout: distinct base and platform joints, `"6-6"`, `"3-6"`,
 /// `"6-3"`, `"3-3"`, … (base count first).
-pub(crate) fn layout_name(base: &Joints, platform: &Joints) -> String {
+pub fn layout_name(base: &Joints, platform: &Joints) -> String {
     format!("{}-{}", distinct_points(base), distinct_points(platform))
 }
 

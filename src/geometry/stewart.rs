@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_joints, check_struts_distinct, in_range, on_circle, positive, resolve_axes, JointAxes,
-    JointAxis, Joints,
+    check_joint_load, check_joints, check_struts_distinct, in_range, on_circle, positive,
+    resolve_axes, JointAxes, JointAxis, Joints,
 };
 use crate::error::{Error, Result};
 use crate::pose::Pose;
@@ -122,6 +122,19 @@ impl StewartDesign {
         if !p.l_tool.is_finite() {
             return Err(Error::invalid("l_tool", p.l_tool, "a finite number"));
         }
+        // φ = 0° with θ = 120° (or φ = 120° with θ = 0°) puts both struts of
+        // a pair on the same two joints: one strut twice.
+        if (p.phi_deg == 0.0 && p.theta_deg == 120.0) || (p.phi_deg == 120.0 && p.theta_deg == 0.0)
+        {
+            return Err(Error::invalid(
+                "theta_deg",
+                p.theta_deg,
+                format!(
+                    "θ ≠ {}° when φ = {}°: both struts of a pair would join the same two joints",
+                    p.theta_deg, p.phi_deg
+                ),
+            ));
+        }
         let (base, platform) = p.joints();
         let mut d = Self::from_joints(base, platform, p.lmin, p.lmax, Some(p.psi_deg), joint_axis)?;
         d.params = Some(*p);
@@ -141,6 +154,8 @@ impl StewartDesign {
     ) -> Result<Self> {
         check_joints("base_joints", &base)?;
         check_joints("platform_joints", &platform)?;
+        check_joint_load("base_joints", &base)?;
+        check_joint_load("platform_joints", &platform)?;
         check_struts_distinct(("base_joints", &base), ("platform_joints", &platform))?;
         positive("lmin", lmin)?;
         positive("lmax", lmax)?;

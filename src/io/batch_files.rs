@@ -162,7 +162,7 @@ fn transform(
     numeric: &[String; 6],
     new_columns: &[String],
     opts: &FileOptions,
-    mut compute: impl FnMut(&Chunk, &[[f64; 6]], &[Option<String>]) -> Result<Computed>,
+    mut compute: impl FnMut(&RowReader, &Chunk, &[[f64; 6]], &[Option<String>]) -> Result<Computed>,
 ) -> Result<FileReport> {
     // The output is checked before any work: its format, and a place a
     // file can be written to.
@@ -187,7 +187,7 @@ fn transform(
         let Some(mut chunk) = reader.next_chunk()? else {
             break;
         };
-        let (rows, bad) = reader.numbers(&chunk, numeric, opts.skip_bad)?;
+        let (rows, bad) = reader.numbers(&mut chunk, numeric, opts.skip_bad)?;
         report.renamed = rename_clashes(&reader, &mut chunk, new_columns)?;
         report.read_s += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
@@ -195,7 +195,7 @@ fn transform(
             columns: cols,
             bad_rows,
             kinematics_s,
-        } = compute(&chunk, &rows, &bad)?;
+        } = compute(&reader, &chunk, &rows, &bad)?;
         report.bad_rows += bad_rows;
         // The kinematics is `compute`; turning its results into columns
         // counts as writing.
@@ -259,7 +259,23 @@ pub fn ik_file(
         &numeric,
         &new,
         opts,
-        |_, rows, bad| {
+        |reader, chunk, rows, bad| {
+            // Poses beyond the tool's limits (as for `ik --pose`) are bad rows.
+            let mut bad = bad.to_vec();
+            for (i, r) in rows.iter().enumerate() {
+                if bad[i].is_none() {
+                    if let Err(msg) = crate::pose::check_pose_deg(r) {
+                        if !opts.skip_bad {
+                            return Err(Error::Input {
+                                path: input.to_path_buf(),
+                                reason: format!("{}: {msg}", reader.locate(chunk.offset + i)),
+                            });
+                        }
+                        bad[i] = Some(msg);
+                    }
+                }
+            }
+            let bad = &bad[..];
             let clock = Instant::now();
             ik.rows(rows, &mut out);
             let kinematics_s = clock.elapsed().as_secs_f64();
@@ -385,7 +401,7 @@ pub fn fk_file(
         &numeric,
         &new,
         opts,
-        |chunk, rows, bad| {
+        |reader, chunk, rows, bad| {
             // Semantic checks (lengths > 0), with the row number.
             checked_bad.clear();
             checked_bad.extend(bad.iter().cloned());
@@ -404,7 +420,7 @@ pub fn fk_file(
                     Err(msg) => {
                         return Err(Error::Input {
                             path: input.to_path_buf(),
-                            reason: format!("{}: {msg}", locate(input, chunk.offset + i)),
+                            reason: format!("{}: {msg}", reader.locate(chunk.offset + i)),
                         })
                     }
                 }
@@ -450,9 +466,19 @@ pub fn fk_file(
                 ));
             }
             if !t_col.is_empty() {
-                for (i, t) in t_col.iter().enumerate() {
-                    if let Some(t) = t {
-                        times.push((chunk.offset + i, *t));
+                // Only the times of the rows a report names (bounded memory).
+                let range = chunk.offset..chunk.offset + t_col.len();
+                let sum = replay.summary();
+                let named = sum
+                    .not_converged
+                    .iter()
+                    .chain(&sum.low_margin)
+                    .copied()
+                    .chain(sum.min_margin.map(|m| m.0))
+                    .filter(|i| range.contains(i));
+                for i in named {
+                    if let Some(t) = t_col[i - chunk.offset] {
+                        times.push((i, t));
                     }
                 }
             }
@@ -475,17 +501,12 @@ pub fn fk_file(
         .chain(summary.min_margin.map(|m| m.0))
         .collect();
     times.retain(|(i, _)| wanted.contains(i));
+    times.sort_unstable_by_key(|p| p.0);
+    times.dedup_by_key(|p| p.0);
     Ok(FkFileReport {
         file,
         replay: summary,
         max_length_error: max_err,
         times,
     })
-}
-
-fn locate(input: &Path, index: usize) -> String {
-    match super::rows::TableFormat::of(input, "--lengths-file") {
-        Ok(super::rows::TableFormat::Csv) => format!("row {} (line {})", index + 1, index + 2),
-        _ => format!("row {}", index + 1),
-    }
 }

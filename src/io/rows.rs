@@ -74,6 +74,8 @@ pub struct RowReader {
     next: usize,
     whole: Option<DataFrame>,
     chunk_rows: usize,
+    /// CSV: the line of each data row (computed when needed).
+    csv_lines: std::cell::OnceCell<Vec<usize>>,
 }
 
 impl RowReader {
@@ -93,6 +95,7 @@ impl RowReader {
                 },
             });
         }
+        let csv_lines = std::cell::OnceCell::new();
         let (rows, whole) = match format {
             TableFormat::Parquet => {
                 let f = File::open(path).map_err(|e| Error::io("read", path, e))?;
@@ -105,6 +108,20 @@ impl RowReader {
                 let df = read_csv(path, numeric, DataType::Float64)
                     .or_else(|_| read_csv(path, numeric, DataType::String))
                     .map_err(|e| table_error(path, e))?;
+                if let Some(dup) = df.get_column_names().iter().find_map(|n| {
+                    n.as_str()
+                        .split_once("_duplicated_")
+                        .map(|p| p.0.to_string())
+                }) {
+                    return Err(Error::Input {
+                        path: path.to_path_buf(),
+                        reason: format!("line 1: column `{dup}` appears twice in the header"),
+                    });
+                }
+                let (df, lines) = drop_blank_lines(path, df)?;
+                if let Some(l) = lines {
+                    let _ = csv_lines.set(l);
+                }
                 (df.height(), Some(df))
             }
         };
@@ -121,6 +138,7 @@ impl RowReader {
             next: 0,
             whole,
             chunk_rows: CHUNK_ROWS,
+            csv_lines,
         })
     }
 
@@ -169,7 +187,23 @@ impl RowReader {
     /// CSV, `row 17` for Parquet.
     pub fn locate(&self, index: usize) -> String {
         match self.format {
-            TableFormat::Csv => format!("row {} (line {})", index + 1, index + 2),
+            TableFormat::Csv => {
+                let lines = self.csv_lines.get_or_init(|| {
+                    std::fs::read(&self.path)
+                        .map(|b| {
+                            csv_records(&b)
+                                .into_iter()
+                                .filter(|r| !r.1)
+                                .map(|r| r.0)
+                                .collect()
+                        })
+                        .unwrap_or_default()
+                });
+                match lines.get(index) {
+                    Some(l) => format!("row {} (line {l})", index + 1),
+                    None => format!("row {}", index + 1),
+                }
+            }
             TableFormat::Parquet => format!("row {}", index + 1),
         }
     }
@@ -178,9 +212,13 @@ impl RowReader {
     /// column is an error; a missing, non-numeric or non-finite value is an
     /// error naming its row, or with `skip_bad` a row of NaN with its
     /// message in the second vector.
+    ///
+    /// A column of text (a CSV column where some value is not a number) is
+    /// replaced in `chunk` by its numbers (null where bad), so the output
+    /// keeps numeric columns.
     pub fn numbers(
         &self,
-        chunk: &Chunk,
+        chunk: &mut Chunk,
         names: &[String; 6],
         skip_bad: bool,
     ) -> Result<NumberRows> {
@@ -188,7 +226,7 @@ impl RowReader {
         let mut rows = vec![[0.0f64; 6]; n];
         let mut bad: Vec<Option<String>> = vec![None; n];
         for (c, name) in names.iter().enumerate() {
-            let col = chunk.frame.column(name).map_err(|_| {
+            let col = chunk.frame.column(name).cloned().map_err(|_| {
                 let have: Vec<&str> = chunk
                     .frame
                     .get_column_names()
@@ -264,6 +302,14 @@ impl RowReader {
                     })
                 }
             };
+            if col.dtype() == &DataType::String {
+                let parsed: Vec<Option<f64>> =
+                    cells.iter().map(|c| c.as_ref().ok().copied()).collect();
+                chunk
+                    .frame
+                    .replace(name, Column::new(name.as_str().into(), parsed))
+                    .map_err(|e| table_error(&self.path, e))?;
+            }
             for (i, cell) in cells.into_iter().enumerate() {
                 match cell {
                     Ok(x) => rows[i][c] = x,
@@ -308,6 +354,80 @@ impl RowReader {
     }
 }
 
+/// The data records of a CSV file (after the header): their first line and
+/// whether they are blank. Quoted fields may hold line breaks.
+fn csv_records(bytes: &[u8]) -> Vec<(usize, bool)> {
+    let mut out = Vec::new();
+    let mut line = 1usize;
+    let mut start_line = 1usize;
+    let mut blank = true;
+    let mut quoted = false;
+    let mut header = true;
+    let mut any = false;
+    for &b in bytes {
+        match b {
+            b'"' => {
+                quoted = !quoted;
+                blank = false;
+                any = true;
+            }
+            b'\n' => {
+                line += 1;
+                if !quoted {
+                    if header {
+                        header = false;
+                    } else {
+                        out.push((start_line, blank));
+                    }
+                    start_line = line;
+                    blank = true;
+                    any = false;
+                }
+            }
+            b'\r' => {}
+            c => {
+                any = true;
+                if !c.is_ascii_whitespace() {
+                    blank = false;
+                }
+            }
+        }
+    }
+    if any && !header {
+        out.push((start_line, blank));
+    }
+    out
+}
+
+/// Drops the rows of blank lines from a CSV frame (pandas and DuckDB skip
+/// them too): rows whose every value is missing and whose record is a blank
+/// line. Returns the frame and, when rows were dropped, the line of each
+/// remaining row.
+fn drop_blank_lines(path: &Path, df: DataFrame) -> Result<(DataFrame, Option<Vec<usize>>)> {
+    let n = df.height();
+    if df.columns().iter().any(|c| c.null_count() == 0) {
+        return Ok((df, None));
+    }
+    let mut mask = BooleanChunked::full("all_null".into(), true, n);
+    for c in df.columns() {
+        mask = &mask & &c.is_null();
+    }
+    let all_null: Vec<bool> = mask.iter().map(|v| v.unwrap_or(false)).collect();
+    if !all_null.iter().any(|&b| b) {
+        return Ok((df, None));
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io("read", path, e))?;
+    let records = csv_records(&bytes);
+    if records.len() != n {
+        return Ok((df, None));
+    }
+    let keep: Vec<bool> = (0..n).map(|i| !(all_null[i] && records[i].1)).collect();
+    let lines = (0..n).filter(|&i| keep[i]).map(|i| records[i].0).collect();
+    let mask = BooleanChunked::from_slice("keep".into(), &keep);
+    let df = df.filter(&mask).map_err(|e| table_error(path, e))?;
+    Ok((df, Some(lines)))
+}
+
 /// Reads a whole CSV file with the `numeric` columns as `dtype`.
 fn read_csv(path: &Path, numeric: &[String], dtype: DataType) -> PolarsResult<DataFrame> {
     let overwrite = Schema::from_iter(
@@ -320,6 +440,56 @@ fn read_csv(path: &Path, numeric: &[String], dtype: DataType) -> PolarsResult<Da
         .with_schema_overwrite(Some(Arc::new(overwrite)))
         .try_into_reader_with_file_path(Some(path.to_path_buf()))?
         .finish()
+}
+
+/// Where `path` would resolve to once written (its folders created): `.`
+/// and `..` taken lexically (as creating the folders makes them), then the
+/// canonical form of the longest existing ancestor followed by the rest.
+fn resolved(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let abs = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(path)
+    };
+    let mut lexical = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                lexical.pop();
+            }
+            c => lexical.push(c),
+        }
+    }
+    let mut base = lexical.clone();
+    let mut rest = Vec::new();
+    while std::fs::canonicalize(&base).is_err() {
+        match (base.file_name().map(|n| n.to_os_string()), base.parent()) {
+            (Some(n), Some(p)) => {
+                rest.push(n);
+                base = p.to_path_buf();
+            }
+            _ => return lexical,
+        }
+    }
+    let mut out = std::fs::canonicalize(&base).unwrap_or(base);
+    for part in rest.iter().rev() {
+        out.push(part);
+    }
+    out
+}
+
+/// Refuses an output that is the input file (however it is spelled).
+pub fn check_not_input(output: &Path, flag: &str, input: &Path) -> Result<()> {
+    if std::fs::canonicalize(input).is_ok_and(|a| a == resolved(output)) {
+        return Err(Error::invalid(
+            flag,
+            output.display(),
+            "a file other than the input",
+        ));
+    }
+    Ok(())
 }
 
 enum Sink {
@@ -343,16 +513,7 @@ impl RowWriter {
     /// errors) for frames of `schema`, refusing to overwrite `input`.
     pub fn create(path: &Path, flag: &str, schema: &Schema, input: &Path) -> Result<Self> {
         let format = TableFormat::of(path, flag)?;
-        let same = std::fs::canonicalize(input)
-            .ok()
-            .is_some_and(|a| std::fs::canonicalize(path).ok().is_some_and(|b| a == b));
-        if same {
-            return Err(Error::invalid(
-                flag,
-                path.display(),
-                "a file other than the input",
-            ));
-        }
+        check_not_input(path, flag, input)?;
         let write_error = |e: PolarsError| Error::Table {
             path: path.to_path_buf(),
             message: e.to_string(),

@@ -65,9 +65,9 @@ pub const MAX_COORDINATE: f64 = 1e9;
 pub const MAX_ANGLE_DEG: f64 = 1e6;
 
 /// Checks a pose `[x, y, z, roll, pitch, yaw]` (degrees) against
-/// [`MAX_COORDINATE`] and [`MAX_ANGLE_DEG`]; `Err` says which value and the
-/// allowed range, e.g. `invalid value for `x`: 1e300 (allowed: within ±1e9)`.
-pub fn check_pose_deg(p: &[f64; 6]) -> std::result::Result<(), String> {
+/// [`MAX_COORDINATE`] and [`MAX_ANGLE_DEG`]; `Err((name, value, allowed))`
+/// for the first value out of range, e.g. `("x", "1e300", "within ±1e9")`.
+pub fn check_pose_deg(p: &[f64; 6]) -> std::result::Result<(), (&'static str, String, String)> {
     const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
     for (k, v) in p.iter().enumerate() {
         let (limit, what) = if k < 3 {
@@ -76,10 +76,10 @@ pub fn check_pose_deg(p: &[f64; 6]) -> std::result::Result<(), String> {
             (MAX_ANGLE_DEG, " degrees")
         };
         if v.is_nan() || v.abs() > limit {
-            return Err(format!(
-                "invalid value for `{}`: {} (allowed: within ±{limit:e}{what})",
+            return Err((
                 NAMES[k],
-                crate::error::number(*v)
+                crate::error::number(*v),
+                format!("within ±{limit:e}{what}"),
             ));
         }
     }

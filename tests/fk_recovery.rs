@@ -415,7 +415,8 @@ fn non_planar_platform_is_refused_by_f2_f3_and_solved_by_f1_f5() {
             }
             other => panic!("unexpected error {other}"),
         }
-        assert!(err.to_string().contains("platform joint 4"), "{err}");
+        // Messages count joints from 1.
+        assert!(err.to_string().contains("platform joint 5"), "{err}");
     }
     for f in [Formulation::F1, Formulation::F5] {
         let r = solve(&problem, &guess, f, Method::Nr, &FkSettings::default())

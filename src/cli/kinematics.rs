@@ -19,7 +19,9 @@ const LENGTH_RESIDUAL: f64 = 1e-6;
 /// Refuses a pose whose position is so far out that the kinematics would
 /// compute infinities, or whose angles are beyond ±1e6 degrees (exit 2).
 fn check_pose(flag: &str, p: &[f64; 6]) -> Result<()> {
-    stewart::pose::check_pose_deg(p).map_err(|m| bad(format!("--{flag}: {m}")))
+    stewart::pose::check_pose_deg(p).map_err(|(name, v, allowed)| {
+        Error::invalid(format!("--{flag}"), format!("{name} = {v}"), allowed)
+    })
 }
 
 pub fn ik(a: &IkArgs) -> Result<()> {

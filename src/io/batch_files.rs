@@ -264,7 +264,8 @@ pub fn ik_file(
             let mut bad = bad.to_vec();
             for (i, r) in rows.iter().enumerate() {
                 if bad[i].is_none() {
-                    if let Err(msg) = crate::pose::check_pose_deg(r) {
+                    if let Err((name, v, allowed)) = crate::pose::check_pose_deg(r) {
+                        let msg = format!("invalid value for `{name}`: {v} (allowed: {allowed})");
                         if !opts.skip_bad {
                             return Err(Error::Input {
                                 path: input.to_path_buf(),

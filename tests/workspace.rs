@@ -181,6 +181,26 @@ fn settings_errors_name_the_field() {
 /// only layout near the figure, β = 105°, has struts of neighbouring pairs
 /// that intersect at the home pose (mirror symmetry about the plane between
 /// the pairs), so any strut thickness removes it.
+/// The second reading, one word away: `preset: table2-beta105` gives the
+/// β = 105° row of `results/table2-readings.csv` at every level.
+#[test]
+fn table2_beta105_preset_is_the_readings_row() {
+    let spec = stewart::study::DesignSpec::preset("table2-beta105").unwrap();
+    let d = spec.build(None).unwrap();
+    let s = volume(&d, &WorkspaceSettings::default()).unwrap();
+    assert_eq!(s.counts, vec![402491, 335435, 261638, 179732, 107646]);
+    let csv = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/results/table2-readings.csv"
+    ))
+    .unwrap();
+    let row = csv.lines().find(|l| l.starts_with("\"beta 105 (")).unwrap();
+    assert!(
+        row.contains(",402491,335435,261638,179732,107646,"),
+        "{row}"
+    );
+}
+
 #[test]
 fn table2_pinned_to_the_chosen_reading() {
     let s = volume(&table2(), &WorkspaceSettings::default()).unwrap();

@@ -183,7 +183,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
         );
     }
     outln!(
-        "(Table 2: no reading consistent with the text reaches the paper's figure; see README and results/table2-readings.csv)"
+        "(Table 2: the text's reading gives 71830; only the β = 105° layout (preset table2-beta105), whose neighbouring struts meet at the home pose, reaches the figure; see README and results/table2-readings.csv)"
     );
     outln!("outputs, pictures and tables in {}", a.out.display());
     Ok(())

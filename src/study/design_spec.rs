@@ -299,7 +299,8 @@ impl DesignSpec {
         serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))
     }
 
-    /// The spec of a built-in preset (`table1`, `table2`).
+    /// The spec of a built-in preset (`table1`, `table2`, `table2-beta105`,
+    /// `track`).
     pub fn preset(name: &str) -> Result<Self> {
         let mut s = Self {
             preset: Some(name.to_string()),
@@ -340,7 +341,12 @@ impl DesignSpec {
         let (model, values) = match p.as_str() {
             "table1" => (Model::Stewart, stewart(&StewartParams::table1())),
             "track" => (Model::Stewart, stewart(&crate::track::TRACKING_DESIGN)),
-            "table2" => {
+            "table2" | "table2-beta105" => {
+                if p == "table2-beta105" {
+                    // The layout that reaches the published figure: each
+                    // platform pair turned to β = 105° (see README, Table 2).
+                    self.platform_offset_deg.get_or_insert(120.0);
+                }
                 let t = GuidewayParams::table2();
                 let v = [
                     t.d,
@@ -355,7 +361,13 @@ impl DesignSpec {
                 ];
                 (Model::Guideway, v.to_vec())
             }
-            other => return Err(Error::invalid("preset", other, "table1, table2, track")),
+            other => {
+                return Err(Error::invalid(
+                    "preset",
+                    other,
+                    "table1, table2, table2-beta105, track",
+                ))
+            }
         };
         if let Some(m) = self.model.filter(|m| *m != model) {
             return Err(Error::invalid(
@@ -669,7 +681,7 @@ mod tests {
 
     #[test]
     fn presets_build() {
-        for p in ["table1", "table2"] {
+        for p in ["table1", "table2", "table2-beta105"] {
             DesignSpec::preset(p).unwrap().build(None).unwrap();
         }
     }

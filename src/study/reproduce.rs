@@ -11,9 +11,13 @@ use super::Study;
 use crate::error::{Error, Result};
 
 /// The embedded paper studies: (file name, text).
-pub(crate) const PAPER_STUDIES: [(&str, &str); 5] = [
+pub(crate) const PAPER_STUDIES: [(&str, &str); 6] = [
     ("table1.yaml", include_str!("../../studies/table1.yaml")),
     ("table2.yaml", include_str!("../../studies/table2.yaml")),
+    (
+        "table2_beta105.yaml",
+        include_str!("../../studies/table2_beta105.yaml"),
+    ),
     ("track_A.yaml", include_str!("../../studies/track_A.yaml")),
     ("track_B.yaml", include_str!("../../studies/track_B.yaml")),
     (
@@ -22,10 +26,14 @@ pub(crate) const PAPER_STUDIES: [(&str, &str); 5] = [
     ),
 ];
 
-/// The published volumes: Table 1 (model 1) and Table 2 (model 2).
-const PAPER_VOLUMES: [(&str, f64); 2] = [
+/// The published volumes: Table 1 (model 1) and Table 2 (model 2) under
+/// the text's reading and under the layout that reaches the figure (β =
+/// 105°: neighbouring struts meet at the home pose, so it holds only for
+/// struts of zero thickness, which is what the tables use).
+const PAPER_VOLUMES: [(&str, f64); 3] = [
     ("Table 1: volume V", 30099.0),
     ("Table 2: volume V", 108060.0),
+    ("Table 2 (β = 105°, zero-thickness struts)", 108060.0),
 ];
 
 /// One line of the comparison.
@@ -64,7 +72,7 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
             verdict: format!("{:+.1} %", 100.0 * (ours - paper) / paper),
         });
     }
-    for i in 2..PAPER_STUDIES.len() {
+    for i in PAPER_VOLUMES.len()..PAPER_STUDIES.len() {
         let study = embedded(i)?;
         let opts = RunOptions {
             out: Some(out.join(PAPER_STUDIES[i].0.trim_end_matches(".yaml"))),

@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 
+use super::guideway_column::{GuidewayColumn, Set};
 use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
 use crate::conditioning::{plucker_condition, Moments};
 use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq, ClarabelDistance};
@@ -132,6 +133,8 @@ enum Kind {
     Guideway {
         bp: Joints,
         u: Joints,
+        /// `|u_i|²`.
+        uu: [f64; 6],
         l: f64,
         root_low: bool,
         /// z of the base plane (lowest guideway end).
@@ -172,6 +175,12 @@ pub struct Evaluator {
     /// Model 1 without spin search: `b_i − a_i`, the centres of the spheres
     /// that bound the vertical (R = I) strut lengths, for the column prefilter.
     lens: Option<Joints>,
+    /// Model 2 without spin search: the guideways seen from the tool point,
+    /// for the column prefilter ([`super::guideway_column`]).
+    guide_cols: Option<[GuidewayColumn; 6]>,
+    /// Skip the nodes that the column prefilters prove fail the vertical
+    /// (off only in tests that compare against the full evaluation).
+    pub(crate) prefilter: bool,
 }
 
 /// Separating axes between each strut and each guideway at the home pose
@@ -377,6 +386,7 @@ impl Evaluator {
             Design::Guideway(d) => Kind::Guideway {
                 bp: d.bp,
                 u: std::array::from_fn(|i| d.bk[i] - d.bp[i]),
+                uu: std::array::from_fn(|i| (d.bk[i] - d.bp[i]).norm_squared()),
                 l: d.l,
                 root_low: d.root == crate::geometry::RootRule::LowS,
                 z0: (0..6)
@@ -391,6 +401,18 @@ impl Evaluator {
         let grid = grid_box(design, s);
         let lens = match (design, spin) {
             (Design::Stewart(d), false) => Some(std::array::from_fn(|i| d.base[i] - platform[i])),
+            _ => None,
+        };
+        let guide_cols = match (design, spin) {
+            (Design::Guideway(d), false) => Some(std::array::from_fn(|i| {
+                GuidewayColumn::new(
+                    &d.bp[i],
+                    &(d.bk[i] - d.bp[i]),
+                    &platform[i],
+                    d.l,
+                    d.root == crate::geometry::RootRule::LowS,
+                )
+            })),
             _ => None,
         };
         Ok(Self {
@@ -419,6 +441,8 @@ impl Evaluator {
             grid,
             cone,
             lens,
+            guide_cols,
+            prefilter: true,
         })
     }
 
@@ -447,10 +471,11 @@ impl Evaluator {
         };
         let s = self.grid.step;
         let x = ix as f64 * s;
+        let mut ranges = Vec::new();
         for j in 0..ny {
             let y = (self.grid.iy.0 + j as i64) as f64 * s;
-            let (k0, k1) = self.column_range(x, y, nz);
-            for k in k0..k1 {
+            self.column_ranges(x, y, nz, &mut ranges);
+            for k in ranges.iter().flat_map(|&(k0, k1)| k0..k1) {
                 let z = (self.grid.iz.0 + k as i64) as f64 * s;
                 let t = Vector3::new(x, y, z);
                 let (mut lev, mut f) = self.point(&t);
@@ -470,6 +495,50 @@ impl Evaluator {
             levels,
             failures,
             condition,
+        }
+    }
+
+    /// The node ranges `[k0, k1)` of a column (sorted, disjoint) that can
+    /// pass the vertical direction; the other nodes fail it with the failure
+    /// the grid would find first (strut length for model 1, guideway for
+    /// model 2).
+    fn column_ranges(&self, x: f64, y: f64, nz: usize, out: &mut Vec<(usize, usize)>) {
+        out.clear();
+        if !self.prefilter {
+            out.push((0, nz));
+            return;
+        }
+        if let Some(cols) = &self.guide_cols {
+            let mut set: Set = vec![(f64::NEG_INFINITY, f64::INFINITY)];
+            for c in cols {
+                set = super::guideway_column::intersect(&set, &c.z_set(x, y));
+                if set.is_empty() {
+                    return;
+                }
+            }
+            let s = self.grid.step;
+            let node = |z: f64, up: bool| -> i64 {
+                // One node of margin; infinite ends clamp to the grid.
+                let f = if up {
+                    (z / s).ceil() + 2.0
+                } else {
+                    (z / s).floor() - 1.0
+                };
+                (f.clamp(-9.0e15, 9.0e15) as i64 - self.grid.iz.0).clamp(0, nz as i64)
+            };
+            for &(lo, hi) in &set {
+                let (k0, k1) = (node(lo, false) as usize, node(hi, true) as usize);
+                match out.last_mut() {
+                    Some(last) if k0 <= last.1 => last.1 = last.1.max(k1),
+                    _ if k0 < k1 => out.push((k0, k1)),
+                    _ => {}
+                }
+            }
+            return;
+        }
+        let (k0, k1) = self.column_range(x, y, nz);
+        if k0 < k1 {
+            out.push((k0, k1));
         }
     }
 
@@ -642,20 +711,45 @@ impl Evaluator {
                 base
             }
             Kind::Guideway {
-                bp, u, l, root_low, ..
+                bp,
+                u,
+                uu,
+                l,
+                root_low,
+                ..
             } => {
+                // `guideway_roots` for all six at once, branch-free so that
+                // the loop vectorises (the same operations, so the same roots).
+                let mut bad = false;
+                let mut sv = [0.0f64; 6];
+                let l2 = l * l;
                 for i in 0..6 {
-                    let a = t + rot.ra[i];
-                    let Some((lo, hi)) = guideway_roots(&bp[i], &u[i], &a, *l) else {
-                        return Failure::Guideway;
-                    };
+                    let px = t.x + rot.px[i] - bp[i].x;
+                    let py = t.y + rot.py[i] - bp[i].y;
+                    let pz = t.z + rot.pz[i] - bp[i].z;
+                    let qb = px * u[i].x + py * u[i].y + pz * u[i].z;
+                    let qc = (px * px + py * py + pz * pz) - l2;
+                    let disc = qb * qb - uu[i] * qc;
+                    let sq = disc.sqrt();
+                    let q = if qb >= 0.0 { qb + sq } else { qb - sq };
+                    let (r1, r2) = (q / uu[i], qc / q);
+                    let (lo, hi) = if r1 <= r2 { (r1, r2) } else { (r2, r1) };
+                    let lo = if q == 0.0 { 0.0 } else { lo };
+                    let hi = if q == 0.0 { 0.0 } else { hi };
                     let s = if *root_low { lo } else { hi };
-                    if !(0.0..=1.0).contains(&s) {
-                        return Failure::Guideway;
-                    }
-                    sliders[i] = bp[i] + s * u[i];
+                    // NaN (disc < 0) fails every comparison.
+                    bad |= !((disc >= 0.0) & (s >= 0.0) & (s <= 1.0));
+                    sv[i] = s;
+                }
+                if bad {
+                    return Failure::Guideway;
+                }
+                for i in 0..6 {
+                    sliders[i] = bp[i] + sv[i] * u[i];
+                    // w = a − slider, as `a − (B_p + s·u)`.
+                    let a = t + rot.ra[i];
                     let w = a - sliders[i];
-                    (wx[i], wy[i], wz[i], len2[i]) = (w.x, w.y, w.z, l * l);
+                    (wx[i], wy[i], wz[i], len2[i]) = (w.x, w.y, w.z, l2);
                 }
                 &sliders
             }
@@ -780,5 +874,61 @@ impl Evaluator {
             }
         }
         Failure::None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{GuidewayDesign, GuidewayParams, JointAxis, RootRule};
+
+    /// The model-2 column prefilter changes nothing: every slab (levels and
+    /// first failures) equals the full evaluation, for both root rules, a
+    /// strut diameter, and perturbed explicit guideways.
+    #[test]
+    fn guideway_prefilter_matches_the_full_evaluation() {
+        let mut designs = Vec::new();
+        for offset in [60.0, 120.0] {
+            let p = GuidewayParams {
+                platform_offset_deg: offset,
+                ..GuidewayParams::table2()
+            };
+            let d = GuidewayDesign::from_params(&p, RootRule::LowS, JointAxis::HomeStrut).unwrap();
+            // The high-s rule on reversed guideways puts the sliders where
+            // the low-s rule does (the parametric high-s workspace is empty).
+            let mut rev = d.clone();
+            std::mem::swap(&mut rev.bp, &mut rev.bk);
+            rev.root = RootRule::HighS;
+            designs.push(d);
+            designs.push(rev);
+        }
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for _ in 0..3 {
+            let mut d = GuidewayDesign::table2();
+            for i in 0..6 {
+                d.bp[i] += Vector3::new(rng.sym(4.0), rng.sym(4.0), rng.sym(4.0));
+                d.bk[i] += Vector3::new(rng.sym(4.0), rng.sym(4.0), rng.sym(4.0));
+            }
+            designs.push(d);
+        }
+        for (n, d) in designs.into_iter().enumerate() {
+            let design = Design::Guideway(d);
+            let s = WorkspaceSettings {
+                grid_step: 3.0,
+                strut_diameter: if [0, 5].contains(&n) { 2.0 } else { 0.0 },
+                ..Default::default()
+            };
+            let fast = Evaluator::new(&design, &s).unwrap();
+            let mut full = Evaluator::new(&design, &s).unwrap();
+            full.prefilter = false;
+            let g = fast.grid();
+            let mut inside = 0;
+            for ix in g.ix.0..=g.ix.1 {
+                let (a, b) = (fast.slab(ix), full.slab(ix));
+                inside += b.levels.iter().filter(|&&l| l >= 0).count();
+                assert_eq!(a, b, "design {n}, slab {ix}");
+            }
+            assert!(inside > 100, "design {n}: only {inside} workspace nodes");
+        }
     }
 }

@@ -13,6 +13,7 @@
 
 mod directions;
 mod eval;
+mod guideway_column;
 pub mod required;
 
 pub use directions::{Cone, Direction, Tilt};

@@ -737,8 +737,8 @@ impl Evaluator {
                     let lo = if q == 0.0 { 0.0 } else { lo };
                     let hi = if q == 0.0 { 0.0 } else { hi };
                     let s = if *root_low { lo } else { hi };
-                    // NaN (disc < 0) fails every comparison.
-                    bad |= !((disc >= 0.0) & (s >= 0.0) & (s <= 1.0));
+                    // disc < 0 makes s NaN, which is not in [0, 1].
+                    bad |= !(0.0..=1.0).contains(&s);
                     sv[i] = s;
                 }
                 if bad {

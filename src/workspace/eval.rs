@@ -4,6 +4,10 @@
 
 use nalgebra::Vector3;
 
+mod box_proof;
+
+pub(crate) use box_proof::{BoxLevels, PoseBox, Proof};
+
 use super::guideway_column::{GuidewayColumn, Set};
 use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
 use crate::conditioning::{plucker_condition, Moments};
@@ -135,6 +139,10 @@ enum Kind {
         u: Joints,
         /// `|u_i|²`.
         uu: [f64; 6],
+        /// `|u_i|` and `u_i/|u_i|`.
+        unit: [(f64, Vector3<f64>); 6],
+        /// Per guideway, `û·n` and `n − (û·n)·û` of the base joint axis n.
+        base_perp: [(f64, Vector3<f64>); 6],
         l: f64,
         root_low: bool,
         /// z of the base plane (lowest guideway end).
@@ -178,9 +186,12 @@ pub struct Evaluator {
     /// Model 2 without spin search: the guideways seen from the tool point,
     /// for the column prefilter ([`super::guideway_column`]).
     guide_cols: Option<[GuidewayColumn; 6]>,
-    /// Skip the nodes that the column prefilters prove fail the vertical
-    /// (off only in tests that compare against the full evaluation).
+    /// Skip the nodes that the column prefilters prove fail the vertical, and
+    /// the directions that run proofs show to pass (off only in tests that
+    /// compare against the full evaluation).
     pub(crate) prefilter: bool,
+    /// Prove runs of column nodes (see [`Evaluator::column_nodes`]).
+    runs: bool,
 }
 
 /// Separating axes between each strut and each guideway at the home pose
@@ -387,6 +398,15 @@ impl Evaluator {
                 bp: d.bp,
                 u: std::array::from_fn(|i| d.bk[i] - d.bp[i]),
                 uu: std::array::from_fn(|i| (d.bk[i] - d.bp[i]).norm_squared()),
+                unit: std::array::from_fn(|i| {
+                    let u = d.bk[i] - d.bp[i];
+                    (u.norm(), u.normalize())
+                }),
+                base_perp: std::array::from_fn(|i| {
+                    let uh = (d.bk[i] - d.bp[i]).normalize();
+                    let un = uh.dot(&axes.base[i]);
+                    (un, axes.base[i] - un * uh)
+                }),
                 l: d.l,
                 root_low: d.root == crate::geometry::RootRule::LowS,
                 z0: (0..6)
@@ -443,6 +463,9 @@ impl Evaluator {
             lens,
             guide_cols,
             prefilter: true,
+            // With a strut diameter the proof's distances cost more than the
+            // checks they save (measured: Table 1, 0.099 s without, 0.115 s with).
+            runs: s.strut_diameter == 0.0,
         })
     }
 
@@ -472,13 +495,17 @@ impl Evaluator {
         let s = self.grid.step;
         let x = ix as f64 * s;
         let mut ranges = Vec::new();
+        let mut nodes = Vec::new();
         for j in 0..ny {
             let y = (self.grid.iy.0 + j as i64) as f64 * s;
             self.column_ranges(x, y, nz, &mut ranges);
-            for k in ranges.iter().flat_map(|&(k0, k1)| k0..k1) {
+            nodes.clear();
+            for &(k0, k1) in &ranges {
+                self.column_nodes(x, y, k0, k1, &mut nodes);
+            }
+            for (k, mut lev, mut f) in nodes.iter().copied() {
                 let z = (self.grid.iz.0 + k as i64) as f64 * s;
                 let t = Vector3::new(x, y, z);
-                let (mut lev, mut f) = self.point(&t);
                 if self.condition && lev >= 0 {
                     let c = self.condition_at(&t);
                     condition[j * nz + k] = c as f32;
@@ -496,6 +523,99 @@ impl Evaluator {
             failures,
             condition,
         }
+    }
+
+    /// Level and first failure of the nodes `k0..k1` of the column at
+    /// (x, y), pushed as `(k, level, failure)`: exactly [`Evaluator::point`]
+    /// of each node, with the directions skipped that a proof over a run of
+    /// nodes shows to pass at all of them. Every `RUN_NODES`-th node is
+    /// evaluated in full; between two of them, the directions up to the
+    /// lower of their levels (and on into the next ring) are proven over the
+    /// segment of the nodes between ([`Evaluator::proven_dirs`] on a box of
+    /// zero width in x and y), and those nodes start after the proven
+    /// directions. A run proven short of that level is halved at a node
+    /// evaluated in full, and each half is done alike. The proof is sound
+    /// (see `box_proof`), so every node gets the level and failure of its
+    /// full evaluation.
+    fn column_nodes(
+        &self,
+        x: f64,
+        y: f64,
+        k0: usize,
+        k1: usize,
+        out: &mut Vec<(usize, i8, Failure)>,
+    ) {
+        /// Nodes per run: long enough that a proof pays off deep inside the
+        /// workspace, short enough that few runs cross its boundary.
+        const RUN_NODES: usize = 24;
+        if k1 <= k0 {
+            return;
+        }
+        if !(self.prefilter && self.runs) {
+            out.extend((k0..k1).map(|k| self.node(x, y, k, 0)));
+            return;
+        }
+        let mut a = self.node(x, y, k0, 0);
+        out.push(a);
+        let mut k = k0;
+        while k + 1 < k1 {
+            let kb = (k + RUN_NODES).min(k1 - 1);
+            let b = self.node(x, y, kb, 0);
+            out.push(b);
+            self.column_run(x, y, (k + 1, kb), (a.1, b.1), 0, out);
+            (a, k) = (b, kb);
+        }
+    }
+
+    /// Level and first failure of node k of the column at (x, y), the
+    /// directions before `first_dir` known to pass.
+    #[inline]
+    fn node(&self, x: f64, y: f64, k: usize, first_dir: usize) -> (usize, i8, Failure) {
+        let z = (self.grid.iz.0 + k as i64) as f64 * self.grid.step;
+        let (lev, f) = self.point_from(&Vector3::new(x, y, z), first_dir);
+        (k, lev, f)
+    }
+
+    /// The nodes `i0..i1` between two nodes of levels `la` (node i0 − 1)
+    /// and `lb` (node i1), the directions before `known` passing at all of
+    /// them (see [`Evaluator::column_nodes`]).
+    #[allow(clippy::too_many_arguments)]
+    fn column_run(
+        &self,
+        x: f64,
+        y: f64,
+        (i0, i1): (usize, usize),
+        (la, lb): (i8, i8),
+        known: usize,
+        out: &mut Vec<(usize, i8, Failure)>,
+    ) {
+        if i1 <= i0 {
+            return;
+        }
+        if i1 - i0 <= 2 {
+            out.extend((i0..i1).map(|k| self.node(x, y, k, known)));
+            return;
+        }
+        let level = la.min(lb);
+        let mut open = known;
+        if level >= 0 {
+            let z = |k: usize| (self.grid.iz.0 + k as i64) as f64 * self.grid.step;
+            let bx = PoseBox::new([x, y, z(i0)], [x, y, z(i1 - 1)]);
+            // Rings up to `level`, and on into the next one while it holds.
+            let want = self.ring_ends[level as usize];
+            let to = self.ring_ends[(level as usize + 1).min(self.ring_ends.len() - 1)];
+            open = self.proven_dirs(&bx, known, to);
+            if open >= want {
+                out.extend((i0..i1).map(|k| self.node(x, y, k, open)));
+                return;
+            }
+        }
+        // Not proven (or a boundary between the ends): halve at a node.
+        let mid = (i0 + i1) / 2;
+        let m = self.node(x, y, mid, open);
+        out.push(m);
+        self.column_run(x, y, (i0, mid), (la, m.1), open, out);
+        self.column_run(x, y, (mid + 1, i1), (m.1, lb), open, out);
     }
 
     /// The node ranges `[k0, k1)` of a column (sorted, disjoint) that can
@@ -593,12 +713,18 @@ impl Evaluator {
 
     /// Level and first failure of one tool-point position.
     pub fn point(&self, t: &Vector3<f64>) -> (i8, Failure) {
+        self.point_from(t, 0)
+    }
+
+    /// [`Evaluator::point`] when the directions before `first_dir` (in
+    /// ring order) are already known to pass at `t`.
+    fn point_from(&self, t: &Vector3<f64>, first_dir: usize) -> (i8, Failure) {
         let nt: [f64; 15] = if self.diameter > 0.0 {
             std::array::from_fn(|p| self.axes_sep[p].dot(t))
         } else {
             [0.0; 15]
         };
-        let mut d = 0;
+        let mut d = first_dir;
         for (ring, &end) in self.ring_ends.iter().enumerate() {
             while d < end {
                 let (r0, r1) = self.dir_rots[d];
@@ -880,13 +1006,14 @@ impl Evaluator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{GuidewayDesign, GuidewayParams, JointAxis, RootRule};
+    use crate::geometry::{GuidewayDesign, GuidewayParams, JointAxis, RootRule, StewartDesign};
 
-    /// The model-2 column prefilter changes nothing: every slab (levels and
-    /// first failures) equals the full evaluation, for both root rules, a
-    /// strut diameter, and perturbed explicit guideways.
+    /// The fast paths (column prefilters, run proofs) change nothing: every
+    /// slab (levels and first failures) equals the full evaluation, for both
+    /// models, both root rules, a strut diameter, a spin search, and
+    /// perturbed explicit joints.
     #[test]
-    fn guideway_prefilter_matches_the_full_evaluation() {
+    fn fast_paths_match_the_full_evaluation() {
         let mut designs = Vec::new();
         for offset in [60.0, 120.0] {
             let p = GuidewayParams {
@@ -899,8 +1026,8 @@ mod tests {
             let mut rev = d.clone();
             std::mem::swap(&mut rev.bp, &mut rev.bk);
             rev.root = RootRule::HighS;
-            designs.push(d);
-            designs.push(rev);
+            designs.push(Design::Guideway(d));
+            designs.push(Design::Guideway(rev));
         }
         let mut rng = crate::rng::SplitMix64::new(3);
         for _ in 0..3 {
@@ -909,13 +1036,26 @@ mod tests {
                 d.bp[i] += Vector3::new(rng.sym(4.0), rng.sym(4.0), rng.sym(4.0));
                 d.bk[i] += Vector3::new(rng.sym(4.0), rng.sym(4.0), rng.sym(4.0));
             }
-            designs.push(d);
+            designs.push(Design::Guideway(d));
         }
-        for (n, d) in designs.into_iter().enumerate() {
-            let design = Design::Guideway(d);
+        designs.push(Design::Stewart(StewartDesign::table1()));
+        for _ in 0..2 {
+            let mut d = StewartDesign::table1();
+            for i in 0..6 {
+                d.base[i] += Vector3::new(rng.sym(3.0), rng.sym(3.0), rng.sym(3.0));
+                d.platform[i] += Vector3::new(rng.sym(2.0), rng.sym(2.0), rng.sym(2.0));
+            }
+            designs.push(Design::Stewart(d));
+        }
+        for (n, design) in designs.into_iter().enumerate() {
             let s = WorkspaceSettings {
-                grid_step: 3.0,
-                strut_diameter: if [0, 5].contains(&n) { 2.0 } else { 0.0 },
+                grid_step: if n < 7 { 3.0 } else { 1.5 },
+                strut_diameter: if [0, 5, 8].contains(&n) { 2.0 } else { 0.0 },
+                spin_search_deg: if [1, 9].contains(&n) {
+                    vec![30.0, -30.0]
+                } else {
+                    Vec::new()
+                },
                 ..Default::default()
             };
             let fast = Evaluator::new(&design, &s).unwrap();
@@ -926,7 +1066,15 @@ mod tests {
             for ix in g.ix.0..=g.ix.1 {
                 let (a, b) = (fast.slab(ix), full.slab(ix));
                 inside += b.levels.iter().filter(|&&l| l >= 0).count();
-                assert_eq!(a, b, "design {n}, slab {ix}");
+                if a != b {
+                    let k = (0..b.levels.len())
+                        .find(|&k| (a.levels[k], a.failures[k]) != (b.levels[k], b.failures[k]))
+                        .unwrap_or(0);
+                    panic!(
+                        "design {n}, slab {ix}, node {k}: fast (level {}, failure {}) vs full ({}, {})",
+                        a.levels[k], a.failures[k], b.levels[k], b.failures[k]
+                    );
+                }
             }
             assert!(inside > 100, "design {n}: only {inside} workspace nodes");
         }

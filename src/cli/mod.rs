@@ -64,6 +64,27 @@ pub fn write_out(args: std::fmt::Arguments) {
 pub struct TermBar(Option<indicatif::ProgressBar>);
 
 impl TermBar {
+    /// A spinner with a message ([`TermBar::note`]), shown only on a terminal.
+    pub fn spinner() -> Self {
+        use std::io::IsTerminal;
+        if !std::io::stderr().is_terminal() {
+            return Self(None);
+        }
+        let b = indicatif::ProgressBar::new_spinner();
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg}") {
+            b.set_style(style);
+        }
+        b.enable_steady_tick(std::time::Duration::from_millis(120));
+        Self(Some(b))
+    }
+
+    /// Shows a message.
+    pub fn note(&self, msg: String) {
+        if let Some(b) = &self.0 {
+            b.set_message(msg);
+        }
+    }
+
     /// The bar, shown only on a terminal.
     pub fn new(unit: &str) -> Self {
         use std::io::IsTerminal;
@@ -243,6 +264,18 @@ pub struct WorkspaceArgs {
     /// Section plane for --pictures, e.g. "x=0" (default), "y=10", "z=60".
     #[arg(long, default_value = "x=0")]
     pub section: String,
+    /// Also prove inner and outer bounds of every level's volume (boxes of
+    /// tool positions proven inside or outside for the same directions).
+    #[arg(long)]
+    pub certify: bool,
+    /// With --certify: the undecided volume allowed per level, as a
+    /// fraction of the inner volume [default: 0.01].
+    #[arg(long, allow_negative_numbers = true)]
+    pub gap: Option<f64>,
+    /// Write every classified box, one row per box and level (xmin … zmax,
+    /// theta_deg, class), to this Parquet (or .csv) file; implies --certify.
+    #[arg(long, value_name = "FILE.parquet")]
+    pub boxes: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<i64>,

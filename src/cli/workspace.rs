@@ -34,7 +34,23 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         condition: a.condition,
         max_condition: a.max_condition,
         max_points: super::whole("max-points", a.max_points, 1, i64::MAX)? as u64,
+        // The command certifies after the grid itself (with its progress).
+        certify: false,
+        certify_gap: a.gap.unwrap_or(0.01),
+        certify_boxes: false,
     };
+    if a.gap.is_some() && !(a.certify || a.boxes.is_some()) {
+        return Err(bad(
+            "--gap sets the certified bounds' gap: add --certify (or --boxes FILE)",
+        ));
+    }
+    if (a.certify || a.boxes.is_some()) && a.max_condition.is_some() {
+        return Err(Error::invalid(
+            "--certify",
+            "on",
+            "off with --max-condition: a condition-number limit is not bounded over a box",
+        ));
+    }
     settings.validate().map_err(flag_error)?;
     Ok(settings)
 }
@@ -54,6 +70,7 @@ fn flag_error(e: Error) -> Error {
                 "theta_max_deg" => "theta-max".to_string(),
                 "theta_step_deg" => "theta-step".to_string(),
                 "spin_search_deg" => "spin-search".to_string(),
+                "certify_gap" => "gap".to_string(),
                 other => other.replace('_', "-"),
             };
             Error::Invalid {
@@ -94,6 +111,9 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
         stewart::output::check_output_dir(d)
             .map_err(|e| Error::input(d, format!("--pictures: {e}")))?;
     }
+    if let Some(p) = &a.boxes {
+        stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--boxes: {e}")))?;
+    }
     let (axis, value) = section(a)?;
     if let Some(n) = a.threads {
         let n = super::whole("threads", n, 1, 4096)?;
@@ -103,8 +123,34 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
             .ok();
     }
     let t0 = std::time::Instant::now();
-    let summary = evaluate(a, &name, &design, &settings, (axis, value))?;
+    let mut summary = evaluate(a, &name, &design, &settings, (axis, value))?;
     let secs = t0.elapsed().as_secs_f64();
+    if a.certify || a.boxes.is_some() {
+        let bar = super::TermBar::spinner();
+        let cert = stewart::workspace::certify::certify(
+            &design,
+            &settings,
+            a.boxes.is_some(),
+            |round, worst| {
+                bar.note(format!(
+                    "certifying: round {round}, undecided {:.2} % of the inner volume",
+                    100.0 * worst
+                ))
+            },
+        )
+        .map_err(flag_error)?;
+        bar.finish();
+        if let Some(p) = &a.boxes {
+            stewart::output::boxes::write_boxes(p, &cert, &name)?;
+            eprintln!(
+                "{} boxes × {} levels written to {}",
+                cert.box_list.len(),
+                cert.levels.len(),
+                p.display()
+            );
+        }
+        summary.certificate = Some(cert);
+    }
     if a.json {
         return print_json(&summary_json(&name, &summary, secs));
     }
@@ -187,20 +233,49 @@ fn evaluate(
 }
 
 fn summary_json(name: &str, s: &WorkspaceSummary, secs: f64) -> serde_json::Value {
+    let cert = s.certificate.as_ref();
     let levels: Vec<_> = s
         .rings_deg
         .iter()
         .zip(&s.volumes)
-        .map(|(t, v)| json!({"theta_deg": t, "volume": v}))
+        .enumerate()
+        .map(|(k, (t, v))| {
+            let mut l = json!({"theta_deg": t, "volume": v});
+            if let Some(b) = cert.and_then(|c| c.levels.get(k)) {
+                l["volume_inner"] = json!(b.volume_inner);
+                l["volume_outer"] = json!(b.volume_outer);
+                l["gap"] = json!(finite(b.gap));
+            }
+            l
+        })
         .collect();
-    json!({
+    let mut out = json!({
         "design": name,
         "volume": s.volume,
         "levels": levels,
         "grid_points": s.grid_points,
         "seconds": secs,
         "condition": s.condition.map(|c| json!({"min": c[0], "median": c[1], "max": c[2]})),
-    })
+    });
+    if let Some(c) = cert {
+        let last = c.levels.last();
+        out["volume_inner"] = json!(last.map(|l| l.volume_inner));
+        out["volume_outer"] = json!(last.map(|l| l.volume_outer));
+        out["certify"] = json!({
+            "gap_target": c.gap_target,
+            "gap_reached": c.gap_reached,
+            "stopped": c.stopped,
+            "boxes": c.boxes,
+            "rounds": c.rounds,
+            "seconds": c.seconds,
+        });
+    }
+    out
+}
+
+/// A gap for JSON: `null` when infinite (no inner volume).
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 fn print_summary(
@@ -215,11 +290,58 @@ fn print_summary(
         design.model_name(),
         settings.grid_step
     );
-    outln!("{:>10} {:>14} {:>12}", "theta_deg", "volume", "points");
-    for ((t, v), c) in s.rings_deg.iter().zip(&s.volumes).zip(&s.counts) {
-        outln!("{t:>10} {v:>14} {c:>12}");
+    match &s.certificate {
+        None => {
+            outln!("{:>10} {:>14} {:>12}", "theta_deg", "volume", "points");
+            for ((t, v), c) in s.rings_deg.iter().zip(&s.volumes).zip(&s.counts) {
+                outln!("{t:>10} {v:>14} {c:>12}");
+            }
+        }
+        Some(cert) => {
+            outln!(
+                "{:>10} {:>14} {:>12} {:>14} {:>14} {:>8}",
+                "theta_deg",
+                "volume",
+                "points",
+                "volume_inner",
+                "volume_outer",
+                "gap"
+            );
+            for (((t, v), c), b) in s
+                .rings_deg
+                .iter()
+                .zip(&s.volumes)
+                .zip(&s.counts)
+                .zip(&cert.levels)
+            {
+                outln!(
+                    "{t:>10} {v:>14} {c:>12} {:>14.1} {:>14.1} {:>7.2}%",
+                    b.volume_inner,
+                    b.volume_outer,
+                    100.0 * b.gap
+                );
+            }
+        }
     }
     outln!("V = {} (ϑmax = {}°)", s.volume, settings.theta_max_deg);
+    if let Some(c) = &s.certificate {
+        outln!(
+            "certified: {} boxes in {} rounds, {:.3} s; gap {} {} % at every level{}",
+            c.boxes,
+            c.rounds,
+            c.seconds,
+            if c.gap_reached {
+                "within"
+            } else {
+                "NOT within"
+            },
+            100.0 * c.gap_target,
+            match &c.stopped {
+                Some(why) => format!(" (stopped: {why})"),
+                None => String::new(),
+            }
+        );
+    }
     if let Some(c) = s.condition {
         outln!(
             "condition number at the vertical direction: min {:.3}, median {:.3}, max {:.3}",

@@ -3,6 +3,7 @@
 //! temporary file first and renames it into place, so an interrupted run
 //! never leaves a half-written table behind.
 
+pub mod boxes;
 pub mod pictures;
 pub mod plots;
 pub mod points;

@@ -153,6 +153,8 @@ impl Progress for NoProgress {}
 pub struct UnitContext<'a> {
     /// Where the unit may draw its own pictures (`None`: no pictures).
     pub pictures_dir: Option<&'a Path>,
+    /// The study's output directory (for per-unit files such as `boxes/`).
+    pub out_dir: &'a Path,
     progress: &'a dyn Progress,
     notes: &'a Mutex<Vec<String>>,
 }
@@ -382,6 +384,7 @@ pub fn run_kind<K: Kind>(
     let pictures_dir = study.file.output.pictures.then(|| dir.join("pictures"));
     let ctx = UnitContext {
         pictures_dir: pictures_dir.as_deref(),
+        out_dir: &dir,
         progress,
         notes: &notes,
     };

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 
 mod box_proof;
 
-pub(crate) use box_proof::{BoxLevels, PoseBox, Proof};
+pub(crate) use box_proof::{OpenList, PoseBox};
 
 use super::guideway_column::{GuidewayColumn, Set};
 use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
@@ -159,6 +159,8 @@ pub struct Evaluator {
     rots: Vec<Rot>,
     /// Per direction, its range in `rots`.
     dir_rots: Vec<(usize, usize)>,
+    /// Per rotation, its direction.
+    dir_of_rot: Vec<u32>,
     /// Per ring, the end (exclusive) of its directions in `dir_rots`.
     ring_ends: Vec<usize>,
     diameter: f64,
@@ -423,6 +425,11 @@ impl Evaluator {
             (Design::Stewart(d), false) => Some(std::array::from_fn(|i| d.base[i] - platform[i])),
             _ => None,
         };
+        let dir_of_rot = dir_rots
+            .iter()
+            .enumerate()
+            .flat_map(|(d, &(r0, r1))| (r0..r1).map(move |_| d as u32))
+            .collect();
         let guide_cols = match (design, spin) {
             (Design::Guideway(d), false) => Some(std::array::from_fn(|i| {
                 GuidewayColumn::new(
@@ -462,6 +469,7 @@ impl Evaluator {
             cone,
             lens,
             guide_cols,
+            dir_of_rot,
             prefilter: true,
             // With a strut diameter the proof's distances cost more than the
             // checks they save (measured: Table 1, 0.099 s without, 0.115 s with).

@@ -11,6 +11,7 @@
 //! Grid nodes sit at integer multiples of `grid_step` in the base frame, so
 //! at step 1 a volume is a count of points: `V(ϑ) = count · step³`.
 
+pub mod certify;
 mod directions;
 mod eval;
 mod guideway_column;
@@ -71,6 +72,14 @@ pub struct WorkspaceSettings {
     /// is refused before any work, with the estimate (raise it to allow
     /// more; 10⁹ nodes take minutes and about 6 MB per x slab).
     pub max_points: u64,
+    /// Also prove inner and outer bounds of every level's volume
+    /// ([`certify::certify`]).
+    pub certify: bool,
+    /// The undecided volume allowed per level, as a fraction of the inner
+    /// volume (0.01: the bounds within 1 %).
+    pub certify_gap: f64,
+    /// Keep every classified box (a study writes them to `boxes/`).
+    pub certify_boxes: bool,
 }
 
 /// Default [`WorkspaceSettings::max_points`]: 10⁹ grid nodes.
@@ -93,6 +102,9 @@ impl Default for WorkspaceSettings {
             condition: false,
             max_condition: None,
             max_points: DEFAULT_MAX_POINTS,
+            certify: false,
+            certify_gap: 0.01,
+            certify_boxes: false,
         }
     }
 }
@@ -132,6 +144,20 @@ impl WorkspaceSettings {
             if !(c.is_finite() && c >= 1.0) {
                 return Err(Error::invalid("max_condition", c, "a finite number ≥ 1"));
             }
+        }
+        if !(s.certify_gap.is_finite() && s.certify_gap > 0.0 && s.certify_gap <= 1.0) {
+            return Err(Error::invalid(
+                "certify_gap",
+                s.certify_gap,
+                "(0, 1]: the undecided volume as a fraction of the inner volume (0.01 for 1 %)",
+            ));
+        }
+        if (s.certify || s.certify_boxes) && s.max_condition.is_some() {
+            return Err(Error::invalid(
+                "certify",
+                "true",
+                "false when max_condition is set: a condition-number limit is not bounded over a box",
+            ));
         }
         if s.max_points == 0 {
             return Err(Error::invalid("max_points", 0, "1 or more grid nodes"));
@@ -331,6 +357,8 @@ pub struct WorkspaceSummary {
     conditions: Vec<f32>,
     /// The grid.
     pub grid: Grid,
+    /// Certified bounds of every level's volume (with `certify`).
+    pub certificate: Option<certify::Certificate>,
 }
 
 impl WorkspaceSummary {
@@ -348,6 +376,7 @@ impl WorkspaceSummary {
             condition: None,
             conditions: Vec::new(),
             grid,
+            certificate: None,
         }
     }
 
@@ -434,6 +463,14 @@ pub fn evaluate(
         progress(done, total);
     }
     summary.finish();
+    if settings.certify || settings.certify_boxes {
+        summary.certificate = Some(certify::certify(
+            design,
+            settings,
+            settings.certify_boxes,
+            |_, _| {},
+        )?);
+    }
     Ok(summary)
 }
 

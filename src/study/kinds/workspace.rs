@@ -32,6 +32,12 @@ pub(crate) struct DesignRow {
     pub volumes: Vec<f64>,
     /// V(ϑmax).
     pub volume: Option<f64>,
+    /// Certified lower bounds of V(ϑ_k) per ring (with `certify`).
+    #[serde(default)]
+    pub volumes_inner: Vec<f64>,
+    /// Certified upper bounds of V(ϑ_k) per ring (with `certify`).
+    #[serde(default)]
+    pub volumes_outer: Vec<f64>,
     /// Grid nodes evaluated.
     pub grid_points: u64,
     /// Grid points below ϑmax by first failed constraint (index = failure code).
@@ -111,6 +117,8 @@ pub(crate) fn workspace_row(
         joint_axis,
         volumes: Vec::new(),
         volume: None,
+        volumes_inner: Vec::new(),
+        volumes_outer: Vec::new(),
         grid_points: 0,
         limits: [0; 7],
         lowest_point: None,
@@ -137,6 +145,10 @@ pub(crate) fn workspace_row(
         Ok((design, s)) => {
             row.volumes = s.volumes.clone();
             row.volume = Some(s.volume);
+            if let Some(c) = &s.certificate {
+                row.volumes_inner = c.levels.iter().map(|l| l.volume_inner).collect();
+                row.volumes_outer = c.levels.iter().map(|l| l.volume_outer).collect();
+            }
             row.grid_points = s.grid_points;
             row.limits = s.failure_counts;
             row.lowest_point = s.lowest_point;
@@ -253,6 +265,23 @@ impl<'a> WorkspaceKind<'a> {
                 p.push(slab);
             }
         });
+        if let Some(cert) = extra.as_ref().and_then(|(_, s)| s.certificate.as_ref()) {
+            if self.settings.certify_boxes {
+                let path = ctx
+                    .out_dir
+                    .join("boxes")
+                    .join(format!("design_{}.parquet", d.design_id));
+                crate::output::boxes::write_boxes(&path, cert, &row.name)?;
+            }
+            if !cert.gap_reached {
+                ctx.note(format!(
+                    "design {}: certified bounds not within the gap {} ({})",
+                    d.design_id,
+                    cert.gap_target,
+                    cert.stopped.as_deref().unwrap_or("refinement stopped")
+                ));
+            }
+        }
         if let (Some(task), Some((design, _))) = (&self.required, &extra) {
             let t0 = std::time::Instant::now();
             match task.evaluate(design, false) {
@@ -315,7 +344,14 @@ impl Kind for WorkspaceKind<'_> {
 
     fn tables(&self, rows: &[DesignRow]) -> Vec<Table> {
         let required = self.study.file.required_workspace.is_some();
-        vec![design_table(rows, self.model, &self.rings_deg, required)]
+        let certified = self.settings.certify || self.settings.certify_boxes;
+        vec![design_table(
+            rows,
+            self.model,
+            &self.rings_deg,
+            required,
+            certified,
+        )]
     }
 
     fn pictures(
@@ -372,6 +408,7 @@ pub(crate) fn design_table(
     model: Model,
     rings_deg: &[f64],
     required: bool,
+    certified: bool,
 ) -> Table {
     let mut t = Table::new("designs");
     t.col("design_id", rows.iter().map(|r| r.design_id));
@@ -390,6 +427,18 @@ pub(crate) fn design_table(
             volume_column(*deg),
             rows.iter().map(|r| r.volumes.get(k).copied()),
         );
+    }
+    if certified {
+        // Certified bounds: `volume_inner ≤ V ≤ volume_outer` at ϑmax and per level.
+        let last = |v: &Vec<f64>| v.last().copied();
+        t.col("volume_inner", rows.iter().map(|r| last(&r.volumes_inner)));
+        t.col("volume_outer", rows.iter().map(|r| last(&r.volumes_outer)));
+        for (k, deg) in rings_deg.iter().enumerate() {
+            let name = volume_column(*deg).replacen("volume", "volume_inner", 1);
+            t.col(name, rows.iter().map(|r| r.volumes_inner.get(k).copied()));
+            let name = volume_column(*deg).replacen("volume", "volume_outer", 1);
+            t.col(name, rows.iter().map(|r| r.volumes_outer.get(k).copied()));
+        }
     }
     t.col("grid_points", rows.iter().map(|r| r.grid_points));
     for f in Failure::ALL {

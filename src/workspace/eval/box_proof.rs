@@ -61,6 +61,13 @@ pub(crate) enum Proof {
     Undecided,
 }
 
+/// The answer of [`Evaluator::prove`].
+struct Answer {
+    proof: Proof,
+    hint: Option<Vector3<f64>>,
+    open: u64,
+}
+
 /// A box of tool positions by centre and half-widths (≥ 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PoseBox {
@@ -93,20 +100,45 @@ fn ge(g_lo: f64, g_hi: f64, s: f64) -> Proof {
     }
 }
 
+/// Constraint ids (bits of a mask): strut i's own constraints are
+/// `6i + j` (model 1: j = 0, 1 the length limits, 2, 3 the base and
+/// platform cones; model 2: 0 the base plane, 1, 2 the root's range, 3 its
+/// existence, 4, 5 the cones), strut pair p is `36 + p`, and strut i's
+/// distances to the other guideways are `51 + i`.
+pub(crate) const ALL_CONSTRAINTS: u64 = (1 << 57) - 1;
+const PAIR_IDS: u64 = ((1 << 15) - 1) << 36;
+const GUIDE_PAIR_IDS: u64 = ((1 << 6) - 1) << 51;
+
 /// Running verdict over several constraints, with the gradient direction
-/// of the first undecided one (where to split the box).
+/// of the first undecided one (where to split the box) and the mask of the
+/// undecided ones.
 struct Verdict {
     proof: Proof,
     hint: Option<Vector3<f64>>,
     /// Stop at the first constraint not proven inside.
     inside_only: bool,
+    /// The constraints to decide (others are known to hold).
+    want: u64,
+    /// The undecided constraints.
+    open: u64,
+    /// Sharpen the bounds where that costs more (certification).
+    tight: bool,
 }
 
 impl Verdict {
-    /// Adds one constraint; `true` when the search can end (proven
+    /// Whether any constraint of `mask` is to be decided.
+    #[inline]
+    fn wants(&self, mask: u64) -> bool {
+        self.want & mask != 0
+    }
+
+    /// Adds constraint `id`; `true` when the search can end (proven
     /// outside, or with `inside_only` not proven inside).
     #[inline]
-    fn add(&mut self, p: Proof, grad: impl FnOnce() -> Vector3<f64>) -> bool {
+    fn add(&mut self, id: u32, p: Proof, grad: impl FnOnce() -> Vector3<f64>) -> bool {
+        if self.want & (1 << id) == 0 {
+            return false;
+        }
         if self.inside_only && p != Proof::Inside {
             self.proof = Proof::Undecided;
             return true;
@@ -118,6 +150,7 @@ impl Verdict {
             }
             Proof::Undecided => {
                 self.proof = Proof::Undecided;
+                self.open |= 1 << id;
                 if self.hint.is_none() {
                     self.hint = Some(grad());
                 }
@@ -153,28 +186,90 @@ fn spread(n: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
     h.x * n.x.abs() + h.y * n.y.abs() + h.z * n.z.abs()
 }
 
-/// Joint cone `w·n − |w|·cos ψ ≥ 0` from the range of `w·n` and of `|w|`.
+/// Joint cone `g(w) = w·n − |w|·cos ψ ≥ 0` over the box `w_c ± h` of
+/// strut vectors, from the ranges of `w·n` and `|w|`; with `tight`, the
+/// bounds are sharpened where cheap exact ones exist:
+///
+/// * for cos ψ ≥ 0, g is concave (a linear function minus a multiple of a
+///   norm), so its minimum over the box is at a corner: the lower bound is
+///   the least corner value (exact up to rounding);
+/// * the angle between w and n differs from that at the centre by at most
+///   `asin(ρ/|w_c|)` (ρ the box radius, when `ρ < |w_c|`), so when that
+///   smallest angle exceeds ψ the cone fails everywhere: the upper bound
+///   `g ≤ |w|·(cos(angle_min) − cos ψ)` (for cos ψ ≥ 0, at the largest
+///   `|w|` if positive, the smallest if negative).
 #[inline]
-fn cone(dot: (f64, f64), norm: (f64, f64), cos_psi: f64, scale: f64) -> Proof {
+fn cone(
+    dot: (f64, f64),
+    norm: (f64, f64),
+    cos_psi: f64,
+    scale: f64,
+    tight: Option<(&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)>,
+) -> Proof {
     let (worst, best) = if cos_psi >= 0.0 {
         (norm.1, norm.0)
     } else {
         (norm.0, norm.1)
     };
-    ge(dot.0 - worst * cos_psi, dot.1 - best * cos_psi, scale)
+    let mut lo = dot.0 - worst * cos_psi;
+    let mut hi = dot.1 - best * cos_psi;
+    if let (Some((wc, h, n)), true) = (tight, cos_psi >= 0.0) {
+        if lo < SLACK * scale {
+            let mut m = f64::INFINITY;
+            for k in 0..8 {
+                let w = Vector3::new(
+                    wc.x + if k & 1 == 0 { -h.x } else { h.x },
+                    wc.y + if k & 2 == 0 { -h.y } else { h.y },
+                    wc.z + if k & 4 == 0 { -h.z } else { h.z },
+                );
+                m = m.min(w.dot(n) - w.norm() * cos_psi);
+            }
+            lo = lo.max(m);
+        }
+        if hi >= -SLACK * scale {
+            let (r, wn) = (h.norm(), wc.norm());
+            if r < wn {
+                // cos(θ_c − β) with cos θ_c = ŵ_c·n, sin β = ρ/|w_c| (1 when θ_c ≤ β).
+                let (cc, sb) = ((wc.dot(n) / wn).clamp(-1.0, 1.0), r / wn);
+                let (sc, cb) = (
+                    (1.0 - cc * cc).max(0.0).sqrt(),
+                    (1.0 - sb * sb).max(0.0).sqrt(),
+                );
+                let cos_least = if sc <= sb { 1.0 } else { cc * cb + sc * sb };
+                let f = cos_least - cos_psi;
+                hi = hi.min(if f >= 0.0 { norm.1 * f } else { norm.0 * f });
+            }
+        }
+    }
+    ge(lo, hi, scale)
 }
 
 impl Evaluator {
-    /// The proof for one rotation over a box, with the gradient direction
-    /// of the first undecided constraint.
-    /// With `inside_only`, the search ends at the first constraint not
-    /// proven to hold (the answer is then `Undecided`, without a hint).
-    fn prove(&self, b: &PoseBox, rot: &Rot, inside_only: bool) -> (Proof, Option<Vector3<f64>>) {
+    /// The proof for one rotation over a box, deciding the constraints of
+    /// `want` (the others are known to hold: a part of a box inherits what
+    /// was proven for the whole), with the gradient direction of the first
+    /// undecided constraint and the mask of the undecided ones. With
+    /// `inside_only`, the search ends at the first constraint not proven to
+    /// hold (the answer is then `Undecided`).
+    fn prove(&self, b: &PoseBox, rot: &Rot, want: u64, inside_only: bool) -> Answer {
         let mut v = Verdict {
             proof: Proof::Inside,
             hint: None,
             inside_only,
+            want,
+            open: 0,
+            // The grid's run proofs want speed, certification tight bounds.
+            tight: !inside_only,
         };
+        macro_rules! done {
+            () => {
+                return Answer {
+                    proof: v.proof,
+                    hint: v.hint,
+                    open: v.open,
+                }
+            };
+        }
         let rho = b.h.norm();
         let c = self.cos_psi;
         // ψ ≥ 180° (cos ψ ≤ −1, or no cone): always satisfied.
@@ -188,28 +283,37 @@ impl Evaluator {
             Kind::Stewart {
                 base, lmin2, lmax2, ..
             } => {
+                let want_ends = v.wants(PAIR_IDS);
                 for i in 0..6 {
+                    if want_ends {
+                        ends[i] = (base[i], b.c + rot.ra[i]);
+                    }
+                    if !v.wants(0b1111 << (6 * i)) {
+                        continue;
+                    }
+                    let id = 6 * i as u32;
                     let wc = b.c + rot.ra[i] - base[i];
                     let (n2lo, n2hi) = norm2_range(&wc, &b.h);
                     let s2 = lmax2 + n2hi;
                     let grad = || wc;
-                    if v.add(ge(n2lo - lmin2, n2hi - lmin2, s2), grad)
-                        || v.add(ge(lmax2 - n2hi, lmax2 - n2lo, s2), grad)
+                    if v.add(id, ge(n2lo - lmin2, n2hi - lmin2, s2), grad)
+                        || v.add(id + 1, ge(lmax2 - n2hi, lmax2 - n2lo, s2), grad)
                     {
-                        return (v.proof, v.hint);
+                        done!();
                     }
                     if cones {
                         let norm = (n2lo.sqrt(), n2hi.sqrt());
                         let scale = norm.1 + 1.0;
-                        for n in [self.axb[i], platform_axis(i)] {
+                        for (k, n) in [self.axb[i], platform_axis(i)].into_iter().enumerate() {
                             let (d, r) = (wc.dot(&n), spread(&n, &b.h));
-                            let p = cone((d - r, d + r), norm, c, scale);
-                            if v.add(p, || n - c * wc / wc.norm().max(1e-300)) {
-                                return (v.proof, v.hint);
+                            let tight = v.tight.then_some((&wc, &b.h, &n));
+                            let p = cone((d - r, d + r), norm, c, scale, tight);
+                            let grad = || n - c * wc / wc.norm().max(1e-300);
+                            if v.add(id + 2 + k as u32, p, grad) {
+                                done!();
                             }
                         }
                     }
-                    ends[i] = (base[i], b.c + rot.ra[i]);
                 }
             }
             Kind::Guideway {
@@ -223,12 +327,17 @@ impl Evaluator {
                 ..
             } => {
                 let half = 0.5 * self.diameter;
+                let want_ends = v.wants(PAIR_IDS | GUIDE_PAIR_IDS);
                 for i in 0..6 {
+                    if !(want_ends || v.wants(0b11_1111 << (6 * i))) {
+                        continue;
+                    }
+                    let id = 6 * i as u32;
                     let a_c = b.c + rot.ra[i];
                     // Base plane: the platform joint's z (linear).
                     let zc = a_c.z - (z0 + half);
-                    if v.add(ge(zc - b.h.z, zc + b.h.z, l + zc.abs()), Vector3::z) {
-                        return (v.proof, v.hint);
+                    if v.add(id, ge(zc - b.h.z, zc + b.h.z, l + zc.abs()), Vector3::z) {
+                        done!();
                     }
                     let (ul, uh) = unit[i];
                     let pc = a_c - bp[i];
@@ -240,8 +349,9 @@ impl Evaluator {
                     // An upper bound of the magnitudes (|p|₁ ≥ |p|).
                     let scale = l + pc.abs().sum() + rho;
                     // No root anywhere in the box.
-                    if dlo > l + SLACK * scale {
-                        return (Proof::Outside, None);
+                    if v.wants(0b1110 << (6 * i)) && dlo > l + SLACK * scale {
+                        v.proof = Proof::Outside;
+                        done!();
                     }
                     let all_roots = dhi <= (1.0 - SLACK) * l;
                     // √(l² − d²) over the feasible part of the box.
@@ -257,16 +367,18 @@ impl Evaluator {
                     let ms = scale / ul;
                     let lower = ge(s_lo, s_hi, ms);
                     let upper = ge(1.0 - s_hi, 1.0 - s_lo, ms);
-                    if v.add(lower, w_c) || v.add(upper, w_c) {
-                        return (v.proof, v.hint);
+                    if v.add(id + 1, lower, w_c) || v.add(id + 2, upper, w_c) {
+                        done!();
                     }
-                    if !all_roots && v.add(Proof::Undecided, || perp_c) {
-                        return (v.proof, v.hint);
+                    if !all_roots && v.add(id + 3, Proof::Undecided, || perp_c) {
+                        done!();
                     }
                     if cones {
                         let n = platform_axis(i);
                         let un = uh.dot(&n);
-                        for (un, n_perp) in [base_perp[i], (un, n - un * uh)] {
+                        for (which, (un, n_perp)) in
+                            [base_perp[i], (un, n - un * uh)].into_iter().enumerate()
+                        {
                             let lin = pc.dot(&n_perp);
                             let r = spread(&n_perp, &b.h);
                             let k = sigma * un;
@@ -276,12 +388,12 @@ impl Evaluator {
                                 (k * sq_hi, k * sq_lo)
                             };
                             let p = ge(lin - r + t_lo - l * c, lin + r + t_hi - l * c, scale);
-                            if v.add(p, || n_perp) {
-                                return (v.proof, v.hint);
+                            if v.add(id + 4 + which as u32, p, || n_perp) {
+                                done!();
                             }
                         }
                     }
-                    if self.diameter > 0.0 {
+                    if want_ends {
                         match guideway_roots(&bp[i], &u[i], &a_c, *l) {
                             Some((lo, hi)) => {
                                 let s = if *root_low { lo } else { hi };
@@ -295,16 +407,19 @@ impl Evaluator {
                 }
             }
         }
-        if self.diameter > 0.0 {
+        if self.diameter > 0.0 && v.wants(PAIR_IDS | GUIDE_PAIR_IDS) {
             if !centre_ok {
-                if v.add(Proof::Undecided, || b.h) {
-                    return (v.proof, None);
+                // The distances cannot be bounded: every one stays open.
+                for id in 36..57 {
+                    if v.add(id, Proof::Undecided, || b.h) {
+                        done!();
+                    }
                 }
             } else if self.strut_distances(b, &ends, &moves, &mut v) {
-                return (v.proof, None);
+                done!();
             }
         }
-        (v.proof, v.hint)
+        done!();
     }
 
     /// Strut–strut (and, model 2, strut–guideway) distance bounds from the
@@ -319,17 +434,27 @@ impl Evaluator {
         let dia = self.diameter;
         let scale = |p: &Vector3<f64>| dia + b.c.norm() + p.norm() + 1.0;
         for (p, &(i, j)) in PAIRS.iter().enumerate() {
+            if !v.wants(1 << (36 + p)) {
+                continue;
+            }
             let (bi, ai) = &ends[i];
             let (bj, aj) = &ends[j];
             let d = strut_pair_distance_sq(bi, ai, bj, aj, self.shared[p]).sqrt();
             let m = moves[i] + moves[j];
-            if v.add(ge(d - m - dia, d + m - dia, scale(ai)), || b.h) {
+            if v.add(
+                36 + p as u32,
+                ge(d - m - dia, d + m - dia, scale(ai)),
+                || b.h,
+            ) {
                 return true;
             }
         }
         if let Kind::Guideway { bp, u, .. } = &self.kind {
             let half = 0.5 * dia;
             for i in 0..6 {
+                if !v.wants(1 << (51 + i)) {
+                    continue;
+                }
                 let (si, ai) = &ends[i];
                 for j in 0..6 {
                     if j == i {
@@ -337,6 +462,7 @@ impl Evaluator {
                     }
                     let d = segment_distance_sq(si, ai, &bp[j], &(bp[j] + u[j])).sqrt();
                     if v.add(
+                        51 + i as u32,
                         ge(d - moves[i] - half, d + moves[i] - half, scale(ai)),
                         || b.h,
                     ) {
@@ -362,6 +488,47 @@ pub(crate) struct BoxLevels {
     pub hint: Option<Vector3<f64>>,
 }
 
+/// The most undecided rotations a box remembers; a box with more is
+/// classified afresh when split.
+pub(crate) const OPEN_MAX: usize = 4;
+
+/// The undecided rotations of a box (those of its undecided directions
+/// not proven outside, in ring order) with their undecided constraints:
+/// all that a part of the box still has to decide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct OpenList {
+    len: u8,
+    /// More than [`OPEN_MAX`]: decide afresh.
+    overflow: bool,
+    items: [(u32, u64); OPEN_MAX],
+}
+
+impl OpenList {
+    /// Nothing known: decide every direction and constraint.
+    pub(crate) const UNKNOWN: Self = Self {
+        len: 0,
+        overflow: true,
+        items: [(0, 0); OPEN_MAX],
+    };
+
+    fn empty() -> Self {
+        Self {
+            len: 0,
+            overflow: false,
+            items: [(0, 0); OPEN_MAX],
+        }
+    }
+
+    fn push(&mut self, item: (u32, u64)) {
+        if (self.len as usize) < OPEN_MAX {
+            self.items[self.len as usize] = item;
+            self.len += 1;
+        } else {
+            self.overflow = true;
+        }
+    }
+}
+
 impl Evaluator {
     /// The highest level (ring count − 1).
     pub(crate) fn top_level(&self) -> i8 {
@@ -376,7 +543,7 @@ impl Evaluator {
             let (r0, r1) = self.dir_rots[d];
             if !self.rots[r0..r1]
                 .iter()
-                .any(|rot| self.prove(b, rot, true).0 == Proof::Inside)
+                .any(|rot| self.prove(b, rot, ALL_CONSTRAINTS, true).proof == Proof::Inside)
             {
                 return d;
             }
@@ -384,72 +551,130 @@ impl Evaluator {
         to
     }
 
-    /// Classifies a box ring by ring, starting from what is already known
-    /// (a part of a box inherits its levels: `inside_to` and `outside_from`
-    /// of the whole box, or −1 and the ring count). A direction is inside
-    /// when one of its rotations is proven inside, outside when every one
-    /// is proven outside. With `stop_at_undecided` the search ends at the
-    /// first undecided direction (only `inside_to` is wanted).
+    /// The ring of direction `d`.
+    fn ring_of_dir(&self, d: usize) -> usize {
+        self.ring_ends.partition_point(|&e| e <= d)
+    }
+
+    /// Classifies a box ring by ring, starting from what is known of a box
+    /// that holds it (`inside_to`, `outside_from` and its open list; for a
+    /// first box −1, the ring count and [`OpenList::UNKNOWN`]). A direction
+    /// is inside when one of its rotations is proven inside, outside when
+    /// every one is proven outside. Returns the levels and the open list.
     pub(crate) fn classify_box(
         &self,
         b: &PoseBox,
         inside_to: i8,
         outside_from: i8,
-        stop_at_undecided: bool,
-    ) -> BoxLevels {
-        let mut out = BoxLevels {
-            inside_to,
-            outside_from,
+        known: &OpenList,
+    ) -> (BoxLevels, OpenList) {
+        let mut st = Classify {
+            open: OpenList::empty(),
             hint: None,
+            outside_ring: (outside_from.max(0) as usize).min(self.ring_ends.len()),
+            first_open: None,
         };
-        let first = (inside_to + 1).max(0) as usize;
-        let last = (outside_from.max(0) as usize).min(self.ring_ends.len());
-        let mut d = if first == 0 {
-            0
-        } else {
-            self.ring_ends[first - 1]
-        };
-        let mut undecided = false;
-        for ring in first..last {
-            while d < self.ring_ends[ring] {
+        if known.overflow {
+            let first = (inside_to + 1).max(0) as usize;
+            let last = st.outside_ring;
+            let d0 = if first == 0 {
+                0
+            } else {
+                self.ring_ends[first - 1]
+            };
+            let d1 = if last == 0 {
+                0
+            } else {
+                self.ring_ends[last - 1]
+            };
+            for d in d0..d1 {
                 let (r0, r1) = self.dir_rots[d];
-                d += 1;
-                let mut all_out = true;
-                let mut hint = None;
-                let mut inside = false;
-                for rot in &self.rots[r0..r1] {
-                    match self.prove(b, rot, false) {
-                        (Proof::Inside, _) => {
-                            inside = true;
-                            break;
-                        }
-                        (Proof::Outside, _) => {}
-                        (Proof::Undecided, h) => {
-                            all_out = false;
-                            hint = hint.or(h);
-                        }
-                    }
+                let rots = (r0..r1).map(|r| (r as u32, ALL_CONSTRAINTS));
+                if !self.decide_direction(b, d, rots, &mut st) {
+                    break;
                 }
-                if inside {
-                    continue;
+            }
+        } else {
+            let items = &known.items[..known.len as usize];
+            let mut i = 0;
+            while i < items.len() {
+                let d = self.dir_of_rot[items[i].0 as usize] as usize;
+                let mut j = i + 1;
+                while j < items.len() && self.dir_of_rot[items[j].0 as usize] as usize == d {
+                    j += 1;
                 }
-                if !undecided {
-                    undecided = true;
-                    out.inside_to = ring as i8 - 1;
-                    out.hint = hint;
+                if !self.decide_direction(b, d, items[i..j].iter().copied(), &mut st) {
+                    break;
                 }
-                if all_out {
-                    out.outside_from = ring as i8;
-                    return out;
-                }
-                if stop_at_undecided {
-                    return out;
+                i = j;
+            }
+        }
+        // Items of rings now proven outside are not needed.
+        let mut kept = OpenList::empty();
+        kept.overflow = st.open.overflow;
+        for &it in &st.open.items[..st.open.len as usize] {
+            if self.ring_of_dir(self.dir_of_rot[it.0 as usize] as usize) < st.outside_ring {
+                kept.push(it);
+            }
+        }
+        let first_open = st.first_open.filter(|&r| r < st.outside_ring);
+        let levels = BoxLevels {
+            inside_to: match first_open {
+                Some(r) => r as i8 - 1,
+                None => st.outside_ring as i8 - 1,
+            }
+            .max(inside_to),
+            outside_from: st.outside_ring as i8,
+            hint: st.hint,
+        };
+        (levels, kept)
+    }
+
+    /// Decides one direction from its (rotation, constraints) items;
+    /// `false` when the search ends (the direction is outside, or its ring
+    /// is already outside).
+    fn decide_direction(
+        &self,
+        b: &PoseBox,
+        d: usize,
+        items: impl Iterator<Item = (u32, u64)>,
+        st: &mut Classify,
+    ) -> bool {
+        let ring = self.ring_of_dir(d);
+        if ring >= st.outside_ring {
+            return false;
+        }
+        let mut all_out = true;
+        let mut still = OpenList::empty();
+        for (r, want) in items {
+            let a = self.prove(b, &self.rots[r as usize], want, false);
+            match a.proof {
+                Proof::Inside => return true,
+                Proof::Outside => {}
+                Proof::Undecided => {
+                    all_out = false;
+                    st.hint = st.hint.or(a.hint);
+                    still.push((r, a.open));
                 }
             }
         }
-        if !undecided {
-            out.inside_to = (last as i8 - 1).max(inside_to);
+        if all_out {
+            st.outside_ring = ring;
+            return false;
         }
-        out
+        st.first_open.get_or_insert(ring);
+        st.open.overflow |= still.overflow;
+        for &it in &still.items[..still.len as usize] {
+            st.open.push(it);
+        }
+        true
     }
+}
+
+/// The state of [`Evaluator::classify_box`].
+struct Classify {
+    open: OpenList,
+    hint: Option<Vector3<f64>>,
+    outside_ring: usize,
+    first_open: Option<usize>,
 }

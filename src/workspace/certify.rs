@@ -1,0 +1,516 @@
+//! Certified workspace volumes: proven inner and outer bounds of V(ϑ_k)
+//! for the grid's own set of tool directions.
+//!
+//! The grid box of the evaluation (which contains the whole workspace: see
+//! `grid_box`) is cut into boxes of tool positions, and each box is
+//! classified per level by the sound bounds of `box_proof`: **inside** at
+//! level k when every direction of the rings 0..=k has a rotation under
+//! which every constraint holds at every point of the box, **outside** at
+//! level k when some direction of a ring ≤ k fails at every point of the
+//! box (each of its rotations has a constraint that fails over the whole
+//! box), **undecided** otherwise. Undecided boxes are halved, along the
+//! axis where the first undecided constraint changes most across the box,
+//! until at every level the undecided volume is at most `gap` × the inner
+//! volume, or a box-size floor or the box limit is reached (reported).
+//!
+//! Then `volume_inner[k]` (the inside boxes) ≤ V(ϑ_k) ≤ `volume_outer[k]`
+//! (the inside and undecided boxes), where V(ϑ_k) is the volume of the
+//! continuous set of tool positions that pass every direction of the
+//! rings up to ϑ_k. The direction set is finite, exactly as in the grid
+//! count and the paper: nothing is claimed between the directions.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::eval::{OpenList, PoseBox};
+use super::{Evaluator, WorkspaceSettings};
+use crate::error::{Error, Result};
+
+/// The class of a box at one level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoxClass {
+    /// Every point of the box is in the workspace at this level.
+    Inside,
+    /// No point of the box is in the workspace at this level.
+    Outside,
+    /// Not decided.
+    Undecided,
+}
+
+impl BoxClass {
+    /// The name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            BoxClass::Inside => "inside",
+            BoxClass::Outside => "outside",
+            BoxClass::Undecided => "undecided",
+        }
+    }
+}
+
+/// One classified box of tool positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertBox {
+    /// Lower corner (x, y, z).
+    pub lo: [f64; 3],
+    /// Upper corner.
+    pub hi: [f64; 3],
+    /// The highest level proven inside (−1: none).
+    pub inside_to: i8,
+    /// The lowest level proven outside (the level count: none).
+    pub outside_from: i8,
+    /// Below the size floor: not split further.
+    floored: bool,
+    /// What a part of the box still has to decide.
+    open: OpenList,
+}
+
+impl CertBox {
+    /// The box's class at `level`.
+    pub fn class(&self, level: usize) -> BoxClass {
+        let k = level as i8;
+        if k <= self.inside_to {
+            BoxClass::Inside
+        } else if k >= self.outside_from {
+            BoxClass::Outside
+        } else {
+            BoxClass::Undecided
+        }
+    }
+
+    /// The box's volume.
+    pub fn volume(&self) -> f64 {
+        (0..3).map(|k| self.hi[k] - self.lo[k]).product()
+    }
+
+    /// Whether every level is decided.
+    fn decided(&self) -> bool {
+        self.inside_to + 1 >= self.outside_from
+    }
+}
+
+/// Certified bounds of one level.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LevelBounds {
+    /// ϑ_k, degrees.
+    pub theta_deg: f64,
+    /// Volume of the boxes proven inside: a lower bound of V(ϑ_k).
+    pub volume_inner: f64,
+    /// Inner plus undecided volume: an upper bound of V(ϑ_k).
+    pub volume_outer: f64,
+    /// `(outer − inner) / inner` (infinite when inner is 0).
+    pub gap: f64,
+}
+
+/// Certified volumes of a design, per level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certificate {
+    /// Per level, the bounds.
+    pub levels: Vec<LevelBounds>,
+    /// The gap asked for.
+    pub gap_target: f64,
+    /// Whether every level reached the gap.
+    pub gap_reached: bool,
+    /// Why the refinement stopped short, when it did.
+    pub stopped: Option<String>,
+    /// Boxes classified in the end (decided and undecided).
+    pub boxes: u64,
+    /// Refinement rounds.
+    pub rounds: u32,
+    /// Wall time of the certification, seconds.
+    pub seconds: f64,
+    /// Every final box, when asked for (`certify_boxes`).
+    #[serde(skip)]
+    pub box_list: Vec<CertBox>,
+}
+
+/// The breadth-first stage stops at this many undecided boxes (about
+/// 100 bytes each); the depth-first stage keeps no more in memory.
+const FRONTIER_BOXES: usize = 400_000;
+
+/// Halves a box along the axis where its first undecided constraint
+/// changes most across it (its gradient × the width, with a small
+/// isotropic term so that long edges are split too) and classifies both
+/// halves; `None` when that width is below the floor.
+fn halve(
+    b: &CertBox,
+    hint: Option<Vector3<f64>>,
+    floor: f64,
+    classify: &(impl Fn(&mut CertBox) -> Option<Vector3<f64>> + Sync),
+) -> Option<(
+    (CertBox, Option<Vector3<f64>>),
+    (CertBox, Option<Vector3<f64>>),
+)> {
+    let width: [f64; 3] = std::array::from_fn(|k| b.hi[k] - b.lo[k]);
+    let g = hint
+        .and_then(|h| h.try_normalize(0.0))
+        .unwrap_or(Vector3::new(1.0, 1.0, 1.0));
+    let score = |k: usize| width[k] * (g[k].abs() + 0.1);
+    let axis = (0..3)
+        .max_by(|&a, &c| score(a).total_cmp(&score(c)))
+        .unwrap_or(0);
+    if width[axis] / 2.0 < floor {
+        return None;
+    }
+    let mid = 0.5 * (b.lo[axis] + b.hi[axis]);
+    let (mut a, mut c) = (*b, *b);
+    a.hi[axis] = mid;
+    c.lo[axis] = mid;
+    let ha = classify(&mut a);
+    let hc = classify(&mut c);
+    Some(((a, ha), (c, hc)))
+}
+
+/// Volumes (and, when kept, the boxes) of the leaves of a refinement.
+struct Acc {
+    inner: Vec<f64>,
+    undecided: Vec<f64>,
+    leaves: u64,
+    floored: bool,
+    keep: bool,
+    boxes: Vec<CertBox>,
+}
+
+impl Acc {
+    fn new(levels: usize, keep: bool) -> Self {
+        Self {
+            inner: vec![0.0; levels],
+            undecided: vec![0.0; levels],
+            leaves: 0,
+            floored: false,
+            keep,
+            boxes: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, b: &CertBox) {
+        let v = b.volume();
+        for k in 0..self.inner.len() {
+            match b.class(k) {
+                BoxClass::Inside => self.inner[k] += v,
+                BoxClass::Undecided => self.undecided[k] += v,
+                BoxClass::Outside => {}
+            }
+        }
+        self.leaves += 1;
+        if self.keep {
+            self.boxes.push(*b);
+        }
+    }
+
+    fn merge(mut self, o: Self) -> Self {
+        for k in 0..self.inner.len() {
+            self.inner[k] += o.inner[k];
+            self.undecided[k] += o.undecided[k];
+        }
+        self.leaves += o.leaves;
+        self.floored |= o.floored;
+        self.boxes.extend(o.boxes);
+        self
+    }
+}
+
+/// Refines one box depth first, at most `depth` halvings deep, halving only
+/// boxes undecided at a level in `need`; the leaves go to `acc`.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    b: CertBox,
+    hint: Option<Vector3<f64>>,
+    depth: u32,
+    need: &[bool],
+    floor: f64,
+    classify: &(impl Fn(&mut CertBox) -> Option<Vector3<f64>> + Sync),
+    wanted: &impl Fn(&CertBox, &[bool]) -> bool,
+    acc: &mut Acc,
+) {
+    if depth == 0 || b.decided() || !wanted(&b, need) {
+        acc.add(&b);
+        return;
+    }
+    match halve(&b, hint, floor, classify) {
+        Some(((a, ha), (c, hc))) => {
+            refine(a, ha, depth - 1, need, floor, classify, wanted, acc);
+            refine(c, hc, depth - 1, need, floor, classify, wanted, acc);
+        }
+        None => {
+            acc.floored = true;
+            acc.add(&CertBox { floored: true, ..b });
+        }
+    }
+}
+
+/// Certifies the workspace volumes of `design` for `settings`, with the
+/// gap `settings.certify_gap`; `keep_boxes` keeps every final box in
+/// [`Certificate::box_list`]. `progress` gets the undecided volume
+/// fraction after each round.
+pub fn certify(
+    design: &crate::geometry::Design,
+    settings: &WorkspaceSettings,
+    keep_boxes: bool,
+    progress: impl Fn(u32, f64),
+) -> Result<Certificate> {
+    let t0 = std::time::Instant::now();
+    let s = WorkspaceSettings {
+        certify: false,
+        ..settings.clone()
+    };
+    if s.max_condition.is_some() {
+        return Err(Error::invalid(
+            "certify",
+            "true",
+            "false with max_condition: a condition-number limit is not bounded over a box",
+        ));
+    }
+    let gap = settings.certify_gap;
+    let ev = Evaluator::new(design, &s)?;
+    let grid = ev.grid();
+    let rings = ev.cone().rings_deg.clone();
+    let nl = rings.len();
+    let top = ev.top_level();
+    let step = grid.step;
+    let lo = [grid.ix.0, grid.iy.0, grid.iz.0].map(|i| i as f64 * step);
+    let hi = [grid.ix.1, grid.iy.1, grid.iz.1].map(|i| i as f64 * step);
+    // Start from cubes of about 8 steps (at most 64 per axis).
+    let cells: [usize; 3] =
+        std::array::from_fn(|k| (((hi[k] - lo[k]) / (8.0 * step)).ceil() as usize).clamp(1, 64));
+    let floor = step / 4096.0;
+    let mut start = Vec::with_capacity(cells.iter().product());
+    for i in 0..cells[0] {
+        for j in 0..cells[1] {
+            for k in 0..cells[2] {
+                let idx = [i, j, k];
+                let corner = |c: usize, n: usize| {
+                    if n == cells[c] {
+                        hi[c]
+                    } else {
+                        lo[c] + (hi[c] - lo[c]) * n as f64 / cells[c] as f64
+                    }
+                };
+                start.push(CertBox {
+                    lo: std::array::from_fn(|c| corner(c, idx[c])),
+                    hi: std::array::from_fn(|c| corner(c, idx[c] + 1)),
+                    inside_to: -1,
+                    outside_from: top + 1,
+                    floored: false,
+                    open: OpenList::UNKNOWN,
+                });
+            }
+        }
+    }
+    let classify = |b: &mut CertBox| -> Option<Vector3<f64>> {
+        let pb = PoseBox::new(b.lo, b.hi);
+        let (r, open) = ev.classify_box(&pb, b.inside_to, b.outside_from, &b.open);
+        b.inside_to = r.inside_to;
+        b.outside_from = r.outside_from;
+        b.open = open;
+        r.hint
+    };
+    let mut active: Vec<(CertBox, Option<Vector3<f64>>)> = start
+        .into_par_iter()
+        .map(|mut b| {
+            let h = classify(&mut b);
+            (b, h)
+        })
+        .collect();
+    // Inside volume of the boxes decided at every level (they leave the
+    // active list at once); the active boxes are summed afresh each round.
+    let mut inner_done = vec![0.0f64; nl];
+    let mut kept: Vec<CertBox> = Vec::new();
+    let mut total_boxes = 0u64;
+    let settle = |list: Vec<(CertBox, Option<Vector3<f64>>)>,
+                  inner_done: &mut [f64],
+                  kept: &mut Vec<CertBox>,
+                  total: &mut u64|
+     -> Vec<(CertBox, Option<Vector3<f64>>)> {
+        let mut out = Vec::with_capacity(list.len());
+        for (b, h) in list {
+            if b.decided() {
+                *total += 1;
+                let v = b.volume();
+                for (k, acc) in inner_done.iter_mut().enumerate() {
+                    if b.class(k) == BoxClass::Inside {
+                        *acc += v;
+                    }
+                }
+                if keep_boxes {
+                    kept.push(b);
+                }
+            } else {
+                out.push((b, h));
+            }
+        }
+        out
+    };
+    let sums = |active: &[(CertBox, Option<Vector3<f64>>)], inner_done: &[f64]| {
+        let mut inner = inner_done.to_vec();
+        let mut und = vec![0.0f64; nl];
+        for (b, _) in active {
+            let v = b.volume();
+            for k in 0..nl {
+                match b.class(k) {
+                    BoxClass::Inside => inner[k] += v,
+                    BoxClass::Undecided => und[k] += v,
+                    BoxClass::Outside => {}
+                }
+            }
+        }
+        (inner, und)
+    };
+    active = settle(active, &mut inner_done, &mut kept, &mut total_boxes);
+    let mut rounds = 0u32;
+    let mut stopped = None;
+    let wanted = |b: &CertBox, need: &[bool]| {
+        !b.floored
+            && ((b.inside_to + 1).max(0)..b.outside_from.min(nl as i8)).any(|k| need[k as usize])
+    };
+    let needs = |inner: &[f64], und: &[f64]| -> Vec<bool> {
+        (0..nl)
+            .map(|k| und[k] > gap * inner[k] && und[k] > 0.0)
+            .collect()
+    };
+    let worst_ratio = |inner: &[f64], und: &[f64]| {
+        (0..nl)
+            .map(|k| und[k] / inner[k].max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max)
+    };
+    // Stage 1, breadth first: halve every box that is undecided at a level
+    // short of the gap, while the undecided boxes are few.
+    // (halvings so far, worst undecided/inner ratio): the rate at which the
+    // undecided volume shrinks per halving, for the depth of stage 2.
+    let mut history: Vec<(u32, f64)> = Vec::new();
+    let (mut inner, mut undecided) = loop {
+        let (inner, undecided) = sums(&active, &inner_done);
+        let worst = worst_ratio(&inner, &undecided);
+        progress(rounds, worst);
+        history.push((rounds, worst));
+        let need = needs(&inner, &undecided);
+        if !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
+            break (inner, undecided);
+        }
+        let (split, stay): (Vec<_>, Vec<_>) =
+            active.into_iter().partition(|(b, _)| wanted(b, &need));
+        if split.is_empty() {
+            active = stay;
+            break (inner, undecided);
+        }
+        rounds += 1;
+        let children: Vec<(CertBox, Option<Vector3<f64>>)> = split
+            .into_par_iter()
+            .flat_map_iter(|(b, hint)| match halve(&b, hint, floor, &classify) {
+                Some((a, c)) => [Some(a), Some(c)],
+                None => [Some((CertBox { floored: true, ..b }, hint)), None],
+            })
+            .flatten()
+            .collect();
+        let settled = settle(children, &mut inner_done, &mut kept, &mut total_boxes);
+        active = stay.into_iter().chain(settled).collect();
+    };
+    // Stage 2, depth first from the frontier of stage 1 (memory stays that
+    // of the frontier): each box is refined to a depth estimated from the
+    // gap still to close (the undecided volume roughly halves every three
+    // halvings, one per axis), deeper in each pass until the gap is met.
+    let mut depth = 0u32;
+    let stage1_rounds = rounds;
+    let mut final_leaves: Option<Vec<CertBox>> = None;
+    let mut leaves_count = active.len() as u64;
+    // Levels refined in any pass stay refined in the later ones (each pass
+    // starts again from the frontier).
+    let mut need = vec![false; nl];
+    for _pass in 0..12 {
+        let now = needs(&inner, &undecided);
+        if !now.iter().any(|&n| n) {
+            break;
+        }
+        for (a, b) in need.iter_mut().zip(&now) {
+            *a |= *b;
+        }
+        let ratio = (0..nl)
+            .filter(|&k| now[k])
+            .map(|k| undecided[k] / (gap * inner[k]).max(f64::MIN_POSITIVE))
+            .fold(1.0, f64::max);
+        // The shrink per halving between the last two measurements (stage 1
+        // rounds or stage 2 passes), between 0.5 and 0.97; each pass aims
+        // one halving beyond the estimate (a halving more costs about 1.6×
+        // the boxes, a pass more about 2.6×).
+        let rate = match history.len() {
+            n if n >= 2 => {
+                let (a, b) = (history[n - 2], history[n - 1]);
+                let r = (b.1 / a.1).powf(1.0 / f64::from((b.0 - a.0).max(1)));
+                if r.is_finite() {
+                    r.clamp(0.5, 0.97)
+                } else {
+                    0.8
+                }
+            }
+            _ => 0.8,
+        };
+        let more = (ratio.ln() / -rate.ln()).ceil().max(1.0) as u32;
+        depth += more + 1;
+        let acc = active
+            .par_iter()
+            .fold(
+                || Acc::new(nl, keep_boxes),
+                |mut acc, (b, hint)| {
+                    refine(*b, *hint, depth, &need, floor, &classify, &wanted, &mut acc);
+                    acc
+                },
+            )
+            .reduce(|| Acc::new(nl, keep_boxes), Acc::merge);
+        rounds = stage1_rounds + depth;
+        inner = inner_done
+            .iter()
+            .zip(&acc.inner)
+            .map(|(a, b)| a + b)
+            .collect();
+        undecided = acc.undecided.clone();
+        leaves_count = acc.leaves;
+        let worst = worst_ratio(&inner, &undecided);
+        progress(rounds, worst);
+        history.push((rounds, worst));
+        let floored = acc.floored;
+        final_leaves = keep_boxes.then_some(acc.boxes);
+        if floored {
+            stopped = Some(format!(
+                "boxes reached the size floor ({} in every direction)",
+                crate::error::number(floor)
+            ));
+            break;
+        }
+    }
+    if needs(&inner, &undecided).iter().any(|&n| n) && stopped.is_none() {
+        stopped = Some(format!(
+            "the refinement depth limit ({depth} halvings) was reached"
+        ));
+    }
+    total_boxes += leaves_count;
+    if keep_boxes {
+        match final_leaves {
+            Some(l) => kept.extend(l),
+            None => kept.extend(active.iter().map(|(b, _)| *b)),
+        }
+    }
+    let levels: Vec<LevelBounds> = (0..nl)
+        .map(|k| {
+            let (i, u) = (inner[k], undecided[k]);
+            LevelBounds {
+                theta_deg: rings[k],
+                volume_inner: i,
+                volume_outer: i + u,
+                gap: if i > 0.0 { u / i } else { f64::INFINITY },
+            }
+        })
+        .collect();
+    let gap_reached = levels.iter().all(|l| l.gap <= gap || l.volume_outer == 0.0);
+    Ok(Certificate {
+        levels,
+        gap_target: gap,
+        gap_reached,
+        stopped,
+        boxes: total_boxes,
+        rounds,
+        seconds: t0.elapsed().as_secs_f64(),
+        box_list: kept,
+    })
+}

@@ -1,0 +1,255 @@
+//! Certified workspace volumes: the boxes agree with the grid, the bounds
+//! hold a closed-form volume and tighten with the gap, and the command
+//! line, the JSON and the study table carry them.
+
+mod common;
+
+use common::{json_output, stewart, tmpdir};
+use nalgebra::Vector3;
+use stewart::geometry::{Design, JointAxis, StewartDesign};
+use stewart::workspace::certify::{certify, BoxClass, Certificate};
+use stewart::workspace::{evaluate, Grid, WorkspaceSettings};
+
+/// A coarse, quick setting: step 2, rings to 10°, the gap given.
+fn quick(gap: f64) -> WorkspaceSettings {
+    WorkspaceSettings {
+        grid_step: 2.0,
+        theta_max_deg: 10.0,
+        certify_gap: gap,
+        ..Default::default()
+    }
+}
+
+/// The grid's level per node.
+fn grid_levels(design: &Design, s: &WorkspaceSettings) -> (Grid, Vec<i8>) {
+    let mut levels = Vec::new();
+    let summary = evaluate(
+        design,
+        s,
+        |slab| {
+            levels.extend_from_slice(&slab.levels);
+            Ok(())
+        },
+        |_, _| {},
+    )
+    .unwrap();
+    (summary.grid, levels)
+}
+
+/// Every grid node inside a box proven inside at level k is counted at
+/// level k by the grid evaluation, and no node counted lies in a box
+/// proven outside — for both models.
+#[test]
+fn boxes_agree_with_the_grid() {
+    for design in [common::table1(), common::table2()] {
+        let s = quick(0.1);
+        let cert = certify(&design, &s, true, |_, _| {}).unwrap();
+        let (grid, levels) = grid_levels(&design, &s);
+        let step = grid.step;
+        let (mut inside, mut outside) = (0u64, 0u64);
+        for b in &cert.box_list {
+            let range = |c: usize| {
+                (
+                    (b.lo[c] / step).ceil() as i64,
+                    (b.hi[c] / step).floor() as i64,
+                )
+            };
+            let (rx, ry, rz) = (range(0), range(1), range(2));
+            for ix in rx.0..=rx.1 {
+                for iy in ry.0..=ry.1 {
+                    for iz in rz.0..=rz.1 {
+                        let Some(idx) = grid.index(ix, iy, iz) else {
+                            continue;
+                        };
+                        let lev = levels[idx];
+                        for k in 0..cert.levels.len() {
+                            match b.class(k) {
+                                BoxClass::Inside => {
+                                    inside += 1;
+                                    assert!(
+                                        lev >= k as i8,
+                                        "node ({ix}, {iy}, {iz}) in an inside box at level {k} has grid level {lev}"
+                                    );
+                                }
+                                BoxClass::Outside => {
+                                    outside += 1;
+                                    assert!(
+                                        lev < k as i8,
+                                        "node ({ix}, {iy}, {iz}) in an outside box at level {k} has grid level {lev}"
+                                    );
+                                }
+                                BoxClass::Undecided => {}
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            inside > 1000 && outside > 1000,
+            "{inside} inside, {outside} outside checks"
+        );
+    }
+}
+
+/// The bounds hold the grid count, reach the gap, and tighten as the gap
+/// shrinks.
+#[test]
+fn bounds_hold_the_grid_count_and_tighten() {
+    let design = common::table2();
+    let coarse = certify(&design, &quick(0.2), false, |_, _| {}).unwrap();
+    let fine = certify(&design, &quick(0.03), false, |_, _| {}).unwrap();
+    let grid = stewart::workspace::volume(&design, &quick(0.03)).unwrap();
+    for (k, (c, f)) in coarse.levels.iter().zip(&fine.levels).enumerate() {
+        assert!(c.gap <= 0.2 && f.gap <= 0.03, "level {k}: {c:?} {f:?}");
+        assert!(
+            f.volume_outer - f.volume_inner < c.volume_outer - c.volume_inner,
+            "level {k}: {c:?} {f:?}"
+        );
+        let v = grid.volumes[k];
+        assert!(
+            f.volume_inner <= v && v <= f.volume_outer,
+            "level {k}: grid {v} outside [{}, {}]",
+            f.volume_inner,
+            f.volume_outer
+        );
+    }
+    assert!(fine.gap_reached && fine.stopped.is_none());
+}
+
+/// A design whose six strut constraints are one spherical shell (the
+/// platform is the base shifted by q, so every `t + a_i − b_i = t − q`)
+/// and which has no joint limit: at the vertical direction the workspace is
+/// the shell `lmin ≤ |t − q| ≤ lmax`, of volume 4π/3·(lmax³ − lmin³), and
+/// the certified bounds hold it.
+#[test]
+fn bounds_hold_a_closed_form_volume() {
+    let q = Vector3::new(0.0, 0.0, -60.0);
+    let base: [Vector3<f64>; 6] = std::array::from_fn(|i| {
+        let a = (i as f64 * 60.0 + 10.0 * (i % 2) as f64).to_radians();
+        Vector3::new(40.0 * a.cos(), 40.0 * a.sin(), 0.0)
+    });
+    let platform = base.map(|b| b - q);
+    let (lmin, lmax) = (40.0, 55.0);
+    let d =
+        StewartDesign::from_joints(base, platform, lmin, lmax, None, JointAxis::Vertical).unwrap();
+    let exact = 4.0 / 3.0 * std::f64::consts::PI * (lmax.powi(3) - lmin.powi(3));
+    let s = WorkspaceSettings {
+        grid_step: 2.0,
+        theta_max_deg: 0.0,
+        certify_gap: 0.02,
+        ..Default::default()
+    };
+    let cert: Certificate = certify(&Design::Stewart(d), &s, false, |_, _| {}).unwrap();
+    let l = cert.levels[0];
+    assert!(
+        l.volume_inner <= exact && exact <= l.volume_outer,
+        "{exact} outside [{}, {}]",
+        l.volume_inner,
+        l.volume_outer
+    );
+    assert!(l.gap <= 0.02);
+}
+
+/// `--certify --json` adds `volume_inner` and `volume_outer` to every level
+/// and at top level; `--boxes` writes the boxes; bad gaps are refused.
+#[test]
+fn command_line_certify() {
+    let d = tmpdir("cli");
+    let boxes = d.join("boxes.csv");
+    let v = json_output(
+        stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--grid-step",
+                "3",
+                "--theta-max",
+                "5",
+                "--gap",
+                "0.1",
+                "--json",
+                "--boxes",
+            ])
+            .arg(&boxes),
+    );
+    let levels = v["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 2);
+    for l in levels {
+        let (i, o, g) = (
+            l["volume_inner"].as_f64().unwrap(),
+            l["volume_outer"].as_f64().unwrap(),
+            l["volume"].as_f64().unwrap(),
+        );
+        assert!(i <= g && g <= o && o - i <= 0.1 * i, "{l}");
+    }
+    assert_eq!(v["volume_inner"], levels[1]["volume_inner"]);
+    assert_eq!(v["volume_outer"], levels[1]["volume_outer"]);
+    assert_eq!(v["certify"]["gap_reached"], true);
+    let text = std::fs::read_to_string(&boxes).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("xmin,xmax,ymin,ymax,zmin,zmax,theta_deg,class")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() > 1000);
+    for class in ["inside", "outside", "undecided"] {
+        assert!(rows.iter().any(|r| r.ends_with(class)), "no {class} row");
+    }
+    for (args, needle) in [
+        (vec!["--gap", "0.1"], "--gap sets the certified bounds' gap"),
+        (vec!["--certify", "--gap", "0"], "--gap"),
+        (vec!["--certify", "--gap", "1.5"], "(0, 1]"),
+        (
+            vec!["--certify", "--max-condition", "100"],
+            "--max-condition",
+        ),
+    ] {
+        let out = stewart()
+            .args(["workspace", "--preset", "table1", "--grid-step", "4"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(needle), "{args:?}: {e}");
+    }
+}
+
+/// A study with `certify: true` has the bound columns, and
+/// `certify_boxes: true` writes each design's boxes.
+#[test]
+fn study_certify_columns_and_boxes() {
+    let d = tmpdir("study");
+    let study = common::write_study(
+        &d,
+        "schema: 1\nname: certified\nkind: workspace\ndesign:\n  preset: table1\nworkspace:\n  grid_step: 4\n  theta_max_deg: 5\n  certify: true\n  certify_gap: 0.2\n  certify_boxes: true\noutput:\n  formats: [csv]\n",
+    );
+    let out_dir = d.join("out");
+    let out = common::run_cli(&study, &out_dir, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = std::fs::read_to_string(out_dir.join("designs.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    for col in [
+        "volume_inner",
+        "volume_outer",
+        "volume_inner_theta_0_deg",
+        "volume_outer_theta_5_deg",
+    ] {
+        assert!(header.contains(&col), "no {col} in {header:?}");
+    }
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| -> f64 {
+        row[header.iter().position(|h| *h == name).unwrap()]
+            .parse()
+            .unwrap()
+    };
+    assert!(col("volume_inner") <= col("volume") && col("volume") <= col("volume_outer"));
+    assert!(out_dir.join("boxes").join("design_0.parquet").is_file());
+}

@@ -25,10 +25,20 @@ fn bench(c: &mut Criterion) {
         });
     }
     let s0 = WorkspaceSettings::default();
-    let d = Design::Stewart(StewartDesign::table1());
-    g.bench_function("table1_no_collision", |b| {
-        b.iter(|| volume(black_box(&d), black_box(&s0)).unwrap())
-    });
+    for (name, d) in [
+        (
+            "table1_no_collision",
+            Design::Stewart(StewartDesign::table1()),
+        ),
+        (
+            "table2_no_collision",
+            Design::Guideway(GuidewayDesign::table2()),
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| volume(black_box(&d), black_box(&s0)).unwrap())
+        });
+    }
     g.finish();
 }
 

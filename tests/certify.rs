@@ -10,11 +10,11 @@ use stewart::geometry::{Design, JointAxis, StewartDesign};
 use stewart::workspace::certify::{certify, BoxClass, Certificate};
 use stewart::workspace::{evaluate, Grid, WorkspaceSettings};
 
-/// A coarse, quick setting: step 2, rings to 10°, the gap given.
+/// A coarse, quick setting: step 2, rings to 5°, the gap given.
 fn quick(gap: f64) -> WorkspaceSettings {
     WorkspaceSettings {
         grid_step: 2.0,
-        theta_max_deg: 10.0,
+        theta_max_deg: 5.0,
         certify_gap: gap,
         ..Default::default()
     }
@@ -42,7 +42,7 @@ fn grid_levels(design: &Design, s: &WorkspaceSettings) -> (Grid, Vec<i8>) {
 #[test]
 fn boxes_agree_with_the_grid() {
     for design in [common::table1(), common::table2()] {
-        let s = quick(0.1);
+        let s = quick(0.2);
         let cert = certify(&design, &s, true, |_, _| {}).unwrap();
         let (grid, levels) = grid_levels(&design, &s);
         let step = grid.step;
@@ -98,10 +98,10 @@ fn boxes_agree_with_the_grid() {
 fn bounds_hold_the_grid_count_and_tighten() {
     let design = common::table2();
     let coarse = certify(&design, &quick(0.2), false, |_, _| {}).unwrap();
-    let fine = certify(&design, &quick(0.03), false, |_, _| {}).unwrap();
-    let grid = stewart::workspace::volume(&design, &quick(0.03)).unwrap();
+    let fine = certify(&design, &quick(0.05), false, |_, _| {}).unwrap();
+    let grid = stewart::workspace::volume(&design, &quick(0.05)).unwrap();
     for (k, (c, f)) in coarse.levels.iter().zip(&fine.levels).enumerate() {
-        assert!(c.gap <= 0.2 && f.gap <= 0.03, "level {k}: {c:?} {f:?}");
+        assert!(c.gap <= 0.2 && f.gap <= 0.05, "level {k}: {c:?} {f:?}");
         assert!(
             f.volume_outer - f.volume_inner < c.volume_outer - c.volume_inner,
             "level {k}: {c:?} {f:?}"

@@ -130,6 +130,9 @@ pub struct Certificate {
 /// 100 bytes each); the depth-first stage keeps no more in memory.
 const FRONTIER_BOXES: usize = 400_000;
 
+/// A box with the gradient direction of its first undecided constraint.
+type Hinted = (CertBox, Option<Vector3<f64>>);
+
 /// Halves a box along the axis where its first undecided constraint
 /// changes most across it (its gradient × the width, with a small
 /// isotropic term so that long edges are split too) and classifies both
@@ -139,10 +142,7 @@ fn halve(
     hint: Option<Vector3<f64>>,
     floor: f64,
     classify: &(impl Fn(&mut CertBox) -> Option<Vector3<f64>> + Sync),
-) -> Option<(
-    (CertBox, Option<Vector3<f64>>),
-    (CertBox, Option<Vector3<f64>>),
-)> {
+) -> Option<(Hinted, Hinted)> {
     let width: [f64; 3] = std::array::from_fn(|k| b.hi[k] - b.lo[k]);
     let g = hint
         .and_then(|h| h.try_normalize(0.0))

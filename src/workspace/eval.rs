@@ -127,6 +127,7 @@ fn separating_axes(design: &Design) -> [Vector3<f64>; 15] {
 }
 
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // one per evaluator
 enum Kind {
     Stewart {
         base: Joints,

@@ -283,7 +283,7 @@ impl Evaluator {
             Kind::Stewart {
                 base, lmin2, lmax2, ..
             } => {
-                let want_ends = v.wants(PAIR_IDS);
+                let want_ends = self.diameter > 0.0 && v.wants(PAIR_IDS);
                 for i in 0..6 {
                     if want_ends {
                         ends[i] = (base[i], b.c + rot.ra[i]);
@@ -327,7 +327,7 @@ impl Evaluator {
                 ..
             } => {
                 let half = 0.5 * self.diameter;
-                let want_ends = v.wants(PAIR_IDS | GUIDE_PAIR_IDS);
+                let want_ends = self.diameter > 0.0 && v.wants(PAIR_IDS | GUIDE_PAIR_IDS);
                 for i in 0..6 {
                     if !(want_ends || v.wants(0b11_1111 << (6 * i))) {
                         continue;

@@ -89,6 +89,114 @@ pub fn stewart_lengths(d: &StewartDesign, pose: &Pose) -> [f64; 6] {
     std::array::from_fn(|i| (pose.apply(&d.platform[i]) - d.base[i]).norm())
 }
 
+/// Model-1 strut lengths of many poses `[x, y, z, roll, pitch, yaw]`
+/// (angles in degrees) into `out`: bit for bit
+/// `stewart_lengths(d, &PoseDeg::from_array(p).to_pose())`, in blocks of
+/// poses laid out by coordinate so that the sines, cosines and lengths of
+/// a block vectorise (AVX-512 or AVX2 where the CPU has them; same operations in the
+/// same order either way, no fused multiply–add, so the results do not
+/// depend on the CPU). Returns whether every pose was within the limits
+/// of [`crate::pose::check_pose_deg`] (a NaN is not); the lengths of the
+/// others are computed all the same.
+///
+/// # Panics
+/// If `out` is not as long as `poses`.
+pub fn stewart_lengths_many(d: &StewartDesign, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
+    assert_eq!(poses.len(), out.len(), "one output row per pose");
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            return unsafe { lengths_many_avx512(d, poses, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { lengths_many_avx2(d, poses, out) };
+        }
+    }
+    lengths_many(d, poses, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn lengths_many_avx512(d: &StewartDesign, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
+    lengths_many(d, poses, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lengths_many_avx2(d: &StewartDesign, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
+    lengths_many(d, poses, out)
+}
+
+/// Poses per block of [`stewart_lengths_many`].
+const BLOCK: usize = 8;
+
+#[inline(always)]
+fn lengths_many(d: &StewartDesign, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
+    let mut ok = true;
+    let mut p_block = poses.chunks_exact(BLOCK);
+    let mut o_block = out.chunks_exact_mut(BLOCK);
+    for (p, o) in (&mut p_block).zip(&mut o_block) {
+        ok &= lengths_block::<BLOCK>(d, p, o);
+    }
+    for (p, o) in p_block.remainder().iter().zip(o_block.into_remainder()) {
+        ok &= lengths_block::<1>(d, std::slice::from_ref(p), std::slice::from_mut(o));
+    }
+    ok
+}
+
+/// `N` poses: the arithmetic of [`rot_rpy_deg`](crate::pose::rot_rpy_deg)
+/// and of [`stewart_lengths`] (`t + R·p − b`, then the norm), coordinate
+/// by coordinate.
+#[inline(always)]
+fn lengths_block<const N: usize>(d: &StewartDesign, p: &[[f64; 6]], o: &mut [[f64; 6]]) -> bool {
+    use crate::pose::{sincos_deg, MAX_ANGLE_DEG, MAX_COORDINATE};
+    let col = |k: usize| -> [f64; N] { std::array::from_fn(|j| p[j][k]) };
+    let (x, y, z) = (col(0), col(1), col(2));
+    let ang = [col(3), col(4), col(5)];
+    let mut ok = true;
+    for j in 0..N {
+        ok &= x[j].abs() <= MAX_COORDINATE
+            && y[j].abs() <= MAX_COORDINATE
+            && z[j].abs() <= MAX_COORDINATE
+            && ang[0][j].abs() <= MAX_ANGLE_DEG
+            && ang[1][j].abs() <= MAX_ANGLE_DEG
+            && ang[2][j].abs() <= MAX_ANGLE_DEG;
+    }
+    let mut sin = [[0.0; N]; 3];
+    let mut cos = [[0.0; N]; 3];
+    for a in 0..3 {
+        for j in 0..N {
+            (sin[a][j], cos[a][j]) = sincos_deg(ang[a][j]);
+        }
+    }
+    let (sa, sb, sg) = (&sin[0], &sin[1], &sin[2]);
+    let (ca, cb, cg) = (&cos[0], &cos[1], &cos[2]);
+    let mut r = [[0.0; N]; 9];
+    for j in 0..N {
+        r[0][j] = cg[j] * cb[j];
+        r[1][j] = cg[j] * sb[j] * sa[j] - sg[j] * ca[j];
+        r[2][j] = cg[j] * sb[j] * ca[j] + sg[j] * sa[j];
+        r[3][j] = sg[j] * cb[j];
+        r[4][j] = sg[j] * sb[j] * sa[j] + cg[j] * ca[j];
+        r[5][j] = sg[j] * sb[j] * ca[j] - cg[j] * sa[j];
+        r[6][j] = -sb[j];
+        r[7][j] = cb[j] * sa[j];
+        r[8][j] = cb[j] * ca[j];
+    }
+    for i in 0..6 {
+        let (q, b) = (d.platform[i], d.base[i]);
+        for j in 0..N {
+            let wx = x[j] + (r[0][j] * q.x + r[1][j] * q.y + r[2][j] * q.z) - b.x;
+            let wy = y[j] + (r[3][j] * q.x + r[4][j] * q.y + r[5][j] * q.z) - b.y;
+            let wz = z[j] + (r[6][j] * q.x + r[7][j] * q.y + r[8][j] * q.z) - b.z;
+            o[j][i] = (wx * wx + wy * wy + wz * wz).sqrt();
+        }
+    }
+    ok
+}
+
 /// IK of model 1.
 pub fn ik_stewart(d: &StewartDesign, pose: &Pose) -> IkResult {
     let mut r = IkResult {
@@ -183,6 +291,93 @@ pub fn ik_guideway(d: &GuidewayDesign, pose: &Pose) -> IkResult {
 mod tests {
     use super::*;
     use crate::geometry::{GuidewayDesign, StewartDesign};
+
+    #[test]
+    fn sincos_deg_is_exact_at_right_angles_and_within_an_ulp_elsewhere() {
+        use crate::pose::sincos_deg;
+        for k in -8i32..=8 {
+            let x = 90.0 * k as f64;
+            let (s, c) = sincos_deg(x);
+            let want = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][k.rem_euclid(4) as usize];
+            assert_eq!((s, c), want, "x = {x}");
+            let (s, c) = sincos_deg(x + 30.0);
+            let (ws, wc) = (x + 30.0).to_radians().sin_cos();
+            let tol = 2.3e-16 + 1.2e-16 * (x + 30.0).to_radians().abs();
+            assert!(
+                (s - ws).abs() <= tol && (c - wc).abs() <= tol,
+                "x = {}",
+                x + 30.0
+            );
+        }
+        let mut worst = 0.0f64;
+        for i in -200_000..=200_000 {
+            let x = i as f64 * 0.0037 + 0.001;
+            let (s, c) = sincos_deg(x);
+            let (ws, wc) = x.to_radians().sin_cos();
+            // the reference's own error: to_radians rounds x·π/180
+            let tol = 2.3e-16 + 1.2e-16 * x.to_radians().abs();
+            worst = worst.max((s - ws).abs()).max((c - wc).abs());
+            assert!(
+                (s - ws).abs() <= tol && (c - wc).abs() <= tol,
+                "x = {x}: {s} {ws} {c} {wc}"
+            );
+            assert!((s * s + c * c - 1.0).abs() < 4.5e-16);
+        }
+        assert!(worst > 0.0);
+        assert!(sincos_deg(f64::NAN).0.is_nan() && sincos_deg(f64::NAN).1.is_nan());
+    }
+
+    #[test]
+    fn batch_lengths_are_the_lengths_of_each_pose_bit_for_bit() {
+        use crate::pose::PoseDeg;
+        let d = StewartDesign::table1();
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut poses: Vec<[f64; 6]> = (0..1003)
+            .map(|_| {
+                let mut p = [0.0; 6];
+                for (k, v) in p.iter_mut().enumerate() {
+                    let u = rng.sym(1.0);
+                    *v = if k < 3 { 20.0 * u } else { 400.0 * u };
+                }
+                p[2] += 70.0;
+                p
+            })
+            .collect();
+        poses[5][3] = 90.0;
+        poses[6][5] = -180.0;
+        let mut out = vec![[0.0; 6]; poses.len()];
+        assert!(stewart_lengths_many(&d, &poses, &mut out));
+        for (p, o) in poses.iter().zip(&out) {
+            let want = stewart_lengths(&d, &PoseDeg::from_array(*p).to_pose());
+            assert_eq!(o.map(f64::to_bits), want.map(f64::to_bits), "pose {p:?}");
+        }
+        // every instruction set this CPU has gives the same bits
+        let mut other = vec![[0.0; 6]; poses.len()];
+        assert!(lengths_many(&d, &poses, &mut other));
+        assert_eq!(other, out);
+        #[cfg(target_arch = "x86_64")]
+        for (feature, f) in [
+            (
+                "avx2",
+                lengths_many_avx2 as unsafe fn(&_, &_, &mut _) -> bool,
+            ),
+            ("avx512f", lengths_many_avx512),
+        ] {
+            if std::arch::is_x86_feature_detected!("avx2") && feature == "avx2"
+                || std::arch::is_x86_feature_detected!("avx512f") && feature == "avx512f"
+            {
+                other.fill([0.0; 6]);
+                // SAFETY: the CPU has the feature, checked just above.
+                assert!(unsafe { f(&d, &poses, &mut other) });
+                assert_eq!(other, out, "{feature}");
+            }
+        }
+        poses[1000][4] = f64::NAN;
+        assert!(!stewart_lengths_many(&d, &poses, &mut out));
+        poses[1000][4] = 0.0;
+        poses[3][0] = 2e9;
+        assert!(!stewart_lengths_many(&d, &poses, &mut out));
+    }
 
     #[test]
     fn table1_centred_level_pose_gives_six_equal_lengths() {

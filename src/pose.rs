@@ -126,6 +126,92 @@ pub fn rot_rpy(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Matrix3<f64> {
     )
 }
 
+/// `sin x` and `cos x` of an angle `x` in degrees, to about 1 ulp, with
+/// exact values at multiples of 90° (`sin 180° = 0`, not 1.2e-16).
+///
+/// The reduction is exact in degrees: `k = round(x / 90°)` and
+/// `r = x − 90°·k` (exact by Sterbenz' lemma for `k ≠ 0`, since `x` and
+/// `90°·k` are within a factor 2 of each other), so `|r| ≤ 45°` up to one
+/// rounding of `x / 90`; then `r` in radians and the Cephes minimax
+/// polynomials of sin and cos on `[−π/4, π/4]` (relative error about
+/// 1e-16), and the quadrant `k mod 4` picks and signs them. Branch-free, so
+/// a loop over many angles vectorises ([`crate::ik::stewart_lengths_many`]).
+/// Valid for `|x| < 2^51 · 90°`; NaN gives NaN.
+#[inline(always)]
+pub fn sincos_deg(x: f64) -> (f64, f64) {
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer (ties
+    // to even) without SSE4.1's round instruction.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    // Cephes' sincof and coscof (sin.c), as published.
+    #[allow(clippy::excessive_precision)]
+    const S: [f64; 6] = [
+        1.58962301576546568060e-10,
+        -2.50507477628578072866e-8,
+        2.75573136213857245213e-6,
+        -1.98412698295895385996e-4,
+        8.33333333332211858878e-3,
+        -1.66666666666666307295e-1,
+    ];
+    #[allow(clippy::excessive_precision)]
+    const C: [f64; 6] = [
+        -1.13585365213876817300e-11,
+        2.08757008419747316778e-9,
+        -2.75573141792967388112e-7,
+        2.48015872888517045348e-5,
+        -1.38888888888730564116e-3,
+        4.16666666666665929218e-2,
+    ];
+    let k = (x * (1.0 / 90.0) + SHIFT) - SHIFT;
+    let r = (x - 90.0 * k) * (std::f64::consts::PI / 180.0);
+    let z = r * r;
+    let ps = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
+    let pc = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
+    let s = r + r * z * ps;
+    let c = 1.0 - 0.5 * z + z * z * pc;
+    // The quadrant q = k mod 4 in {−2, −1, 0, 1, 2} (±2 alike).
+    let q = k - 4.0 * ((k * 0.25 + SHIFT) - SHIFT);
+    let (ns, nc) = (0.0 - s, 0.0 - c);
+    let sin = if q == 0.0 {
+        s
+    } else if q == 1.0 {
+        c
+    } else if q == -1.0 {
+        nc
+    } else {
+        ns
+    };
+    let cos = if q == 0.0 {
+        c
+    } else if q == 1.0 {
+        ns
+    } else if q == -1.0 {
+        s
+    } else {
+        nc
+    };
+    (sin, cos)
+}
+
+/// [`rot_rpy`] of angles in degrees, through [`sincos_deg`] (exact at
+/// multiples of 90°): the rotation of every pose given in degrees.
+#[inline(always)]
+pub fn rot_rpy_deg(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> Matrix3<f64> {
+    let (sa, ca) = sincos_deg(roll_deg);
+    let (sb, cb) = sincos_deg(pitch_deg);
+    let (sg, cg) = sincos_deg(yaw_deg);
+    Matrix3::new(
+        cg * cb,
+        cg * sb * sa - sg * ca,
+        cg * sb * ca + sg * sa,
+        sg * cb,
+        sg * sb * sa + cg * ca,
+        sg * sb * ca - cg * sa,
+        -sb,
+        cb * sa,
+        cb * ca,
+    )
+}
+
 /// Roll, pitch and yaw of a rotation matrix (inverse of [`rot_rpy`]).
 ///
 /// Pitch is returned in [−90°, 90°], roll and yaw in (−180°, 180°]. At the
@@ -261,16 +347,12 @@ impl Pose {
 }
 
 impl PoseDeg {
-    /// The pose with angles converted to radians.
+    /// The pose: the rotation from the angles in degrees ([`rot_rpy_deg`]).
     pub fn to_pose(&self) -> Pose {
-        Pose::from_rpy(
-            Vector3::new(self.x, self.y, self.z),
-            Rpy {
-                roll_rad: self.roll.to_radians(),
-                pitch_rad: self.pitch.to_radians(),
-                yaw_rad: self.yaw.to_radians(),
-            },
-        )
+        Pose {
+            t: Vector3::new(self.x, self.y, self.z),
+            r: rot_rpy_deg(self.roll, self.pitch, self.yaw),
+        }
     }
 
     /// As an array `[x, y, z, roll, pitch, yaw]`.

@@ -157,18 +157,33 @@ impl BatchIk {
     }
 
     /// Strut lengths (or slider parameters) only, in parallel: `out[i]`
-    /// for `poses[i]` (`out` must be as long as `poses`).
+    /// for `poses[i]` (`out` must be as long as `poses`), the same numbers
+    /// as [`BatchIk::values`] (model 1 through the vectorised
+    /// [`crate::ik::stewart_lengths_many`]). Returns whether every pose
+    /// was within the limits of [`crate::pose::check_pose_deg`].
     ///
     /// # Panics
     /// If the lengths differ.
-    pub fn values_into(&self, poses: &[[f64; 6]], out: &mut [[f64; 6]]) {
+    pub fn values_into(&self, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
         assert_eq!(poses.len(), out.len(), "values_into: one output per pose");
-        out.par_chunks_mut(CHUNK)
-            .zip(poses.par_chunks(CHUNK))
-            .for_each(|(o, p)| {
-                for (o, p) in o.iter_mut().zip(p) {
-                    *o = self.values(&PoseDeg::from_array(*p).to_pose());
+        // Few large work units: a fresh output array is faulted in by huge
+        // pages, and two threads writing into the same one wait for each
+        // other (1 M poses from Python: 15-20 ms with units of 4096 poses,
+        // 10 ms so).
+        let unit = CHUNK.max(poses.len().div_ceil(4 * rayon::current_num_threads()));
+        out.par_chunks_mut(unit)
+            .zip(poses.par_chunks(unit))
+            .map(|(o, p)| match &self.design {
+                Design::Stewart(d) => crate::ik::stewart_lengths_many(d, p, o),
+                Design::Guideway(_) => {
+                    let mut ok = true;
+                    for (o, p) in o.iter_mut().zip(p) {
+                        ok &= crate::pose::check_pose_deg(p).is_ok();
+                        *o = self.values(&PoseDeg::from_array(*p).to_pose());
+                    }
+                    ok
                 }
-            });
+            })
+            .reduce(|| true, |a, b| a && b)
     }
 }

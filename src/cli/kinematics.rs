@@ -138,35 +138,7 @@ pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {
     };
     let plat: Vec<[f64; 3]> = design.platform_joints().iter().map(v3).collect();
     if json_out {
-        let mut o = json!({
-            "design": name,
-            "model": design.model_name(),
-            "platform_joints": plat,
-            "layout": design.layout(),
-            "shared_joints": design.shared_pairs().iter().map(|(i, j, e)| json!({
-                "struts": [i + 1, j + 1],
-                "end": match e { SharedEnd::Base => "base", SharedEnd::Platform => "platform" },
-            })).collect::<Vec<_>>(),
-            "home_pose": {"x": home.t.x, "y": home.t.y, "z": home.t.z, "roll": 0.0, "pitch": 0.0, "yaw": 0.0},
-            "base_axes": axes.base.iter().map(v3).collect::<Vec<_>>(),
-            "platform_axes": axes.platform.iter().map(v3).collect::<Vec<_>>(),
-        });
-        match &design {
-            Design::Stewart(d) => {
-                o["base_joints"] = json!(base);
-                o["lmin"] = json!(d.lmin);
-                o["lmax"] = json!(d.lmax);
-            }
-            Design::Guideway(d) => {
-                o["guideway_start"] = json!(base);
-                o["guideway_end"] = json!(d.bk.iter().map(v3).collect::<Vec<_>>());
-                o["l"] = json!(d.l);
-                o["root"] = json!(d.root.name());
-            }
-        }
-        o["psi_deg"] = json!(design.psi_rad().map(f64::to_degrees));
-        print_json(&o)?;
-        return Ok(());
+        return print_json(&stewart::output::design_json::design_json(&name, &design));
     }
     outln!("{name} ({})", design.model_name());
     let shared = design.shared_pairs();

@@ -142,17 +142,7 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
         .design
         .as_ref()
         .ok_or_else(|| bad("give --design FILE or --preset NAME"))?;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("cannot read design file {}: {e}", path.display())))?;
-    let spec = DesignSpec::from_yaml(&text).map_err(|e| Error::input(path, e))?;
-    let d = spec.build(Some(&text)).map_err(|e| Error::input(path, e))?;
-    let name = spec.name.clone().unwrap_or_else(|| {
-        path.file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("design")
-            .to_string()
-    });
-    Ok((name, d))
+    DesignSpec::load_file(path)
 }
 
 /// A number as a user would write it (see [`stewart::error::number`]).

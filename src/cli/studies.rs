@@ -11,13 +11,11 @@ use stewart::study::runner::{self, NoProgress, Progress, RunOptions, Shard};
 use stewart::study::Study;
 use stewart::{Error, Result};
 
-use super::{bad, MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
+use super::{MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
 
 /// Reads and validates a study file.
 fn load_study(path: &Path) -> Result<Study> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("cannot read study file {}: {e}", path.display())))?;
-    Study::from_yaml(&text).map_err(|e| Error::input(path, e))
+    Study::load_file(path)
 }
 
 /// The directory a study's relative paths are resolved against.

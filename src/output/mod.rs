@@ -4,6 +4,7 @@
 //! never leaves a half-written table behind.
 
 pub mod boxes;
+pub mod design_json;
 pub mod pictures;
 pub mod plots;
 pub mod points;

@@ -597,6 +597,24 @@ impl DesignSpec {
         )?))
     }
 
+    /// A design file's name and design: the `name` field, else the file
+    /// name without its extension. Errors name the file (and the line).
+    pub fn load_file(path: &std::path::Path) -> Result<(String, Design)> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            message: format!("cannot read design file {}: {e}", path.display()),
+            line: None,
+        })?;
+        let spec = Self::from_yaml(&text).map_err(|e| Error::input(path, e))?;
+        let d = spec.build(Some(&text)).map_err(|e| Error::input(path, e))?;
+        let name = spec.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("design")
+                .to_string()
+        });
+        Ok((name, d))
+    }
+
     /// A display name: the `name` field, else the preset, else the model.
     pub fn display_name(&self) -> String {
         self.name

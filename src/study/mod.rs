@@ -536,6 +536,15 @@ fn expand(
 }
 
 impl Study {
+    /// Reads and validates a study file (errors name the file and the line).
+    pub fn load_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            message: format!("cannot read study file {}: {e}", path.display()),
+            line: None,
+        })?;
+        Self::from_yaml(&text).map_err(|e| Error::input(path, e))
+    }
+
     /// Parses and validates a study file's text: schema, keys, sweep, every
     /// expanded design and the evaluation settings, before any work starts.
     pub fn from_yaml(src: &str) -> Result<Self> {

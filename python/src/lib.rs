@@ -1,0 +1,835 @@
+//! `stewart._stewart`: the native half of the Python package.
+//!
+//! Each function takes C-contiguous `float64` arrays of fixed shape (the
+//! Python half, `stewart/__init__.py`, makes them so and shapes the
+//! results), releases the GIL for the computation and runs it through the
+//! library, in parallel where the library does. Library errors become
+//! Python exceptions with the command line's message: bad input
+//! (`exit_code` 2) is a `ValueError`, a file that cannot be written an
+//! `OSError`, anything else a `RuntimeError`.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
+use rayon::prelude::*;
+use serde_json::Value;
+
+use stewart::batch::{BatchIk, BatchIkSettings, Replay, ReplaySettings};
+use stewart::constraints::Failure;
+use stewart::fk::{FkSettings, Formulation, Method};
+use stewart::fk_all::{solve_all, HomotopyOptions};
+use stewart::geometry::Design;
+use stewart::pose::PoseDeg;
+use stewart::study::runner::{run_study, NoProgress, Progress, RunOptions};
+use stewart::study::{DesignSpec, Study};
+use stewart::workspace::{evaluate, WorkspaceSettings};
+
+/// A library error as the Python exception a caller can catch.
+fn py_err(e: stewart::Error) -> PyErr {
+    let msg = e.to_string();
+    match e.exit_code() {
+        2 => PyValueError::new_err(msg),
+        _ if matches!(e, stewart::Error::Io { .. }) => PyOSError::new_err(msg),
+        _ => PyRuntimeError::new_err(msg),
+    }
+}
+
+fn value_error(msg: impl Into<String>) -> PyErr {
+    PyValueError::new_err(msg.into())
+}
+
+/// A Python value (dict, list, tuple, number, string, bool, None, or a
+/// NumPy array or scalar through `tolist()`) as JSON.
+fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(obj.extract()?));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.extract::<String>()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("design and settings keys must be strings"))?;
+            m.insert(key, to_json(&v)?);
+        }
+        return Ok(Value::Object(m));
+    }
+    if let Ok(l) = obj.cast::<PyList>() {
+        return l
+            .iter()
+            .map(|v| to_json(&v))
+            .collect::<PyResult<_>>()
+            .map(Value::Array);
+    }
+    if let Ok(t) = obj.cast::<PyTuple>() {
+        return t
+            .iter()
+            .map(|v| to_json(&v))
+            .collect::<PyResult<_>>()
+            .map(Value::Array);
+    }
+    if let Ok(i) = obj.extract::<i64>() {
+        if !obj.is_instance_of::<PyFloat>() {
+            return Ok(Value::from(i));
+        }
+    }
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(serde_json::Number::from_f64(x)
+            .map(Value::Number)
+            .unwrap_or_else(|| Value::String(x.to_string())));
+    }
+    if obj.hasattr("tolist")? {
+        return to_json(&obj.call_method0("tolist")?);
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot use a value of type {} here (numbers, strings, lists, dicts or NumPy arrays)",
+        obj.get_type().name()?
+    )))
+}
+
+/// JSON as Python objects (dicts, lists, floats, ints, strings, None).
+fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match n.as_i64() {
+            Some(i) => i.into_pyobject(py)?.into_any(),
+            None => PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any(),
+        },
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// A hexapod design: either model, from a preset, a design file or YAML
+/// text, or explicit joints.
+#[pyclass(name = "Design", module = "stewart", frozen)]
+struct PyDesign {
+    name: String,
+    design: Design,
+}
+
+/// An error without the line of a text the caller never saw (the YAML
+/// made from keyword arguments).
+fn without_line(e: stewart::Error) -> stewart::Error {
+    match e {
+        stewart::Error::Invalid {
+            field,
+            value,
+            allowed,
+            ..
+        } => stewart::Error::Invalid {
+            field,
+            value,
+            allowed,
+            line: None,
+        },
+        stewart::Error::Parse { message, .. } => stewart::Error::Parse {
+            message,
+            line: None,
+        },
+        e => e,
+    }
+}
+
+impl PyDesign {
+    fn from_spec_text(text: &str) -> PyResult<Self> {
+        let spec = DesignSpec::from_yaml(text).map_err(py_err)?;
+        let design = spec.build(Some(text)).map_err(py_err)?;
+        Ok(Self {
+            name: spec.display_name(),
+            design,
+        })
+    }
+
+    /// From fields given as Python values: as a design file of those keys,
+    /// with messages that name the key but no line.
+    fn from_fields(v: Value) -> PyResult<Self> {
+        let text = serde_yaml::to_string(&v).map_err(|e| value_error(e.to_string()))?;
+        let spec = DesignSpec::from_yaml(&text).map_err(|e| py_err(without_line(e)))?;
+        let design = spec.build(None).map_err(|e| py_err(without_line(e)))?;
+        Ok(Self {
+            name: spec.display_name(),
+            design,
+        })
+    }
+}
+
+#[pymethods]
+impl PyDesign {
+    /// A built-in design: `table1`, `table2`, `table2-beta105` or `track`.
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        let spec = DesignSpec::preset(name).map_err(|e| value_error(format!("preset: {e}")))?;
+        let design = spec.build(None).map_err(py_err)?;
+        Ok(Self {
+            name: spec.display_name(),
+            design,
+        })
+    }
+
+    /// A design file (`path`), read as `stewart --design` reads it.
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        let (name, design) = DesignSpec::load_file(&path).map_err(py_err)?;
+        Ok(Self { name, design })
+    }
+
+    /// A design from YAML text (the design-file schema).
+    #[staticmethod]
+    fn from_text(text: &str) -> PyResult<Self> {
+        Self::from_spec_text(text)
+    }
+
+    /// A design from a dict of design-file keys (values: numbers, lists or
+    /// NumPy arrays).
+    #[staticmethod]
+    fn from_dict(fields: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Self::from_fields(to_json(fields.as_any())?)
+    }
+
+    /// A design from a design file (a path) or from YAML text: a
+    /// `pathlib.Path`, or a one-line string that names an existing file or
+    /// ends in `.yaml`/`.yml`, is read as a file; any other string is the
+    /// file's text.
+    #[staticmethod]
+    fn from_yaml(source: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(s) = source.cast::<PyString>() {
+            let s: String = s.extract()?;
+            let t = s.trim();
+            let one_line = !t.contains('\n');
+            if one_line
+                && (t.ends_with(".yaml")
+                    || t.ends_with(".yml")
+                    || std::path::Path::new(t).is_file())
+            {
+                return Self::from_file(PathBuf::from(t));
+            }
+            return Self::from_spec_text(&s);
+        }
+        match source.extract::<PathBuf>() {
+            Ok(p) => Self::from_file(p),
+            Err(_) => Err(PyTypeError::new_err(format!(
+                "Design.from_yaml takes a path or YAML text, not {}",
+                source.get_type().name()?
+            ))),
+        }
+    }
+
+    /// A design from explicit joints (arrays of shape (6, 3)). Model 1:
+    /// `base_joints`, `platform_joints` (platform frame, origin at the tool
+    /// point), `lmin`, `lmax`; model 2: `guideway_start`, `guideway_end`,
+    /// `platform_joints`, strut length `l`. Optional: `psi_deg` (omitted: no
+    /// joint limit), `name` and any other design-file key.
+    #[staticmethod]
+    #[pyo3(signature = (platform_joints, **fields))]
+    fn explicit(
+        platform_joints: &Bound<'_, PyAny>,
+        fields: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut m = match fields {
+            Some(f) => match to_json(f.as_any())? {
+                Value::Object(m) => m,
+                _ => serde_json::Map::new(),
+            },
+            None => serde_json::Map::new(),
+        };
+        m.retain(|_, v| !v.is_null());
+        m.insert("platform_joints".into(), to_json(platform_joints)?);
+        if !m.contains_key("model") {
+            let guideway = m.contains_key("guideway_start") || m.contains_key("guideway_end");
+            m.insert(
+                "model".into(),
+                Value::String(if guideway { "guideway" } else { "stewart" }.into()),
+            );
+        }
+        Self::from_fields(Value::Object(m))
+    }
+
+    /// The design's name (the `name` key, the preset or the file name).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// `stewart` (model 1, variable struts) or `guideway` (model 2).
+    #[getter]
+    fn model(&self) -> &'static str {
+        match self.design {
+            Design::Stewart(_) => "stewart",
+            Design::Guideway(_) => "guideway",
+        }
+    }
+
+    /// The home pose `[x, y, z, roll, pitch, yaw]` (degrees).
+    #[getter]
+    fn home_pose(&self) -> [f64; 6] {
+        self.design.home_pose().to_deg().to_array()
+    }
+
+    /// Joint coordinates, limits, home pose and joint axes as a dict (the
+    /// keys of `stewart show --json`).
+    fn show<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(
+            py,
+            &stewart::output::design_json::design_json(&self.name, &self.design),
+        )
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Design({:?}, model={:?})", self.name, self.model())
+    }
+}
+
+/// `(n, 6)` rows of a C-contiguous array.
+fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [[f64; 6]]> {
+    if !a.is_c_contiguous() {
+        return Err(value_error(format!("{what}: a C-contiguous float64 array")));
+    }
+    let s = a
+        .as_slice()
+        .map_err(|_| value_error(format!("{what}: a C-contiguous float64 array")))?;
+    if a.shape()[1] != 6 {
+        return Err(value_error(format!(
+            "{what}: {} columns (allowed: 6)",
+            a.shape()[1]
+        )));
+    }
+    let (rows, rest) = s.as_chunks::<6>();
+    debug_assert!(rest.is_empty());
+    Ok(rows)
+}
+
+/// A new `(n, 6)` float64 array and its rows, to be filled.
+fn new_rows6<'py>(py: Python<'py>, n: usize) -> (Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]]) {
+    // SAFETY: every element is written before the array is returned to
+    // Python (the callers fill all rows).
+    let arr = unsafe { PyArray2::<f64>::new(py, [n, 6], false) };
+    // SAFETY: the array is new, C-contiguous and not shared yet.
+    let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n * 6) };
+    (arr, s.as_chunks_mut::<6>().0)
+}
+
+/// A new length-`n` array and its elements, to be filled.
+fn new_vec<'py, T: numpy::Element>(
+    py: Python<'py>,
+    n: usize,
+) -> (Bound<'py, PyArray1<T>>, &'py mut [T]) {
+    // SAFETY: as for `new_rows6`.
+    let arr = unsafe { PyArray1::<T>::new(py, [n], false) };
+    let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n) };
+    (arr, s)
+}
+
+/// Checks the angle and coordinate ranges of poses (the CLI's limits).
+fn check_poses(poses: &[[f64; 6]]) -> PyResult<()> {
+    let bad = poses
+        .par_iter()
+        .position_first(|p| stewart::pose::check_pose_deg(p).is_err());
+    if let Some(i) = bad {
+        let (name, v, allowed) = stewart::pose::check_pose_deg(&poses[i]).unwrap_err();
+        return Err(value_error(format!(
+            "poses row {i}: invalid value for `{name}`: {v} (allowed: {allowed})"
+        )));
+    }
+    Ok(())
+}
+
+const CHUNK: usize = 4096;
+
+/// Strut lengths (model 1) or slider parameters (model 2) of `(n, 6)`
+/// poses, nothing else; into `out` (a C-contiguous `(n, 6)` float64 array)
+/// when given.
+#[pyfunction]
+#[pyo3(signature = (design, poses, out = None))]
+fn lengths<'py>(
+    py: Python<'py>,
+    design: &PyDesign,
+    poses: PyReadonlyArray2<'py, f64>,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = rows6(&poses, "poses")?;
+    let solver = BatchIk::new(&design.design, &BatchIkSettings::default()).map_err(py_err)?;
+    let (arr, mut guard);
+    let o: &mut [[f64; 6]] = match out {
+        Some(a) => {
+            if !a.is_c_contiguous() {
+                return Err(value_error("out: a C-contiguous float64 array"));
+            }
+            if a.shape() != [p.len(), 6] {
+                return Err(value_error(format!(
+                    "out: shape {:?} (allowed: ({}, 6), the shape of poses)",
+                    a.shape(),
+                    p.len()
+                )));
+            }
+            guard = a
+                .try_readwrite()
+                .map_err(|_| value_error("out: an array no one else is borrowing"))?;
+            arr = a;
+            guard
+                .as_slice_mut()
+                .map_err(|_| value_error("out: a C-contiguous float64 array"))?
+                .as_chunks_mut::<6>()
+                .0
+        }
+        None => {
+            let (a, o) = new_rows6(py, p.len());
+            arr = a;
+            o
+        }
+    };
+    // The kernel checks the limits as it goes; the first bad row is looked
+    // for only when there is one.
+    let ok = py.detach(|| solver.values_into(p, o));
+    if !ok {
+        check_poses(p)?;
+    }
+    Ok(arr)
+}
+
+/// Batch IK with every constraint: values `(n, 6)`, reachable `(n,)`,
+/// first failure codes `(n,)` and condition numbers `(n,)` (NaN unless
+/// `condition`).
+#[pyfunction]
+#[pyo3(signature = (design, poses, strut_diameter = 0.0, condition = false))]
+#[allow(clippy::type_complexity)]
+fn ik<'py>(
+    py: Python<'py>,
+    design: &PyDesign,
+    poses: PyReadonlyArray2<'py, f64>,
+    strut_diameter: f64,
+    condition: bool,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let p = rows6(&poses, "poses")?;
+    let solver = BatchIk::new(
+        &design.design,
+        &BatchIkSettings {
+            strut_diameter,
+            condition,
+        },
+    )
+    .map_err(py_err)?;
+    let n = p.len();
+    let (values, v) = new_rows6(py, n);
+    let (reach, r) = new_vec::<bool>(py, n);
+    let (codes, c) = new_vec::<u8>(py, n);
+    let (conds, k) = new_vec::<f64>(py, n);
+    py.detach(|| -> PyResult<()> {
+        check_poses(p)?;
+        v.par_chunks_mut(CHUNK)
+            .zip(r.par_chunks_mut(CHUNK))
+            .zip(c.par_chunks_mut(CHUNK))
+            .zip(k.par_chunks_mut(CHUNK))
+            .zip(p.par_chunks(CHUNK))
+            .for_each(|((((v, r), c), k), p)| {
+                for i in 0..p.len() {
+                    let row = solver.row(&p[i]);
+                    v[i] = row.values;
+                    r[i] = row.reachable();
+                    c[i] = row.first_failure as u8;
+                    k[i] = row.condition;
+                }
+            });
+        Ok(())
+    })?;
+    Ok((values, reach, codes, conds))
+}
+
+fn formulation_of(design: &Design, f: Option<&str>) -> PyResult<Formulation> {
+    Ok(match f {
+        Some(f) => f.parse::<Formulation>().map_err(|_| {
+            value_error(format!(
+                "invalid value for `formulation`: {f} (allowed: f1, f2, f3, f5)"
+            ))
+        })?,
+        None if stewart::fk::is_planar(design.platform_joints(), 1e-9) => Formulation::F3,
+        None => Formulation::F1,
+    })
+}
+
+/// FK of `(n, 6)` lengths (model 2: slider parameters), each row started
+/// from the previous solution (the first from `guess` or home): poses
+/// `(n, 6)`, converged, iterations, max length error.
+#[pyfunction]
+#[pyo3(signature = (design, lengths, guess = None, formulation = None, method = "nr", tol = None, max_iter = None))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+fn fk<'py>(
+    py: Python<'py>,
+    design: &PyDesign,
+    lengths: PyReadonlyArray2<'py, f64>,
+    guess: Option<[f64; 6]>,
+    formulation: Option<&str>,
+    method: &str,
+    tol: Option<f64>,
+    max_iter: Option<usize>,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<u32>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let d = &design.design;
+    let rows = rows6(&lengths, "lengths")?;
+    let mut s = ReplaySettings::for_design(d);
+    s.formulation = formulation_of(d, formulation)?;
+    s.method = method.parse::<Method>().map_err(|_| {
+        value_error(format!(
+            "invalid value for `method`: {method} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)"
+        ))
+    })?;
+    s.fk = FkSettings::for_method(s.method);
+    if let Some(t) = tol {
+        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
+            return Err(value_error(format!(
+                "invalid value for `tol`: {} (allowed: 0 to 1e-6)",
+                stewart::error::number(t)
+            )));
+        }
+        s.fk.tol = t;
+    }
+    if let Some(m) = max_iter {
+        if !(1..=1_000_000).contains(&m) {
+            return Err(value_error(format!(
+                "invalid value for `max_iter`: {m} (allowed: 1 to 1000000)"
+            )));
+        }
+        s.fk.max_iter = m;
+    }
+    let start = match guess {
+        Some(g) => {
+            stewart::pose::check_pose_deg(&g).map_err(|(name, v, allowed)| {
+                value_error(format!(
+                    "invalid value for `guess`: {name} = {v} (allowed: {allowed})"
+                ))
+            })?;
+            PoseDeg::from_array(g).to_pose()
+        }
+        None => d.home_pose(),
+    };
+    let n = rows.len();
+    let (poses, po) = new_rows6(py, n);
+    let (conv, co) = new_vec::<bool>(py, n);
+    let (iters, it) = new_vec::<u32>(py, n);
+    let (errs, er) = new_vec::<f64>(py, n);
+    py.detach(|| -> PyResult<()> {
+        for (i, r) in rows.iter().enumerate() {
+            stewart::batch::check_row(d, r)
+                .map_err(|m| value_error(format!("lengths row {i}: {m}")))?;
+        }
+        let mut replay = Replay::new(d, &start, &s).map_err(py_err)?;
+        let mut out = Vec::with_capacity(CHUNK);
+        let mut opt = Vec::with_capacity(CHUNK);
+        for (k, chunk) in rows.chunks(CHUNK).enumerate() {
+            opt.clear();
+            opt.extend(chunk.iter().copied().map(Some));
+            out.clear();
+            replay.push(&opt, &mut out, &|_, _| {}).map_err(py_err)?;
+            for (j, r) in out.iter().enumerate() {
+                let r = r.expect("every row is present");
+                let i = k * CHUNK + j;
+                po[i] = r.pose_deg;
+                co[i] = r.converged;
+                it[i] = r.iterations as u32;
+                er[i] = r.max_length_error;
+            }
+        }
+        Ok(())
+    })?;
+    Ok((poses, conv, iters, errs))
+}
+
+/// Every real assembly mode of one set of lengths (model 2: slider
+/// parameters), nearest to `reference` (default home) first: a dict.
+#[pyfunction]
+#[pyo3(signature = (design, lengths, reference = None, method = "lengths"))]
+fn fk_all<'py>(
+    py: Python<'py>,
+    design: &PyDesign,
+    lengths: [f64; 6],
+    reference: Option<[f64; 6]>,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = &design.design;
+    stewart::batch::check_row(d, &lengths).map_err(value_error)?;
+    let method = match method {
+        "lengths" => stewart::fk_all::Method::Lengths,
+        "parameter" => stewart::fk_all::Method::Parameter,
+        "total-degree" => stewart::fk_all::Method::TotalDegree,
+        m => {
+            return Err(value_error(format!(
+                "invalid value for `method`: {m} (allowed: lengths, parameter, total-degree)"
+            )))
+        }
+    };
+    let (base, q) = match d {
+        Design::Stewart(s) => (s.base, lengths),
+        Design::Guideway(g) => (g.slider_positions(&lengths), [g.l; 6]),
+    };
+    let platform = *d.platform_joints();
+    let reference = match reference {
+        Some(r) => PoseDeg::from_array(r).to_pose(),
+        None => d.home_pose(),
+    };
+    let opts = HomotopyOptions {
+        method,
+        ..HomotopyOptions::default()
+    };
+    let all = py
+        .detach(|| solve_all(&base, &platform, &q, &opts))
+        .map_err(|e| py_err(e.into()))?;
+    let radius = stewart::fk::platform_radius(&platform);
+    let mut sols: Vec<_> = all
+        .solutions
+        .iter()
+        .map(|s| (stewart::fk::mode_distance(&s.pose, &reference, radius), s))
+        .collect();
+    sols.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let m = sols.len();
+    let (poses, po) = new_rows6(py, m);
+    let (cond, co) = new_vec::<f64>(py, m);
+    let (dist, di) = new_vec::<f64>(py, m);
+    let (errs, er) = new_vec::<f64>(py, m);
+    for (i, (dd, s)) in sols.iter().enumerate() {
+        po[i] = s.pose.to_deg().to_array();
+        co[i] = s.condition;
+        di[i] = *dd;
+        er[i] = s.max_length_error;
+    }
+    let out = PyDict::new(py);
+    out.set_item("poses", poses)?;
+    out.set_item("condition", cond)?;
+    out.set_item("distance", dist)?;
+    out.set_item("max_length_error", errs)?;
+    out.set_item("real", all.real)?;
+    out.set_item("finite", all.finite)?;
+    out.set_item("paths", all.paths)?;
+    out.set_item("at_infinity", all.at_infinity)?;
+    out.set_item("failed", all.failed)?;
+    out.set_item("generic_count", all.generic_count)?;
+    out.set_item("design_count", all.design_count)?;
+    out.set_item("layout", stewart::geometry::layout_name(&base, &platform))?;
+    out.set_item("deficient", all.deficient)?;
+    out.set_item("degenerate", all.degenerate)?;
+    out.set_item("notes", all.notes.clone())?;
+    Ok(out)
+}
+
+/// Workspace settings from a dict of the study file's `workspace:` keys.
+fn workspace_settings(fields: Option<&Bound<'_, PyDict>>) -> PyResult<WorkspaceSettings> {
+    let v = match fields {
+        Some(f) => to_json(f.as_any())?,
+        None => Value::Object(Default::default()),
+    };
+    let s: WorkspaceSettings = serde_json::from_value(v).map_err(|e| {
+        value_error(format!(
+            "workspace settings: {e} (the keys of a study's `workspace:` section)"
+        ))
+    })?;
+    s.validate().map_err(py_err)?;
+    Ok(s)
+}
+
+/// The workspace: a dict of per-level volumes (and certified bounds with
+/// `certify`), and with `points` a dict of per-node arrays.
+#[pyfunction]
+#[pyo3(signature = (design, points = false, settings = None))]
+fn workspace<'py>(
+    py: Python<'py>,
+    design: &PyDesign,
+    points: bool,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = workspace_settings(settings)?;
+    let t0 = std::time::Instant::now();
+    let (summary, slabs) = py
+        .detach(|| {
+            let mut slabs = Vec::new();
+            let summary = evaluate(
+                &design.design,
+                &s,
+                |slab| {
+                    if points {
+                        slabs.push(slab.clone());
+                    }
+                    Ok(())
+                },
+                |_, _| {},
+            )?;
+            Ok::<_, stewart::Error>((summary, slabs))
+        })
+        .map_err(py_err)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let out = PyDict::new(py);
+    out.set_item("theta_deg", PyArray1::from_slice(py, &summary.rings_deg))?;
+    out.set_item("volume", PyArray1::from_slice(py, &summary.volumes))?;
+    out.set_item(
+        "points_per_level",
+        PyArray1::from_slice(py, &summary.counts),
+    )?;
+    out.set_item("volume_top", summary.volume)?;
+    out.set_item("grid_points", summary.grid_points)?;
+    out.set_item("grid_step", summary.grid.step)?;
+    out.set_item("face_points", summary.face_points)?;
+    out.set_item("lowest_point", summary.lowest_point)?;
+    out.set_item("condition", summary.condition)?;
+    let fails = PyDict::new(py);
+    for f in Failure::ALL {
+        fails.set_item(f.name(), summary.failure_counts[f as usize])?;
+    }
+    out.set_item("failure_counts", fails)?;
+    out.set_item("seconds", seconds)?;
+    if let Some(c) = &summary.certificate {
+        let inner: Vec<f64> = c.levels.iter().map(|l| l.volume_inner).collect();
+        let outer: Vec<f64> = c.levels.iter().map(|l| l.volume_outer).collect();
+        let gap: Vec<f64> = c.levels.iter().map(|l| l.gap).collect();
+        out.set_item("volume_inner", PyArray1::from_vec(py, inner))?;
+        out.set_item("volume_outer", PyArray1::from_vec(py, outer))?;
+        out.set_item("gap", PyArray1::from_vec(py, gap))?;
+        out.set_item("gap_reached", c.gap_reached)?;
+        out.set_item("certify_stopped", c.stopped.clone())?;
+        out.set_item("certify_boxes", c.boxes)?;
+    }
+    if points {
+        let g = summary.grid;
+        let (_, ny, nz) = g.dims();
+        let n: usize = slabs.iter().map(|s| s.levels.len()).sum();
+        let with_cond = slabs.iter().any(|s| !s.condition.is_empty());
+        let (xa, x) = new_vec::<f64>(py, n);
+        let (ya, y) = new_vec::<f64>(py, n);
+        let (za, z) = new_vec::<f64>(py, n);
+        let (la, l) = new_vec::<i8>(py, n);
+        let (fa, f) = new_vec::<u8>(py, n);
+        let (ca, c) = new_vec::<f32>(py, if with_cond { n } else { 0 });
+        let mut i = 0;
+        for s in &slabs {
+            for j in 0..ny {
+                for k in 0..nz {
+                    let idx = j * nz + k;
+                    x[i] = s.ix as f64 * g.step;
+                    y[i] = (g.iy.0 + j as i64) as f64 * g.step;
+                    z[i] = (g.iz.0 + k as i64) as f64 * g.step;
+                    l[i] = s.levels[idx];
+                    f[i] = s.failures[idx];
+                    if with_cond {
+                        c[i] = s.condition.get(idx).copied().unwrap_or(f32::NAN);
+                    }
+                    i += 1;
+                }
+            }
+        }
+        let p = PyDict::new(py);
+        p.set_item("x", xa)?;
+        p.set_item("y", ya)?;
+        p.set_item("z", za)?;
+        p.set_item("level", la)?;
+        p.set_item("failure", fa)?;
+        if with_cond {
+            p.set_item("condition", ca)?;
+        }
+        out.set_item("points", p)?;
+    }
+    Ok(out)
+}
+
+/// Runs (or resumes) a study file: the output directory and the run's
+/// report as a dict.
+#[pyfunction]
+#[pyo3(signature = (path, out = None, threads = None, progress = true))]
+fn run_study_file<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<(PathBuf, Bound<'py, PyDict>)> {
+    if let Some(t) = threads {
+        if !(1..=4096).contains(&t) {
+            return Err(value_error(format!(
+                "invalid value for `threads`: {t} (allowed: 1 to 4096)"
+            )));
+        }
+    }
+    let study = Study::load_file(&path).map_err(py_err)?;
+    let opts = RunOptions {
+        out,
+        shard: None,
+        threads,
+        base_dir: path.parent().map(PathBuf::from).unwrap_or_default(),
+    };
+    let observer: Box<dyn Progress + Send> = if progress {
+        use std::io::IsTerminal;
+        if std::io::stderr().is_terminal() {
+            Box::new(stewart::output::progress::BarProgress::new())
+        } else {
+            Box::new(stewart::output::progress::LogProgress::new(
+                std::time::Duration::from_secs(10),
+            ))
+        }
+    } else {
+        Box::new(NoProgress)
+    };
+    let report = py
+        .detach(|| run_study(&study, &opts, observer.as_ref()))
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("dir", &report.dir)?;
+    d.set_item("kind", report.kind)?;
+    d.set_item("unit", report.unit_label)?;
+    d.set_item("units", report.units)?;
+    d.set_item("skipped", report.skipped)?;
+    d.set_item("evaluated", report.evaluated)?;
+    d.set_item("failed", report.failed)?;
+    d.set_item("rows", report.rows)?;
+    d.set_item("elapsed_s", report.elapsed_s)?;
+    d.set_item("files", report.files.clone())?;
+    d.set_item("notes", report.notes.clone())?;
+    d.set_item("summary", report.summary.clone())?;
+    Ok((report.dir, d))
+}
+
+/// The names of the first-failure codes, in code order (0: `none`).
+fn failure_names() -> Vec<&'static str> {
+    Failure::ALL.iter().map(|f| f.name()).collect()
+}
+
+#[pymodule]
+fn _stewart(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDesign>()?;
+    m.add_function(wrap_pyfunction!(lengths, m)?)?;
+    m.add_function(wrap_pyfunction!(ik, m)?)?;
+    m.add_function(wrap_pyfunction!(fk, m)?)?;
+    m.add_function(wrap_pyfunction!(fk_all, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(run_study_file, m)?)?;
+    m.add("FAILURE_NAMES", PyTuple::new(m.py(), failure_names())?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,230 @@
+"""stewart: Stewart-Gough hexapods from Python, NumPy arrays in and out.
+
+The kinematics, workspaces and studies of the ``stewart`` command-line tool
+(the same library, compiled in), after D. Jakobovic and L. Jelenkovic, "The
+forward and inverse kinematics problems for Stewart parallel mechanisms".
+
+Units: lengths in the design's unit (the paper's tables use one unitless
+length), angles in degrees. A pose is ``[x, y, z, roll, pitch, yaw]``: the
+tool point in the base frame and R = Rz(yaw) Ry(pitch) Rx(roll).
+
+    >>> import numpy as np, stewart
+    >>> d = stewart.Design.preset("table1")
+    >>> L = stewart.ik(d, [[0, 0, 70, 0, 0, 0], [5, 0, 72, 10, 0, 0]])
+    >>> L.lengths.shape, L.reachable.tolist()
+    ((2, 6), [True, True])
+
+Every call releases the GIL while it computes (batch calls also run on all
+cores), so calls from several Python threads run at the same time. Bad input
+raises ``ValueError`` with the command line's message.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, NamedTuple, Optional, Union
+
+import numpy as np
+
+from ._stewart import FAILURE_NAMES, Design, __version__
+from . import _stewart
+
+__all__ = [
+    "Design",
+    "FAILURE_NAMES",
+    "IkResult",
+    "FkResult",
+    "lengths",
+    "ik",
+    "fk",
+    "fk_all",
+    "workspace",
+    "run_study",
+    "read_table",
+    "__version__",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
+    """(n, 6) C-contiguous float64 rows, and whether the input was one row."""
+    arr = np.asarray(a, dtype=np.float64)
+    single = arr.ndim == 1
+    if single:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 6:
+        raise ValueError(f"{what}: shape {np.shape(a)} (allowed: (6,) or (n, 6))")
+    return np.ascontiguousarray(arr), single
+
+
+class IkResult(NamedTuple):
+    """Batch inverse kinematics (``ik``): one entry per pose."""
+
+    lengths: np.ndarray
+    """(n, 6) strut lengths (model 1) or slider parameters s in [0, 1]
+    (model 2; NaN where the guideway quadratic has no real root)."""
+    reachable: np.ndarray
+    """(n,) bool: every constraint holds."""
+    failure: np.ndarray
+    """(n,) uint8: the first constraint that fails (``FAILURE_NAMES``; 0 none)."""
+    condition: np.ndarray
+    """(n,) condition number of the strut lines (NaN unless ``condition=True``)."""
+
+
+class FkResult(NamedTuple):
+    """Forward kinematics (``fk``): one entry per set of lengths."""
+
+    poses: np.ndarray
+    """(n, 6) poses [x, y, z, roll, pitch, yaw], angles in degrees."""
+    converged: np.ndarray
+    """(n,) bool."""
+    iterations: np.ndarray
+    """(n,) uint32 solver iterations."""
+    max_length_error: np.ndarray
+    """(n,) max_i | |t + R p_i - b_i| - q_i | at the solved pose (length unit)."""
+
+
+def lengths(design: Design, poses: Any, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """Strut lengths (model 1) or slider parameters (model 2) of poses, and
+    nothing else: the fastest call. ``poses``: (6,) or (n, 6) rows of
+    [x, y, z, roll, pitch, yaw], angles in degrees. ``out``: a C-contiguous
+    (n, 6) float64 array to write into (a loop that calls this often saves
+    the allocation); it is returned."""
+    arr, single = _rows6(poses, "poses")
+    if out is not None and (single or not isinstance(out, np.ndarray) or out.dtype != np.float64):
+        raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
+    res = _stewart.lengths(design, arr, out)
+    return res[0] if single else res
+
+
+def ik(design: Design, poses: Any, *, strut_diameter: float = 0.0, condition: bool = False) -> IkResult:
+    """Inverse kinematics of (n, 6) poses with every workspace constraint
+    (strut or guideway limits, joint cones, strut distance when
+    ``strut_diameter`` > 0, base collision), as ``stewart ik --poses``.
+
+    Returns ``IkResult(lengths, reachable, failure, condition)``; for one
+    pose of shape (6,), each field is that pose's value."""
+    arr, single = _rows6(poses, "poses")
+    r = IkResult(*_stewart.ik(design, arr, float(strut_diameter), bool(condition)))
+    if single:
+        return IkResult(r.lengths[0], bool(r.reachable[0]), int(r.failure[0]), float(r.condition[0]))
+    return r
+
+
+def fk(
+    design: Design,
+    lengths: Any,
+    guess: Any = None,
+    formulation: Optional[str] = None,
+    method: str = "nr",
+    *,
+    tol: Optional[float] = None,
+    max_iter: Optional[int] = None,
+) -> FkResult:
+    """Forward kinematics of one set (6,) or (n, 6) sets of strut lengths
+    (model 2: slider parameters in [0, 1]).
+
+    Row k starts from the solution of row k - 1 (a tracking replay, as
+    ``stewart fk --lengths-file``); the first from ``guess`` (a pose) or the
+    home pose. ``formulation``: f1, f2, f3 or f5 (default f3 for a planar
+    platform, else f1); ``method``: nr, nr-const, powell, hooke-jeeves,
+    steepest or dfp."""
+    arr, single = _rows6(lengths, "lengths")
+    g = None if guess is None else [float(v) for v in np.asarray(guess, dtype=np.float64).reshape(6)]
+    r = FkResult(*_stewart.fk(design, arr, g, formulation, method, tol, max_iter))
+    if single:
+        return FkResult(r.poses[0], bool(r.converged[0]), int(r.iterations[0]), float(r.max_length_error[0]))
+    return r
+
+
+def fk_all(design: Design, lengths: Any, reference: Any = None, method: str = "lengths") -> dict:
+    """Every real assembly mode of one set of strut lengths (model 2: slider
+    parameters) by polynomial homotopy, nearest to ``reference`` (default
+    the home pose) first.
+
+    Returns a dict: ``poses`` (m, 6), ``condition`` (m,), ``distance`` (m,)
+    to the reference, ``max_length_error`` (m,), and the counts ``real``,
+    ``finite``, ``paths``, ``at_infinity``, ``failed``, ``generic_count``,
+    ``design_count``, with ``layout``, ``deficient``, ``degenerate`` and
+    ``notes``. ``method``: lengths (default), parameter or total-degree."""
+    q = np.asarray(lengths, dtype=np.float64)
+    if q.shape != (6,):
+        raise ValueError(f"lengths: shape {q.shape} (allowed: (6,))")
+    ref = None if reference is None else [float(v) for v in np.asarray(reference, dtype=np.float64).reshape(6)]
+    return _stewart.fk_all(design, [float(v) for v in q], ref, method)
+
+
+def workspace(design: Design, *, points: bool = False, **settings: Any) -> dict:
+    """The constrained workspace (paper section 6): volume per cone level.
+
+    ``settings`` are the keys of a study's ``workspace:`` section
+    (``grid_step``, ``theta_max_deg``, ``theta_step_deg``, ``azimuths``,
+    ``strut_diameter``, ``spin_search_deg``, ``tilt``, ``condition``,
+    ``max_condition``, ``max_points``, ``certify``, ``certify_gap``, ...).
+
+    Returns a dict: ``theta_deg`` and ``volume`` per level, ``volume_top``
+    (V at theta_max), ``grid_points``, ``failure_counts``, ``seconds``, with
+    ``certify=True`` also ``volume_inner``, ``volume_outer`` and ``gap``;
+    with ``points=True`` a ``points`` dict of per-node arrays ``x``, ``y``,
+    ``z``, ``level`` (int8: the largest level fully reachable, -1 none) and
+    ``failure`` (uint8 codes, ``FAILURE_NAMES``)."""
+    return _stewart.workspace(design, bool(points), settings)
+
+
+def run_study(
+    path: PathLike,
+    out: Optional[PathLike] = None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+) -> tuple[Path, dict]:
+    """Runs (or resumes) a study file, as ``stewart run``: the output
+    directory and the run's report (units, evaluated, failed, rows,
+    elapsed_s, files, notes, summary). Progress goes to stderr (a bar on a
+    terminal, else a line every 10 s)."""
+    d, report = _stewart.run_study_file(
+        os.fspath(path), None if out is None else os.fspath(out), threads, bool(progress)
+    )
+    report["dir"] = Path(report["dir"])
+    report["files"] = [Path(f) for f in report["files"]]
+    return Path(d), report
+
+
+_MAIN_TABLE = {
+    "workspace": "designs",
+    "optimize": "evaluations",
+    "fk_static": "fk_static",
+    "track": "track_summary",
+}
+
+
+def read_table(directory: PathLike, table: Optional[str] = None):
+    """A study's table as a polars DataFrame (pandas when polars is not
+    installed). ``table``: the table's name (default the study kind's main
+    table: ``designs``, ``evaluations``, ``fk_static`` or
+    ``track_summary``); Parquet is read when present, else CSV."""
+    d = Path(directory)
+    if table is None:
+        try:
+            kind = json.loads((d / "run.json").read_text())["kind"]
+        except (OSError, ValueError, KeyError) as e:
+            raise ValueError(f"{d}: not a study output directory (no readable run.json: {e})") from None
+        table = _MAIN_TABLE.get(kind)
+        if table is None:
+            raise ValueError(f"{d}: unknown study kind {kind!r}; name the table")
+    for ext in ("parquet", "csv"):
+        f = d / f"{table}.{ext}"
+        if f.is_file():
+            break
+    else:
+        have = sorted(p.stem for p in d.glob("*.parquet")) or sorted(p.stem for p in d.glob("*.csv"))
+        raise ValueError(f"{d}: no table {table!r} (tables there: {', '.join(have) or 'none'})")
+    try:
+        import polars as pl
+    except ImportError:
+        import pandas as pd
+
+        return pd.read_parquet(f) if ext == "parquet" else pd.read_csv(f)
+    return pl.read_parquet(f) if ext == "parquet" else pl.read_csv(f)

@@ -1,0 +1,134 @@
+"""workspace() against `stewart workspace --json`, its per-point arrays,
+certified bounds; run_study() against `stewart run`; read_table()."""
+
+import threading
+
+import numpy as np
+import polars as pl
+import pytest
+
+import stewart
+
+
+@pytest.mark.parametrize("preset", ["table1", "table2"])
+def test_volumes_equal_the_cli(preset, cli_json):
+    d = stewart.Design.preset(preset)
+    ref = cli_json("workspace", "--preset", preset, "--grid-step", "2")
+    w = stewart.workspace(d, grid_step=2.0)
+    assert w["theta_deg"].tolist() == [lv["theta_deg"] for lv in ref["levels"]]
+    assert w["volume"].tolist() == [lv["volume"] for lv in ref["levels"]]
+    assert w["volume_top"] == ref["volume"] and w["grid_points"] == ref["grid_points"]
+
+
+def test_points_add_up_to_the_volumes(table1):
+    w = stewart.workspace(table1, points=True, grid_step=3.0, theta_max_deg=10)
+    p = w["points"]
+    n = w["grid_points"]
+    assert all(len(p[k]) == n for k in ("x", "y", "z", "level", "failure"))
+    assert p["level"].dtype == np.int8 and p["failure"].dtype == np.uint8
+    for k, v in enumerate(w["volume"]):
+        assert (p["level"] >= k).sum() * 27.0 == v
+    # the points table lists the first failure of every node below the top level
+    top = len(w["volume"]) - 1
+    assert (p["failure"][p["level"] == top] == 0).all()
+    assert (p["failure"][p["level"] < top] > 0).all()
+    # the node coordinates are on the grid and inside the reachable z range
+    assert np.allclose(np.round(p["x"] / 3.0) * 3.0, p["x"])
+
+
+def test_certified_bounds_bracket_the_grid(table1):
+    w = stewart.workspace(table1, grid_step=2.0, certify=True, certify_gap=0.2)
+    assert (w["volume_inner"] <= w["volume"]).all() and (w["volume"] <= w["volume_outer"]).all()
+    assert w["gap_reached"] and (w["gap"] <= 0.2).all()
+
+
+def test_bad_settings_raise(table1):
+    with pytest.raises(ValueError, match="grid_step"):
+        stewart.workspace(table1, grid_step=-1)
+    with pytest.raises(ValueError, match="no_such_setting"):
+        stewart.workspace(table1, no_such_setting=1)
+
+
+def test_the_gil_is_released_while_computing(table1):
+    """A Python thread keeps running while a workspace is evaluated."""
+    ticks = [0]
+    running = [True]
+
+    def count():
+        while running[0]:
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        before = ticks[0]
+        stewart.workspace(table1, grid_step=0.7)
+        during = ticks[0] - before
+    finally:
+        running[0] = False
+        t.join()
+    assert during > 10_000
+
+
+def test_parallel_calls_from_threads_agree(table1, table2):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from conftest import path_poses
+
+    poses = path_poses(20_000, 70.0)
+    want = [stewart.ik(d, poses) for d in (table1, table2)]
+    with ThreadPoolExecutor(8) as ex:
+        got = list(ex.map(lambda k: stewart.ik((table1, table2)[k % 2], poses), range(16)))
+    for k, g in enumerate(got):
+        np.testing.assert_array_equal(g.lengths, want[k % 2].lengths)
+        np.testing.assert_array_equal(g.failure, want[k % 2].failure)
+
+
+STUDY = """schema: 1
+name: pystudy
+kind: workspace
+design:
+  preset: table1
+sweep:
+  product:
+    r2: [20, 25]
+    lmax: [85, 90]
+workspace:
+  grid_step: 4.0
+  theta_max_deg: 10
+  theta_step_deg: 5
+  azimuths: 6
+output:
+  formats: [parquet, csv]
+"""
+
+
+def test_a_study_from_python_equals_the_cli_run(tmp_path, cli):
+    f = tmp_path / "s.yaml"
+    f.write_text(STUDY)
+    out, report = stewart.run_study(f, out=tmp_path / "py", threads=2, progress=False)
+    assert out == tmp_path / "py" and report["units"] == 4 and report["failed"] == 0
+    assert report["evaluated"] == 4 and any(p.name == "designs.parquet" for p in report["files"])
+    p = cli("run", f, "--out", tmp_path / "cli", "--progress", "none")
+    assert p.returncode == 0, p.stderr
+    a = stewart.read_table(out)
+    b = pl.read_parquet(tmp_path / "cli" / "designs.parquet")
+    assert isinstance(a, pl.DataFrame)
+    assert a.drop("eval_seconds").equals(b.drop("eval_seconds"))
+    assert stewart.read_table(out, "designs").equals(a)
+    # a second run resumes from the journal and evaluates nothing
+    _, again = stewart.run_study(f, out=tmp_path / "py", progress=False)
+    assert (again["skipped"], again["evaluated"]) == (4, 0)
+
+
+def test_study_errors(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text(STUDY.replace("grid_step: 4.0", "grid_step: -4.0"))
+    with pytest.raises(ValueError, match="grid_step"):
+        stewart.run_study(f, out=tmp_path / "o", progress=False)
+    with pytest.raises(ValueError, match="missing.yaml"):
+        stewart.run_study(tmp_path / "missing.yaml")
+    with pytest.raises(ValueError, match="threads"):
+        stewart.run_study(f, threads=0)
+    with pytest.raises(ValueError, match="run.json"):
+        stewart.read_table(tmp_path)

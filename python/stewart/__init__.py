@@ -224,7 +224,9 @@ def read_table(directory: PathLike, table: Optional[str] = None):
     try:
         import polars as pl
     except ImportError:
-        import pandas as pd
-
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("read_table needs polars or pandas: pip install polars") from None
         return pd.read_parquet(f) if ext == "parquet" else pd.read_csv(f)
     return pl.read_parquet(f) if ext == "parquet" else pl.read_csv(f)

@@ -75,3 +75,30 @@ def path_poses(n: int, z0: float) -> np.ndarray:
         ],
         axis=1,
     )
+
+
+def write_csv(path, columns: dict) -> None:
+    """A CSV of float columns (as the CLI reads them)."""
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def read_csv(path) -> dict:
+    """A CSV the CLI wrote, column by column: floats (empty: NaN), bools
+    (true/false) or strings."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for c in rows[0].keys() if rows else []:
+        vals = [r[c] for r in rows]
+        if all(v in ("true", "false") for v in vals):
+            out[c] = np.array([v == "true" for v in vals])
+            continue
+        try:
+            out[c] = np.array([float(v) if v != "" else np.nan for v in vals])
+        except ValueError:
+            out[c] = np.array(vals)
+    return out

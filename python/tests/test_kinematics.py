@@ -2,17 +2,16 @@
 designs; shapes and dtypes; bad input raises ValueError."""
 
 import numpy as np
-import polars as pl
 import pytest
 
 import stewart
-from conftest import path_poses
+from conftest import path_poses, read_csv, write_csv
 
 COLS = ["x", "y", "z", "roll", "pitch", "yaw"]
 
 
 def _write_poses(path, poses):
-    pl.DataFrame({c: poses[:, i] for i, c in enumerate(COLS)}).write_parquet(path)
+    write_csv(path, {c: poses[:, i] for i, c in enumerate(COLS)})
 
 
 @pytest.mark.parametrize("preset,z0", [("table1", 70.0), ("table2", 60.0)])
@@ -21,20 +20,20 @@ def test_batch_ik_equals_the_cli(preset, z0, cli, tmp_path):
     poses = path_poses(2000, z0)
     poses[::7, 2] += 40  # some unreachable
     poses[3::7, 2] -= 35
-    _write_poses(tmp_path / "p.parquet", poses)
-    p = cli("ik", "--preset", preset, "--poses", tmp_path / "p.parquet", "--out", tmp_path / "o.parquet", "--condition")
+    _write_poses(tmp_path / "p.csv", poses)
+    p = cli("ik", "--preset", preset, "--poses", tmp_path / "p.csv", "--out", tmp_path / "o.csv", "--condition")
     assert p.returncode == 0, p.stderr
-    ref = pl.read_parquet(tmp_path / "o.parquet")
+    ref = read_csv(tmp_path / "o.csv")
     r = stewart.ik(d, poses, condition=True)
     prefix = "l" if preset == "table1" else "s"
-    want = ref.select([f"{prefix}{i}" for i in range(1, 7)]).to_numpy()
+    want = np.column_stack([ref[f"{prefix}{i}"] for i in range(1, 7)])
     np.testing.assert_array_equal(np.isnan(r.lengths), np.isnan(want))
     np.testing.assert_array_equal(r.lengths[~np.isnan(want)], want[~np.isnan(want)])
-    np.testing.assert_array_equal(r.reachable, ref["reachable"].to_numpy())
+    np.testing.assert_array_equal(r.reachable, ref["reachable"])
     names = np.array(stewart.FAILURE_NAMES)[r.failure]
-    np.testing.assert_array_equal(names, ref["first_failure"].to_numpy())
+    np.testing.assert_array_equal(names, ref["first_failure"])
     assert 0 < r.reachable.sum() < len(poses)
-    np.testing.assert_allclose(r.condition, ref["condition"].cast(pl.Float64).to_numpy(), rtol=1e-12)
+    np.testing.assert_allclose(r.condition, ref["condition"], rtol=1e-12)
     # lengths() is ik's first column alone
     np.testing.assert_array_equal(stewart.lengths(d, poses), r.lengths)
 
@@ -97,12 +96,12 @@ def test_fk_replay_recovers_the_path_and_equals_the_cli(preset, z0, cli, tmp_pat
     np.testing.assert_allclose(f.poses, poses, atol=1e-8)
     assert f.max_length_error.max() < 1e-9
     prefix = "l" if preset == "table1" else "s"
-    pl.DataFrame({f"{prefix}{i + 1}": r.lengths[:, i] for i in range(6)}).write_parquet(tmp_path / "l.parquet")
-    p = cli("fk", "--preset", preset, "--lengths-file", tmp_path / "l.parquet", "--out", tmp_path / "o.parquet")
+    write_csv(tmp_path / "l.csv", {f"{prefix}{i + 1}": r.lengths[:, i] for i in range(6)})
+    p = cli("fk", "--preset", preset, "--lengths-file", tmp_path / "l.csv", "--out", tmp_path / "o.csv")
     assert p.returncode == 0, p.stderr
-    ref = pl.read_parquet(tmp_path / "o.parquet")
-    np.testing.assert_array_equal(f.poses, ref.select(COLS).to_numpy())
-    np.testing.assert_array_equal(f.iterations, ref["iterations"].to_numpy())
+    ref = read_csv(tmp_path / "o.csv")
+    np.testing.assert_array_equal(f.poses, np.column_stack([ref[c] for c in COLS]))
+    np.testing.assert_array_equal(f.iterations, ref["iterations"])
 
 
 def test_one_fk_solve_equals_cli_fk(table1, cli_json):

@@ -10,6 +10,9 @@ from conftest import REPO
 
 
 def test_the_readme_example_runs(tmp_path):
+    import pytest
+
+    pytest.importorskip("polars", reason="the example reads the study table with polars")
     text = (REPO / "README.md").read_text()
     m = re.search(r"<!-- README example:[^>]*-->\n```python\n(.*?)```", text, re.S)
     assert m, "the README's Python example"

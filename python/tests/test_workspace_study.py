@@ -4,7 +4,6 @@ certified bounds; run_study() against `stewart run`; read_table()."""
 import threading
 
 import numpy as np
-import polars as pl
 import pytest
 
 import stewart
@@ -111,14 +110,29 @@ def test_a_study_from_python_equals_the_cli_run(tmp_path, cli):
     assert report["evaluated"] == 4 and any(p.name == "designs.parquet" for p in report["files"])
     p = cli("run", f, "--out", tmp_path / "cli", "--progress", "none")
     assert p.returncode == 0, p.stderr
-    a = stewart.read_table(out)
-    b = pl.read_parquet(tmp_path / "cli" / "designs.parquet")
-    assert isinstance(a, pl.DataFrame)
-    assert a.drop("eval_seconds").equals(b.drop("eval_seconds"))
-    assert stewart.read_table(out, "designs").equals(a)
+    from conftest import read_csv
+
+    a = read_csv(out / "designs.csv")
+    b = read_csv(tmp_path / "cli" / "designs.csv")
+    assert a.keys() == b.keys() and len(a["volume"]) == 4
+    for c in a:
+        if c != "eval_seconds":
+            np.testing.assert_array_equal(a[c], b[c], err_msg=c)
+    frames = [m for m in ("polars", "pandas") if _importable(m)]
+    if frames:
+        t = stewart.read_table(out)
+        assert type(t).__module__.split(".")[0] == frames[0]
+        assert list(t.columns) == list(a.keys()) and len(t) == 4
+        assert stewart.read_table(out, "designs").shape == t.shape
     # a second run resumes from the journal and evaluates nothing
     _, again = stewart.run_study(f, out=tmp_path / "py", progress=False)
     assert (again["skipped"], again["evaluated"]) == (4, 0)
+
+
+def _importable(name: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(name) is not None
 
 
 def test_study_errors(tmp_path):

@@ -7,7 +7,7 @@ mod common;
 use common::{json_output, stewart, tmpdir};
 use nalgebra::Vector3;
 use stewart::geometry::{Design, JointAxis, StewartDesign};
-use stewart::workspace::certify::{certify, BoxClass, Certificate};
+use stewart::workspace::certify::{certify, BoxClass, Certificate, KeepBoxes};
 use stewart::workspace::{evaluate, Grid, WorkspaceSettings};
 
 /// A coarse, quick setting: step 2, rings to 5°, the gap given.
@@ -43,7 +43,7 @@ fn grid_levels(design: &Design, s: &WorkspaceSettings) -> (Grid, Vec<i8>) {
 fn boxes_agree_with_the_grid() {
     for design in [common::table1(), common::table2()] {
         let s = quick(0.2);
-        let cert = certify(&design, &s, true, |_, _| {}).unwrap();
+        let cert = certify(&design, &s, KeepBoxes::All, |_, _| {}).unwrap();
         let (grid, levels) = grid_levels(&design, &s);
         let step = grid.step;
         let (mut inside, mut outside) = (0u64, 0u64);
@@ -97,8 +97,8 @@ fn boxes_agree_with_the_grid() {
 #[test]
 fn bounds_hold_the_grid_count_and_tighten() {
     let design = common::table2();
-    let coarse = certify(&design, &quick(0.2), false, |_, _| {}).unwrap();
-    let fine = certify(&design, &quick(0.05), false, |_, _| {}).unwrap();
+    let coarse = certify(&design, &quick(0.2), KeepBoxes::None, |_, _| {}).unwrap();
+    let fine = certify(&design, &quick(0.05), KeepBoxes::None, |_, _| {}).unwrap();
     let grid = stewart::workspace::volume(&design, &quick(0.05)).unwrap();
     for (k, (c, f)) in coarse.levels.iter().zip(&fine.levels).enumerate() {
         assert!(c.gap <= 0.2 && f.gap <= 0.05, "level {k}: {c:?} {f:?}");
@@ -140,7 +140,7 @@ fn bounds_hold_a_closed_form_volume() {
         certify_gap: 0.02,
         ..Default::default()
     };
-    let cert: Certificate = certify(&Design::Stewart(d), &s, false, |_, _| {}).unwrap();
+    let cert: Certificate = certify(&Design::Stewart(d), &s, KeepBoxes::None, |_, _| {}).unwrap();
     let l = cert.levels[0];
     assert!(
         l.volume_inner <= exact && exact <= l.volume_outer,
@@ -252,4 +252,103 @@ fn study_certify_columns_and_boxes() {
     };
     assert!(col("volume_inner") <= col("volume") && col("volume") <= col("volume_outer"));
     assert!(out_dir.join("boxes").join("design_0.parquet").is_file());
+}
+
+/// The certified section: the boxes the plane x = 0 cuts tile the grid
+/// box's part of the plane, agree with the grid nodes of that plane, and
+/// the picture shows the three classes in their colours, counted as drawn;
+/// `--certify --pictures` writes it.
+#[test]
+fn certified_section_picture() {
+    use stewart::output::pictures::certified_section;
+    use stewart::output::plots::{write_certified_section_png, CERTIFIED_COLOURS};
+    let design = common::table1();
+    let s = quick(0.2);
+    let cert = certify(&design, &s, KeepBoxes::plane('x', 0.0), |_, _| {}).unwrap();
+    let top = cert.levels.len() - 1;
+    let sec = certified_section(&cert, 'x', 0.0, top).expect("boxes on the plane");
+    assert_eq!((sec.u_label.as_str(), sec.v_label.as_str()), ("y", "z"));
+    // every kept box meets the plane, and together they tile a rectangle
+    assert_eq!(sec.cells.len(), cert.box_list.len());
+    let (mut u0, mut u1, mut v0, mut v1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let mut area = 0.0;
+    for (u, v, _) in &sec.cells {
+        (u0, u1, v0, v1) = (u0.min(u[0]), u1.max(u[1]), v0.min(v[0]), v1.max(v[1]));
+        area += (u[1] - u[0]) * (v[1] - v[0]);
+    }
+    assert!(
+        (area - (u1 - u0) * (v1 - v0)).abs() <= 1e-9 * area,
+        "the boxes do not tile the plane"
+    );
+    // grid nodes of the plane against the classes at the top level
+    let (grid, levels) = grid_levels(&design, &s);
+    let (mut checked_in, mut checked_out) = (0, 0);
+    for (u, v, class) in &sec.cells {
+        for iy in (u[0] / grid.step).ceil() as i64..=(u[1] / grid.step).floor() as i64 {
+            for iz in (v[0] / grid.step).ceil() as i64..=(v[1] / grid.step).floor() as i64 {
+                let Some(idx) = grid.index(0, iy, iz) else {
+                    continue;
+                };
+                match class {
+                    BoxClass::Inside => {
+                        assert!(levels[idx] >= top as i8);
+                        checked_in += 1;
+                    }
+                    BoxClass::Outside => {
+                        assert!(levels[idx] < top as i8);
+                        checked_out += 1;
+                    }
+                    BoxClass::Undecided => {}
+                }
+            }
+        }
+    }
+    assert!(
+        checked_in > 50 && checked_out > 50,
+        "{checked_in} {checked_out}"
+    );
+    let d = tmpdir("certified-section");
+    let p = d.join("c.png");
+    let counts = write_certified_section_png(&p, &sec, "table1", None).unwrap();
+    let n = |c: BoxClass| sec.cells.iter().filter(|x| x.2 == c).count();
+    assert_eq!(
+        counts.boxes,
+        [
+            n(BoxClass::Inside),
+            n(BoxClass::Undecided),
+            n(BoxClass::Outside)
+        ]
+    );
+    assert!(counts.boxes.iter().all(|&k| k > 0));
+    let png = common::read_png(&p);
+    for c in CERTIFIED_COLOURS {
+        let want = (c.0, c.1, c.2);
+        let (x, y) = (counts.frame.x_px, counts.frame.y_px);
+        let found = (y.0..y.1).any(|yy| (x.0..x.1).any(|xx| png.at(xx, yy) == want));
+        assert!(found, "no pixel of colour {want:?} in the plot");
+    }
+    // the command line
+    let pics = d.join("pics");
+    let out = stewart()
+        .args([
+            "workspace",
+            "--preset",
+            "table1",
+            "--grid-step",
+            "3",
+            "--theta-max",
+            "5",
+        ])
+        .args(["--certify", "--gap", "0.2", "--pictures"])
+        .arg(&pics)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["certified_x0.png", "certified_x0.svg", "section_x0.png"] {
+        assert!(pics.join(f).is_file(), "no {f}");
+    }
 }

@@ -168,6 +168,7 @@ fn outputs_refuse_devices_and_directories_and_write_through_links() {
     for (p, why) in [
         (d.clone(), "is a directory"),
         (d.join("afile/points.parquet"), "is not a directory"),
+        (d.join("points.csv"), "a .parquet file"),
     ] {
         std::fs::write(d.join("afile"), b"x").unwrap();
         let out = ws(&p);

@@ -6,7 +6,7 @@ use std::path::Path;
 
 mod common;
 
-use common::tmpdir;
+use common::{read_png, tmpdir};
 use stewart::output::plots::{
     failure_colour, level_shade, write_error_plot_png, write_error_plot_svg,
     write_failure_section_png, write_failure_section_svg, write_line_plot_png, write_line_plot_svg,
@@ -87,36 +87,6 @@ fn level_histogram(levels: &[i8], n: usize) -> Vec<usize> {
         h[(l + 1) as usize] += 1;
     }
     h
-}
-
-struct Png {
-    width: u32,
-    height: u32,
-    rgb: Vec<u8>,
-}
-
-impl Png {
-    fn at(&self, x: i32, y: i32) -> (u8, u8, u8) {
-        let i = (y as usize * self.width as usize + x as usize) * 3;
-        (self.rgb[i], self.rgb[i + 1], self.rgb[i + 2])
-    }
-}
-
-fn read_png(path: &Path) -> Png {
-    let f = fs::File::open(path).expect("open the PNG");
-    let mut reader = png::Decoder::new(std::io::BufReader::new(f))
-        .read_info()
-        .expect("a PNG header");
-    let mut buf = vec![0; reader.output_buffer_size().expect("a buffer size")];
-    let info = reader.next_frame(&mut buf).expect("PNG image data");
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    assert_eq!(info.bit_depth, png::BitDepth::Eight);
-    buf.truncate(info.buffer_size());
-    Png {
-        width: info.width,
-        height: info.height,
-        rgb: buf,
-    }
 }
 
 fn hex(c: (u8, u8, u8)) -> String {

@@ -42,8 +42,9 @@ fn value_error(msg: impl Into<String>) -> PyErr {
 }
 
 /// A Python value (dict, list, tuple, number, string, bool, None, or a
-/// NumPy array or scalar through `tolist()`) as JSON.
-fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+/// NumPy array or scalar through `tolist()`) as JSON; `at` names it in
+/// messages (`lmin`, `base_joints[2]`). A NaN or infinite number is refused.
+fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -59,23 +60,26 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("design and settings keys must be strings"))?;
-            m.insert(key, to_json(&v)?);
+            let here = if at.is_empty() {
+                key.clone()
+            } else {
+                format!("{at}.{key}")
+            };
+            m.insert(key, to_json(&v, &here)?);
         }
         return Ok(Value::Object(m));
     }
-    if let Ok(l) = obj.cast::<PyList>() {
-        return l
-            .iter()
-            .map(|v| to_json(&v))
+    let items = |it: &mut dyn Iterator<Item = Bound<'_, PyAny>>| -> PyResult<Value> {
+        it.enumerate()
+            .map(|(i, v)| to_json(&v, &format!("{at}[{i}]")))
             .collect::<PyResult<_>>()
-            .map(Value::Array);
+            .map(Value::Array)
+    };
+    if let Ok(l) = obj.cast::<PyList>() {
+        return items(&mut l.iter());
     }
     if let Ok(t) = obj.cast::<PyTuple>() {
-        return t
-            .iter()
-            .map(|v| to_json(&v))
-            .collect::<PyResult<_>>()
-            .map(Value::Array);
+        return items(&mut t.iter());
     }
     if let Ok(i) = obj.extract::<i64>() {
         if !obj.is_instance_of::<PyFloat>() {
@@ -83,15 +87,20 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         }
     }
     if let Ok(x) = obj.extract::<f64>() {
-        return Ok(serde_json::Number::from_f64(x)
+        return serde_json::Number::from_f64(x)
             .map(Value::Number)
-            .unwrap_or_else(|| Value::String(x.to_string())));
+            .ok_or_else(|| {
+                value_error(format!(
+                    "invalid value for `{at}`: {} (allowed: a finite number)",
+                    stewart::error::number(x)
+                ))
+            });
     }
     if obj.hasattr("tolist")? {
-        return to_json(&obj.call_method0("tolist")?);
+        return to_json(&obj.call_method0("tolist")?, at);
     }
     Err(PyTypeError::new_err(format!(
-        "cannot use a value of type {} here (numbers, strings, lists, dicts or NumPy arrays)",
+        "`{at}`: cannot use a value of type {} here (numbers, strings, lists, dicts or NumPy arrays)",
         obj.get_type().name()?
     )))
 }
@@ -207,7 +216,7 @@ impl PyDesign {
     /// NumPy arrays).
     #[staticmethod]
     fn from_dict(fields: &Bound<'_, PyDict>) -> PyResult<Self> {
-        Self::from_fields(to_json(fields.as_any())?)
+        Self::from_fields(to_json(fields.as_any(), "")?)
     }
 
     /// A design from a design file (a path) or from YAML text: a
@@ -219,10 +228,13 @@ impl PyDesign {
         if let Ok(s) = source.cast::<PyString>() {
             let s: String = s.extract()?;
             let t = s.trim();
+            // One line that names a file, ends in .yaml/.yml or is no YAML
+            // mapping at all (no `key: value`) is a path.
             let one_line = !t.contains('\n');
             if one_line
                 && (t.ends_with(".yaml")
                     || t.ends_with(".yml")
+                    || !t.contains(':')
                     || std::path::Path::new(t).is_file())
             {
                 return Self::from_file(PathBuf::from(t));
@@ -250,14 +262,17 @@ impl PyDesign {
         fields: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let mut m = match fields {
-            Some(f) => match to_json(f.as_any())? {
+            Some(f) => match to_json(f.as_any(), "")? {
                 Value::Object(m) => m,
                 _ => serde_json::Map::new(),
             },
             None => serde_json::Map::new(),
         };
         m.retain(|_, v| !v.is_null());
-        m.insert("platform_joints".into(), to_json(platform_joints)?);
+        m.insert(
+            "platform_joints".into(),
+            to_json(platform_joints, "platform_joints")?,
+        );
         if !m.contains_key("model") {
             let guideway = m.contains_key("guideway_start") || m.contains_key("guideway_end");
             m.insert(
@@ -322,23 +337,34 @@ fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [[f64
     Ok(rows)
 }
 
-/// A new `(n, 6)` float64 array and its rows, to be filled.
-fn new_rows6<'py>(py: Python<'py>, n: usize) -> (Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]]) {
-    // SAFETY: every element is written before the array is returned to
-    // Python (the callers fill all rows).
-    let arr = unsafe { PyArray2::<f64>::new(py, [n, 6], false) };
-    // SAFETY: the array is new, C-contiguous and not shared yet.
+/// A new zeroed `(n, 6)` float64 array and its rows, to be filled (zeroed
+/// memory costs nothing more: the pages are faulted in on the first write
+/// either way).
+///
+/// # Safety
+/// The rows are the array's own memory: the caller keeps the array alive
+/// while it uses them and hands the array to Python only once it is done.
+unsafe fn new_rows6<'py>(
+    py: Python<'py>,
+    n: usize,
+) -> (Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]]) {
+    let arr = PyArray2::<f64>::zeros(py, [n, 6], false);
+    // SAFETY: the array is new, C-contiguous, initialised and not shared
+    // yet; the caller keeps it alive (see above).
     let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n * 6) };
     (arr, s.as_chunks_mut::<6>().0)
 }
 
-/// A new length-`n` array and its elements, to be filled.
-fn new_vec<'py, T: numpy::Element>(
+/// A new zeroed length-`n` array and its elements, to be filled.
+///
+/// # Safety
+/// As for [`new_rows6`].
+unsafe fn new_vec<'py, T: numpy::Element + Copy>(
     py: Python<'py>,
     n: usize,
 ) -> (Bound<'py, PyArray1<T>>, &'py mut [T]) {
+    let arr = PyArray1::<T>::zeros(py, [n], false);
     // SAFETY: as for `new_rows6`.
-    let arr = unsafe { PyArray1::<T>::new(py, [n], false) };
     let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n) };
     (arr, s)
 }
@@ -396,7 +422,7 @@ fn lengths<'py>(
                 .0
         }
         None => {
-            let (a, o) = new_rows6(py, p.len());
+            let (a, o) = unsafe { new_rows6(py, p.len()) };
             arr = a;
             o
         }
@@ -438,10 +464,10 @@ fn ik<'py>(
     )
     .map_err(py_err)?;
     let n = p.len();
-    let (values, v) = new_rows6(py, n);
-    let (reach, r) = new_vec::<bool>(py, n);
-    let (codes, c) = new_vec::<u8>(py, n);
-    let (conds, k) = new_vec::<f64>(py, n);
+    let (values, v) = unsafe { new_rows6(py, n) };
+    let (reach, r) = unsafe { new_vec::<bool>(py, n) };
+    let (codes, c) = unsafe { new_vec::<u8>(py, n) };
+    let (conds, k) = unsafe { new_vec::<f64>(py, n) };
     py.detach(|| -> PyResult<()> {
         check_poses(p)?;
         v.par_chunks_mut(CHUNK)
@@ -489,7 +515,7 @@ fn fk<'py>(
     formulation: Option<&str>,
     method: &str,
     tol: Option<f64>,
-    max_iter: Option<usize>,
+    max_iter: Option<i64>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<bool>>,
@@ -521,7 +547,7 @@ fn fk<'py>(
                 "invalid value for `max_iter`: {m} (allowed: 1 to 1000000)"
             )));
         }
-        s.fk.max_iter = m;
+        s.fk.max_iter = m as usize;
     }
     let start = match guess {
         Some(g) => {
@@ -535,10 +561,10 @@ fn fk<'py>(
         None => d.home_pose(),
     };
     let n = rows.len();
-    let (poses, po) = new_rows6(py, n);
-    let (conv, co) = new_vec::<bool>(py, n);
-    let (iters, it) = new_vec::<u32>(py, n);
-    let (errs, er) = new_vec::<f64>(py, n);
+    let (poses, po) = unsafe { new_rows6(py, n) };
+    let (conv, co) = unsafe { new_vec::<bool>(py, n) };
+    let (iters, it) = unsafe { new_vec::<u32>(py, n) };
+    let (errs, er) = unsafe { new_vec::<f64>(py, n) };
     py.detach(|| -> PyResult<()> {
         for (i, r) in rows.iter().enumerate() {
             stewart::batch::check_row(d, r)
@@ -595,7 +621,14 @@ fn fk_all<'py>(
     };
     let platform = *d.platform_joints();
     let reference = match reference {
-        Some(r) => PoseDeg::from_array(r).to_pose(),
+        Some(r) => {
+            stewart::pose::check_pose_deg(&r).map_err(|(name, v, allowed)| {
+                value_error(format!(
+                    "invalid value for `reference`: {name} = {v} (allowed: {allowed})"
+                ))
+            })?;
+            PoseDeg::from_array(r).to_pose()
+        }
         None => d.home_pose(),
     };
     let opts = HomotopyOptions {
@@ -613,10 +646,10 @@ fn fk_all<'py>(
         .collect();
     sols.sort_by(|a, b| a.0.total_cmp(&b.0));
     let m = sols.len();
-    let (poses, po) = new_rows6(py, m);
-    let (cond, co) = new_vec::<f64>(py, m);
-    let (dist, di) = new_vec::<f64>(py, m);
-    let (errs, er) = new_vec::<f64>(py, m);
+    let (poses, po) = unsafe { new_rows6(py, m) };
+    let (cond, co) = unsafe { new_vec::<f64>(py, m) };
+    let (dist, di) = unsafe { new_vec::<f64>(py, m) };
+    let (errs, er) = unsafe { new_vec::<f64>(py, m) };
     for (i, (dd, s)) in sols.iter().enumerate() {
         po[i] = s.pose.to_deg().to_array();
         co[i] = s.condition;
@@ -645,14 +678,27 @@ fn fk_all<'py>(
 /// Workspace settings from a dict of the study file's `workspace:` keys.
 fn workspace_settings(fields: Option<&Bound<'_, PyDict>>) -> PyResult<WorkspaceSettings> {
     let v = match fields {
-        Some(f) => to_json(f.as_any())?,
+        Some(f) => to_json(f.as_any(), "")?,
         None => Value::Object(Default::default()),
     };
-    let s: WorkspaceSettings = serde_json::from_value(v).map_err(|e| {
-        value_error(format!(
-            "workspace settings: {e} (the keys of a study's `workspace:` section)"
-        ))
-    })?;
+    // Key by key first, so that a message names the setting and its value.
+    if let Value::Object(m) = &v {
+        for (k, x) in m {
+            let one = Value::Object([(k.clone(), x.clone())].into_iter().collect());
+            if let Err(e) = serde_json::from_value::<WorkspaceSettings>(one) {
+                let e = e.to_string();
+                return Err(value_error(if e.starts_with("unknown field") {
+                    format!(
+                        "unknown workspace setting `{k}` (allowed: the keys of a study's `workspace:` section: grid_step, theta_max_deg, theta_step_deg, azimuths, strut_diameter, distance_solver, spin_search_deg, tilt, condition, max_condition, max_points, certify, certify_gap, certify_boxes)"
+                    )
+                } else {
+                    format!("invalid value for `{k}`: {x} ({e})")
+                }));
+            }
+        }
+    }
+    let s: WorkspaceSettings =
+        serde_json::from_value(v).map_err(|e| value_error(format!("workspace settings: {e}")))?;
     s.validate().map_err(py_err)?;
     Ok(s)
 }
@@ -722,12 +768,12 @@ fn workspace<'py>(
         let (_, ny, nz) = g.dims();
         let n: usize = slabs.iter().map(|s| s.levels.len()).sum();
         let with_cond = slabs.iter().any(|s| !s.condition.is_empty());
-        let (xa, x) = new_vec::<f64>(py, n);
-        let (ya, y) = new_vec::<f64>(py, n);
-        let (za, z) = new_vec::<f64>(py, n);
-        let (la, l) = new_vec::<i8>(py, n);
-        let (fa, f) = new_vec::<u8>(py, n);
-        let (ca, c) = new_vec::<f32>(py, if with_cond { n } else { 0 });
+        let (xa, x) = unsafe { new_vec::<f64>(py, n) };
+        let (ya, y) = unsafe { new_vec::<f64>(py, n) };
+        let (za, z) = unsafe { new_vec::<f64>(py, n) };
+        let (la, l) = unsafe { new_vec::<i8>(py, n) };
+        let (fa, f) = unsafe { new_vec::<u8>(py, n) };
+        let (ca, c) = unsafe { new_vec::<f32>(py, if with_cond { n } else { 0 }) };
         let mut i = 0;
         for s in &slabs {
             for j in 0..ny {
@@ -767,7 +813,7 @@ fn run_study_file<'py>(
     py: Python<'py>,
     path: PathBuf,
     out: Option<PathBuf>,
-    threads: Option<usize>,
+    threads: Option<i64>,
     progress: bool,
 ) -> PyResult<(PathBuf, Bound<'py, PyDict>)> {
     if let Some(t) = threads {
@@ -781,7 +827,7 @@ fn run_study_file<'py>(
     let opts = RunOptions {
         out,
         shard: None,
-        threads,
+        threads: threads.map(|t| t as usize),
         base_dir: path.parent().map(PathBuf::from).unwrap_or_default(),
     };
     let observer: Box<dyn Progress + Send> = if progress {

@@ -15,8 +15,9 @@ tool point in the base frame and R = Rz(yaw) Ry(pitch) Rx(roll).
     ((2, 6), [True, True])
 
 Every call releases the GIL while it computes (batch calls also run on all
-cores), so calls from several Python threads run at the same time. Bad input
-raises ``ValueError`` with the command line's message.
+cores), so calls from several Python threads run at the same time; an array
+passed in must not be changed by another thread while a call reads it. Bad
+input raises ``ValueError`` with the command line's message.
 """
 
 from __future__ import annotations
@@ -57,33 +58,49 @@ def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 6:
         raise ValueError(f"{what}: shape {np.shape(a)} (allowed: (6,) or (n, 6))")
-    return np.ascontiguousarray(arr), single
+    return np.require(arr, np.float64, ["C", "A"]), single
+
+
+def _pose6(p: Any, what: str) -> Optional[list]:
+    """One pose [x, y, z, roll, pitch, yaw] as six floats (None stays None)."""
+    if p is None:
+        return None
+    arr = np.asarray(p, dtype=np.float64)
+    if arr.shape != (6,):
+        raise ValueError(f"{what}: shape {arr.shape} (allowed: (6,), a pose x, y, z, roll, pitch, yaw)")
+    return [float(v) for v in arr]
 
 
 class IkResult(NamedTuple):
-    """Batch inverse kinematics (``ik``): one entry per pose."""
+    """Batch inverse kinematics (``ik``): one entry per pose (for a single
+    pose of shape (6,): its (6,) lengths and Python scalars)."""
 
-    lengths: np.ndarray
-    """(n, 6) strut lengths (model 1) or slider parameters s in [0, 1]
-    (model 2; NaN where the guideway quadratic has no real root)."""
-    reachable: np.ndarray
+    lengths: Union[np.ndarray, Any]
+    """(n, 6) strut lengths (model 1, the design's length unit) or slider
+    parameters s (model 2: 0 at the guideway start, 1 at its end; outside
+    [0, 1] where the pose is out of the guideway's range, NaN where the
+    guideway quadratic has no real root)."""
+    reachable: Union[np.ndarray, bool]
     """(n,) bool: every constraint holds."""
-    failure: np.ndarray
+    failure: Union[np.ndarray, int]
     """(n,) uint8: the first constraint that fails (``FAILURE_NAMES``; 0 none)."""
-    condition: np.ndarray
-    """(n,) condition number of the strut lines (NaN unless ``condition=True``)."""
+    condition: Union[np.ndarray, float]
+    """(n,) condition number of the strut lines, dimensionless (NaN unless
+    ``condition=True``)."""
 
 
 class FkResult(NamedTuple):
-    """Forward kinematics (``fk``): one entry per set of lengths."""
+    """Forward kinematics (``fk``): one entry per set of lengths (for a
+    single set of shape (6,): its (6,) pose and Python scalars)."""
 
-    poses: np.ndarray
-    """(n, 6) poses [x, y, z, roll, pitch, yaw], angles in degrees."""
-    converged: np.ndarray
-    """(n,) bool."""
-    iterations: np.ndarray
+    poses: Union[np.ndarray, Any]
+    """(n, 6) poses [x, y, z, roll, pitch, yaw], angles in degrees, unwrapped
+    along the rows (continuous, so they may pass ±180°)."""
+    converged: Union[np.ndarray, bool]
+    """(n,) bool: the solver met its tolerance with finite numbers."""
+    iterations: Union[np.ndarray, int]
     """(n,) uint32 solver iterations."""
-    max_length_error: np.ndarray
+    max_length_error: Union[np.ndarray, float]
     """(n,) max_i | |t + R p_i - b_i| - q_i | at the solved pose (length unit)."""
 
 
@@ -133,7 +150,7 @@ def fk(
     platform, else f1); ``method``: nr, nr-const, powell, hooke-jeeves,
     steepest or dfp."""
     arr, single = _rows6(lengths, "lengths")
-    g = None if guess is None else [float(v) for v in np.asarray(guess, dtype=np.float64).reshape(6)]
+    g = _pose6(guess, "guess")
     r = FkResult(*_stewart.fk(design, arr, g, formulation, method, tol, max_iter))
     if single:
         return FkResult(r.poses[0], bool(r.converged[0]), int(r.iterations[0]), float(r.max_length_error[0]))
@@ -146,14 +163,15 @@ def fk_all(design: Design, lengths: Any, reference: Any = None, method: str = "l
     the home pose) first.
 
     Returns a dict: ``poses`` (m, 6), ``condition`` (m,), ``distance`` (m,)
-    to the reference, ``max_length_error`` (m,), and the counts ``real``,
+    to the reference (position difference + angle difference in radians ×
+    the platform radius, length units), ``max_length_error`` (m,), and the counts ``real``,
     ``finite``, ``paths``, ``at_infinity``, ``failed``, ``generic_count``,
     ``design_count``, with ``layout``, ``deficient``, ``degenerate`` and
     ``notes``. ``method``: lengths (default), parameter or total-degree."""
     q = np.asarray(lengths, dtype=np.float64)
     if q.shape != (6,):
         raise ValueError(f"lengths: shape {q.shape} (allowed: (6,))")
-    ref = None if reference is None else [float(v) for v in np.asarray(reference, dtype=np.float64).reshape(6)]
+    ref = _pose6(reference, "reference")
     return _stewart.fk_all(design, [float(v) for v in q], ref, method)
 
 
@@ -165,7 +183,8 @@ def workspace(design: Design, *, points: bool = False, **settings: Any) -> dict:
     ``strut_diameter``, ``spin_search_deg``, ``tilt``, ``condition``,
     ``max_condition``, ``max_points``, ``certify``, ``certify_gap``, ...).
 
-    Returns a dict: ``theta_deg`` and ``volume`` per level, ``volume_top``
+    Lengths in the design's unit (``grid_step``), angles in degrees, volumes
+    in units³. Returns a dict: ``theta_deg`` and ``volume`` per level, ``volume_top``
     (V at theta_max), ``grid_points``, ``failure_counts``, ``seconds``, with
     ``certify=True`` also ``volume_inner``, ``volume_outer`` and ``gap``;
     with ``points=True`` a ``points`` dict of per-node arrays ``x``, ``y``,

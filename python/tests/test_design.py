@@ -91,6 +91,12 @@ def test_bad_designs_raise_value_error_with_the_cli_message(tmp_path, cli):
         stewart.Design.explicit(np.zeros((5, 3)), base_joints=np.zeros((6, 3)), lmin=1, lmax=2)
     with pytest.raises(ValueError, match="missing.yaml"):
         stewart.Design.from_yaml("missing.yaml")
+    with pytest.raises(ValueError, match="cannot read design file my_design"):
+        stewart.Design.from_yaml("my_design")
+    with pytest.raises(ValueError, match=r"`lmin`: NaN \(allowed: a finite number\)"):
+        stewart.Design.from_dict({"preset": "table1", "lmin": float("nan")})
+    with pytest.raises(ValueError, match=r"base_joints\[2\]\[1\]"):
+        stewart.Design.explicit(np.zeros((6, 3)), base_joints=[[0, 0, 0]] * 2 + [[0, np.inf, 0]] * 4, lmin=1, lmax=2)
     with pytest.raises(TypeError):
         stewart.Design.from_yaml(42)
 

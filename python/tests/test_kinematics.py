@@ -83,6 +83,12 @@ def test_bad_input_raises(table1):
         stewart.fk(table1, [[67.5] * 6, [67.5, 67.5, -1, 67.5, 67.5, 67.5]])
     with pytest.raises(ValueError, match="tol"):
         stewart.fk(table1, [67.5] * 6, tol=1.0)
+    with pytest.raises(ValueError, match="max_iter"):
+        stewart.fk(table1, [67.5] * 6, max_iter=-1)
+    with pytest.raises(ValueError, match="guess"):
+        stewart.fk(table1, [67.5] * 6, guess=[0, 0, 70])
+    with pytest.raises(ValueError, match="reference.*roll"):
+        stewart.fk_all(table1, [67.5] * 6, reference=[0, 0, 70, np.nan, 0, 0])
 
 
 @pytest.mark.parametrize("preset,z0", [("table1", 70.0), ("table2", 60.0)])
@@ -108,7 +114,9 @@ def test_one_fk_solve_equals_cli_fk(table1, cli_json):
     q = [66, 69, 71, 70.5, 70.7, 69]
     ref = cli_json("fk", "--preset", "table1", "--lengths", ",".join(map(str, q)))
     f = stewart.fk(table1, q)
-    assert f.converged is True
+    assert f.converged is True is ref["converged"]
+    assert f.iterations == ref["iterations"]
+    assert f.max_length_error == pytest.approx(ref["max_length_error"], abs=1e-12)
     np.testing.assert_allclose(f.poses, [ref["pose"][c] for c in COLS], rtol=0, atol=1e-12)
     g = stewart.fk(table1, q, guess=[3, 1, 72, 4, 2, 1], method="dfp", formulation="f1")
     np.testing.assert_allclose(g.poses, f.poses, atol=1e-6)

@@ -27,12 +27,27 @@ def test_points_add_up_to_the_volumes(table1):
     assert p["level"].dtype == np.int8 and p["failure"].dtype == np.uint8
     for k, v in enumerate(w["volume"]):
         assert (p["level"] >= k).sum() * 27.0 == v
-    # the points table lists the first failure of every node below the top level
     top = len(w["volume"]) - 1
     assert (p["failure"][p["level"] == top] == 0).all()
     assert (p["failure"][p["level"] < top] > 0).all()
-    # the node coordinates are on the grid and inside the reachable z range
-    assert np.allclose(np.round(p["x"] / 3.0) * 3.0, p["x"])
+
+
+def test_points_equal_the_cli_points_file(table1, cli, tmp_path):
+    pl = pytest.importorskip("polars", reason="the CLI's points file is Parquet")
+    w = stewart.workspace(table1, points=True, grid_step=3.0, theta_max_deg=10)
+    p = w["points"]
+    f = tmp_path / "points.parquet"
+    r = cli("workspace", "--preset", "table1", "--grid-step", "3", "--theta-max", "10", "--points", f)
+    assert r.returncode == 0, r.stderr
+    ref = pl.read_parquet(f)
+    names = np.array(stewart.FAILURE_NAMES)
+    mine = pl.DataFrame(
+        {"x": p["x"], "y": p["y"], "z": p["z"], "lv": p["level"].astype(np.int32), "ff": names[p["failure"]]}
+    )
+    j = ref.join(mine, on=["x", "y", "z"], how="left")
+    assert len(ref) == w["grid_points"] and j["lv"].null_count() == 0
+    np.testing.assert_array_equal(j["lv"].to_numpy(), j["level"].to_numpy())
+    np.testing.assert_array_equal(j["ff"].to_numpy(), j["first_failure"].to_numpy())
 
 
 def test_certified_bounds_bracket_the_grid(table1):
@@ -44,12 +59,20 @@ def test_certified_bounds_bracket_the_grid(table1):
 def test_bad_settings_raise(table1):
     with pytest.raises(ValueError, match="grid_step"):
         stewart.workspace(table1, grid_step=-1)
-    with pytest.raises(ValueError, match="no_such_setting"):
+    with pytest.raises(ValueError, match="unknown workspace setting `no_such_setting`"):
         stewart.workspace(table1, no_such_setting=1)
+    with pytest.raises(ValueError, match="invalid value for `grid_step`: \"2\""):
+        stewart.workspace(table1, grid_step="2")
+    with pytest.raises(ValueError, match="`theta_max_deg`: NaN"):
+        stewart.workspace(table1, theta_max_deg=float("nan"))
 
 
 def test_the_gil_is_released_while_computing(table1):
-    """A Python thread keeps running while a workspace is evaluated."""
+    """A Python thread keeps running while a workspace is evaluated: it
+    counts during most of the call, not only in the one switch interval
+    (5 ms) it would get if the call held the GIL."""
+    import time
+
     ticks = [0]
     running = [True]
 
@@ -60,13 +83,20 @@ def test_the_gil_is_released_while_computing(table1):
     t = threading.Thread(target=count)
     t.start()
     try:
-        before = ticks[0]
-        stewart.workspace(table1, grid_step=0.7)
+        time.sleep(0.3)
+        a, t0 = ticks[0], time.perf_counter()
+        time.sleep(0.3)
+        rate = (ticks[0] - a) / (time.perf_counter() - t0)
+        before, t0 = ticks[0], time.perf_counter()
+        stewart.workspace(table1, grid_step=0.6)
+        elapsed = time.perf_counter() - t0
         during = ticks[0] - before
     finally:
         running[0] = False
         t.join()
-    assert during > 10_000
+    assert elapsed > 0.2
+    # held: at most a switch interval's worth (5 ms of ~0.5 s: 1 %)
+    assert during > 0.1 * rate * elapsed, (during, rate, elapsed)
 
 
 def test_parallel_calls_from_threads_agree(table1, table2):
@@ -144,5 +174,7 @@ def test_study_errors(tmp_path):
         stewart.run_study(tmp_path / "missing.yaml")
     with pytest.raises(ValueError, match="threads"):
         stewart.run_study(f, threads=0)
+    with pytest.raises(ValueError, match="threads"):
+        stewart.run_study(f, threads=-3)
     with pytest.raises(ValueError, match="run.json"):
         stewart.read_table(tmp_path)

@@ -106,6 +106,16 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     // Output paths are checked before any work.
     if let Some(p) = &a.points {
         stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--points: {e}")))?;
+        let parquet = p
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+        if !parquet {
+            return Err(Error::invalid(
+                "--points",
+                p.display(),
+                "a .parquet file (the per-point table is written as Parquet)",
+            ));
+        }
     }
     if let Some(d) = &a.pictures {
         stewart::output::check_output_dir(d)
@@ -127,19 +137,32 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     if a.certify || a.boxes.is_some() {
         let bar = super::TermBar::spinner();
-        let cert = stewart::workspace::certify::certify(
-            &design,
-            &settings,
-            a.boxes.is_some(),
-            |round, worst| {
+        use stewart::workspace::certify::KeepBoxes;
+        let keep = match (&a.boxes, &a.pictures) {
+            (Some(_), _) => KeepBoxes::All,
+            (None, Some(_)) => KeepBoxes::plane(axis, value),
+            (None, None) => KeepBoxes::None,
+        };
+        let cert =
+            stewart::workspace::certify::certify(&design, &settings, keep, |round, worst| {
                 bar.note(format!(
                     "certifying: round {round}, undecided {:.2} % of the inner volume",
                     100.0 * worst
                 ))
-            },
-        )
-        .map_err(flag_error)?;
+            })
+            .map_err(flag_error)?;
         bar.finish();
+        if let Some(dir) = &a.pictures {
+            let files =
+                stewart::output::pictures::certified_pictures(dir, &cert, axis, value, &name)
+                    .map_err(|e| Error::Table {
+                        path: dir.clone(),
+                        message: format!("drawing the certified section: {e}"),
+                    })?;
+            for f in files {
+                eprintln!("wrote {}", f.display());
+            }
+        }
         if let Some(p) = &a.boxes {
             stewart::output::boxes::write_boxes(p, &cert, &name)?;
             eprintln!(

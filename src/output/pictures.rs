@@ -7,14 +7,16 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::plots::{
-    write_error_plot, write_failure_section, write_line_plot, write_section, write_sweep_plot,
-    ImageFormat, PlotError, Section, SectionBuilder, SectionStyle, DEFAULT_SIZE,
+    write_certified_section, write_error_plot, write_failure_section, write_line_plot,
+    write_section, write_sweep_plot, CertifiedSection, ImageFormat, PlotError, Section,
+    SectionBuilder, SectionStyle, DEFAULT_SIZE,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
 use crate::geometry::Design;
+use crate::workspace::certify::Certificate;
 use crate::workspace::{Grid, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
@@ -121,6 +123,9 @@ impl WorkspacePictures {
             save_section(&p, &section, &summary.rings_deg, summary.volume, title)?;
             out.push(p);
         }
+        if let Some(cert) = &summary.certificate {
+            out.extend(certified_pictures(dir, cert, self.axis, self.value, title)?);
+        }
         if let Some((levels, failures)) = &self.full {
             let p = dir.join("workspace.vtk");
             write_vtk_structured_points(&p, &self.grid, levels, Some(failures)).map_err(perr)?;
@@ -153,6 +158,66 @@ impl WorkspacePictures {
         }
         Ok(out)
     }
+}
+
+/// Draws the certified section `certified_<axis><value>.{png,svg}` at the
+/// top level (ϑmax) from the boxes of `cert` that the plane cuts (kept with
+/// [`KeepBoxes::plane`](crate::workspace::certify::KeepBoxes::plane) or
+/// `All`). Returns the files written; none when no kept box meets the plane.
+pub fn certified_pictures(
+    dir: &Path,
+    cert: &Certificate,
+    axis: char,
+    value: f64,
+    title: &str,
+) -> PolarsResult<Vec<PathBuf>> {
+    let Some(section) = certified_section(cert, axis, value, cert.levels.len().saturating_sub(1))
+    else {
+        return Ok(Vec::new());
+    };
+    std::fs::create_dir_all(dir)?;
+    let stem = format!("certified_{axis}{value}");
+    write_png_and_svg(dir, &stem, |p, format| {
+        write_certified_section(p, &section, title, None, format)
+    })
+}
+
+/// The boxes of `cert` that the plane `axis = value` cuts (`lo ≤ value <
+/// hi`), as rectangles in the plane with their class at `level`; `None`
+/// when there are none.
+pub fn certified_section(
+    cert: &Certificate,
+    axis: char,
+    value: f64,
+    level: usize,
+) -> Option<CertifiedSection> {
+    let (a, (u, v)) = match axis {
+        'x' => (0, (1, 2)),
+        'y' => (1, (0, 2)),
+        'z' => (2, (0, 1)),
+        _ => return None,
+    };
+    let lv = cert.levels.get(level)?;
+    let cells: Vec<_> = cert
+        .box_list
+        .iter()
+        .filter(|b| b.lo[a] <= value && value < b.hi[a])
+        .map(|b| ([b.lo[u], b.hi[u]], [b.lo[v], b.hi[v]], b.class(level)))
+        .collect();
+    if cells.is_empty() {
+        return None;
+    }
+    let name = |i: usize| ["x", "y", "z"][i].to_string();
+    Some(CertifiedSection {
+        axis,
+        value,
+        u_label: name(u),
+        v_label: name(v),
+        cells,
+        theta_deg: lv.theta_deg,
+        volume_inner: lv.volume_inner,
+        volume_outer: lv.volume_outer,
+    })
 }
 
 /// The section cut down to the reachable cells' bounding box plus a margin

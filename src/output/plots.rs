@@ -51,6 +51,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::workspace::certify::BoxClass;
 use crate::workspace::Grid;
 
 /// The bundled font (DejaVu Sans; its licence is next to the file).
@@ -872,7 +873,8 @@ fn draw_section<DB: DrawingBackend>(
     let ue = cell_edges(&sec.u, fallback(&sec.v));
     let ve = cell_edges(&sec.v, fallback(&sec.u));
     let (u_range, v_range) = square_ranges(&plot_area, &ue, &ve);
-    let mut chart = section_chart(&plot_area, sec, style, u_range, v_range)?;
+    let labels = (sec.u_label.as_str(), sec.v_label.as_str());
+    let mut chart = section_chart(&plot_area, labels, style.unit, u_range, v_range)?;
 
     let (colours, classes, rest) = classify_cells(sec, style, view, n_levels);
     let corners = ue
@@ -952,8 +954,8 @@ fn square_ranges<DB: DrawingBackend>(
 /// drawn (ticks and titles, no grid lines).
 fn section_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
-    sec: &Section,
-    style: &SectionStyle<'_>,
+    (u_label, v_label): (&str, &str),
+    unit: Option<&str>,
     (u0, u1): (f64, f64),
     (v0, v1): (f64, f64),
 ) -> DrawResult<Chart2d<'a, DB>> {
@@ -963,8 +965,8 @@ fn section_chart<'a, DB: DrawingBackend>(
         .y_label_area_size(SECTION_Y_LABELS)
         .build_cartesian_2d(u0..u1, v0..v1)
         .map_err(de)?;
-    let x_desc = with_unit(&sec.u_label, style.unit);
-    let y_desc = with_unit(&sec.v_label, style.unit);
+    let x_desc = with_unit(u_label, unit);
+    let y_desc = with_unit(v_label, unit);
     let tick = |v: &f64| fmt_num(*v);
     chart
         .configure_mesh()
@@ -1183,6 +1185,198 @@ picture_writers! {
     ) -> FailureCounts {
         write_section_view(path.as_ref(), section, style, View::Failures, format)
             .map(failure_counts)
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Certified sections
+// ---------------------------------------------------------------------------
+
+/// A section plane through the classified boxes of a certificate
+/// ([`crate::workspace::certify`]): the rectangle each box cuts from the
+/// plane, with its class at one ϑ level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifiedSection {
+    /// The axis normal to the plane: `'x'`, `'y'` or `'z'`.
+    pub axis: char,
+    /// The plane's coordinate along `axis`.
+    pub value: f64,
+    /// Name of the first in-plane axis (horizontal in the picture).
+    pub u_label: String,
+    /// Name of the second in-plane axis (vertical).
+    pub v_label: String,
+    /// `([u_lo, u_hi], [v_lo, v_hi], class)` of every box the plane cuts;
+    /// together they tile the plane's part of the grid box.
+    pub cells: Vec<([f64; 2], [f64; 2], BoxClass)>,
+    /// The level's cone angle ϑ_k, degrees.
+    pub theta_deg: f64,
+    /// The certified bounds of the level's volume.
+    pub volume_inner: f64,
+    /// See `volume_inner`.
+    pub volume_outer: f64,
+}
+
+/// What a certified section picture drew.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifiedCounts {
+    /// Boxes per class: proven inside, undecided, proven outside.
+    pub boxes: [usize; 3],
+    /// Their area in the plane per class (length units²).
+    pub area: [f64; 3],
+    /// Where the plot area lies in the picture.
+    pub frame: PixelFrame,
+}
+
+/// Fill colours of the classes: proven inside (green), undecided (amber),
+/// proven outside (light grey).
+pub const CERTIFIED_COLOURS: [Rgb; 3] = [(34, 139, 34), (245, 166, 35), (222, 222, 222)];
+
+fn class_index(c: BoxClass) -> usize {
+    match c {
+        BoxClass::Inside => 0,
+        BoxClass::Undecided => 1,
+        BoxClass::Outside => 2,
+    }
+}
+
+struct CertifiedPicture<'a> {
+    section: &'a CertifiedSection,
+    title: &'a str,
+    unit: Option<&'a str>,
+}
+
+impl Picture for CertifiedPicture<'_> {
+    type Output = CertifiedCounts;
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _format: ImageFormat,
+    ) -> DrawResult<CertifiedCounts> {
+        let s = self.section;
+        root.fill(&WHITE).map_err(de)?;
+        let title = format!(
+            "{} — section {} = {}, certified at ϑ = {}°: {} ≤ V ≤ {}",
+            self.title,
+            s.axis,
+            fmt_num(s.value),
+            fmt_num(s.theta_deg),
+            fmt_volume(s.volume_inner.round()),
+            fmt_volume(s.volume_outer.round()),
+        );
+        let body = draw_title(root, &title)?;
+        let (w, _) = body.dim_in_pixel();
+        let legend_w = (w / 4).clamp(170, 280);
+        let (plot_area, legend_area) = body.split_horizontally(w.saturating_sub(legend_w));
+        // Shown: the boxes not proven outside, with a margin of 10 %; all
+        // of them when every box is outside.
+        let extent = |keep: &dyn Fn(BoxClass) -> bool| {
+            s.cells.iter().filter(|c| keep(c.2)).fold(
+                (
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                ),
+                |e, (u, v, _)| (e.0.min(u[0]), e.1.max(u[1]), e.2.min(v[0]), e.3.max(v[1])),
+            )
+        };
+        let mut e = extent(&|c| c != BoxClass::Outside);
+        if !(e.0 < e.1 && e.2 < e.3) {
+            e = extent(&|_| true);
+        }
+        if !(e.0 < e.1 && e.2 < e.3) {
+            e = (-1.0, 1.0, -1.0, 1.0);
+        }
+        let all = extent(&|_| true);
+        let (mu, mv) = (0.1 * (e.1 - e.0), 0.1 * (e.3 - e.2));
+        let ue = [((e.0 - mu).max(all.0), (e.1 + mu).min(all.1))];
+        let ve = [((e.2 - mv).max(all.2), (e.3 + mv).min(all.3))];
+        let (u_range, v_range) = square_ranges(&plot_area, &ue, &ve);
+        let labels = (s.u_label.as_str(), s.v_label.as_str());
+        let mut chart = section_chart(&plot_area, labels, self.unit, u_range, v_range)?;
+        let mut boxes = [0usize; 3];
+        let mut area = [0.0f64; 3];
+        for (u, v, c) in &s.cells {
+            let i = class_index(*c);
+            boxes[i] += 1;
+            area[i] += (u[1] - u[0]) * (v[1] - v[0]);
+        }
+        // The boxes tile the grid box: its part of the plane in the outside
+        // colour, then the inside and undecided boxes over it.
+        if all.0 < all.1 {
+            let clip = |a: (f64, f64), r: (f64, f64)| (a.0.max(r.0), a.1.min(r.1));
+            let (cu, cv) = (clip((all.0, all.1), u_range), clip((all.2, all.3), v_range));
+            if cu.0 < cu.1 && cv.0 < cv.1 {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(cu.0, cv.0), (cu.1, cv.1)],
+                        rgb(CERTIFIED_COLOURS[2]).filled(),
+                    )))
+                    .map_err(de)?;
+            }
+        }
+        let visible = |u: &[f64; 2], v: &[f64; 2]| {
+            u[1] > u_range.0 && u[0] < u_range.1 && v[1] > v_range.0 && v[0] < v_range.1
+        };
+        let cells = s
+            .cells
+            .iter()
+            .filter(|(u, v, c)| *c != BoxClass::Outside && visible(u, v));
+        chart
+            .draw_series(cells.map(|(u, v, c)| {
+                Rectangle::new(
+                    [(u[0], v[0]), (u[1], v[1])],
+                    rgb(CERTIFIED_COLOURS[class_index(*c)]).filled(),
+                )
+            }))
+            .map_err(de)?;
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        let frame = PixelFrame {
+            x_px: (xr.start, xr.end),
+            y_px: (yr.start, yr.end),
+            u_range,
+            v_range,
+        };
+        let names = ["inside", "undecided", "outside"];
+        let rows = (0..3)
+            .map(|i| {
+                (
+                    Some(CERTIFIED_COLOURS[i]),
+                    format!(
+                        "{}: {}, area {}",
+                        names[i],
+                        boxes[i],
+                        fmt_num(area[i].round())
+                    ),
+                )
+            })
+            .collect();
+        draw_section_legend(&legend_area, "proven boxes: count, area", rows)?;
+        Ok(CertifiedCounts { boxes, area, frame })
+    }
+}
+
+picture_writers! {
+    /// Writes a section through certified boxes as `format`: each box the
+    /// plane cuts drawn as its rectangle, green where every point of the
+    /// box is proven inside the workspace at the level, amber where it is
+    /// undecided, light grey where it is proven outside, with the certified
+    /// volume bounds in the title and a legend of the box counts and
+    /// areas. Returns them.
+    fn write_certified_section / write_certified_section_png / write_certified_section_svg(
+        path, section: &CertifiedSection, title: &str, unit: Option<&str>; format
+    ) -> CertifiedCounts {
+        let path = path.as_ref();
+        if section.cells.iter().any(|(u, v, _)| !(u[0] < u[1] && v[0] < v[1])) {
+            return Err(PlotError::input(path, "a box with an empty extent"));
+        }
+        let picture = CertifiedPicture {
+            section,
+            title,
+            unit,
+        };
+        render(path, DEFAULT_SIZE, format, &picture)
     }
 }
 

@@ -50,6 +50,49 @@ impl BoxClass {
     }
 }
 
+/// Which of the final boxes a certificate keeps in
+/// [`Certificate::box_list`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum KeepBoxes {
+    /// None (the bounds only).
+    #[default]
+    None,
+    /// Every box (for the boxes table).
+    All,
+    /// The boxes a section plane cuts: `lo ≤ value < hi` along the axis
+    /// (0 = x, 1 = y, 2 = z), for the certified section picture.
+    Plane {
+        /// The axis normal to the plane.
+        axis: usize,
+        /// The plane's coordinate.
+        value: f64,
+    },
+}
+
+impl KeepBoxes {
+    /// The plane `axis = value` (`'x'`, `'y'` or `'z'`; else none).
+    pub fn plane(axis: char, value: f64) -> Self {
+        match axis {
+            'x' => Self::Plane { axis: 0, value },
+            'y' => Self::Plane { axis: 1, value },
+            'z' => Self::Plane { axis: 2, value },
+            _ => Self::None,
+        }
+    }
+
+    fn any(self) -> bool {
+        self != Self::None
+    }
+
+    fn wants(self, b: &CertBox) -> bool {
+        match self {
+            Self::None => false,
+            Self::All => true,
+            Self::Plane { axis, value } => b.lo[axis] <= value && value < b.hi[axis],
+        }
+    }
+}
+
 /// One classified box of tool positions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CertBox {
@@ -169,12 +212,12 @@ struct Acc {
     undecided: Vec<f64>,
     leaves: u64,
     floored: bool,
-    keep: bool,
+    keep: KeepBoxes,
     boxes: Vec<CertBox>,
 }
 
 impl Acc {
-    fn new(levels: usize, keep: bool) -> Self {
+    fn new(levels: usize, keep: KeepBoxes) -> Self {
         Self {
             inner: vec![0.0; levels],
             undecided: vec![0.0; levels],
@@ -195,7 +238,7 @@ impl Acc {
             }
         }
         self.leaves += 1;
-        if self.keep {
+        if self.keep.wants(b) {
             self.boxes.push(*b);
         }
     }
@@ -242,13 +285,13 @@ fn refine(
 }
 
 /// Certifies the workspace volumes of `design` for `settings`, with the
-/// gap `settings.certify_gap`; `keep_boxes` keeps every final box in
+/// gap `settings.certify_gap`; `keep_boxes` says which final boxes go in
 /// [`Certificate::box_list`]. `progress` gets the undecided volume
 /// fraction after each round.
 pub fn certify(
     design: &crate::geometry::Design,
     settings: &WorkspaceSettings,
-    keep_boxes: bool,
+    keep_boxes: KeepBoxes,
     progress: impl Fn(u32, f64),
 ) -> Result<Certificate> {
     let t0 = std::time::Instant::now();
@@ -334,7 +377,7 @@ pub fn certify(
                         *acc += v;
                     }
                 }
-                if keep_boxes {
+                if keep_boxes.wants(&b) {
                     kept.push(b);
                 }
             } else {
@@ -470,7 +513,7 @@ pub fn certify(
         progress(rounds, worst);
         history.push((rounds, worst));
         let floored = acc.floored;
-        final_leaves = keep_boxes.then_some(acc.boxes);
+        final_leaves = keep_boxes.any().then_some(acc.boxes);
         if floored {
             stopped = Some(format!(
                 "boxes reached the size floor ({} in every direction)",
@@ -485,10 +528,15 @@ pub fn certify(
         ));
     }
     total_boxes += leaves_count;
-    if keep_boxes {
+    if keep_boxes.any() {
         match final_leaves {
             Some(l) => kept.extend(l),
-            None => kept.extend(active.iter().map(|(b, _)| *b)),
+            None => kept.extend(
+                active
+                    .iter()
+                    .map(|(b, _)| *b)
+                    .filter(|b| keep_boxes.wants(b)),
+            ),
         }
     }
     let levels: Vec<LevelBounds> = (0..nl)

@@ -442,6 +442,23 @@ impl WorkspaceSummary {
 pub fn evaluate(
     design: &crate::geometry::Design,
     settings: &WorkspaceSettings,
+    sink: impl FnMut(&Slab) -> Result<()>,
+    progress: impl Fn(u64, u64),
+) -> Result<WorkspaceSummary> {
+    let keep = match settings.certify_boxes {
+        true => certify::KeepBoxes::All,
+        false => certify::KeepBoxes::None,
+    };
+    evaluate_keeping(design, settings, keep, sink, progress)
+}
+
+/// [`evaluate`], keeping the certified boxes `keep` says (with `certify`;
+/// e.g. those of the section plane, for its picture) rather than those of
+/// `certify_boxes`.
+pub fn evaluate_keeping(
+    design: &crate::geometry::Design,
+    settings: &WorkspaceSettings,
+    keep: certify::KeepBoxes,
     mut sink: impl FnMut(&Slab) -> Result<()>,
     progress: impl Fn(u64, u64),
 ) -> Result<WorkspaceSummary> {
@@ -464,12 +481,7 @@ pub fn evaluate(
     }
     summary.finish();
     if settings.certify || settings.certify_boxes {
-        summary.certificate = Some(certify::certify(
-            design,
-            settings,
-            settings.certify_boxes,
-            |_, _| {},
-        )?);
+        summary.certificate = Some(certify::certify(design, settings, keep, |_, _| {})?);
     }
     Ok(summary)
 }

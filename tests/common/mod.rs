@@ -118,3 +118,36 @@ pub fn run_cli(study: &Path, out: &Path, extra: &[&str]) -> std::process::Output
         .output()
         .expect("the binary runs")
 }
+
+/// A decoded 8-bit RGB PNG.
+pub struct Png {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+}
+
+impl Png {
+    /// The colour of pixel (x, y).
+    pub fn at(&self, x: i32, y: i32) -> (u8, u8, u8) {
+        let i = (y as usize * self.width as usize + x as usize) * 3;
+        (self.rgb[i], self.rgb[i + 1], self.rgb[i + 2])
+    }
+}
+
+/// Reads an 8-bit RGB PNG (as the pictures are written).
+pub fn read_png(path: &Path) -> Png {
+    let f = std::fs::File::open(path).expect("open the PNG");
+    let mut reader = png::Decoder::new(std::io::BufReader::new(f))
+        .read_info()
+        .expect("a PNG header");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a buffer size")];
+    let info = reader.next_frame(&mut buf).expect("PNG image data");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    buf.truncate(info.buffer_size());
+    Png {
+        width: info.width,
+        height: info.height,
+        rgb: buf,
+    }
+}

@@ -13,7 +13,7 @@ use crate::study::design_spec::{param_columns, param_values};
 use crate::study::runner::{Kind, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
 use crate::table::Table;
-use crate::workspace::{evaluate, Cone, WorkspaceSettings};
+use crate::workspace::{evaluate_keeping, Cone, WorkspaceSettings};
 
 /// One design's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,6 +90,7 @@ impl RequiredRow {
 pub(crate) fn workspace_row(
     point: &DesignPoint,
     settings: &WorkspaceSettings,
+    keep: crate::workspace::certify::KeepBoxes,
     points_done: &dyn Fn(u64),
     on_slab: &mut dyn FnMut(&crate::workspace::Slab),
 ) -> (
@@ -129,9 +130,10 @@ pub(crate) fn workspace_row(
         eval_seconds: 0.0,
     };
     let result = spec.build(None).and_then(|design| {
-        evaluate(
+        evaluate_keeping(
             &design,
             settings,
+            keep,
             |s| {
                 points_done(s.levels.len() as u64);
                 on_slab(s);
@@ -244,27 +246,35 @@ impl<'a> WorkspaceKind<'a> {
     fn design_row(&self, d: &DesignPoint, ctx: &UnitContext) -> Result<DesignRow> {
         let out = &self.study.file.output;
         let mut pics = None;
-        let (mut row, extra) = workspace_row(d, &self.settings, &|n| ctx.work(n), &mut |slab| {
-            let Some(_) = ctx.pictures_dir else { return };
-            let p = pics.get_or_insert_with(|| {
-                let grid = d
-                    .spec
-                    .build(None)
-                    .ok()
-                    .and_then(|des| crate::workspace::Evaluator::new(&des, &self.settings).ok())
-                    .map(|e| e.grid());
-                grid.map(|g| {
-                    crate::output::pictures::WorkspacePictures::new(
-                        g,
-                        out.section_axis,
-                        out.section_value,
-                    )
-                })
+        use crate::workspace::certify::KeepBoxes;
+        // The certified section picture needs the boxes its plane cuts.
+        let keep = match (self.settings.certify_boxes, ctx.pictures_dir) {
+            (true, _) => KeepBoxes::All,
+            (false, Some(_)) => KeepBoxes::plane(out.section_axis, out.section_value),
+            (false, None) => KeepBoxes::None,
+        };
+        let (mut row, extra) =
+            workspace_row(d, &self.settings, keep, &|n| ctx.work(n), &mut |slab| {
+                let Some(_) = ctx.pictures_dir else { return };
+                let p = pics.get_or_insert_with(|| {
+                    let grid = d
+                        .spec
+                        .build(None)
+                        .ok()
+                        .and_then(|des| crate::workspace::Evaluator::new(&des, &self.settings).ok())
+                        .map(|e| e.grid());
+                    grid.map(|g| {
+                        crate::output::pictures::WorkspacePictures::new(
+                            g,
+                            out.section_axis,
+                            out.section_value,
+                        )
+                    })
+                });
+                if let Some(p) = p {
+                    p.push(slab);
+                }
             });
-            if let Some(p) = p {
-                p.push(slab);
-            }
-        });
         if let Some(cert) = extra.as_ref().and_then(|(_, s)| s.certificate.as_ref()) {
             if self.settings.certify_boxes {
                 let path = ctx

@@ -352,3 +352,39 @@ fn certified_section_picture() {
         assert!(pics.join(f).is_file(), "no {f}");
     }
 }
+
+/// Table 2 under both readings, with the full settings of the paper's
+/// table: the certified bounds hold the pinned grid counts at every level
+/// (71830 for the text's reading, 107646 for `table2-beta105`), within a
+/// gap of 20 % (the README gives the 1 % bounds, which take a minute each).
+#[test]
+fn table2_readings_certified() {
+    for (preset, pinned) in [
+        ("table2", [380665.0, 303352.0, 220770.0, 136735.0, 71830.0]),
+        ("table2-beta105", [402491.0, 335435.0, 261638.0, 179732.0, 107646.0]),
+    ] {
+        let d = stewart::study::DesignSpec::preset(preset)
+            .unwrap()
+            .build(None)
+            .unwrap();
+        let s = WorkspaceSettings {
+            certify: true,
+            certify_gap: 0.2,
+            ..Default::default()
+        };
+        let summary = evaluate(&d, &s, |_| Ok(()), |_, _| {}).unwrap();
+        assert_eq!(summary.volumes, pinned, "{preset}");
+        let cert = summary.certificate.expect("certified");
+        assert!(cert.gap_reached, "{preset}: {:?}", cert.stopped);
+        for (l, v) in cert.levels.iter().zip(pinned) {
+            assert!(
+                l.volume_inner <= v && v <= l.volume_outer && l.gap <= 0.2,
+                "{preset} at {}°: {} ≤ {v} ≤ {} (gap {})",
+                l.theta_deg,
+                l.volume_inner,
+                l.volume_outer,
+                l.gap
+            );
+        }
+    }
+}

@@ -110,9 +110,17 @@ pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
 /// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (paper §2.A), written out in closed form.
 #[inline]
 pub fn rot_rpy(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Matrix3<f64> {
-    let (sa, ca) = roll_rad.sin_cos();
-    let (sb, cb) = pitch_rad.sin_cos();
-    let (sg, cg) = yaw_rad.sin_cos();
+    rot_rpy_sin_cos(roll_rad.sin_cos(), pitch_rad.sin_cos(), yaw_rad.sin_cos())
+}
+
+/// `Rz(γ) · Ry(β) · Rx(α)` from the sines and cosines of roll α, pitch β
+/// and yaw γ.
+#[inline(always)]
+fn rot_rpy_sin_cos(
+    (sa, ca): (f64, f64),
+    (sb, cb): (f64, f64),
+    (sg, cg): (f64, f64),
+) -> Matrix3<f64> {
     Matrix3::new(
         cg * cb,
         cg * sb * sa - sg * ca,
@@ -196,19 +204,10 @@ pub fn sincos_deg(x: f64) -> (f64, f64) {
 /// multiples of 90°): the rotation of every pose given in degrees.
 #[inline(always)]
 pub fn rot_rpy_deg(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> Matrix3<f64> {
-    let (sa, ca) = sincos_deg(roll_deg);
-    let (sb, cb) = sincos_deg(pitch_deg);
-    let (sg, cg) = sincos_deg(yaw_deg);
-    Matrix3::new(
-        cg * cb,
-        cg * sb * sa - sg * ca,
-        cg * sb * ca + sg * sa,
-        sg * cb,
-        sg * sb * sa + cg * ca,
-        sg * sb * ca - cg * sa,
-        -sb,
-        cb * sa,
-        cb * ca,
+    rot_rpy_sin_cos(
+        sincos_deg(roll_deg),
+        sincos_deg(pitch_deg),
+        sincos_deg(yaw_deg),
     )
 }
 

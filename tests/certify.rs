@@ -361,7 +361,10 @@ fn certified_section_picture() {
 fn table2_readings_certified() {
     for (preset, pinned) in [
         ("table2", [380665.0, 303352.0, 220770.0, 136735.0, 71830.0]),
-        ("table2-beta105", [402491.0, 335435.0, 261638.0, 179732.0, 107646.0]),
+        (
+            "table2-beta105",
+            [402491.0, 335435.0, 261638.0, 179732.0, 107646.0],
+        ),
     ] {
         let d = stewart::study::DesignSpec::preset(preset)
             .unwrap()

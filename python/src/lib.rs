@@ -489,6 +489,20 @@ fn ik<'py>(
     Ok((values, reach, codes, conds))
 }
 
+/// A pose argument `[x, y, z, roll, pitch, yaw]` (degrees) within the
+/// CLI's limits, or the design's home pose when it is `None`.
+fn pose_or_home(d: &Design, p: Option<[f64; 6]>, what: &str) -> PyResult<stewart::Pose> {
+    let Some(p) = p else {
+        return Ok(d.home_pose());
+    };
+    stewart::pose::check_pose_deg(&p).map_err(|(name, v, allowed)| {
+        value_error(format!(
+            "invalid value for `{what}`: {name} = {v} (allowed: {allowed})"
+        ))
+    })?;
+    Ok(PoseDeg::from_array(p).to_pose())
+}
+
 fn formulation_of(design: &Design, f: Option<&str>) -> PyResult<Formulation> {
     Ok(match f {
         Some(f) => f.parse::<Formulation>().map_err(|_| {
@@ -549,17 +563,7 @@ fn fk<'py>(
         }
         s.fk.max_iter = m as usize;
     }
-    let start = match guess {
-        Some(g) => {
-            stewart::pose::check_pose_deg(&g).map_err(|(name, v, allowed)| {
-                value_error(format!(
-                    "invalid value for `guess`: {name} = {v} (allowed: {allowed})"
-                ))
-            })?;
-            PoseDeg::from_array(g).to_pose()
-        }
-        None => d.home_pose(),
-    };
+    let start = pose_or_home(d, guess, "guess")?;
     let n = rows.len();
     let (poses, po) = unsafe { new_rows6(py, n) };
     let (conv, co) = unsafe { new_vec::<bool>(py, n) };
@@ -620,17 +624,7 @@ fn fk_all<'py>(
         Design::Guideway(g) => (g.slider_positions(&lengths), [g.l; 6]),
     };
     let platform = *d.platform_joints();
-    let reference = match reference {
-        Some(r) => {
-            stewart::pose::check_pose_deg(&r).map_err(|(name, v, allowed)| {
-                value_error(format!(
-                    "invalid value for `reference`: {name} = {v} (allowed: {allowed})"
-                ))
-            })?;
-            PoseDeg::from_array(r).to_pose()
-        }
-        None => d.home_pose(),
-    };
+    let reference = pose_or_home(d, reference, "reference")?;
     let opts = HomotopyOptions {
         method,
         ..HomotopyOptions::default()

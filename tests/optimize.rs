@@ -266,6 +266,7 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         ("population: 12", "population: 2", "`optimizer.population`: 2"),
         ("radius: 10", "radius: -1", "`required_workspace.radius`: -1"),
         ("output: {pictures: false}\n", "output: {pictures: false}\nsweep: {product: {r1: [40, 50]}}\n", "no sweep in an optimisation study"),
+        ("output: {pictures: false}\n", "output: {pictures: false}\nworkspace: {certify: true}\n", "`workspace.certify`: true (allowed: false in an optimisation study"),
     ] {
         assert!(SHORT.contains(from), "{from}");
         let e = validate_error(&SHORT.replace(from, to));

@@ -107,6 +107,18 @@ impl<'a> OptimizeKind<'a> {
             .ok_or_else(|| Error::Internal("not an optimisation study".into()))?;
         let workspace = study.workspace_settings();
         workspace.validate()?;
+        if workspace.certify || workspace.certify_boxes {
+            let key = if workspace.certify {
+                "certify"
+            } else {
+                "certify_boxes"
+            };
+            return Err(Error::invalid(
+                format!("workspace.{key}"),
+                "true",
+                "false in an optimisation study: its objectives use the grid count, and certifying every candidate would take minutes each (certify the design it finds: stewart workspace --design best.yaml --certify)",
+            ));
+        }
         let required = RequiredTask::load(study, base_dir)?;
         let n = plan.vars.len();
         let optimizer: Box<dyn Optimizer> = match plan.optimizer.algorithm {

@@ -114,6 +114,10 @@ pub enum Error {
     /// A failure that is nobody's input (a worker panicked, a poisoned lock).
     #[error("internal error: {0}")]
     Internal(String),
+    /// The caller asked the run to stop ([`crate::Progress::cancelled`]);
+    /// the units finished so far are in the journal, and a rerun resumes.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
 }
 
 fn fmt_invalid(field: &str, value: &str, allowed: &str, line: Option<usize>) -> String {
@@ -225,6 +229,8 @@ impl Error {
             | Error::Plot(_)
             | Error::Distance(_)
             | Error::Internal(_) => 1,
+            // 128 + SIGINT, as a shell reports a run stopped by Ctrl-C.
+            Error::Interrupted(_) => 130,
         }
     }
 }

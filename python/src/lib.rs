@@ -9,6 +9,7 @@
 //! `OSError`, anything else a `RuntimeError`.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
@@ -709,23 +710,26 @@ fn workspace<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = workspace_settings(settings)?;
     let t0 = std::time::Instant::now();
-    let (summary, slabs) = py
-        .detach(|| {
-            let mut slabs = Vec::new();
-            let summary = evaluate(
-                &design.design,
-                &s,
-                |slab| {
-                    if points {
-                        slabs.push(slab.clone());
-                    }
-                    Ok(())
-                },
-                |_, _| {},
-            )?;
-            Ok::<_, stewart::Error>((summary, slabs))
-        })
-        .map_err(py_err)?;
+    let stop = AtomicBool::new(false);
+    let (summary, slabs) = interruptible(py, &stop, || {
+        let mut slabs = Vec::new();
+        let summary = evaluate(
+            &design.design,
+            &s,
+            |slab| {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(stewart::Error::Interrupted("workspace".into()));
+                }
+                if points {
+                    slabs.push(slab.clone());
+                }
+                Ok(())
+            },
+            |_, _| {},
+        )?;
+        Ok::<_, stewart::Error>((summary, slabs))
+    })?
+    .map_err(py_err)?;
     let seconds = t0.elapsed().as_secs_f64();
     let out = PyDict::new(py);
     out.set_item("theta_deg", PyArray1::from_slice(py, &summary.rings_deg))?;
@@ -799,6 +803,72 @@ fn workspace<'py>(
     Ok(out)
 }
 
+/// Runs `work` on its own thread while this one, the GIL released between
+/// looks, checks for signals every 50 ms: Ctrl-C sets `stop` (which `work`
+/// watches), waits for `work` to wind down and raises KeyboardInterrupt.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicBool,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(work);
+        loop {
+            let finished = py.detach(|| {
+                let t0 = std::time::Instant::now();
+                while !handle.is_finished() && t0.elapsed() < std::time::Duration::from_millis(50) {
+                    std::thread::sleep(std::time::Duration::from_millis(1));
+                }
+                handle.is_finished()
+            });
+            if finished {
+                break;
+            }
+            if let Err(e) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                let _ = py.detach(|| handle.join());
+                return Err(e);
+            }
+        }
+        handle
+            .join()
+            .map_err(|_| PyRuntimeError::new_err("internal error: the computation panicked"))
+    })
+}
+
+/// A study observer that also stops the run when `stop` is set.
+struct Stoppable<'a> {
+    inner: &'a dyn Progress,
+    stop: &'a AtomicBool,
+}
+
+impl Progress for Stoppable<'_> {
+    fn start(&self, unit: &str, work: &str, total: u64, done: u64) {
+        self.inner.start(unit, work, total, done)
+    }
+    fn work(&self, n: u64) {
+        self.inner.work(n)
+    }
+    fn unit_done(&self) {
+        self.inner.unit_done()
+    }
+    fn note(&self, message: &str) {
+        self.inner.note(message)
+    }
+    fn work_total(&self, total: u64, done: u64) {
+        self.inner.work_total(total, done)
+    }
+    fn status(&self, message: &str) {
+        self.inner.status(message)
+    }
+    fn finish(&self) {
+        self.inner.finish()
+    }
+    fn cancelled(&self) -> bool {
+        self.stop.load(Ordering::Relaxed) || self.inner.cancelled()
+    }
+}
+
 /// Runs (or resumes) a study file: the output directory and the run's
 /// report as a dict.
 #[pyfunction]
@@ -824,7 +894,7 @@ fn run_study_file<'py>(
         threads: threads.map(|t| t as usize),
         base_dir: path.parent().map(PathBuf::from).unwrap_or_default(),
     };
-    let observer: Box<dyn Progress + Send> = if progress {
+    let observer: Box<dyn Progress> = if progress {
         use std::io::IsTerminal;
         if std::io::stderr().is_terminal() {
             Box::new(stewart::output::progress::BarProgress::new())
@@ -836,9 +906,13 @@ fn run_study_file<'py>(
     } else {
         Box::new(NoProgress)
     };
-    let report = py
-        .detach(|| run_study(&study, &opts, observer.as_ref()))
-        .map_err(py_err)?;
+    let stop = AtomicBool::new(false);
+    let watched = Stoppable {
+        inner: observer.as_ref(),
+        stop: &stop,
+    };
+    let report =
+        interruptible(py, &stop, || run_study(&study, &opts, &watched))?.map_err(py_err)?;
     let d = PyDict::new(py);
     d.set_item("dir", &report.dir)?;
     d.set_item("kind", report.kind)?;

@@ -202,7 +202,9 @@ def run_study(
     """Runs (or resumes) a study file, as ``stewart run``: the output
     directory and the run's report (units, evaluated, failed, rows,
     elapsed_s, files, notes, summary). Progress goes to stderr (a bar on a
-    terminal, else a line every 10 s)."""
+    terminal, else a line every 10 s). Ctrl-C stops the run once the
+    designs already running are journaled (KeyboardInterrupt); calling it
+    again resumes."""
     d, report = _stewart.run_study_file(
         os.fspath(path), None if out is None else os.fspath(out), threads, bool(progress)
     )

@@ -178,3 +178,30 @@ def test_study_errors(tmp_path):
         stewart.run_study(f, threads=-3)
     with pytest.raises(ValueError, match="run.json"):
         stewart.read_table(tmp_path)
+
+
+def test_ctrl_c_stops_a_study_and_a_rerun_resumes(tmp_path):
+    import os
+    import signal
+    import time
+
+    f = tmp_path / "s.yaml"
+    f.write_text(
+        STUDY.replace("r2: [20, 25]", "r2: [16, 18, 20, 22, 24, 26, 28, 30]")
+        .replace("lmax: [85, 90]", "lmax: [84, 86, 88, 90]")
+        .replace("grid_step: 4.0", "grid_step: 1.0")
+        .replace("theta_max_deg: 10", "theta_max_deg: 20")
+    )
+    out = tmp_path / "o"
+    timer = threading.Timer(0.4, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        stewart.run_study(f, out=out, threads=2, progress=False)
+    stopped_after = time.perf_counter() - t0
+    journal = (out / "journal.jsonl").read_text().splitlines()
+    _, report = stewart.run_study(f, out=out, progress=False)
+    assert report["units"] == 32 and report["failed"] == 0
+    # some designs were kept from the stopped run, the rest evaluated now
+    assert 0 < report["skipped"] < 32, (report["skipped"], stopped_after, len(journal))
+    assert report["skipped"] + report["evaluated"] == 32

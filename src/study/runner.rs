@@ -143,6 +143,12 @@ pub trait Progress: Sync {
     fn status(&self, _message: &str) {}
     /// The run is over.
     fn finish(&self) {}
+    /// Whether the run should stop: checked before each unit; a unit
+    /// already running finishes and is journaled, then the run ends with
+    /// [`Error::Interrupted`] (a rerun resumes from the journal).
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// The observer that shows nothing.
@@ -439,6 +445,12 @@ pub fn run_kind<K: Kind>(
     }
     let journal = Mutex::new(journal);
     let evaluate = |u: &usize| -> Result<(usize, Vec<K::Row>)> {
+        if progress.cancelled() {
+            return Err(Error::Interrupted(format!(
+                "the run was stopped; the {unit_label} finished so far are in {} and a rerun resumes from there",
+                dir.join("journal.jsonl").display()
+            )));
+        }
         let rows = kind.evaluate(*u, &ctx)?;
         journal
             .lock()

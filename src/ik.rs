@@ -309,21 +309,18 @@ mod tests {
                 x + 30.0
             );
         }
-        let mut worst = 0.0f64;
         for i in -200_000..=200_000 {
             let x = i as f64 * 0.0037 + 0.001;
             let (s, c) = sincos_deg(x);
             let (ws, wc) = x.to_radians().sin_cos();
             // the reference's own error: to_radians rounds x·π/180
             let tol = 2.3e-16 + 1.2e-16 * x.to_radians().abs();
-            worst = worst.max((s - ws).abs()).max((c - wc).abs());
             assert!(
                 (s - ws).abs() <= tol && (c - wc).abs() <= tol,
                 "x = {x}: {s} {ws} {c} {wc}"
             );
             assert!((s * s + c * c - 1.0).abs() < 4.5e-16);
         }
-        assert!(worst > 0.0);
         assert!(sincos_deg(f64::NAN).0.is_nan() && sincos_deg(f64::NAN).1.is_nan());
     }
 

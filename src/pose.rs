@@ -144,7 +144,9 @@ fn rot_rpy_sin_cos(
 /// polynomials of sin and cos on `[−π/4, π/4]` (relative error about
 /// 1e-16), and the quadrant `k mod 4` picks and signs them. Branch-free, so
 /// a loop over many angles vectorises ([`crate::ik::stewart_lengths_many`]).
-/// Valid for `|x| < 2^51 · 90°`; NaN gives NaN.
+/// The reduction is exact while `90°·k` is, for `|x|` up to about 1.8e16
+/// degrees (poses are limited to ±1e6°; [`PoseDeg::to_pose`] reduces larger
+/// angles modulo 360° first); NaN and ±∞ give NaN.
 #[inline(always)]
 pub fn sincos_deg(x: f64) -> (f64, f64) {
     // Adding and subtracting 1.5·2^52 rounds to the nearest integer (ties
@@ -348,9 +350,12 @@ impl Pose {
 impl PoseDeg {
     /// The pose: the rotation from the angles in degrees ([`rot_rpy_deg`]).
     pub fn to_pose(&self) -> Pose {
+        // Beyond the range where `sincos_deg` reduces exactly (far beyond
+        // any pose's limit), reduce modulo 360° first; `%` is exact.
+        let a = |x: f64| if x.abs() > 1e15 { x % 360.0 } else { x };
         Pose {
             t: Vector3::new(self.x, self.y, self.z),
-            r: rot_rpy_deg(self.roll, self.pitch, self.yaw),
+            r: rot_rpy_deg(a(self.roll), a(self.pitch), a(self.yaw)),
         }
     }
 

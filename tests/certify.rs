@@ -264,12 +264,17 @@ fn certified_section_picture() {
     use stewart::output::plots::{write_certified_section_png, CERTIFIED_COLOURS};
     let design = common::table1();
     let s = quick(0.2);
-    let cert = certify(&design, &s, KeepBoxes::plane('x', 0.0), |_, _| {}).unwrap();
+    let (grid, levels) = grid_levels(&design, &s);
+    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'x', 0.2), |_, _| {}).unwrap();
     let top = cert.levels.len() - 1;
-    let sec = certified_section(&cert, 'x', 0.0, top).expect("boxes on the plane");
-    assert_eq!((sec.u_label.as_str(), sec.v_label.as_str()), ("y", "z"));
-    // every kept box meets the plane, and together they tile a rectangle
-    assert_eq!(sec.cells.len(), cert.box_list.len());
+    // the node plane nearest to x = 0.2, as the section picture takes it
+    let sec = certified_section(&cert, &grid, 'x', 0.2, top).expect("boxes on the plane");
+    assert_eq!(
+        (sec.u_label.as_str(), sec.v_label.as_str(), sec.value),
+        ("y", "z", 0.0)
+    );
+    // the boxes on the plane tile a rectangle (a plane on a face between
+    // boxes takes those on one side)
     let (mut u0, mut u1, mut v0, mut v1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     let mut area = 0.0;
     for (u, v, _) in &sec.cells {
@@ -281,7 +286,6 @@ fn certified_section_picture() {
         "the boxes do not tile the plane"
     );
     // grid nodes of the plane against the classes at the top level
-    let (grid, levels) = grid_levels(&design, &s);
     let (mut checked_in, mut checked_out) = (0, 0);
     for (u, v, class) in &sec.cells {
         for iy in (u[0] / grid.step).ceil() as i64..=(u[1] / grid.step).floor() as i64 {
@@ -327,6 +331,20 @@ fn certified_section_picture() {
         let found = (y.0..y.1).any(|yy| (x.0..x.1).any(|xx| png.at(xx, yy) == want));
         assert!(found, "no pixel of colour {want:?} in the plot");
     }
+    // a plane on the grid's upper face still has its boxes, tiling it
+    let z_top = grid.iz.1 as f64 * grid.step;
+    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'z', z_top), |_, _| {}).unwrap();
+    let face = certified_section(&cert, &grid, 'z', z_top + 0.4 * grid.step, top)
+        .expect("boxes on the upper face");
+    let extent =
+        (grid.ix.1 - grid.ix.0) as f64 * (grid.iy.1 - grid.iy.0) as f64 * grid.step.powi(2);
+    let area: f64 = face
+        .cells
+        .iter()
+        .map(|(u, v, _)| (u[1] - u[0]) * (v[1] - v[0]))
+        .sum();
+    assert!((area - extent).abs() <= 1e-9 * extent, "{area} vs {extent}");
+    assert!(face.cells.iter().all(|c| c.2 == BoxClass::Outside));
     // the command line
     let pics = d.join("pics");
     let out = stewart()

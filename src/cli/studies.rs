@@ -13,18 +13,13 @@ use stewart::{Error, Result};
 
 use super::{MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
 
-/// Reads and validates a study file.
-fn load_study(path: &Path) -> Result<Study> {
-    Study::load_file(path)
-}
-
 /// The directory a study's relative paths are resolved against.
 fn base_dir(study: &Path) -> std::path::PathBuf {
     study.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
 pub fn validate(a: &StudyArgs) -> Result<()> {
-    let s = load_study(&a.study)?;
+    let s = Study::load_file(&a.study)?;
     let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
     if let Some(plan) = &s.optimize {
         outln!(
@@ -48,7 +43,7 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
 }
 
 pub fn expand(a: &StudyArgs) -> Result<()> {
-    let s = load_study(&a.study)?;
+    let s = Study::load_file(&a.study)?;
     if let Some(plan) = &s.optimize {
         // An optimisation has no list of designs: its search space.
         outln!(
@@ -106,7 +101,7 @@ fn progress(mode: ProgressArg) -> Box<dyn Progress> {
 }
 
 pub fn run(a: &RunArgs) -> Result<()> {
-    let study = load_study(&a.study)?;
+    let study = Study::load_file(&a.study)?;
     let shard = match &a.shard {
         Some(s) => Some(Shard::parse(s, "--shard")?),
         None => Shard::from_env()?,

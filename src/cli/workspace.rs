@@ -140,7 +140,7 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
         use stewart::workspace::certify::KeepBoxes;
         let keep = match (&a.boxes, &a.pictures) {
             (Some(_), _) => KeepBoxes::All,
-            (None, Some(_)) => KeepBoxes::plane(axis, value),
+            (None, Some(_)) => KeepBoxes::plane(&summary.grid, axis, value),
             (None, None) => KeepBoxes::None,
         };
         let cert =
@@ -153,12 +153,18 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
             .map_err(flag_error)?;
         bar.finish();
         if let Some(dir) = &a.pictures {
-            let files =
-                stewart::output::pictures::certified_pictures(dir, &cert, axis, value, &name)
-                    .map_err(|e| Error::Table {
-                        path: dir.clone(),
-                        message: format!("drawing the certified section: {e}"),
-                    })?;
+            let files = stewart::output::pictures::certified_pictures(
+                dir,
+                &cert,
+                &summary.grid,
+                axis,
+                value,
+                &name,
+            )
+            .map_err(|e| Error::Table {
+                path: dir.clone(),
+                message: format!("drawing the certified section: {e}"),
+            })?;
             for f in files {
                 eprintln!("wrote {}", f.display());
             }

@@ -16,7 +16,7 @@ use super::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
 use crate::geometry::Design;
-use crate::workspace::certify::Certificate;
+use crate::workspace::certify::{Certificate, KeepBoxes};
 use crate::workspace::{Grid, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
@@ -124,7 +124,9 @@ impl WorkspacePictures {
             out.push(p);
         }
         if let Some(cert) = &summary.certificate {
-            out.extend(certified_pictures(dir, cert, self.axis, self.value, title)?);
+            out.extend(certified_pictures(
+                dir, cert, &self.grid, self.axis, self.value, title,
+            )?);
         }
         if let Some((levels, failures)) = &self.full {
             let p = dir.join("workspace.vtk");
@@ -161,19 +163,23 @@ impl WorkspacePictures {
 }
 
 /// Draws the certified section `certified_<axis><value>.{png,svg}` at the
-/// top level (ϑmax) from the boxes of `cert` that the plane cuts (kept with
-/// [`KeepBoxes::plane`](crate::workspace::certify::KeepBoxes::plane) or
-/// `All`). Returns the files written; none when no kept box meets the plane.
+/// top level (ϑmax) from the boxes of `cert` that the node plane of `grid`
+/// nearest to `axis = value` cuts (the plane of the section picture; the
+/// boxes kept with [`KeepBoxes::plane`] or `All`). Returns the files
+/// written; an error when no kept box meets the plane.
 pub fn certified_pictures(
     dir: &Path,
     cert: &Certificate,
+    grid: &Grid,
     axis: char,
     value: f64,
     title: &str,
 ) -> PolarsResult<Vec<PathBuf>> {
-    let Some(section) = certified_section(cert, axis, value, cert.levels.len().saturating_sub(1))
-    else {
-        return Ok(Vec::new());
+    let top = cert.levels.len().saturating_sub(1);
+    let Some(section) = certified_section(cert, grid, axis, value, top) else {
+        return Err(PolarsError::ComputeError(
+            format!("the certificate keeps no box on the plane {axis} = {value}").into(),
+        ));
     };
     std::fs::create_dir_all(dir)?;
     let stem = format!("certified_{axis}{value}");
@@ -182,26 +188,29 @@ pub fn certified_pictures(
     })
 }
 
-/// The boxes of `cert` that the plane `axis = value` cuts (`lo ≤ value <
-/// hi`), as rectangles in the plane with their class at `level`; `None`
-/// when there are none.
+/// The boxes of `cert` that the node plane of `grid` nearest to
+/// `axis = value` cuts, as rectangles in the plane with their class at
+/// `level`; `None` when there are none. A plane on a face between boxes
+/// takes the boxes above it (below it on the grid's upper face), so the
+/// rectangles tile the plane.
 pub fn certified_section(
     cert: &Certificate,
+    grid: &Grid,
     axis: char,
     value: f64,
     level: usize,
 ) -> Option<CertifiedSection> {
-    let (a, (u, v)) = match axis {
-        'x' => (0, (1, 2)),
-        'y' => (1, (0, 2)),
-        'z' => (2, (0, 1)),
-        _ => return None,
+    let plane = KeepBoxes::plane(grid, axis, value);
+    let KeepBoxes::Plane { axis: a, value } = plane else {
+        return None;
     };
+    let (u, v) = [(1, 2), (0, 2), (0, 1)][a];
+    let top = grid.range(axis)?.1 as f64 * grid.step;
     let lv = cert.levels.get(level)?;
     let cells: Vec<_> = cert
         .box_list
         .iter()
-        .filter(|b| b.lo[a] <= value && value < b.hi[a])
+        .filter(|b| plane.wants(b) && (value < b.hi[a] || value >= top))
         .map(|b| ([b.lo[u], b.hi[u]], [b.lo[v], b.hi[v]], b.class(level)))
         .collect();
     if cells.is_empty() {

@@ -1316,13 +1316,8 @@ impl Picture for CertifiedPicture<'_> {
                     .map_err(de)?;
             }
         }
-        let visible = |u: &[f64; 2], v: &[f64; 2]| {
-            u[1] > u_range.0 && u[0] < u_range.1 && v[1] > v_range.0 && v[0] < v_range.1
-        };
-        let cells = s
-            .cells
-            .iter()
-            .filter(|(u, v, c)| *c != BoxClass::Outside && visible(u, v));
+        // (Every box not proven outside lies in the shown range.)
+        let cells = s.cells.iter().filter(|(_, _, c)| *c != BoxClass::Outside);
         chart
             .draw_series(cells.map(|(u, v, c)| {
                 Rectangle::new(
@@ -1352,7 +1347,7 @@ impl Picture for CertifiedPicture<'_> {
                 )
             })
             .collect();
-        draw_section_legend(&legend_area, "proven boxes: count, area", rows)?;
+        draw_section_legend(&legend_area, "boxes: count, area", rows)?;
         Ok(CertifiedCounts { boxes, area, frame })
     }
 }
@@ -1368,6 +1363,9 @@ picture_writers! {
         path, section: &CertifiedSection, title: &str, unit: Option<&str>; format
     ) -> CertifiedCounts {
         let path = path.as_ref();
+        if section.cells.is_empty() {
+            return Err(PlotError::input(path, "no boxes on the plane"));
+        }
         if section.cells.iter().any(|(u, v, _)| !(u[0] < u[1] && v[0] < v[1])) {
             return Err(PlotError::input(path, "a box with an empty extent"));
         }

@@ -448,7 +448,7 @@ pub fn run_kind<K: Kind>(
         if progress.cancelled() {
             return Err(Error::Interrupted(format!(
                 "the run was stopped; the {unit_label} finished so far are in {} and a rerun resumes from there",
-                dir.join("journal.jsonl").display()
+                dir.join(JOURNAL_FILE).display()
             )));
         }
         let rows = kind.evaluate(*u, &ctx)?;

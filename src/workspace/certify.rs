@@ -59,7 +59,7 @@ pub enum KeepBoxes {
     None,
     /// Every box (for the boxes table).
     All,
-    /// The boxes a section plane cuts: `lo ≤ value < hi` along the axis
+    /// The boxes a section plane meets, `lo ≤ value ≤ hi` along the axis
     /// (0 = x, 1 = y, 2 = z), for the certified section picture.
     Plane {
         /// The axis normal to the plane.
@@ -70,8 +70,14 @@ pub enum KeepBoxes {
 }
 
 impl KeepBoxes {
-    /// The plane `axis = value` (`'x'`, `'y'` or `'z'`; else none).
-    pub fn plane(axis: char, value: f64) -> Self {
+    /// The node plane of `grid` nearest to `axis = value`, as the section
+    /// picture draws it ([`Grid::plane_index`]); none when it is outside
+    /// the grid or the axis is not `'x'`, `'y'` or `'z'`.
+    pub fn plane(grid: &crate::workspace::Grid, axis: char, value: f64) -> Self {
+        let Some(i) = grid.plane_index(axis, value) else {
+            return Self::None;
+        };
+        let value = i as f64 * grid.step;
         match axis {
             'x' => Self::Plane { axis: 0, value },
             'y' => Self::Plane { axis: 1, value },
@@ -84,11 +90,11 @@ impl KeepBoxes {
         self != Self::None
     }
 
-    fn wants(self, b: &CertBox) -> bool {
+    pub(crate) fn wants(self, b: &CertBox) -> bool {
         match self {
             Self::None => false,
             Self::All => true,
-            Self::Plane { axis, value } => b.lo[axis] <= value && value < b.hi[axis],
+            Self::Plane { axis, value } => b.lo[axis] <= value && value <= b.hi[axis],
         }
     }
 }

@@ -445,9 +445,10 @@ pub fn evaluate(
     sink: impl FnMut(&Slab) -> Result<()>,
     progress: impl Fn(u64, u64),
 ) -> Result<WorkspaceSummary> {
-    let keep = match settings.certify_boxes {
-        true => certify::KeepBoxes::All,
-        false => certify::KeepBoxes::None,
+    let keep = if settings.certify_boxes {
+        certify::KeepBoxes::All
+    } else {
+        certify::KeepBoxes::None
     };
     evaluate_keeping(design, settings, keep, sink, progress)
 }

@@ -250,8 +250,15 @@ impl<'a> WorkspaceKind<'a> {
         // The certified section picture needs the boxes its plane cuts.
         let keep = match (self.settings.certify_boxes, ctx.pictures_dir) {
             (true, _) => KeepBoxes::All,
-            (false, Some(_)) => KeepBoxes::plane(out.section_axis, out.section_value),
-            (false, None) => KeepBoxes::None,
+            (false, Some(_)) if self.settings.certify => match d.spec.build(None) {
+                Ok(design) => KeepBoxes::plane(
+                    &crate::workspace::grid_box(&design, &self.settings),
+                    out.section_axis,
+                    out.section_value,
+                ),
+                Err(_) => KeepBoxes::None,
+            },
+            _ => KeepBoxes::None,
         };
         let (mut row, extra) =
             workspace_row(d, &self.settings, keep, &|n| ctx.work(n), &mut |slab| {

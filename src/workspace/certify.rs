@@ -23,7 +23,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::eval::{OpenList, PoseBox};
+use super::eval::{OpenList, PartVolumes, PoseBox};
 use super::{Evaluator, WorkspaceSettings};
 use crate::error::{Error, Result};
 
@@ -114,6 +114,8 @@ pub struct CertBox {
     floored: bool,
     /// What a part of the box still has to decide.
     open: OpenList,
+    /// Cut volumes of its undecided levels.
+    part: PartVolumes,
 }
 
 impl CertBox {
@@ -126,6 +128,19 @@ impl CertBox {
             BoxClass::Outside
         } else {
             BoxClass::Undecided
+        }
+    }
+
+    /// Proven bounds `(inner, outer)` of the workspace volume inside the
+    /// box at `level`: the box volume when inside, 0 when outside, and
+    /// when undecided the volumes of the box cut by the affine bounds of
+    /// the constraints (see `eval::box_cuts`).
+    pub fn volume_bounds(&self, level: usize) -> (f64, f64) {
+        let v = self.volume();
+        match self.class(level) {
+            BoxClass::Inside => (v, v),
+            BoxClass::Outside => (0.0, 0.0),
+            BoxClass::Undecided => self.part.at(level, v),
         }
     }
 
@@ -235,13 +250,10 @@ impl Acc {
     }
 
     fn add(&mut self, b: &CertBox) {
-        let v = b.volume();
         for k in 0..self.inner.len() {
-            match b.class(k) {
-                BoxClass::Inside => self.inner[k] += v,
-                BoxClass::Undecided => self.undecided[k] += v,
-                BoxClass::Outside => {}
-            }
+            let (i, o) = b.volume_bounds(k);
+            self.inner[k] += i;
+            self.undecided[k] += o - i;
         }
         self.leaves += 1;
         if self.keep.wants(b) {
@@ -344,6 +356,7 @@ pub fn certify(
                     outside_from: top + 1,
                     floored: false,
                     open: OpenList::UNKNOWN,
+                    part: PartVolumes::unknown(0, 0.0),
                 });
             }
         }
@@ -354,6 +367,15 @@ pub fn certify(
         b.inside_to = r.inside_to;
         b.outside_from = r.outside_from;
         b.open = open;
+        let (first, end) = (
+            (b.inside_to + 1).max(0) as usize,
+            b.outside_from.max(0) as usize,
+        );
+        b.part = if first < end {
+            ev.part_volumes(&pb, first, end)
+        } else {
+            PartVolumes::unknown(0, 0.0)
+        };
         r.hint
     };
     let mut active: Vec<(CertBox, Option<Vector3<f64>>)> = start
@@ -396,13 +418,10 @@ pub fn certify(
         let mut inner = inner_done.to_vec();
         let mut und = vec![0.0f64; nl];
         for (b, _) in active {
-            let v = b.volume();
             for k in 0..nl {
-                match b.class(k) {
-                    BoxClass::Inside => inner[k] += v,
-                    BoxClass::Undecided => und[k] += v,
-                    BoxClass::Outside => {}
-                }
+                let (i, o) = b.volume_bounds(k);
+                inner[k] += i;
+                und[k] += o - i;
             }
         }
         (inner, und)

@@ -4,8 +4,10 @@
 
 use nalgebra::Vector3;
 
+mod box_cuts;
 mod box_proof;
 
+pub(crate) use box_cuts::PartVolumes;
 pub(crate) use box_proof::{OpenList, PoseBox};
 
 use super::guideway_column::{GuidewayColumn, Set};

@@ -12,6 +12,7 @@
 //! at step 1 a volume is a count of points: `V(ϑ) = count · step³`.
 
 pub mod certify;
+mod clipped_box;
 mod directions;
 mod eval;
 mod guideway_column;

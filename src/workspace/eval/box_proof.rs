@@ -48,7 +48,7 @@ use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq};
 use crate::ik::guideway_roots;
 
 /// Relative safety margin of every decision (see the module notes).
-const SLACK: f64 = 1e-6;
+pub(super) const SLACK: f64 = 1e-6;
 
 /// What a proof found for one rotation over a box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,8 +62,8 @@ pub(crate) enum Proof {
 }
 
 /// The answer of [`Evaluator::prove`].
-struct Answer {
-    proof: Proof,
+pub(super) struct Answer {
+    pub(super) proof: Proof,
     hint: Option<Vector3<f64>>,
     open: u64,
 }
@@ -106,8 +106,8 @@ fn ge(g_lo: f64, g_hi: f64, s: f64) -> Proof {
 /// existence, 4, 5 the cones), strut pair p is `36 + p`, and strut i's
 /// distances to the other guideways are `51 + i`.
 pub(crate) const ALL_CONSTRAINTS: u64 = (1 << 57) - 1;
-const PAIR_IDS: u64 = ((1 << 15) - 1) << 36;
-const GUIDE_PAIR_IDS: u64 = ((1 << 6) - 1) << 51;
+pub(super) const PAIR_IDS: u64 = ((1 << 15) - 1) << 36;
+pub(super) const GUIDE_PAIR_IDS: u64 = ((1 << 6) - 1) << 51;
 
 /// Running verdict over several constraints, with the gradient direction
 /// of the first undecided one (where to split the box) and the mask of the
@@ -251,7 +251,7 @@ impl Evaluator {
     /// undecided constraint and the mask of the undecided ones. With
     /// `inside_only`, the search ends at the first constraint not proven to
     /// hold (the answer is then `Undecided`).
-    fn prove(&self, b: &PoseBox, rot: &Rot, want: u64, inside_only: bool) -> Answer {
+    pub(super) fn prove(&self, b: &PoseBox, rot: &Rot, want: u64, inside_only: bool) -> Answer {
         let mut v = Verdict {
             proof: Proof::Inside,
             hint: None,

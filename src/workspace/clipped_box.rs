@@ -1,0 +1,269 @@
+//! A box cut by half-spaces: a convex polytope kept as its face polygons,
+//! clipped one half-space at a time, with its volume.
+//!
+//! The certification uses it inside boxes that straddle the workspace
+//! boundary: the part of the box where affine lower bounds of every
+//! constraint are non-negative is proven inside, the part where affine
+//! upper bounds are is all that can be inside (see `eval::box_cuts`).
+//!
+//! **Rounding.** Coordinates are relative to the box centre, so every
+//! number is at most the box radius ρ. A new vertex lies on an edge at the
+//! parameter `s_p / (s_p − s_q)` of two values of opposite sign (no
+//! cancellation), so it is within a few ulps·ρ of the exact one, and the
+//! volume, a sum of tetrahedra from an interior point, within about
+//! `1e-13 ×` the box volume per clip. [`ClippedBox::volume`] is therefore
+//! exact to far better than the `VOLUME_SLACK` the callers pad with.
+
+use nalgebra::Vector3;
+
+/// A convex polytope: the box `±h` (centred at the origin) cut by
+/// half-spaces `g·x ≥ t`.
+#[derive(Debug, Clone)]
+pub(crate) struct ClippedBox {
+    /// Face polygons, each convex with its vertices in cyclic order.
+    faces: Vec<Vec<Vector3<f64>>>,
+}
+
+impl ClippedBox {
+    /// The box `[−h, h]` (each `h_k > 0`).
+    pub(crate) fn new(h: &Vector3<f64>) -> Self {
+        let corner = |sx: f64, sy: f64, sz: f64| Vector3::new(sx * h.x, sy * h.y, sz * h.z);
+        let (m, p) = (-1.0, 1.0);
+        let faces = vec![
+            vec![
+                corner(m, m, m),
+                corner(m, p, m),
+                corner(m, p, p),
+                corner(m, m, p),
+            ],
+            vec![
+                corner(p, m, m),
+                corner(p, m, p),
+                corner(p, p, p),
+                corner(p, p, m),
+            ],
+            vec![
+                corner(m, m, m),
+                corner(m, m, p),
+                corner(p, m, p),
+                corner(p, m, m),
+            ],
+            vec![
+                corner(m, p, m),
+                corner(p, p, m),
+                corner(p, p, p),
+                corner(m, p, p),
+            ],
+            vec![
+                corner(m, m, m),
+                corner(p, m, m),
+                corner(p, p, m),
+                corner(m, p, m),
+            ],
+            vec![
+                corner(m, m, p),
+                corner(m, p, p),
+                corner(p, p, p),
+                corner(p, m, p),
+            ],
+        ];
+        Self { faces }
+    }
+
+    /// The empty polytope.
+    pub(crate) fn empty() -> Self {
+        Self { faces: Vec::new() }
+    }
+
+    /// Whether nothing is left.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.faces.is_empty()
+    }
+
+    /// Keeps the part where `g·x ≥ t`.
+    pub(crate) fn clip(&mut self, g: &Vector3<f64>, t: f64) {
+        let side = |x: &Vector3<f64>| g.dot(x) - t;
+        let (mut any_out, mut any_in) = (false, false);
+        for f in &self.faces {
+            for x in f {
+                if side(x) >= 0.0 {
+                    any_in = true;
+                } else {
+                    any_out = true;
+                }
+            }
+        }
+        if !any_out {
+            return;
+        }
+        if !any_in {
+            self.faces.clear();
+            return;
+        }
+        let mut cap: Vec<Vector3<f64>> = Vec::new();
+        let mut faces = Vec::with_capacity(self.faces.len() + 1);
+        for f in &self.faces {
+            let mut out = Vec::with_capacity(f.len() + 1);
+            for (k, p) in f.iter().enumerate() {
+                let q = &f[(k + 1) % f.len()];
+                let (sp, sq) = (side(p), side(q));
+                if sp >= 0.0 {
+                    out.push(*p);
+                }
+                if (sp >= 0.0) != (sq >= 0.0) {
+                    let x = p + (q - p) * (sp / (sp - sq));
+                    out.push(x);
+                    cap.push(x);
+                }
+            }
+            if out.len() >= 3 {
+                faces.push(out);
+            }
+        }
+        if let Some(face) = cap_polygon(cap, g) {
+            faces.push(face);
+        }
+        self.faces = faces;
+        if self.faces.len() < 4 {
+            // Fewer than four faces bound no volume.
+            self.faces.clear();
+        }
+    }
+
+    /// The volume: tetrahedra from the mean of the vertices (inside, the
+    /// polytope being convex) over a fan of every face.
+    pub(crate) fn volume(&self) -> f64 {
+        let mut o = Vector3::zeros();
+        let mut n = 0usize;
+        for f in &self.faces {
+            for x in f {
+                o += x;
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return 0.0;
+        }
+        o /= n as f64;
+        let mut v = 0.0;
+        for f in &self.faces {
+            let a = f[0] - o;
+            for k in 1..f.len() - 1 {
+                let (b, c) = (f[k] - o, f[k + 1] - o);
+                v += a.dot(&b.cross(&c)).abs();
+            }
+        }
+        v / 6.0
+    }
+}
+
+/// The polygon of the cut points on the plane with normal `g`, in cyclic
+/// order (sorted by angle about their mean); `None` when fewer than three
+/// distinct points.
+fn cap_polygon(mut pts: Vec<Vector3<f64>>, g: &Vector3<f64>) -> Option<Vec<Vector3<f64>>> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let scale = pts.iter().map(|p| p.amax()).fold(0.0, f64::max).max(1e-300);
+    let tol = 1e-12 * scale;
+    // Each cut point comes from both faces of its edge: drop repeats.
+    let mut uniq: Vec<Vector3<f64>> = Vec::with_capacity(pts.len() / 2 + 1);
+    for p in pts.drain(..) {
+        if !uniq.iter().any(|q| (p - q).amax() <= tol) {
+            uniq.push(p);
+        }
+    }
+    if uniq.len() < 3 {
+        return None;
+    }
+    let n = g.normalize();
+    let e1 = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e1 = (e1 - n * n.dot(&e1)).normalize();
+    let e2 = n.cross(&e1);
+    let m = uniq.iter().sum::<Vector3<f64>>() / uniq.len() as f64;
+    let mut keyed: Vec<(f64, Vector3<f64>)> = uniq
+        .into_iter()
+        .map(|p| {
+            let d = p - m;
+            (d.dot(&e2).atan2(d.dot(&e1)), p)
+        })
+        .collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Some(keyed.into_iter().map(|(_, p)| p).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    fn h() -> Vector3<f64> {
+        Vector3::new(1.0, 0.5, 2.0)
+    }
+
+    #[test]
+    fn the_box_and_a_halving() {
+        let mut b = ClippedBox::new(&h());
+        assert!((b.volume() - 8.0).abs() < 1e-12);
+        b.clip(&Vector3::new(0.0, 0.0, 1.0), 0.0);
+        assert!((b.volume() - 4.0).abs() < 1e-12);
+        // A plane that misses keeps everything, or nothing.
+        b.clip(&Vector3::new(1.0, 0.0, 0.0), -5.0);
+        assert!((b.volume() - 4.0).abs() < 1e-12);
+        b.clip(&Vector3::new(1.0, 0.0, 0.0), 5.0);
+        assert!(b.is_empty() && b.volume() == 0.0);
+    }
+
+    /// A corner cut off by x + y + z ≥ t: the removed tetrahedron of the
+    /// unit cube corner has volume s³/6 for s = t + 3 (|h| = 1).
+    #[test]
+    fn a_corner_tetrahedron() {
+        let one = Vector3::new(1.0, 1.0, 1.0);
+        for s in [0.1, 0.5, 1.0, 1.7] {
+            let mut b = ClippedBox::new(&one);
+            b.clip(&one, s - 3.0);
+            let want = 8.0 - s * s * s / 6.0;
+            assert!((b.volume() - want).abs() < 1e-12, "s {s}: {}", b.volume());
+        }
+    }
+
+    /// Random half-spaces against a count of a fine lattice of points.
+    #[test]
+    fn random_cuts_against_a_lattice() {
+        let mut rng = SplitMix64::new(7);
+        let hb = h();
+        let n = 60usize;
+        for case in 0..20 {
+            let mut b = ClippedBox::new(&hb);
+            let mut planes = Vec::new();
+            for _ in 0..(1 + case % 6) {
+                let g = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0));
+                let t = rng.range(-1.2, 0.6) * g.norm();
+                b.clip(&g, t);
+                planes.push((g, t));
+            }
+            let mut count = 0usize;
+            for i in 0..n {
+                for j in 0..n {
+                    for k in 0..n {
+                        let f = |a: usize, w: f64| w * (2.0 * (a as f64 + 0.5) / n as f64 - 1.0);
+                        let x = Vector3::new(f(i, hb.x), f(j, hb.y), f(k, hb.z));
+                        if planes.iter().all(|(g, t)| g.dot(&x) >= *t) {
+                            count += 1;
+                        }
+                    }
+                }
+            }
+            let lattice = count as f64 / (n * n * n) as f64 * 8.0 * hb.x * hb.y * hb.z;
+            assert!(
+                (b.volume() - lattice).abs() < 0.08,
+                "case {case}: {} vs {lattice}",
+                b.volume()
+            );
+        }
+    }
+}

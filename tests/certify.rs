@@ -137,7 +137,7 @@ fn bounds_hold_a_closed_form_volume() {
     let s = WorkspaceSettings {
         grid_step: 2.0,
         theta_max_deg: 0.0,
-        certify_gap: 0.02,
+        certify_gap: 0.001,
         ..Default::default()
     };
     let cert: Certificate = certify(&Design::Stewart(d), &s, KeepBoxes::None, |_, _| {}).unwrap();
@@ -148,7 +148,7 @@ fn bounds_hold_a_closed_form_volume() {
         l.volume_inner,
         l.volume_outer
     );
-    assert!(l.gap <= 0.02);
+    assert!(l.gap <= 0.001, "{l:?}");
 }
 
 /// `--certify --json` adds `volume_inner` and `volume_outer` to every level
@@ -191,12 +191,30 @@ fn command_line_certify() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("xmin,xmax,ymin,ymax,zmin,zmax,theta_deg,class")
+        Some("xmin,xmax,ymin,ymax,zmin,zmax,theta_deg,class,volume_inner,volume_outer")
     );
-    let rows: Vec<&str> = lines.collect();
-    assert!(rows.len() > 1000);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 500, "{} rows", rows.len());
     for class in ["inside", "outside", "undecided"] {
-        assert!(rows.iter().any(|r| r.ends_with(class)), "no {class} row");
+        assert!(rows.iter().any(|r| r[7] == class), "no {class} row");
+    }
+    // per level, the box bounds sum to the certified ones
+    for l in levels {
+        let theta = l["theta_deg"].as_f64().unwrap();
+        let sum = |col: usize| -> f64 {
+            rows.iter()
+                .filter(|r| r[6].parse::<f64>().unwrap() == theta)
+                .map(|r| r[col].parse::<f64>().unwrap())
+                .sum()
+        };
+        for (col, key) in [(8, "volume_inner"), (9, "volume_outer")] {
+            let want = l[key].as_f64().unwrap();
+            assert!(
+                (sum(col) - want).abs() <= 1e-6 * want,
+                "{key} at {theta}: {} vs {want}",
+                sum(col)
+            );
+        }
     }
     for (args, needle) in [
         (vec!["--gap", "0.1"], "--gap sets the certified bounds' gap"),
@@ -286,30 +304,45 @@ fn certified_section_picture() {
         "the boxes do not tile the plane"
     );
     // grid nodes of the plane against the classes at the top level
-    let (mut checked_in, mut checked_out) = (0, 0);
-    for (u, v, class) in &sec.cells {
+    // (and, in cut boxes, against their polygons: nodes inside the inner
+    // one are counted, nodes outside the outer one are not)
+    let (mut checked_in, mut checked_out, mut checked_cut) = (0, 0, 0);
+    assert_eq!(sec.cuts.len(), sec.cells.len());
+    for ((u, v, class), cut) in sec.cells.iter().zip(&sec.cuts) {
         for iy in (u[0] / grid.step).ceil() as i64..=(u[1] / grid.step).floor() as i64 {
             for iz in (v[0] / grid.step).ceil() as i64..=(v[1] / grid.step).floor() as i64 {
                 let Some(idx) = grid.index(0, iy, iz) else {
                     continue;
                 };
-                match class {
-                    BoxClass::Inside => {
-                        assert!(levels[idx] >= top as i8);
+                let node = [iy as f64 * grid.step, iz as f64 * grid.step];
+                let counted = levels[idx] >= top as i8;
+                match (class, cut) {
+                    (BoxClass::Inside, _) => {
+                        assert!(counted);
                         checked_in += 1;
                     }
-                    BoxClass::Outside => {
-                        assert!(levels[idx] < top as i8);
+                    (BoxClass::Outside, _) => {
+                        assert!(!counted);
                         checked_out += 1;
                     }
-                    BoxClass::Undecided => {}
+                    (BoxClass::Undecided, Some((inner, outer))) => {
+                        if common::in_convex_polygon(inner, node, 1e-9) == Some(true) {
+                            assert!(counted, "node {node:?} in an inner polygon");
+                            checked_cut += 1;
+                        }
+                        if common::in_convex_polygon(outer, node, 1e-9) == Some(false) {
+                            assert!(!counted, "node {node:?} outside an outer polygon");
+                            checked_cut += 1;
+                        }
+                    }
+                    (BoxClass::Undecided, None) => {}
                 }
             }
         }
     }
     assert!(
-        checked_in > 50 && checked_out > 50,
-        "{checked_in} {checked_out}"
+        checked_in + checked_out + checked_cut > 500 && checked_cut > 100,
+        "{checked_in} {checked_out} {checked_cut}"
     );
     let d = tmpdir("certified-section");
     let p = d.join("c.png");
@@ -323,7 +356,8 @@ fn certified_section_picture() {
             n(BoxClass::Outside)
         ]
     );
-    assert!(counts.boxes.iter().all(|&k| k > 0));
+    // every class has area (the cut boxes' polygons included)
+    assert!(counts.area.iter().all(|&a| a > 0.0), "{:?}", counts.area);
     let png = common::read_png(&p);
     for c in CERTIFIED_COLOURS {
         let want = (c.0, c.1, c.2);
@@ -344,7 +378,10 @@ fn certified_section_picture() {
         .map(|(u, v, _)| (u[1] - u[0]) * (v[1] - v[0]))
         .sum();
     assert!((area - extent).abs() <= 1e-9 * extent, "{area} vs {extent}");
-    assert!(face.cells.iter().all(|c| c.2 == BoxClass::Outside));
+    // (the grid box has a node of margin around the workspace: nothing on
+    // its faces is proven inside)
+    assert!(face.cells.iter().all(|c| c.2 != BoxClass::Inside));
+    assert!(face.cuts.iter().flatten().all(|(inner, _)| inner.len() < 3));
     // the command line
     let pics = d.join("pics");
     let out = stewart()

@@ -1,6 +1,10 @@
 //! The certified boxes as a tidy table: one row per box and ϑ level
-//! (`xmin, xmax, ymin, ymax, zmin, zmax, theta_deg, class`), so that anyone
-//! can sample points inside the boxes and check them independently.
+//! (`xmin, xmax, ymin, ymax, zmin, zmax, theta_deg, class, volume_inner,
+//! volume_outer`), so that anyone can sample points inside the boxes and
+//! check them independently. `volume_inner` and `volume_outer` bound the
+//! workspace volume inside the box at that level (the box volume for an
+//! inside box, 0 for an outside one, the cut volumes for an undecided
+//! one); per level they sum to the certified bounds.
 
 use std::path::Path;
 
@@ -26,6 +30,8 @@ pub fn box_table(cert: &Certificate) -> Table {
     }
     t.col("theta_deg", rows().map(|(_, _, t)| t));
     t.col("class", rows().map(|(b, k, _)| b.class(k).name()));
+    t.col("volume_inner", rows().map(|(b, k, _)| b.volume_bounds(k).0));
+    t.col("volume_outer", rows().map(|(b, k, _)| b.volume_bounds(k).1));
     t
 }
 

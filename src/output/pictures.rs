@@ -16,7 +16,7 @@ use super::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
 use crate::geometry::Design;
-use crate::workspace::certify::{Certificate, KeepBoxes};
+use crate::workspace::certify::{BoxClass, Certificate, KeepBoxes};
 use crate::workspace::{Grid, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
@@ -207,15 +207,38 @@ pub fn certified_section(
     let (u, v) = [(1, 2), (0, 2), (0, 1)][a];
     let top = grid.range(axis)?.1 as f64 * grid.step;
     let lv = cert.levels.get(level)?;
-    let cells: Vec<_> = cert
-        .box_list
-        .iter()
-        .filter(|b| plane.wants(b) && (value < b.hi[a] || value >= top))
-        .map(|b| ([b.lo[u], b.hi[u]], [b.lo[v], b.hi[v]], b.class(level)))
+    let shown: Vec<usize> = (0..cert.box_list.len())
+        .filter(|&n| {
+            let b = &cert.box_list[n];
+            plane.wants(b) && (value < b.hi[a] || value >= top)
+        })
         .collect();
-    if cells.is_empty() {
+    if shown.is_empty() {
         return None;
     }
+    let cells: Vec<_> = shown
+        .iter()
+        .map(|&n| {
+            let b = &cert.box_list[n];
+            ([b.lo[u], b.hi[u]], [b.lo[v], b.hi[v]], b.class(level))
+        })
+        .collect();
+    let flat = |poly: &[[f64; 3]]| poly.iter().map(|p| [p[u], p[v]]).collect::<Vec<_>>();
+    let mut by_box = std::collections::HashMap::new();
+    for c in cert.cut_sections.iter().filter(|c| c.level == level) {
+        by_box.insert(c.box_index, (flat(&c.inner), flat(&c.outer)));
+    }
+    let cuts = shown
+        .iter()
+        .zip(&cells)
+        .map(|(n, c)| {
+            if c.2 == BoxClass::Undecided {
+                by_box.remove(n)
+            } else {
+                None
+            }
+        })
+        .collect();
     let name = |i: usize| ["x", "y", "z"][i].to_string();
     Some(CertifiedSection {
         axis,
@@ -223,6 +246,7 @@ pub fn certified_section(
         u_label: name(u),
         v_label: name(v),
         cells,
+        cuts,
         theta_deg: lv.theta_deg,
         volume_inner: lv.volume_inner,
         volume_outer: lv.volume_outer,

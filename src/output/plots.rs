@@ -1208,6 +1208,12 @@ pub struct CertifiedSection {
     /// `([u_lo, u_hi], [v_lo, v_hi], class)` of every box the plane cuts;
     /// together they tile the plane's part of the grid box.
     pub cells: Vec<([f64; 2], [f64; 2], BoxClass)>,
+    /// Per cell (same order), for an undecided box whose cut parts are
+    /// known: the polygons `(inner, outer)` the plane cuts from its part
+    /// proven inside and from its part that can be inside (the rest of the
+    /// cell is proven outside); `None` otherwise (the cell is undecided as
+    /// a whole).
+    pub cuts: Vec<Option<CutPolygons>>,
     /// The level's cone angle ϑ_k, degrees.
     pub theta_deg: f64,
     /// The certified bounds of the level's volume.
@@ -1216,12 +1222,19 @@ pub struct CertifiedSection {
     pub volume_outer: f64,
 }
 
+/// The polygons `(inner, outer)` a section plane cuts from an undecided
+/// box's proven-inside part and from its part that can be inside, as
+/// `[u, v]` vertices in cyclic order.
+pub type CutPolygons = (Vec<[f64; 2]>, Vec<[f64; 2]>);
+
 /// What a certified section picture drew.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CertifiedCounts {
     /// Boxes per class: proven inside, undecided, proven outside.
     pub boxes: [usize; 3],
-    /// Their area in the plane per class (length units²).
+    /// The area in the plane proven inside, undecided and proven outside
+    /// (length units²): the boxes of each class, the cut boxes split by
+    /// their polygons.
     pub area: [f64; 3],
     /// Where the plot area lies in the picture.
     pub frame: PixelFrame,
@@ -1230,6 +1243,22 @@ pub struct CertifiedCounts {
 /// Fill colours of the classes: proven inside (green), undecided (amber),
 /// proven outside (light grey).
 pub const CERTIFIED_COLOURS: [Rgb; 3] = [(34, 139, 34), (245, 166, 35), (222, 222, 222)];
+
+/// The area of a polygon in cyclic order (shoelace formula).
+fn polygon_area(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    if n < 3 {
+        return 0.0;
+    }
+    (0..n)
+        .map(|k| {
+            let (a, b) = (p[k], p[(k + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
 
 fn class_index(c: BoxClass) -> usize {
     match c {
@@ -1297,10 +1326,19 @@ impl Picture for CertifiedPicture<'_> {
         let mut chart = section_chart(&plot_area, labels, self.unit, u_range, v_range)?;
         let mut boxes = [0usize; 3];
         let mut area = [0.0f64; 3];
-        for (u, v, c) in &s.cells {
+        for (n, (u, v, c)) in s.cells.iter().enumerate() {
             let i = class_index(*c);
             boxes[i] += 1;
-            area[i] += (u[1] - u[0]) * (v[1] - v[0]);
+            let rect = (u[1] - u[0]) * (v[1] - v[0]);
+            match s.cuts.get(n).and_then(|c| c.as_ref()) {
+                Some((inner, outer)) => {
+                    let (ai, ao) = (polygon_area(inner), polygon_area(outer).min(rect));
+                    area[0] += ai;
+                    area[1] += (ao - ai).max(0.0);
+                    area[2] += rect - ao;
+                }
+                None => area[i] += rect,
+            }
         }
         // The boxes tile the grid box: its part of the plane in the outside
         // colour, then the inside and undecided boxes over it.
@@ -1326,6 +1364,26 @@ impl Picture for CertifiedPicture<'_> {
                 )
             }))
             .map_err(de)?;
+        // Cut boxes: the outside colour, the part that can be inside over
+        // it, the part proven inside over that.
+        for (n, (u, v, _)) in s.cells.iter().enumerate() {
+            let Some(Some((inner, outer))) = s.cuts.get(n) else {
+                continue;
+            };
+            let rect = Rectangle::new(
+                [(u[0], v[0]), (u[1], v[1])],
+                rgb(CERTIFIED_COLOURS[2]).filled(),
+            );
+            chart.draw_series(std::iter::once(rect)).map_err(de)?;
+            for (poly, colour) in [(outer, CERTIFIED_COLOURS[1]), (inner, CERTIFIED_COLOURS[0])] {
+                if poly.len() >= 3 {
+                    let pts: Vec<(f64, f64)> = poly.iter().map(|p| (p[0], p[1])).collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(pts, rgb(colour).filled())))
+                        .map_err(de)?;
+                }
+            }
+        }
         let (xr, yr) = chart.plotting_area().get_pixel_range();
         let frame = PixelFrame {
             x_px: (xr.start, xr.end),
@@ -1339,15 +1397,15 @@ impl Picture for CertifiedPicture<'_> {
                 (
                     Some(CERTIFIED_COLOURS[i]),
                     format!(
-                        "{}: {}, area {}",
+                        "{}: area {}, {} boxes",
                         names[i],
+                        fmt_num(area[i].round()),
                         boxes[i],
-                        fmt_num(area[i].round())
                     ),
                 )
             })
             .collect();
-        draw_section_legend(&legend_area, "boxes: count, area", rows)?;
+        draw_section_legend(&legend_area, "proven, in the plane", rows)?;
         Ok(CertifiedCounts { boxes, area, frame })
     }
 }

@@ -188,6 +188,27 @@ pub struct Certificate {
     /// Every final box, when asked for (`certify_boxes`).
     #[serde(skip)]
     pub box_list: Vec<CertBox>,
+    /// With [`KeepBoxes::Plane`], where the plane meets the cut parts of
+    /// the kept boxes at their undecided levels.
+    #[serde(skip)]
+    pub cut_sections: Vec<CutSection>,
+}
+
+/// Where the section plane ([`KeepBoxes::Plane`]) meets the cut parts of
+/// an undecided box at one level: the polygon it cuts from the part proven
+/// inside and the one it cuts from the part that can be inside (all the
+/// rest of the box's plane rectangle is proven outside), in cyclic order,
+/// in world coordinates; empty polygons where the plane misses a part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CutSection {
+    /// The box, an index into [`Certificate::box_list`].
+    pub box_index: usize,
+    /// The level.
+    pub level: usize,
+    /// Polygon of the proven-inside part.
+    pub inner: Vec<[f64; 3]>,
+    /// Polygon of the part that can be inside.
+    pub outer: Vec<[f64; 3]>,
 }
 
 /// The breadth-first stage stops at this many undecided boxes (about
@@ -271,6 +292,54 @@ impl Acc {
         self.boxes.extend(o.boxes);
         self
     }
+}
+
+/// Which boxes of `active` to halve this round: the wanted ones with the
+/// most undecided volume (relative to each level's allowance `gap` ×
+/// inner, at the levels that need it), until the undecided volume of the
+/// rest is within half the allowance at every such level. Boxes on the
+/// boundary leave second-order slivers undecided (see `eval::box_cuts`),
+/// so most of them need no halving once the worst are halved.
+fn worst_boxes(
+    active: &[Hinted],
+    need: &[bool],
+    inner: &[f64],
+    undecided: &[f64],
+    gap: f64,
+    wanted: &(impl Fn(&CertBox, &[bool]) -> bool + Sync),
+) -> Vec<bool> {
+    let levels: Vec<usize> = (0..need.len()).filter(|&k| need[k]).collect();
+    let allowance: Vec<f64> = levels.iter().map(|&k| gap * inner[k]).collect();
+    let undecided_at = |b: &CertBox, k: usize| {
+        let (i, o) = b.volume_bounds(k);
+        o - i
+    };
+    let mut order: Vec<(f64, usize)> = active
+        .par_iter()
+        .enumerate()
+        .filter(|(_, (b, _))| wanted(b, need))
+        .map(|(n, (b, _))| {
+            let w = levels
+                .iter()
+                .zip(&allowance)
+                .map(|(&k, a)| undecided_at(b, k) / a.max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max);
+            (w, n)
+        })
+        .collect();
+    order.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    let mut rest: Vec<f64> = levels.iter().map(|&k| undecided[k]).collect();
+    let mut chosen = vec![false; active.len()];
+    for (_, n) in order {
+        if rest.iter().zip(&allowance).all(|(r, a)| *r <= 0.5 * a) {
+            break;
+        }
+        chosen[n] = true;
+        for (r, &k) in rest.iter_mut().zip(&levels) {
+            *r -= undecided_at(&active[n].0, k);
+        }
+    }
+    chosen
 }
 
 /// Refines one box depth first, at most `depth` halvings deep, halving only
@@ -372,7 +441,12 @@ pub fn certify(
             b.outside_from.max(0) as usize,
         );
         b.part = if first < end {
-            ev.part_volumes(&pb, first, end)
+            let part = ev.part_volumes(&pb, first, end);
+            // The affine brackets can decide levels the whole-box proofs
+            // did not.
+            b.inside_to = b.inside_to.max(part.inside_to);
+            b.outside_from = b.outside_from.min(part.outside_from);
+            part
         } else {
             PartVolumes::unknown(0, 0.0)
         };
@@ -457,8 +531,10 @@ pub fn certify(
         if !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
             break (inner, undecided);
         }
-        let (split, stay): (Vec<_>, Vec<_>) =
-            active.into_iter().partition(|(b, _)| wanted(b, &need));
+        let chosen = worst_boxes(&active, &need, &inner, &undecided, gap, &wanted);
+        let (split, stay): (Vec<_>, Vec<_>) = active.into_iter().zip(chosen).partition(|(_, c)| *c);
+        let split: Vec<_> = split.into_iter().map(|(b, _)| b).collect();
+        let stay: Vec<_> = stay.into_iter().map(|(b, _)| b).collect();
         if split.is_empty() {
             active = stay;
             break (inner, undecided);
@@ -576,6 +652,36 @@ pub fn certify(
         })
         .collect();
     let gap_reached = levels.iter().all(|l| l.gap <= gap || l.volume_outer == 0.0);
+    let cut_sections = match keep_boxes {
+        KeepBoxes::Plane { axis, value } => kept
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(n, b)| {
+                let mut out = Vec::new();
+                let (first, end) = (
+                    (b.inside_to + 1).max(0) as usize,
+                    b.outside_from.max(0) as usize,
+                );
+                if first < end {
+                    let pb = PoseBox::new(b.lo, b.hi);
+                    let world = |poly: Vec<Vector3<f64>>| -> Vec<[f64; 3]> {
+                        poly.into_iter().map(|p| (p + pb.c).into()).collect()
+                    };
+                    let at = value - pb.c[axis];
+                    ev.part_volumes_with(&pb, first, end, |level, inner, outer| {
+                        out.push(CutSection {
+                            box_index: n,
+                            level,
+                            inner: world(inner.section(axis, at)),
+                            outer: world(outer.section(axis, at)),
+                        });
+                    });
+                }
+                out
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
     Ok(Certificate {
         levels,
         gap_target: gap,
@@ -585,5 +691,6 @@ pub fn certify(
         rounds,
         seconds: t0.elapsed().as_secs_f64(),
         box_list: kept,
+        cut_sections,
     })
 }

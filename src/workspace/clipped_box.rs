@@ -22,7 +22,14 @@ use nalgebra::Vector3;
 pub(crate) struct ClippedBox {
     /// Face polygons, each convex with its vertices in cyclic order.
     faces: Vec<Vec<Vector3<f64>>>,
+    /// The box's radius |h|.
+    radius: f64,
 }
+
+/// Relative tolerance of a vertex on a cutting plane (see
+/// [`ClippedBox::clip`]): far above the rounding of `g·x − t` (a few ulps
+/// of `|g|·ρ`), far below what a cut is worth.
+const CLIP_TOL: f64 = 1e-12;
 
 impl ClippedBox {
     /// The box `[−h, h]` (each `h_k > 0`).
@@ -67,12 +74,18 @@ impl ClippedBox {
                 corner(p, m, p),
             ],
         ];
-        Self { faces }
+        Self {
+            faces,
+            radius: h.norm(),
+        }
     }
 
     /// The empty polytope.
     pub(crate) fn empty() -> Self {
-        Self { faces: Vec::new() }
+        Self {
+            faces: Vec::new(),
+            radius: 0.0,
+        }
     }
 
     /// Whether nothing is left.
@@ -80,13 +93,18 @@ impl ClippedBox {
         self.faces.is_empty()
     }
 
-    /// Keeps the part where `g·x ≥ t`.
+    /// Keeps the part where `g·x ≥ t`, up to `CLIP_TOL·|g|·ρ`: a vertex
+    /// within that of the plane counts as on it (so that a plane through
+    /// a face already cut, or cut again, adds no second face), and the
+    /// kept part may reach that far beyond the plane. Callers that need a
+    /// subset shift `t` by [`ClippedBox::clip_tolerance`] first.
     pub(crate) fn clip(&mut self, g: &Vector3<f64>, t: f64) {
+        let tol = self.clip_tolerance(g);
         let side = |x: &Vector3<f64>| g.dot(x) - t;
         let (mut any_out, mut any_in) = (false, false);
         for f in &self.faces {
             for x in f {
-                if side(x) >= 0.0 {
+                if side(x) >= -tol {
                     any_in = true;
                 } else {
                     any_out = true;
@@ -107,11 +125,24 @@ impl ClippedBox {
             for (k, p) in f.iter().enumerate() {
                 let q = &f[(k + 1) % f.len()];
                 let (sp, sq) = (side(p), side(q));
-                if sp >= 0.0 {
+                let (p_in, q_in) = (sp >= -tol, sq >= -tol);
+                if p_in {
                     out.push(*p);
+                    if sp <= tol {
+                        // On the plane: a vertex of the cut face too.
+                        cap.push(*p);
+                    }
                 }
-                if (sp >= 0.0) != (sq >= 0.0) {
-                    let x = p + (q - p) * (sp / (sp - sq));
+                // A crossing at a kept end within the tolerance is that
+                // end (pushed as a vertex); otherwise it is computed from
+                // the kept end, at a parameter in (0, 1).
+                let crossing = match (p_in, q_in) {
+                    (true, false) if sp > tol => Some((p, q, sp, sq)),
+                    (false, true) if sq > tol => Some((q, p, sq, sp)),
+                    _ => None,
+                };
+                if let Some((a, b, sa, sb)) = crossing {
+                    let x = a + (b - a) * (sa / (sa - sb));
                     out.push(x);
                     cap.push(x);
                 }
@@ -128,6 +159,33 @@ impl ClippedBox {
             // Fewer than four faces bound no volume.
             self.faces.clear();
         }
+    }
+
+    /// How far from a plane of normal `g` a vertex counts as on it.
+    pub(crate) fn clip_tolerance(&self, g: &Vector3<f64>) -> f64 {
+        CLIP_TOL * g.norm() * self.radius
+    }
+
+    /// The polygon the plane `x_axis = value` cuts from the polytope, in
+    /// cyclic order; empty when the plane misses it.
+    pub(crate) fn section(&self, axis: usize, value: f64) -> Vec<Vector3<f64>> {
+        let mut pts = Vec::new();
+        for f in &self.faces {
+            for (k, p) in f.iter().enumerate() {
+                let q = &f[(k + 1) % f.len()];
+                let (sp, sq) = (p[axis] - value, q[axis] - value);
+                if sp == 0.0 {
+                    pts.push(*p);
+                } else if sq != 0.0 && (sp < 0.0) != (sq < 0.0) {
+                    let mut x = p + (q - p) * (sp / (sp - sq));
+                    x[axis] = value;
+                    pts.push(x);
+                }
+            }
+        }
+        let mut n = Vector3::zeros();
+        n[axis] = 1.0;
+        cap_polygon(pts, &n).unwrap_or_default()
     }
 
     /// The volume: tetrahedra from the mean of the vertices (inside, the
@@ -231,6 +289,52 @@ mod tests {
         }
     }
 
+    /// The section z = 0.5 of the box cut by x + 2y ≥ 0: the rectangle
+    /// [−1, 1] × [−0.5, 0.5] halved by a line through its centre, area 1
+    /// (shoelace formula).
+    #[test]
+    fn a_section_polygon() {
+        let mut b = ClippedBox::new(&h());
+        b.clip(&Vector3::new(1.0, 2.0, 0.0), 0.0);
+        let poly = b.section(2, 0.5);
+        assert!(poly.iter().all(|p| p.z == 0.5));
+        let area: f64 = (0..poly.len())
+            .map(|k| {
+                let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+                p.x * q.y - q.x * p.y
+            })
+            .sum::<f64>()
+            .abs()
+            / 2.0;
+        assert!((area - 1.0).abs() < 1e-12, "{area}");
+        assert!(b.section(2, 2.5).is_empty());
+    }
+
+    /// The same plane again, or planes a rounding error apart (six struts
+    /// with one constraint), leave the volume of one cut: no face twice.
+    #[test]
+    fn repeated_planes_cut_once() {
+        let mut rng = SplitMix64::new(1);
+        for case in 0..200 {
+            let g = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0));
+            let t = rng.range(-0.8, 0.8) * g.norm();
+            let mut once = ClippedBox::new(&h());
+            once.clip(&g, t);
+            let want = once.volume();
+            let mut b = ClippedBox::new(&h());
+            for _ in 0..6 {
+                let mut ulps = |x: f64| x * (1.0 + rng.sym(4.0) * f64::EPSILON);
+                let gk = Vector3::new(ulps(g.x), ulps(g.y), ulps(g.z));
+                b.clip(&gk, ulps(t));
+            }
+            assert!(
+                (b.volume() - want).abs() < 1e-9 * 8.0,
+                "case {case}: {} vs {want}",
+                b.volume()
+            );
+        }
+    }
+
     /// Random half-spaces against a count of a fine lattice of points.
     #[test]
     fn random_cuts_against_a_lattice() {
@@ -243,8 +347,14 @@ mod tests {
             for _ in 0..(1 + case % 6) {
                 let g = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0));
                 let t = rng.range(-1.2, 0.6) * g.norm();
-                b.clip(&g, t);
-                planes.push((g, t));
+                // Each plane twice more, nearly parallel, as neighbouring
+                // directions cut a box.
+                for k in 0..3 {
+                    let tilt = 1e-9 * k as f64;
+                    let gk = g + Vector3::new(tilt, -tilt, 0.0);
+                    b.clip(&gk, t + tilt);
+                    planes.push((gk, t + tilt));
+                }
             }
             let mut count = 0usize;
             for i in 0..n {

@@ -151,3 +151,42 @@ pub fn read_png(path: &Path) -> Png {
         rgb: buf,
     }
 }
+
+/// Whether `p` lies in the convex polygon `poly` (vertices in cyclic
+/// order, either orientation): `Some(true)` inside by more than `tol`,
+/// `Some(false)` outside by more than `tol` (always, for fewer than three
+/// vertices), `None` within `tol` of its boundary.
+#[allow(dead_code)]
+pub fn in_convex_polygon(poly: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<bool> {
+    let n = poly.len();
+    if n < 3 {
+        return Some(false);
+    }
+    let signed: f64 = (0..n)
+        .map(|k| {
+            let (a, b) = (poly[k], poly[(k + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum();
+    let orient = signed.signum();
+    let mut near = false;
+    for k in 0..n {
+        let (a, b) = (poly[k], poly[(k + 1) % n]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let len = ex.hypot(ey);
+        if len == 0.0 {
+            continue;
+        }
+        // Signed distance of p to the edge's line, positive inside.
+        let d = orient * (ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / len;
+        if d < -tol {
+            return Some(false);
+        }
+        near |= d <= tol;
+    }
+    if near {
+        None
+    } else {
+        Some(true)
+    }
+}

@@ -72,6 +72,12 @@ pub(crate) struct PartVolumes {
     pub inner: [f64; PART_LEVELS],
     /// Upper bounds.
     pub outer: [f64; PART_LEVELS],
+    /// The highest level at which no direction cut the box: proven inside
+    /// over the whole box (`first − 1`: none).
+    pub inside_to: i8,
+    /// The lowest level with a direction that fails on the whole box
+    /// (`first + PART_LEVELS` or more: none found).
+    pub outside_from: i8,
 }
 
 impl PartVolumes {
@@ -81,6 +87,8 @@ impl PartVolumes {
             first,
             inner: [0.0; PART_LEVELS],
             outer: [v; PART_LEVELS],
+            inside_to: first - 1,
+            outside_from: i8::MAX,
         }
     }
 
@@ -363,6 +371,18 @@ impl Evaluator {
     /// per level, the box cut by the inner half-spaces of every direction
     /// of the rings up to it, and by the outer ones.
     pub(crate) fn part_volumes(&self, b: &PoseBox, first: usize, end: usize) -> PartVolumes {
+        self.part_volumes_with(b, first, end, |_, _, _| {})
+    }
+
+    /// [`Evaluator::part_volumes`], calling `on_level(level, inner, outer)`
+    /// with the cut boxes (centred at the box centre) of each level.
+    pub(crate) fn part_volumes_with(
+        &self,
+        b: &PoseBox,
+        first: usize,
+        end: usize,
+        mut on_level: impl FnMut(usize, &ClippedBox, &ClippedBox),
+    ) -> PartVolumes {
         let vol = 8.0 * b.h.x * b.h.y * b.h.z;
         let mut part = PartVolumes::unknown(first as i8, vol);
         let last = end.min(first + PART_LEVELS).min(self.ring_ends.len());
@@ -381,6 +401,8 @@ impl Evaluator {
             self.ring_ends[first - 1]
         };
         let mut d = d0;
+        // No inner cut so far: every direction holds on the whole box.
+        let mut uncut = true;
         for ring in first..last {
             while d < self.ring_ends[ring] {
                 let (r0, r1) = self.dir_rots[d];
@@ -391,10 +413,13 @@ impl Evaluator {
                     if !self.box_cuts(b, &self.rots[r0], &mut cuts) {
                         // This direction fails on the whole box: nothing
                         // from this ring on.
+                        let none = ClippedBox::empty();
                         for k in ring - first..last - first {
                             part.inner[k] = 0.0;
                             part.outer[k] = 0.0;
+                            on_level(first + k, &none, &none);
                         }
+                        part.outside_from = ring as i8;
                         return part;
                     }
                     for o in &cuts.outer {
@@ -412,23 +437,30 @@ impl Evaluator {
                     }
                     if !self.box_cuts(b, &self.rots[r0], &mut cuts) {
                         inner = ClippedBox::empty();
+                        uncut = false;
                         continue;
                     }
                 }
+                uncut &= cuts.inner.is_empty();
                 for i in &cuts.inner {
                     if inner.is_empty() {
                         break;
                     }
                     match i {
-                        Some((g, t)) => inner.clip(g, *t),
+                        // Shifted past the clipping tolerance: a subset.
+                        Some((g, t)) => inner.clip(g, t + 2.0 * inner.clip_tolerance(g)),
                         None => inner = ClippedBox::empty(),
                     }
                 }
             }
             let k = ring - first;
+            if uncut {
+                part.inside_to = ring as i8;
+            }
             let pad = VOLUME_SLACK * vol;
             part.inner[k] = (inner.volume() - pad).clamp(0.0, vol);
             part.outer[k] = (outer.volume() + pad).clamp(0.0, vol);
+            on_level(ring, &inner, &outer);
         }
         part
     }

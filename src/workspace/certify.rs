@@ -8,13 +8,19 @@
 //! which every constraint holds at every point of the box, **outside** at
 //! level k when some direction of a ring ≤ k fails at every point of the
 //! box (each of its rotations has a constraint that fails over the whole
-//! box), **undecided** otherwise. Undecided boxes are halved, along the
-//! axis where the first undecided constraint changes most across the box,
-//! until at every level the undecided volume is at most `gap` × the inner
-//! volume, or a box-size floor or the box limit is reached (reported).
+//! box), **undecided** otherwise. An undecided box counts the volumes of
+//! `box_cuts`: the part of the box proven inside (cut by affine lower
+//! bounds of every constraint) and the part that can be inside (cut by the
+//! upper ones); their difference, the box's undecided volume, is second
+//! order in the box size. Undecided boxes are halved, the worst first
+//! (`worst_boxes`), along the axis where the first undecided constraint
+//! changes most across the box, until at every level the undecided volume
+//! is at most `gap` × the inner volume, or a box-size floor or the box
+//! limit is reached (reported).
 //!
-//! Then `volume_inner[k]` (the inside boxes) ≤ V(ϑ_k) ≤ `volume_outer[k]`
-//! (the inside and undecided boxes), where V(ϑ_k) is the volume of the
+//! Then `volume_inner[k]` (the inside boxes and the proven parts of the
+//! undecided ones) ≤ V(ϑ_k) ≤ `volume_outer[k]` (plus the parts of the
+//! undecided boxes that can be inside), where V(ϑ_k) is the volume of the
 //! continuous set of tool positions that pass every direction of the
 //! rings up to ϑ_k. The direction set is finite, exactly as in the grid
 //! count and the paper: nothing is claimed between the directions.
@@ -71,7 +77,7 @@ pub enum KeepBoxes {
 
 impl KeepBoxes {
     /// The node plane of `grid` nearest to `axis = value`, as the section
-    /// picture draws it ([`Grid::plane_index`]); none when it is outside
+    /// picture draws it ([`crate::workspace::Grid::plane_index`]); none when it is outside
     /// the grid or the axis is not `'x'`, `'y'` or `'z'`.
     pub fn plane(grid: &crate::workspace::Grid, axis: char, value: f64) -> Self {
         let Some(i) = grid.plane_index(axis, value) else {

@@ -495,16 +495,16 @@ pub fn certify(
         out
     };
     let sums = |active: &[(CertBox, Option<Vector3<f64>>)], inner_done: &[f64]| {
-        let mut inner = inner_done.to_vec();
-        let mut und = vec![0.0f64; nl];
+        let mut acc = Acc::new(nl, KeepBoxes::None);
         for (b, _) in active {
-            for k in 0..nl {
-                let (i, o) = b.volume_bounds(k);
-                inner[k] += i;
-                und[k] += o - i;
-            }
+            acc.add(b);
         }
-        (inner, und)
+        let inner: Vec<f64> = inner_done
+            .iter()
+            .zip(&acc.inner)
+            .map(|(a, b)| a + b)
+            .collect();
+        (inner, acc.undecided)
     };
     active = settle(active, &mut inner_done, &mut kept, &mut total_boxes);
     let mut rounds = 0u32;

@@ -7,12 +7,16 @@
 //! upper bounds are is all that can be inside (see `eval::box_cuts`).
 //!
 //! **Rounding.** Coordinates are relative to the box centre, so every
-//! number is at most the box radius ρ. A new vertex lies on an edge at the
-//! parameter `s_p / (s_p − s_q)` of two values of opposite sign (no
-//! cancellation), so it is within a few ulps·ρ of the exact one, and the
-//! volume, a sum of tetrahedra from an interior point, within about
-//! `1e-13 ×` the box volume per clip. [`ClippedBox::volume`] is therefore
-//! exact to far better than the `VOLUME_SLACK` the callers pad with.
+//! number is at most the box radius ρ. A vertex within `CLIP_TOL·|g|·ρ` of
+//! a cutting plane counts as on it, so the same plane twice (six struts
+//! with one constraint, a rounding error apart) cuts once; a cut that
+//! would leave a face nearly in the plane, overlapping the new face, is
+//! refused instead (see [`ClippedBox::clip`]). A new vertex lies on an
+//! edge at the parameter `s_p / (s_p − s_q)` of two values of opposite
+//! sign (no cancellation), so it is within a few ulps·ρ of the exact one,
+//! and the volume, a sum of tetrahedra from an interior point, within
+//! about `1e-13 ×` the box volume per clip, far below the padding of the
+//! callers (`VOLUME_SLACK`).
 
 use nalgebra::Vector3;
 
@@ -98,7 +102,15 @@ impl ClippedBox {
     /// a face already cut, or cut again, adds no second face), and the
     /// kept part may reach that far beyond the plane. Callers that need a
     /// subset shift `t` by [`ClippedBox::clip_tolerance`] first.
-    pub(crate) fn clip(&mut self, g: &Vector3<f64>, t: f64) {
+    ///
+    /// Returns `false`, and leaves the polytope as it was, when the cut is
+    /// ill-conditioned: a face nearly in the plane would keep a part that
+    /// the new face covers too (three or more of its points within the
+    /// tolerance, spanning an area), or the new face would not be convex.
+    /// Then the volume could count a part twice; callers drop the inner
+    /// part (a subset) or skip the cut of the outer one (a superset).
+    #[must_use]
+    pub(crate) fn clip(&mut self, g: &Vector3<f64>, t: f64) -> bool {
         let tol = self.clip_tolerance(g);
         let side = |x: &Vector3<f64>| g.dot(x) - t;
         let (mut any_out, mut any_in) = (false, false);
@@ -112,16 +124,20 @@ impl ClippedBox {
             }
         }
         if !any_out {
-            return;
+            return true;
         }
         if !any_in {
             self.faces.clear();
-            return;
+            return true;
         }
+        // A face part within the tolerance is worth at most a strip this
+        // wide along the face's edge.
+        let strip = 10.0 * tol / g.norm().max(f64::MIN_POSITIVE) * self.radius;
         let mut cap: Vec<Vector3<f64>> = Vec::new();
         let mut faces = Vec::with_capacity(self.faces.len() + 1);
         for f in &self.faces {
             let mut out = Vec::with_capacity(f.len() + 1);
+            let first_cap = cap.len();
             for (k, p) in f.iter().enumerate() {
                 let q = &f[(k + 1) % f.len()];
                 let (sp, sq) = (side(p), side(q));
@@ -147,18 +163,24 @@ impl ClippedBox {
                     cap.push(x);
                 }
             }
+            if polygon_area(&cap[first_cap..]) > strip {
+                return false;
+            }
             if out.len() >= 3 {
                 faces.push(out);
             }
         }
-        if let Some(face) = cap_polygon(cap, g) {
-            faces.push(face);
+        match cap_polygon(cap, g) {
+            Some(face) if !is_convex(&face, g, strip) => return false,
+            Some(face) => faces.push(face),
+            None => {}
         }
         self.faces = faces;
         if self.faces.len() < 4 {
             // Fewer than four faces bound no volume.
             self.faces.clear();
         }
+        true
     }
 
     /// How far from a plane of normal `g` a vertex counts as on it.
@@ -215,6 +237,33 @@ impl ClippedBox {
     }
 }
 
+/// The area of a planar polygon in cyclic order (0 for fewer than three
+/// points).
+fn polygon_area(p: &[Vector3<f64>]) -> f64 {
+    if p.len() < 3 {
+        return 0.0;
+    }
+    let mut s = Vector3::zeros();
+    for k in 1..p.len() - 1 {
+        s += (p[k] - p[0]).cross(&(p[k + 1] - p[0]));
+    }
+    0.5 * s.norm()
+}
+
+/// Whether a polygon in cyclic order about `g` turns one way only (each
+/// corner's turn no more than `slack` (an area) the other way).
+fn is_convex(p: &[Vector3<f64>], g: &Vector3<f64>, slack: f64) -> bool {
+    let n = g.normalize();
+    let m = p.len();
+    let turns: Vec<f64> = (0..m)
+        .map(|k| {
+            let (a, b, c) = (p[k], p[(k + 1) % m], p[(k + 2) % m]);
+            (b - a).cross(&(c - b)).dot(&n)
+        })
+        .collect();
+    turns.iter().all(|&t| t >= -slack) || turns.iter().all(|&t| t <= slack)
+}
+
 /// The polygon of the cut points on the plane with normal `g`, in cyclic
 /// order (sorted by angle about their mean); `None` when fewer than three
 /// distinct points.
@@ -267,12 +316,12 @@ mod tests {
     fn the_box_and_a_halving() {
         let mut b = ClippedBox::new(&h());
         assert!((b.volume() - 8.0).abs() < 1e-12);
-        b.clip(&Vector3::new(0.0, 0.0, 1.0), 0.0);
+        assert!(b.clip(&Vector3::new(0.0, 0.0, 1.0), 0.0));
         assert!((b.volume() - 4.0).abs() < 1e-12);
         // A plane that misses keeps everything, or nothing.
-        b.clip(&Vector3::new(1.0, 0.0, 0.0), -5.0);
+        assert!(b.clip(&Vector3::new(1.0, 0.0, 0.0), -5.0));
         assert!((b.volume() - 4.0).abs() < 1e-12);
-        b.clip(&Vector3::new(1.0, 0.0, 0.0), 5.0);
+        assert!(b.clip(&Vector3::new(1.0, 0.0, 0.0), 5.0));
         assert!(b.is_empty() && b.volume() == 0.0);
     }
 
@@ -283,7 +332,7 @@ mod tests {
         let one = Vector3::new(1.0, 1.0, 1.0);
         for s in [0.1, 0.5, 1.0, 1.7] {
             let mut b = ClippedBox::new(&one);
-            b.clip(&one, s - 3.0);
+            assert!(b.clip(&one, s - 3.0));
             let want = 8.0 - s * s * s / 6.0;
             assert!((b.volume() - want).abs() < 1e-12, "s {s}: {}", b.volume());
         }
@@ -295,7 +344,7 @@ mod tests {
     #[test]
     fn a_section_polygon() {
         let mut b = ClippedBox::new(&h());
-        b.clip(&Vector3::new(1.0, 2.0, 0.0), 0.0);
+        assert!(b.clip(&Vector3::new(1.0, 2.0, 0.0), 0.0));
         let poly = b.section(2, 0.5);
         assert!(poly.iter().all(|p| p.z == 0.5));
         let area: f64 = (0..poly.len())
@@ -319,19 +368,37 @@ mod tests {
             let g = Vector3::new(rng.sym(1.0), rng.sym(1.0), rng.sym(1.0));
             let t = rng.range(-0.8, 0.8) * g.norm();
             let mut once = ClippedBox::new(&h());
-            once.clip(&g, t);
+            assert!(once.clip(&g, t));
             let want = once.volume();
             let mut b = ClippedBox::new(&h());
             for _ in 0..6 {
                 let mut ulps = |x: f64| x * (1.0 + rng.sym(4.0) * f64::EPSILON);
                 let gk = Vector3::new(ulps(g.x), ulps(g.y), ulps(g.z));
-                b.clip(&gk, ulps(t));
+                assert!(b.clip(&gk, ulps(t)));
             }
             assert!(
                 (b.volume() - want).abs() < 1e-9 * 8.0,
                 "case {case}: {} vs {want}",
                 b.volume()
             );
+        }
+    }
+
+    /// A plane tilted from a face by about the tolerance (its corners
+    /// within a few tolerances on both sides) is refused, not cut into a
+    /// face the new one overlaps (which counted 8 % too much).
+    #[test]
+    fn a_nearly_coplanar_cut_is_refused() {
+        let one = Vector3::new(1.0, 1.0, 1.0);
+        let mut b = ClippedBox::new(&one);
+        assert!(b.clip(&Vector3::z(), -0.5));
+        let tau = b.clip_tolerance(&Vector3::z());
+        let g = Vector3::new(0.6 * tau, 0.6 * tau, 1.0);
+        let before = b.volume();
+        if b.clip(&g, -0.5 + 0.5 * tau) {
+            assert!(b.volume() <= 6.0 + 1e-9, "{}", b.volume());
+        } else {
+            assert_eq!(b.volume(), before);
         }
     }
 
@@ -352,7 +419,7 @@ mod tests {
                 for k in 0..3 {
                     let tilt = 1e-9 * k as f64;
                     let gk = g + Vector3::new(tilt, -tilt, 0.0);
-                    b.clip(&gk, t + tilt);
+                    assert!(b.clip(&gk, t + tilt));
                     planes.push((gk, t + tilt));
                 }
             }

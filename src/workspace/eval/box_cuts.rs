@@ -424,7 +424,8 @@ impl Evaluator {
                     }
                     for o in &cuts.outer {
                         if !outer.is_empty() {
-                            outer.clip(&o.0, o.1);
+                            // An ill-conditioned cut is skipped: a superset.
+                            let _ = outer.clip(&o.0, o.1);
                         }
                     }
                 } else {
@@ -448,7 +449,12 @@ impl Evaluator {
                     }
                     match i {
                         // Shifted past the clipping tolerance: a subset.
-                        Some((g, t)) => inner.clip(g, t + 2.0 * inner.clip_tolerance(g)),
+                        Some((g, t)) => {
+                            if !inner.clip(g, t + 2.0 * inner.clip_tolerance(g)) {
+                                // Ill-conditioned: nothing proven (a subset).
+                                inner = ClippedBox::empty();
+                            }
+                        }
                         None => inner = ClippedBox::empty(),
                     }
                 }

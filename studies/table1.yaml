@@ -10,6 +10,8 @@ workspace:
   theta_step_deg: 5
   azimuths: 12
   strut_diameter: 0
+  certify: true           # proven bounds of V beside the grid count
+  certify_gap: 0.01       # within 1 % at every level
 output:
   dir: results/table1
   formats: [parquet, csv]

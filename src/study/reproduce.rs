@@ -64,12 +64,32 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
             ..RunOptions::default()
         };
         let (_, rows) = run_kind(&WorkspaceKind::new(&study, None)?, &study, &opts, progress)?;
-        let ours = rows.first().and_then(|r| r.volume).unwrap_or(f64::NAN);
-        lines.push(Comparison {
-            figure: (*label).into(),
-            paper: format!("{paper}"),
-            ours: format!("{ours}"),
-            verdict: format!("{:+.1} %", 100.0 * (ours - paper) / paper),
+        let row = rows.first();
+        let ours = row.and_then(|r| r.volume).unwrap_or(f64::NAN);
+        let proven = row.and_then(|r| Some((*r.volumes_inner.last()?, *r.volumes_outer.last()?)));
+        let verdict = format!("{:+.1} %", 100.0 * (ours - paper) / paper);
+        lines.push(match proven {
+            Some((lo, hi)) => Comparison {
+                figure: (*label).into(),
+                paper: format!("{paper}"),
+                ours: format!("{ours} (proven {lo:.0}–{hi:.0})"),
+                verdict: format!(
+                    "{verdict}; the paper's figure is {}",
+                    if *paper < lo {
+                        "below the proven bounds"
+                    } else if *paper > hi {
+                        "above the proven bounds"
+                    } else {
+                        "within the proven bounds"
+                    }
+                ),
+            },
+            None => Comparison {
+                figure: (*label).into(),
+                paper: format!("{paper}"),
+                ours: format!("{ours}"),
+                verdict,
+            },
         });
     }
     for i in PAPER_VOLUMES.len()..PAPER_STUDIES.len() {

@@ -131,6 +131,31 @@ def check_batch_files(stewart: str, tmp: pathlib.Path) -> None:
         assert n == 2001, n
 
 
+def check_boxes(stewart: str, tmp: pathlib.Path) -> None:
+    """`workspace --certify --boxes` in all three readers: the columns, the
+    classes, and per level the box bounds summing to the certified ones."""
+    boxes = tmp / "boxes.parquet"
+    out = subprocess.run([stewart, "workspace", "--preset", "table1", "--grid-step", "3",
+                          "--theta-max", "5", "--certify", "--gap", "0.1", "--json",
+                          "--boxes", str(boxes)], check=True, capture_output=True, text=True)
+    report = json.loads(out.stdout)
+    cols = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax", "theta_deg", "class",
+            "volume_inner", "volume_outer"]
+    df = pd.read_parquet(boxes)
+    assert list(df.columns) == cols, list(df.columns)
+    assert set(df["class"]) == {"inside", "outside", "undecided"}, set(df["class"])
+    sums = pl.read_parquet(boxes).group_by("theta_deg").agg(
+        pl.col("volume_inner").sum(), pl.col("volume_outer").sum()).sort("theta_deg")
+    for level, row in zip(report["levels"], sums.iter_rows(named=True)):
+        assert row["theta_deg"] == level["theta_deg"]
+        for key in ["volume_inner", "volume_outer"]:
+            assert abs(row[key] - level[key]) <= 1e-6 * level[key], (key, row, level)
+    n = duckdb.connect().execute(
+        f"SELECT count(*) FROM read_parquet('{boxes}') WHERE volume_inner > volume_outer"
+    ).fetchone()[0]
+    assert n == 0, n
+
+
 def main() -> None:
     stewart = sys.argv[1]
     with tempfile.TemporaryDirectory() as tmp:
@@ -171,6 +196,7 @@ def main() -> None:
         check_optimize(stewart, tmp)
         check_readme_pivot(stewart, tmp)
         check_batch_files(stewart, tmp)
+        check_boxes(stewart, tmp)
     print("python table check: ok (pandas, polars, DuckDB, pyarrow metadata)")
 
 

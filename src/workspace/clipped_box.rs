@@ -38,46 +38,21 @@ const CLIP_TOL: f64 = 1e-12;
 impl ClippedBox {
     /// The box `[−h, h]` (each `h_k > 0`).
     pub(crate) fn new(h: &Vector3<f64>) -> Self {
-        let corner = |sx: f64, sy: f64, sz: f64| Vector3::new(sx * h.x, sy * h.y, sz * h.z);
-        let (m, p) = (-1.0, 1.0);
-        let faces = vec![
-            vec![
-                corner(m, m, m),
-                corner(m, p, m),
-                corner(m, p, p),
-                corner(m, m, p),
-            ],
-            vec![
-                corner(p, m, m),
-                corner(p, m, p),
-                corner(p, p, p),
-                corner(p, p, m),
-            ],
-            vec![
-                corner(m, m, m),
-                corner(m, m, p),
-                corner(p, m, p),
-                corner(p, m, m),
-            ],
-            vec![
-                corner(m, p, m),
-                corner(p, p, m),
-                corner(p, p, p),
-                corner(m, p, p),
-            ],
-            vec![
-                corner(m, m, m),
-                corner(p, m, m),
-                corner(p, p, m),
-                corner(m, p, m),
-            ],
-            vec![
-                corner(m, m, p),
-                corner(m, p, p),
-                corner(p, p, p),
-                corner(p, m, p),
-            ],
+        // Corner k is at ±h by its bits (x: 1, y: 2, z: 4); each face in
+        // cyclic order.
+        const FACES: [[usize; 4]; 6] = [
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
         ];
+        let corner = |k: usize| {
+            let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+            Vector3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)
+        };
+        let faces = FACES.iter().map(|f| f.map(corner).to_vec()).collect();
         Self {
             faces,
             radius: h.norm(),

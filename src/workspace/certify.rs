@@ -399,46 +399,208 @@ pub fn certify(
             "false with max_condition: a condition-number limit is not bounded over a box",
         ));
     }
-    let gap = settings.certify_gap;
     let ev = Evaluator::new(design, &s)?;
-    let grid = ev.grid();
-    let rings = ev.cone().rings_deg.clone();
-    let nl = rings.len();
-    let top = ev.top_level();
-    let step = grid.step;
-    let lo = [grid.ix.0, grid.iy.0, grid.iz.0].map(|i| i as f64 * step);
-    let hi = [grid.ix.1, grid.iy.1, grid.iz.1].map(|i| i as f64 * step);
-    // Start from cubes of about 8 steps (at most 64 per axis).
-    let cells: [usize; 3] =
-        std::array::from_fn(|k| (((hi[k] - lo[k]) / (8.0 * step)).ceil() as usize).clamp(1, 64));
-    let floor = step / 4096.0;
-    let mut start = Vec::with_capacity(cells.iter().product());
-    for i in 0..cells[0] {
-        for j in 0..cells[1] {
-            for k in 0..cells[2] {
-                let idx = [i, j, k];
-                let corner = |c: usize, n: usize| {
-                    if n == cells[c] {
-                        hi[c]
-                    } else {
-                        lo[c] + (hi[c] - lo[c]) * n as f64 / cells[c] as f64
-                    }
-                };
-                start.push(CertBox {
-                    lo: std::array::from_fn(|c| corner(c, idx[c])),
-                    hi: std::array::from_fn(|c| corner(c, idx[c] + 1)),
-                    inside_to: -1,
-                    outside_from: top + 1,
-                    floored: false,
-                    open: OpenList::UNKNOWN,
-                    part: PartVolumes::unknown(0, 0.0),
-                });
-            }
+    let r = Refinement {
+        ev: &ev,
+        keep: keep_boxes,
+        gap: settings.certify_gap,
+        levels: ev.cone().rings_deg.len(),
+        floor: ev.grid().step / 4096.0,
+    };
+    let mut done = Settled::new(r.levels);
+    let active = done.take(r.start_boxes(), keep_boxes);
+    let stage1 = r.breadth_first(active, &mut done, &progress);
+    let end = r.depth_first(&stage1, &done, &progress);
+    let mut stopped = end.floored.then(|| {
+        format!(
+            "boxes reached the size floor ({} in every direction)",
+            crate::error::number(r.floor)
+        )
+    });
+    if stopped.is_none() && r.needs(&end.inner, &end.undecided).iter().any(|&n| n) {
+        stopped = Some(format!(
+            "the refinement depth limit ({} halvings) was reached",
+            end.depth
+        ));
+    }
+    let mut kept = done.kept;
+    if keep_boxes.any() {
+        match end.leaves {
+            Some(l) => kept.extend(l),
+            None => kept.extend(
+                stage1
+                    .active
+                    .iter()
+                    .map(|(b, _)| *b)
+                    .filter(|b| keep_boxes.wants(b)),
+            ),
         }
     }
-    let classify = |b: &mut CertBox| -> Option<Vector3<f64>> {
+    let rings = &ev.cone().rings_deg;
+    let levels: Vec<LevelBounds> = (0..r.levels)
+        .map(|k| {
+            let (i, u) = (end.inner[k], end.undecided[k]);
+            LevelBounds {
+                theta_deg: rings[k],
+                volume_inner: i,
+                volume_outer: i + u,
+                gap: if i > 0.0 { u / i } else { f64::INFINITY },
+            }
+        })
+        .collect();
+    let gap_reached = levels
+        .iter()
+        .all(|l| l.gap <= r.gap || l.volume_outer == 0.0);
+    let cut_sections = r.cut_sections(&kept);
+    Ok(Certificate {
+        levels,
+        gap_target: r.gap,
+        gap_reached,
+        stopped,
+        boxes: done.boxes + end.leaf_count,
+        rounds: end.rounds,
+        seconds: t0.elapsed().as_secs_f64(),
+        box_list: kept,
+        cut_sections,
+    })
+}
+
+/// One certification's fixed inputs, and what is done to its boxes.
+struct Refinement<'a> {
+    ev: &'a Evaluator,
+    keep: KeepBoxes,
+    gap: f64,
+    levels: usize,
+    /// No box is halved below this width.
+    floor: f64,
+}
+
+/// The boxes decided at every level: they leave the active list at once.
+struct Settled {
+    /// Their inside volume per level.
+    inner: Vec<f64>,
+    /// Those that [`KeepBoxes`] wants.
+    kept: Vec<CertBox>,
+    /// How many.
+    boxes: u64,
+}
+
+impl Settled {
+    fn new(levels: usize) -> Self {
+        Self {
+            inner: vec![0.0; levels],
+            kept: Vec::new(),
+            boxes: 0,
+        }
+    }
+
+    /// Takes the decided boxes of `list`; returns the others.
+    fn take(&mut self, list: Vec<Hinted>, keep: KeepBoxes) -> Vec<Hinted> {
+        let mut out = Vec::with_capacity(list.len());
+        for (b, h) in list {
+            if b.decided() {
+                self.boxes += 1;
+                let v = b.volume();
+                for (k, acc) in self.inner.iter_mut().enumerate() {
+                    if b.class(k) == BoxClass::Inside {
+                        *acc += v;
+                    }
+                }
+                if keep.wants(&b) {
+                    self.kept.push(b);
+                }
+            } else {
+                out.push((b, h));
+            }
+        }
+        out
+    }
+}
+
+/// Where the breadth-first stage ended.
+struct Frontier {
+    /// The undecided boxes.
+    active: Vec<Hinted>,
+    inner: Vec<f64>,
+    undecided: Vec<f64>,
+    rounds: u32,
+    /// (halvings so far, worst undecided/inner ratio) after each round.
+    history: Vec<(u32, f64)>,
+}
+
+/// Where the depth-first stage ended.
+struct Finish {
+    inner: Vec<f64>,
+    undecided: Vec<f64>,
+    rounds: u32,
+    depth: u32,
+    floored: bool,
+    /// The final leaves, when boxes are kept and a pass ran.
+    leaves: Option<Vec<CertBox>>,
+    leaf_count: u64,
+}
+
+/// The worst undecided/inner ratio over the levels.
+fn worst_ratio(inner: &[f64], und: &[f64]) -> f64 {
+    inner
+        .iter()
+        .zip(und)
+        .map(|(i, u)| u / i.max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max)
+}
+
+impl Refinement<'_> {
+    /// The starting boxes, classified: cubes of about 8 grid steps over the
+    /// grid box (at most 64 per axis).
+    fn start_boxes(&self) -> Vec<Hinted> {
+        let grid = self.ev.grid();
+        let step = grid.step;
+        let lo = [grid.ix.0, grid.iy.0, grid.iz.0].map(|i| i as f64 * step);
+        let hi = [grid.ix.1, grid.iy.1, grid.iz.1].map(|i| i as f64 * step);
+        let cells: [usize; 3] = std::array::from_fn(|k| {
+            (((hi[k] - lo[k]) / (8.0 * step)).ceil() as usize).clamp(1, 64)
+        });
+        let corner = |c: usize, n: usize| {
+            if n == cells[c] {
+                hi[c]
+            } else {
+                lo[c] + (hi[c] - lo[c]) * n as f64 / cells[c] as f64
+            }
+        };
+        let mut start = Vec::with_capacity(cells.iter().product());
+        for i in 0..cells[0] {
+            for j in 0..cells[1] {
+                for k in 0..cells[2] {
+                    let idx = [i, j, k];
+                    start.push(CertBox {
+                        lo: std::array::from_fn(|c| corner(c, idx[c])),
+                        hi: std::array::from_fn(|c| corner(c, idx[c] + 1)),
+                        inside_to: -1,
+                        outside_from: self.ev.top_level() + 1,
+                        floored: false,
+                        open: OpenList::UNKNOWN,
+                        part: PartVolumes::unknown(0, 0.0),
+                    });
+                }
+            }
+        }
+        start
+            .into_par_iter()
+            .map(|mut b| {
+                let h = self.classify(&mut b);
+                (b, h)
+            })
+            .collect()
+    }
+
+    /// Classifies `b` from what is known of a box that holds it (its
+    /// levels and open list), with the cut volumes of its undecided
+    /// levels; returns the gradient direction to split along.
+    fn classify(&self, b: &mut CertBox) -> Option<Vector3<f64>> {
         let pb = PoseBox::new(b.lo, b.hi);
-        let (r, open) = ev.classify_box(&pb, b.inside_to, b.outside_from, &b.open);
+        let (r, open) = self
+            .ev
+            .classify_box(&pb, b.inside_to, b.outside_from, &b.open);
         b.inside_to = r.inside_to;
         b.outside_from = r.outside_from;
         b.open = open;
@@ -447,7 +609,7 @@ pub fn certify(
             b.outside_from.max(0) as usize,
         );
         b.part = if first < end {
-            let part = ev.part_volumes(&pb, first, end);
+            let part = self.ev.part_volumes(&pb, first, end);
             // The affine brackets can decide levels the whole-box proofs
             // did not.
             b.inside_to = b.inside_to.max(part.inside_to);
@@ -457,210 +619,184 @@ pub fn certify(
             PartVolumes::unknown(0, 0.0)
         };
         r.hint
-    };
-    let mut active: Vec<(CertBox, Option<Vector3<f64>>)> = start
-        .into_par_iter()
-        .map(|mut b| {
-            let h = classify(&mut b);
-            (b, h)
-        })
-        .collect();
-    // Inside volume of the boxes decided at every level (they leave the
-    // active list at once); the active boxes are summed afresh each round.
-    let mut inner_done = vec![0.0f64; nl];
-    let mut kept: Vec<CertBox> = Vec::new();
-    let mut total_boxes = 0u64;
-    let settle = |list: Vec<(CertBox, Option<Vector3<f64>>)>,
-                  inner_done: &mut [f64],
-                  kept: &mut Vec<CertBox>,
-                  total: &mut u64|
-     -> Vec<(CertBox, Option<Vector3<f64>>)> {
-        let mut out = Vec::with_capacity(list.len());
-        for (b, h) in list {
-            if b.decided() {
-                *total += 1;
-                let v = b.volume();
-                for (k, acc) in inner_done.iter_mut().enumerate() {
-                    if b.class(k) == BoxClass::Inside {
-                        *acc += v;
-                    }
-                }
-                if keep_boxes.wants(&b) {
-                    kept.push(b);
-                }
-            } else {
-                out.push((b, h));
-            }
-        }
-        out
-    };
-    let sums = |active: &[(CertBox, Option<Vector3<f64>>)], inner_done: &[f64]| {
-        let mut acc = Acc::new(nl, KeepBoxes::None);
+    }
+
+    /// Whether `b` is undecided at a level of `need` (and may be halved).
+    fn wanted(&self, b: &CertBox, need: &[bool]) -> bool {
+        !b.floored
+            && ((b.inside_to + 1).max(0)..b.outside_from.min(self.levels as i8))
+                .any(|k| need[k as usize])
+    }
+
+    /// The levels whose undecided volume is above the gap.
+    fn needs(&self, inner: &[f64], und: &[f64]) -> Vec<bool> {
+        (0..self.levels)
+            .map(|k| und[k] > self.gap * inner[k] && und[k] > 0.0)
+            .collect()
+    }
+
+    /// The volumes of `done` and of the boxes of `active`.
+    fn sums(&self, active: &[Hinted], done: &Settled) -> (Vec<f64>, Vec<f64>) {
+        let mut acc = Acc::new(self.levels, KeepBoxes::None);
         for (b, _) in active {
             acc.add(b);
         }
-        let inner: Vec<f64> = inner_done
+        let inner = done
+            .inner
             .iter()
             .zip(&acc.inner)
             .map(|(a, b)| a + b)
             .collect();
         (inner, acc.undecided)
-    };
-    active = settle(active, &mut inner_done, &mut kept, &mut total_boxes);
-    let mut rounds = 0u32;
-    let mut stopped = None;
-    let wanted = |b: &CertBox, need: &[bool]| {
-        !b.floored
-            && ((b.inside_to + 1).max(0)..b.outside_from.min(nl as i8)).any(|k| need[k as usize])
-    };
-    let needs = |inner: &[f64], und: &[f64]| -> Vec<bool> {
-        (0..nl)
-            .map(|k| und[k] > gap * inner[k] && und[k] > 0.0)
-            .collect()
-    };
-    let worst_ratio = |inner: &[f64], und: &[f64]| {
-        (0..nl)
-            .map(|k| und[k] / inner[k].max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max)
-    };
-    // Stage 1, breadth first: halve every box that is undecided at a level
-    // short of the gap, while the undecided boxes are few.
-    // (halvings so far, worst undecided/inner ratio): the rate at which the
-    // undecided volume shrinks per halving, for the depth of stage 2.
-    let mut history: Vec<(u32, f64)> = Vec::new();
-    let (mut inner, mut undecided) = loop {
-        let (inner, undecided) = sums(&active, &inner_done);
-        let worst = worst_ratio(&inner, &undecided);
-        progress(rounds, worst);
-        history.push((rounds, worst));
-        let need = needs(&inner, &undecided);
-        if !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
-            break (inner, undecided);
-        }
-        let chosen = worst_boxes(&active, &need, &inner, &undecided, gap, &wanted);
-        let (split, stay): (Vec<_>, Vec<_>) = active.into_iter().zip(chosen).partition(|(_, c)| *c);
-        let split: Vec<_> = split.into_iter().map(|(b, _)| b).collect();
-        let stay: Vec<_> = stay.into_iter().map(|(b, _)| b).collect();
-        if split.is_empty() {
-            active = stay;
-            break (inner, undecided);
-        }
-        rounds += 1;
-        let children: Vec<(CertBox, Option<Vector3<f64>>)> = split
-            .into_par_iter()
-            .flat_map_iter(|(b, hint)| match halve(&b, hint, floor, &classify) {
-                Some((a, c)) => [Some(a), Some(c)],
-                None => [Some((CertBox { floored: true, ..b }, hint)), None],
-            })
-            .flatten()
-            .collect();
-        let settled = settle(children, &mut inner_done, &mut kept, &mut total_boxes);
-        active = stay.into_iter().chain(settled).collect();
-    };
-    // Stage 2, depth first from the frontier of stage 1 (memory stays that
-    // of the frontier): each box is refined to a depth estimated from the
-    // gap still to close (the undecided volume roughly halves every three
-    // halvings, one per axis), deeper in each pass until the gap is met.
-    let mut depth = 0u32;
-    let stage1_rounds = rounds;
-    let mut final_leaves: Option<Vec<CertBox>> = None;
-    let mut leaves_count = active.len() as u64;
-    // Levels refined in any pass stay refined in the later ones (each pass
-    // starts again from the frontier).
-    let mut need = vec![false; nl];
-    for _pass in 0..12 {
-        let now = needs(&inner, &undecided);
-        if !now.iter().any(|&n| n) {
-            break;
-        }
-        for (a, b) in need.iter_mut().zip(&now) {
-            *a |= *b;
-        }
-        let ratio = (0..nl)
-            .filter(|&k| now[k])
-            .map(|k| undecided[k] / (gap * inner[k]).max(f64::MIN_POSITIVE))
-            .fold(1.0, f64::max);
-        // The shrink per halving between the last two measurements (stage 1
-        // rounds or stage 2 passes), between 0.5 and 0.97; each pass aims
-        // one halving beyond the estimate (a halving more costs about 1.6×
-        // the boxes, a pass more about 2.6×).
-        let rate = match history.len() {
-            n if n >= 2 => {
-                let (a, b) = (history[n - 2], history[n - 1]);
-                let r = (b.1 / a.1).powf(1.0 / f64::from((b.0 - a.0).max(1)));
-                if r.is_finite() {
-                    r.clamp(0.5, 0.97)
-                } else {
-                    0.8
-                }
+    }
+
+    /// Stage 1, breadth first: each round halves the worst boxes of the
+    /// levels short of the gap, while the undecided boxes are few.
+    fn breadth_first(
+        &self,
+        mut active: Vec<Hinted>,
+        done: &mut Settled,
+        progress: &impl Fn(u32, f64),
+    ) -> Frontier {
+        let mut rounds = 0u32;
+        let mut history = Vec::new();
+        loop {
+            let (inner, undecided) = self.sums(&active, done);
+            let worst = worst_ratio(&inner, &undecided);
+            progress(rounds, worst);
+            history.push((rounds, worst));
+            let need = self.needs(&inner, &undecided);
+            if !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
+                return Frontier {
+                    active,
+                    inner,
+                    undecided,
+                    rounds,
+                    history,
+                };
             }
-            _ => 0.8,
+            let wanted = |b: &CertBox, need: &[bool]| self.wanted(b, need);
+            let chosen = worst_boxes(&active, &need, &inner, &undecided, self.gap, &wanted);
+            let (split, stay): (Vec<_>, Vec<_>) =
+                active.into_iter().zip(chosen).partition(|(_, c)| *c);
+            let split: Vec<Hinted> = split.into_iter().map(|(b, _)| b).collect();
+            let stay: Vec<Hinted> = stay.into_iter().map(|(b, _)| b).collect();
+            if split.is_empty() {
+                return Frontier {
+                    active: stay,
+                    inner,
+                    undecided,
+                    rounds,
+                    history,
+                };
+            }
+            rounds += 1;
+            let classify = |b: &mut CertBox| self.classify(b);
+            let children: Vec<Hinted> = split
+                .into_par_iter()
+                .flat_map_iter(|(b, hint)| match halve(&b, hint, self.floor, &classify) {
+                    Some((a, c)) => [Some(a), Some(c)],
+                    None => [Some((CertBox { floored: true, ..b }, hint)), None],
+                })
+                .flatten()
+                .collect();
+            let settled = done.take(children, self.keep);
+            active = stay.into_iter().chain(settled).collect();
+        }
+    }
+
+    /// Stage 2, depth first from the frontier of stage 1 (memory stays that
+    /// of the frontier): each box is refined to a depth estimated from the
+    /// gap still to close, deeper in each pass until the gap is met.
+    fn depth_first(&self, f: &Frontier, done: &Settled, progress: &impl Fn(u32, f64)) -> Finish {
+        let nl = self.levels;
+        let mut end = Finish {
+            inner: f.inner.clone(),
+            undecided: f.undecided.clone(),
+            rounds: f.rounds,
+            depth: 0,
+            floored: false,
+            leaves: None,
+            leaf_count: f.active.len() as u64,
         };
-        let more = (ratio.ln() / -rate.ln()).ceil().max(1.0) as u32;
-        depth += more + 1;
-        let acc = active
-            .par_iter()
-            .fold(
-                || Acc::new(nl, keep_boxes),
-                |mut acc, (b, hint)| {
-                    refine(*b, *hint, depth, &need, floor, &classify, &wanted, &mut acc);
-                    acc
-                },
-            )
-            .reduce(|| Acc::new(nl, keep_boxes), Acc::merge);
-        rounds = stage1_rounds + depth;
-        inner = inner_done
-            .iter()
-            .zip(&acc.inner)
-            .map(|(a, b)| a + b)
-            .collect();
-        undecided = acc.undecided.clone();
-        leaves_count = acc.leaves;
-        let worst = worst_ratio(&inner, &undecided);
-        progress(rounds, worst);
-        history.push((rounds, worst));
-        let floored = acc.floored;
-        final_leaves = keep_boxes.any().then_some(acc.boxes);
-        if floored {
-            stopped = Some(format!(
-                "boxes reached the size floor ({} in every direction)",
-                crate::error::number(floor)
-            ));
-            break;
-        }
-    }
-    if needs(&inner, &undecided).iter().any(|&n| n) && stopped.is_none() {
-        stopped = Some(format!(
-            "the refinement depth limit ({depth} halvings) was reached"
-        ));
-    }
-    total_boxes += leaves_count;
-    if keep_boxes.any() {
-        match final_leaves {
-            Some(l) => kept.extend(l),
-            None => kept.extend(
-                active
-                    .iter()
-                    .map(|(b, _)| *b)
-                    .filter(|b| keep_boxes.wants(b)),
-            ),
-        }
-    }
-    let levels: Vec<LevelBounds> = (0..nl)
-        .map(|k| {
-            let (i, u) = (inner[k], undecided[k]);
-            LevelBounds {
-                theta_deg: rings[k],
-                volume_inner: i,
-                volume_outer: i + u,
-                gap: if i > 0.0 { u / i } else { f64::INFINITY },
+        let mut history = f.history.clone();
+        let classify = |b: &mut CertBox| self.classify(b);
+        let wanted = |b: &CertBox, need: &[bool]| self.wanted(b, need);
+        // Levels refined in any pass stay refined in the later ones (each
+        // pass starts again from the frontier).
+        let mut need = vec![false; nl];
+        for _pass in 0..12 {
+            let now = self.needs(&end.inner, &end.undecided);
+            if !now.iter().any(|&n| n) {
+                break;
             }
-        })
-        .collect();
-    let gap_reached = levels.iter().all(|l| l.gap <= gap || l.volume_outer == 0.0);
-    let cut_sections = match keep_boxes {
-        KeepBoxes::Plane { axis, value } => kept
-            .par_iter()
+            for (a, b) in need.iter_mut().zip(&now) {
+                *a |= *b;
+            }
+            let ratio = (0..nl)
+                .filter(|&k| now[k])
+                .map(|k| end.undecided[k] / (self.gap * end.inner[k]).max(f64::MIN_POSITIVE))
+                .fold(1.0, f64::max);
+            // The shrink per halving between the last two measurements
+            // (stage 1 rounds or stage 2 passes), between 0.5 and 0.97;
+            // each pass aims one halving beyond the estimate (a halving
+            // more costs about 1.6× the boxes, a pass more about 2.6×).
+            let rate = match history.len() {
+                n if n >= 2 => {
+                    let (a, b) = (history[n - 2], history[n - 1]);
+                    let r = (b.1 / a.1).powf(1.0 / f64::from((b.0 - a.0).max(1)));
+                    if r.is_finite() {
+                        r.clamp(0.5, 0.97)
+                    } else {
+                        0.8
+                    }
+                }
+                _ => 0.8,
+            };
+            let more = (ratio.ln() / -rate.ln()).ceil().max(1.0) as u32;
+            end.depth += more + 1;
+            let depth = end.depth;
+            let acc = f
+                .active
+                .par_iter()
+                .fold(
+                    || Acc::new(nl, self.keep),
+                    |mut acc, (b, hint)| {
+                        refine(
+                            *b, *hint, depth, &need, self.floor, &classify, &wanted, &mut acc,
+                        );
+                        acc
+                    },
+                )
+                .reduce(|| Acc::new(nl, self.keep), Acc::merge);
+            end.rounds = f.rounds + depth;
+            end.inner = done
+                .inner
+                .iter()
+                .zip(&acc.inner)
+                .map(|(a, b)| a + b)
+                .collect();
+            end.undecided = acc.undecided.clone();
+            end.leaf_count = acc.leaves;
+            let worst = worst_ratio(&end.inner, &end.undecided);
+            progress(end.rounds, worst);
+            history.push((end.rounds, worst));
+            end.leaves = self.keep.any().then_some(acc.boxes);
+            if acc.floored {
+                end.floored = true;
+                break;
+            }
+        }
+        end
+    }
+
+    /// With [`KeepBoxes::Plane`], where the plane meets the cut parts of
+    /// the kept boxes.
+    fn cut_sections(&self, kept: &[CertBox]) -> Vec<CutSection> {
+        let KeepBoxes::Plane { axis, value } = self.keep else {
+            return Vec::new();
+        };
+        kept.par_iter()
             .enumerate()
             .flat_map_iter(|(n, b)| {
                 let mut out = Vec::new();
@@ -674,29 +810,18 @@ pub fn certify(
                         poly.into_iter().map(|p| (p + pb.c).into()).collect()
                     };
                     let at = value - pb.c[axis];
-                    ev.part_volumes_with(&pb, first, end, |level, inner, outer| {
-                        out.push(CutSection {
-                            box_index: n,
-                            level,
-                            inner: world(inner.section(axis, at)),
-                            outer: world(outer.section(axis, at)),
+                    self.ev
+                        .part_volumes_with(&pb, first, end, |level, inner, outer| {
+                            out.push(CutSection {
+                                box_index: n,
+                                level,
+                                inner: world(inner.section(axis, at)),
+                                outer: world(outer.section(axis, at)),
+                            });
                         });
-                    });
                 }
                 out
             })
-            .collect(),
-        _ => Vec::new(),
-    };
-    Ok(Certificate {
-        levels,
-        gap_target: gap,
-        gap_reached,
-        stopped,
-        boxes: total_boxes,
-        rounds,
-        seconds: t0.elapsed().as_secs_f64(),
-        box_list: kept,
-        cut_sections,
-    })
+            .collect()
+    }
 }

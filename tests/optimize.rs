@@ -491,3 +491,53 @@ fn a_points_file_is_a_required_workspace() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("task.csv"), "{err}");
 }
+
+/// `volume_inner` as an objective: each candidate is certified (the
+/// study's `certify_gap`), the column is the certified lower bound, and
+/// the best design's value is what `stewart workspace --certify` proves
+/// for `best.yaml` with the same settings.
+#[test]
+fn the_certified_volume_is_an_objective() {
+    let d = tmpdir("volume-inner");
+    let study = "schema: 1
+name: proven
+kind: optimize
+design: {preset: table1}
+search:
+  r2: [15, 35]
+  lmax: [80, 110]
+objectives:
+  - maximize: volume_inner
+optimizer: {evaluations: 12, population: 6, seed: 4}
+workspace: {grid_step: 4, theta_max_deg: 5, azimuths: 6, certify_gap: 0.2}
+output: {pictures: false}
+";
+    run(study, &d.join("out"), None);
+    let e = read(&d.join("out/evaluations.parquet"));
+    let v = e.column("volume_inner").unwrap().f64().unwrap();
+    assert_eq!(v.len(), 12);
+    assert!(v.into_no_null_iter().all(|x| x > 0.0), "{v:?}");
+    let best = v.into_no_null_iter().fold(0.0, f64::max);
+    let p = read(&d.join("out/pareto.parquet"));
+    let front = p.column("volume_inner").unwrap().f64().unwrap().get(0);
+    assert_eq!(front, Some(best));
+    let json = common::json_output(
+        stewart()
+            .args([
+                "workspace",
+                "--grid-step",
+                "4",
+                "--theta-max",
+                "5",
+                "--azimuths",
+                "6",
+            ])
+            .args(["--certify", "--gap", "0.2", "--json", "--design"])
+            .arg(d.join("out/best.yaml")),
+    );
+    let proven = json["volume_inner"].as_f64().unwrap();
+    assert!(
+        (proven - best).abs() <= 1e-9 * best,
+        "best {best}, certified again {proven}"
+    );
+}

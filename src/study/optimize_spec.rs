@@ -20,6 +20,9 @@ use crate::error::{Error, Result};
 pub enum Metric {
     /// V(ϑmax) on the study's workspace grid (the expensive one).
     Volume,
+    /// The certified lower bound of V(ϑmax) (`workspace::certify` within
+    /// the study's `certify_gap`): a volume proven, not estimated.
+    VolumeInner,
     /// Fraction of required point × direction pairs that pass.
     RequiredCoverage,
     /// Worst condition number over the required points (vertical direction).
@@ -37,8 +40,9 @@ pub enum Metric {
 }
 
 /// The metrics other than the design parameters, by name.
-const NAMED: [(&str, Metric); 7] = [
+const NAMED: [(&str, Metric); 8] = [
     ("volume", Metric::Volume),
+    ("volume_inner", Metric::VolumeInner),
     ("required_coverage", Metric::RequiredCoverage),
     ("condition_max_required", Metric::ConditionMaxRequired),
     (
@@ -715,7 +719,7 @@ fn metric_range(m: Metric, vars: &[Var], file: &StudyFile) -> (f64, f64) {
     let inf = f64::INFINITY;
     match m {
         Metric::Param(p) => param(p),
-        Metric::Volume | Metric::MinStrutDistanceRequired => (0.0, inf),
+        Metric::Volume | Metric::VolumeInner | Metric::MinStrutDistanceRequired => (0.0, inf),
         Metric::RequiredCoverage => (0.0, 1.0),
         Metric::ConditionMaxRequired => (1.0, inf),
         Metric::Stroke => {

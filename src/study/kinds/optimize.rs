@@ -116,7 +116,7 @@ impl<'a> OptimizeKind<'a> {
             return Err(Error::invalid(
                 format!("workspace.{key}"),
                 "true",
-                "false in an optimisation study: its objectives use the grid count, and certifying every candidate would take minutes each (certify the design it finds: stewart workspace --design best.yaml --certify)",
+                "false in an optimisation study: name the metric volume_inner (the certified lower bound of V, within workspace.certify_gap) in an objective or a constraint to certify each candidate",
             ));
         }
         let required = RequiredTask::load(study, base_dir)?;
@@ -169,7 +169,8 @@ impl<'a> OptimizeKind<'a> {
 
     /// The metric columns: `stroke` and `stroke_ratio` (model 1),
     /// `footprint`, the required-workspace metrics when the study has one
-    /// (`min_strut_distance_required` only when used), `volume` when used.
+    /// (`min_strut_distance_required` only when used), `volume` and
+    /// `volume_inner` when used.
     fn metric_columns(plan: &OptimizePlan, required: bool) -> Vec<Metric> {
         let mut m = Vec::new();
         if plan.model == Model::Stewart {
@@ -182,8 +183,10 @@ impl<'a> OptimizeKind<'a> {
                 m.push(Metric::MinStrutDistanceRequired);
             }
         }
-        if plan.uses(Metric::Volume) {
-            m.push(Metric::Volume);
+        for v in [Metric::Volume, Metric::VolumeInner] {
+            if plan.uses(v) {
+                m.push(v);
+            }
         }
         m
     }
@@ -310,6 +313,15 @@ impl<'a> OptimizeKind<'a> {
                     .and_then(|s| s.min_strut_distance)
                     .unwrap_or(f64::NAN),
                 Metric::Volume => crate::workspace::volume(design, &self.workspace)?.volume,
+                Metric::VolumeInner => {
+                    let c = crate::workspace::certify::certify(
+                        design,
+                        &self.workspace,
+                        crate::workspace::certify::KeepBoxes::None,
+                        |_, _| {},
+                    )?;
+                    c.levels.last().map_or(f64::NAN, |l| l.volume_inner)
+                }
                 Metric::Param(_) => f64::NAN,
             };
         }

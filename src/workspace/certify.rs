@@ -218,7 +218,8 @@ pub struct CutSection {
 }
 
 /// The breadth-first stage stops at this many undecided boxes (about
-/// 100 bytes each); the depth-first stage keeps no more in memory.
+/// 300 bytes each with their cut volumes and split hint: 120 MB); the
+/// depth-first stage keeps no more in memory.
 const FRONTIER_BOXES: usize = 400_000;
 
 /// A box with the gradient direction of its first undecided constraint.

@@ -446,3 +446,17 @@ fn table2_readings_certified() {
         }
     }
 }
+
+/// The bounds do not depend on the thread count: the same bits with one
+/// thread and with two.
+#[test]
+fn bounds_do_not_depend_on_the_threads() {
+    let design = common::table2();
+    let on = |n: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        pool.install(|| certify(&design, &quick(0.05), KeepBoxes::None, |_, _| {}).unwrap())
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.levels, two.levels);
+    assert_eq!((one.boxes, one.rounds), (two.boxes, two.rounds));
+}

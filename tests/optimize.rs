@@ -56,6 +56,21 @@ optimizer: {evaluations: 48, population: 12, seed: 5, reference: [130, 0]}
 workspace: {grid_step: 5, theta_max_deg: 10, azimuths: 6}
 ";
 
+/// The certified volume as the objective, on a coarse grid.
+const PROVEN: &str = "schema: 1
+name: proven
+kind: optimize
+design: {preset: table1}
+search:
+  r2: [15, 35]
+  lmax: [80, 110]
+objectives:
+  - maximize: volume_inner
+optimizer: {evaluations: 12, population: 6, seed: 4}
+workspace: {grid_step: 4, theta_max_deg: 5, azimuths: 6, certify_gap: 0.2}
+output: {pictures: false}
+";
+
 fn run(text: &str, out: &Path, threads: Option<usize>) -> stewart::RunReport {
     let s = Study::from_yaml(text).expect("valid study");
     let opts = RunOptions {
@@ -88,7 +103,7 @@ fn same_tables(a: &Path, b: &Path) {
 
 #[test]
 fn one_and_two_threads_give_the_same_evaluations() {
-    for (name, text) in [("short", SHORT), ("pareto", PARETO)] {
+    for (name, text) in [("short", SHORT), ("pareto", PARETO), ("proven", PROVEN)] {
         let d = tmpdir(&format!("threads-{name}"));
         run(text, &d.join("one"), Some(1));
         run(text, &d.join("two"), Some(2));
@@ -292,6 +307,19 @@ fn bad_optimisation_sections_name_the_field_and_line() {
     ));
     assert!(
         e.contains("required_workspace") && e.contains("required_coverage"),
+        "{e}"
+    );
+    // A condition-number limit with the certified volume.
+    let e = validate_error(
+        &SHORT
+            .replace("minimize: lmax", "maximize: volume_inner")
+            .replace(
+                "output: {pictures: false}\n",
+                "output: {pictures: false}\nworkspace: {max_condition: 100}\n",
+            ),
+    );
+    assert!(
+        e.contains("`workspace.max_condition`: 100") && e.contains("volume_inner"),
         "{e}"
     );
     // The sections of an optimisation study in a workspace study.
@@ -499,19 +527,7 @@ fn a_points_file_is_a_required_workspace() {
 #[test]
 fn the_certified_volume_is_an_objective() {
     let d = tmpdir("volume-inner");
-    let study = "schema: 1
-name: proven
-kind: optimize
-design: {preset: table1}
-search:
-  r2: [15, 35]
-  lmax: [80, 110]
-objectives:
-  - maximize: volume_inner
-optimizer: {evaluations: 12, population: 6, seed: 4}
-workspace: {grid_step: 4, theta_max_deg: 5, azimuths: 6, certify_gap: 0.2}
-output: {pictures: false}
-";
+    let study = PROVEN;
     run(study, &d.join("out"), None);
     let e = read(&d.join("out/evaluations.parquet"));
     let v = e.column("volume_inner").unwrap().f64().unwrap();

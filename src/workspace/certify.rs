@@ -334,7 +334,8 @@ fn worst_boxes(
             (w, n)
         })
         .collect();
-    order.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    // Ties by position, so that the choice never depends on the threads.
+    order.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut rest: Vec<f64> = levels.iter().map(|&k| undecided[k]).collect();
     let mut chosen = vec![false; active.len()];
     for (_, n) in order {
@@ -757,19 +758,20 @@ impl Refinement<'_> {
             let more = (ratio.ln() / -rate.ln()).ceil().max(1.0) as u32;
             end.depth += more + 1;
             let depth = end.depth;
-            let acc = f
+            // Each frontier box refined on its own, then summed in order:
+            // the same sums whatever the threads.
+            let parts: Vec<Acc> = f
                 .active
                 .par_iter()
-                .fold(
-                    || Acc::new(nl, self.keep),
-                    |mut acc, (b, hint)| {
-                        refine(
-                            *b, *hint, depth, &need, self.floor, &classify, &wanted, &mut acc,
-                        );
-                        acc
-                    },
-                )
-                .reduce(|| Acc::new(nl, self.keep), Acc::merge);
+                .map(|(b, hint)| {
+                    let mut acc = Acc::new(nl, self.keep);
+                    refine(
+                        *b, *hint, depth, &need, self.floor, &classify, &wanted, &mut acc,
+                    );
+                    acc
+                })
+                .collect();
+            let acc = parts.into_iter().fold(Acc::new(nl, self.keep), Acc::merge);
             end.rounds = f.rounds + depth;
             end.inner = done
                 .inner

@@ -119,6 +119,13 @@ impl<'a> OptimizeKind<'a> {
                 "false in an optimisation study: name the metric volume_inner (the certified lower bound of V, within workspace.certify_gap) in an objective or a constraint to certify each candidate",
             ));
         }
+        if plan.uses(Metric::VolumeInner) && workspace.max_condition.is_some() {
+            return Err(Error::invalid(
+                "workspace.max_condition",
+                crate::error::number(workspace.max_condition.unwrap_or_default()),
+                "unset when an objective or a constraint names volume_inner: a condition-number limit is not bounded over a box of positions",
+            ));
+        }
         let required = RequiredTask::load(study, base_dir)?;
         let n = plan.vars.len();
         let optimizer: Box<dyn Optimizer> = match plan.optimizer.algorithm {

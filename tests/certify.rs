@@ -453,7 +453,10 @@ fn table2_readings_certified() {
 fn bounds_do_not_depend_on_the_threads() {
     let design = common::table2();
     let on = |n: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
         pool.install(|| certify(&design, &quick(0.05), KeepBoxes::None, |_, _| {}).unwrap())
     };
     let (one, two) = (on(1), on(2));

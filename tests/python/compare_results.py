@@ -8,17 +8,19 @@ folders, then:
 
 Tables (CSV, and Parquet when pyarrow is installed) must have the same
 columns in the same order and the same values in every column except the
-timing columns (names ending in `_ns`, `_seconds` or `seconds`, and the
-wall-clock fields of `run.json`). Other files (YAML, JSON, VTK, PLY, SVG,
-PNG) must be byte-identical, except the JSON timing fields. Prints one line
-per difference and exits 1 if there is any.
+timing columns (names ending in `_ns`, `_us`, `_ms`, `_seconds` or
+`seconds`, and the wall-clock fields of `run.json`). Journals
+(`journal.jsonl`) must hold the same lines in any order (units run in
+parallel), timing fields aside; the directory lock is skipped. Other files
+(YAML, JSON, VTK, PLY, SVG, PNG) must be byte-identical, except the JSON
+timing fields. Prints one line per difference and exits 1 if there is any.
 """
 import csv
 import json
 import pathlib
 import sys
 
-TIMING_SUFFIXES = ("_ns", "_seconds", "seconds", "_s_wall")
+TIMING_SUFFIXES = ("_ns", "_us", "_ms", "_seconds", "seconds", "_s_wall")
 RUN_JSON_TIMING = {"created", "seconds", "wall_seconds", "elapsed_seconds"}
 
 
@@ -72,8 +74,22 @@ def strip_timing(v):
     return v
 
 
+def journal_lines(path):
+    return sorted(
+        json.dumps(strip_timing(json.loads(line)), sort_keys=True)
+        for line in path.read_text().splitlines()
+        if line.strip()
+    )
+
+
 def compare_file(a, b, rel, problems):
     ext = a.suffix.lower()
+    if a.name == ".stewart.lock":
+        return
+    if a.name == "journal.jsonl":
+        if journal_lines(a) != journal_lines(b):
+            problems.append(f"{rel}: the journals differ")
+        return
     if ext == ".csv":
         ca, ra = read_csv(a)
         cb, rb = read_csv(b)

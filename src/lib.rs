@@ -45,6 +45,7 @@ pub mod pose;
 pub mod rng;
 pub mod study;
 pub mod table;
+pub mod tasks;
 pub mod track;
 pub mod workspace;
 

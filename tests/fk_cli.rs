@@ -343,6 +343,6 @@ fn all_assembly_modes_from_the_cli() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(
-            "value 3 is -1 (allowed: a length > 0)",
+            "value 3 is -1 (allowed: a length in (0, 1e9])",
         ));
 }

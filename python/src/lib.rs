@@ -18,15 +18,12 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
 use rayon::prelude::*;
 use serde_json::Value;
 
-use stewart::batch::{BatchIk, BatchIkSettings, Replay, ReplaySettings};
+use stewart::batch::{BatchIk, BatchIkSettings, Replay};
 use stewart::constraints::Failure;
-use stewart::fk::{FkSettings, Formulation, Method};
-use stewart::fk_all::{solve_all, HomotopyOptions};
 use stewart::geometry::Design;
-use stewart::pose::PoseDeg;
 use stewart::study::runner::{run_study, NoProgress, Progress, RunOptions};
 use stewart::study::{DesignSpec, Study};
-use stewart::workspace::{evaluate, WorkspaceSettings};
+use stewart::workspace::WorkspaceSettings;
 
 /// A library error as the Python exception a caller can catch.
 fn py_err(e: stewart::Error) -> PyErr {
@@ -456,14 +453,13 @@ fn ik<'py>(
     Bound<'py, PyArray1<f64>>,
 )> {
     let p = rows6(&poses, "poses")?;
-    let solver = BatchIk::new(
-        &design.design,
-        &BatchIkSettings {
-            strut_diameter,
-            condition,
-        },
-    )
+    let settings = stewart::tasks::ik::BatchOptions {
+        strut_diameter: Some(strut_diameter),
+        condition,
+    }
+    .settings()
     .map_err(py_err)?;
+    let solver = BatchIk::new(&design.design, &settings).map_err(py_err)?;
     let n = p.len();
     let (values, v) = unsafe { new_rows6(py, n) };
     let (reach, r) = unsafe { new_vec::<bool>(py, n) };
@@ -490,32 +486,6 @@ fn ik<'py>(
     Ok((values, reach, codes, conds))
 }
 
-/// A pose argument `[x, y, z, roll, pitch, yaw]` (degrees) within the
-/// CLI's limits, or the design's home pose when it is `None`.
-fn pose_or_home(d: &Design, p: Option<[f64; 6]>, what: &str) -> PyResult<stewart::Pose> {
-    let Some(p) = p else {
-        return Ok(d.home_pose());
-    };
-    stewart::pose::check_pose_deg(&p).map_err(|(name, v, allowed)| {
-        value_error(format!(
-            "invalid value for `{what}`: {name} = {v} (allowed: {allowed})"
-        ))
-    })?;
-    Ok(PoseDeg::from_array(p).to_pose())
-}
-
-fn formulation_of(design: &Design, f: Option<&str>) -> PyResult<Formulation> {
-    Ok(match f {
-        Some(f) => f.parse::<Formulation>().map_err(|_| {
-            value_error(format!(
-                "invalid value for `formulation`: {f} (allowed: f1, f2, f3, f5)"
-            ))
-        })?,
-        None if stewart::fk::is_planar(design.platform_joints(), 1e-9) => Formulation::F3,
-        None => Formulation::F1,
-    })
-}
-
 /// FK of `(n, 6)` lengths (model 2: slider parameters), each row started
 /// from the previous solution (the first from `guess` or home): poses
 /// `(n, 6)`, converged, iterations, max length error.
@@ -539,32 +509,17 @@ fn fk<'py>(
 )> {
     let d = &design.design;
     let rows = rows6(&lengths, "lengths")?;
-    let mut s = ReplaySettings::for_design(d);
-    s.formulation = formulation_of(d, formulation)?;
-    s.method = method.parse::<Method>().map_err(|_| {
-        value_error(format!(
-            "invalid value for `method`: {method} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)"
-        ))
-    })?;
-    s.fk = FkSettings::for_method(s.method);
-    if let Some(t) = tol {
-        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
-            return Err(value_error(format!(
-                "invalid value for `tol`: {} (allowed: 0 to 1e-6)",
-                stewart::error::number(t)
-            )));
-        }
-        s.fk.tol = t;
-    }
-    if let Some(m) = max_iter {
-        if !(1..=1_000_000).contains(&m) {
-            return Err(value_error(format!(
-                "invalid value for `max_iter`: {m} (allowed: 1 to 1000000)"
-            )));
-        }
-        s.fk.max_iter = m as usize;
-    }
-    let start = pose_or_home(d, guess, "guess")?;
+    let request = stewart::tasks::fk::ReplayOptions {
+        fk: stewart::tasks::fk::FkOptions {
+            formulation: formulation.map(String::from),
+            method: Some(method.to_string()),
+            guess_deg: guess,
+            tol,
+            max_iter,
+        },
+        ..Default::default()
+    };
+    let (s, start) = request.plan(d).map_err(py_err)?;
     let n = rows.len();
     let (poses, po) = unsafe { new_rows6(py, n) };
     let (conv, co) = unsafe { new_vec::<bool>(py, n) };
@@ -609,46 +564,23 @@ fn fk_all<'py>(
     method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = &design.design;
-    stewart::batch::check_row(d, &lengths).map_err(value_error)?;
-    let method = match method {
-        "lengths" => stewart::fk_all::Method::Lengths,
-        "parameter" => stewart::fk_all::Method::Parameter,
-        "total-degree" => stewart::fk_all::Method::TotalDegree,
-        m => {
-            return Err(value_error(format!(
-                "invalid value for `method`: {m} (allowed: lengths, parameter, total-degree)"
-            )))
-        }
-    };
-    let (base, q) = match d {
-        Design::Stewart(s) => (s.base, lengths),
-        Design::Guideway(g) => (g.slider_positions(&lengths), [g.l; 6]),
-    };
-    let platform = *d.platform_joints();
-    let reference = pose_or_home(d, reference, "reference")?;
-    let opts = HomotopyOptions {
-        method,
-        ..HomotopyOptions::default()
+    let request = stewart::tasks::fk_all::AllModesRequest {
+        method: Some(method.to_string()),
+        reference_deg: reference,
     };
     let all = py
-        .detach(|| solve_all(&base, &platform, &q, &opts))
-        .map_err(|e| py_err(e.into()))?;
-    let radius = stewart::fk::platform_radius(&platform);
-    let mut sols: Vec<_> = all
-        .solutions
-        .iter()
-        .map(|s| (stewart::fk::mode_distance(&s.pose, &reference, radius), s))
-        .collect();
-    sols.sort_by(|a, b| a.0.total_cmp(&b.0));
+        .detach(|| request.solve(d, &lengths, "lengths"))
+        .map_err(py_err)?;
+    let sols = &all.modes;
     let m = sols.len();
     let (poses, po) = unsafe { new_rows6(py, m) };
     let (cond, co) = unsafe { new_vec::<f64>(py, m) };
     let (dist, di) = unsafe { new_vec::<f64>(py, m) };
     let (errs, er) = unsafe { new_vec::<f64>(py, m) };
-    for (i, (dd, s)) in sols.iter().enumerate() {
+    for (i, s) in sols.iter().enumerate() {
         po[i] = s.pose.to_deg().to_array();
         co[i] = s.condition;
-        di[i] = *dd;
+        di[i] = s.distance;
         er[i] = s.max_length_error;
     }
     let out = PyDict::new(py);
@@ -656,17 +588,17 @@ fn fk_all<'py>(
     out.set_item("condition", cond)?;
     out.set_item("distance", dist)?;
     out.set_item("max_length_error", errs)?;
-    out.set_item("real", all.real)?;
-    out.set_item("finite", all.finite)?;
-    out.set_item("paths", all.paths)?;
-    out.set_item("at_infinity", all.at_infinity)?;
-    out.set_item("failed", all.failed)?;
-    out.set_item("generic_count", all.generic_count)?;
-    out.set_item("design_count", all.design_count)?;
-    out.set_item("layout", stewart::geometry::layout_name(&base, &platform))?;
-    out.set_item("deficient", all.deficient)?;
-    out.set_item("degenerate", all.degenerate)?;
-    out.set_item("notes", all.notes.clone())?;
+    out.set_item("real", all.counts.real)?;
+    out.set_item("finite", all.counts.finite)?;
+    out.set_item("paths", all.counts.paths)?;
+    out.set_item("at_infinity", all.counts.at_infinity)?;
+    out.set_item("failed", all.counts.failed)?;
+    out.set_item("generic_count", all.counts.generic_count)?;
+    out.set_item("design_count", all.counts.design_count)?;
+    out.set_item("layout", &all.layout)?;
+    out.set_item("deficient", all.counts.deficient)?;
+    out.set_item("degenerate", all.counts.degenerate)?;
+    out.set_item("notes", all.counts.notes.clone())?;
     Ok(out)
 }
 
@@ -684,7 +616,8 @@ fn workspace_settings(fields: Option<&Bound<'_, PyDict>>) -> PyResult<WorkspaceS
                 let e = e.to_string();
                 return Err(value_error(if e.starts_with("unknown field") {
                     format!(
-                        "unknown workspace setting `{k}` (allowed: the keys of a study's `workspace:` section: grid_step, theta_max_deg, theta_step_deg, azimuths, strut_diameter, distance_solver, spin_search_deg, tilt, condition, max_condition, max_points, certify, certify_gap, certify_boxes)"
+                        "unknown workspace setting `{k}` (allowed: the keys of a study's `workspace:` section: {})",
+                        WorkspaceSettings::KEYS.join(", ")
                     )
                 } else {
                     format!("invalid value for `{k}`: {x} ({e})")
@@ -711,25 +644,17 @@ fn workspace<'py>(
     let s = workspace_settings(settings)?;
     let t0 = std::time::Instant::now();
     let stop = AtomicBool::new(false);
-    let (summary, slabs) = interruptible(py, &stop, || {
-        let mut slabs = Vec::new();
-        let summary = evaluate(
-            &design.design,
-            &s,
-            |slab| {
-                if stop.load(Ordering::Relaxed) {
-                    return Err(stewart::Error::Interrupted("workspace".into()));
-                }
-                if points {
-                    slabs.push(slab.clone());
-                }
-                Ok(())
-            },
-            |_, _| {},
-        )?;
-        Ok::<_, stewart::Error>((summary, slabs))
-    })?
-    .map_err(py_err)?;
+    let request = stewart::tasks::workspace::WorkspaceRequest {
+        design: &design.design,
+        name: &design.name,
+        settings: s,
+        outputs: stewart::tasks::workspace::WorkspaceOutputs {
+            keep_slabs: points,
+            ..Default::default()
+        },
+    };
+    let answer = interruptible(py, &stop, || request.run(&Stop(&stop)))?.map_err(py_err)?;
+    let (summary, slabs) = (answer.summary, answer.slabs);
     let seconds = t0.elapsed().as_secs_f64();
     let out = PyDict::new(py);
     out.set_item("theta_deg", PyArray1::from_slice(py, &summary.rings_deg))?;
@@ -763,7 +688,6 @@ fn workspace<'py>(
     }
     if points {
         let g = summary.grid;
-        let (_, ny, nz) = g.dims();
         let n: usize = slabs.iter().map(|s| s.levels.len()).sum();
         let with_cond = slabs.iter().any(|s| !s.condition.is_empty());
         let (xa, x) = unsafe { new_vec::<f64>(py, n) };
@@ -774,19 +698,14 @@ fn workspace<'py>(
         let (ca, c) = unsafe { new_vec::<f32>(py, if with_cond { n } else { 0 }) };
         let mut i = 0;
         for s in &slabs {
-            for j in 0..ny {
-                for k in 0..nz {
-                    let idx = j * nz + k;
-                    x[i] = s.ix as f64 * g.step;
-                    y[i] = (g.iy.0 + j as i64) as f64 * g.step;
-                    z[i] = (g.iz.0 + k as i64) as f64 * g.step;
-                    l[i] = s.levels[idx];
-                    f[i] = s.failures[idx];
-                    if with_cond {
-                        c[i] = s.condition.get(idx).copied().unwrap_or(f32::NAN);
-                    }
-                    i += 1;
+            for (idx, p) in g.slab_positions(s.ix).enumerate() {
+                [x[i], y[i], z[i]] = p;
+                l[i] = s.levels[idx];
+                f[i] = s.failures[idx];
+                if with_cond {
+                    c[i] = s.condition.get(idx).copied().unwrap_or(f32::NAN);
                 }
+                i += 1;
             }
         }
         let p = PyDict::new(py);
@@ -834,6 +753,15 @@ fn interruptible<T: Send>(
             .join()
             .map_err(|_| PyRuntimeError::new_err("internal error: the computation panicked"))
     })
+}
+
+/// A workspace observer that stops the run when `stop` is set.
+struct Stop<'a>(&'a AtomicBool);
+
+impl stewart::tasks::workspace::WorkspaceObserver for Stop<'_> {
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
 }
 
 /// A study observer that also stops the run when `stop` is set.

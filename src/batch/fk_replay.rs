@@ -14,12 +14,12 @@
 //! The chain of solves is sequential (each row starts from the last); the
 //! assembly modes are independent per row and run in parallel afterwards.
 
-use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::fk::{FkSettings, Formulation, Method};
 use crate::fk_all::{solve_all, HomotopyOptions, PreparedDesign};
+use crate::geometry::joint_values::{check_joint_values, joint_inputs};
 use crate::geometry::Design;
 use crate::pose::Pose;
 use crate::track::{Predictor, TrackConfig, Tracker, Trajectory};
@@ -47,13 +47,8 @@ impl ReplaySettings {
     /// The defaults for `design`: F3 when its platform is planar (else F1),
     /// Newton–Raphson, no predictor, no assembly modes.
     pub fn for_design(design: &Design) -> Self {
-        let planar = crate::fk::is_planar(design.platform_joints(), 1e-9);
         Self {
-            formulation: if planar {
-                Formulation::F3
-            } else {
-                Formulation::F1
-            },
+            formulation: crate::fk::default_formulation(design.platform_joints()),
             method: Method::Nr,
             predictor: Predictor::None,
             fk: FkSettings::for_method(Method::Nr),
@@ -110,37 +105,14 @@ pub struct ReplaySummary {
     pub modes_flagged: usize,
 }
 
-/// Checks a row of the log: model 1 lengths finite and > 0, model 2
-/// slider parameters in [0, 1] (on the guideway). `Err` names the column and the allowed range.
+/// Checks a row of the log: model 1 lengths finite and in (0, 1e9], model 2
+/// slider parameters in [0, 1] (on the guideway)
+/// ([`crate::geometry::joint_values::check_joint_values`]). `Err` names the
+/// column and the allowed range.
 pub fn check_row(design: &Design, row: &[f64; 6]) -> std::result::Result<(), String> {
-    for (i, &v) in row.iter().enumerate() {
-        match design {
-            Design::Stewart(_) if !(v > 0.0 && v <= crate::pose::MAX_COORDINATE) => {
-                return Err(format!(
-                    "invalid value for `l{}`: {} (allowed: a length in (0, 1e9])",
-                    i + 1,
-                    crate::error::number(v)
-                ))
-            }
-            Design::Guideway(_) if !(0.0..=1.0).contains(&v) => {
-                return Err(format!(
-                    "invalid value for `s{}`: {} (allowed: [0, 1], the guideway from B_p to B_k)",
-                    i + 1,
-                    crate::error::number(v)
-                ))
-            }
-            _ => {}
-        }
-    }
-    Ok(())
-}
-
-/// The base joints and strut lengths of one row.
-fn joints_of(design: &Design, row: &[f64; 6]) -> ([Vector3<f64>; 6], [f64; 6]) {
-    match design {
-        Design::Stewart(d) => (d.base, *row),
-        Design::Guideway(g) => (g.slider_positions(row), [g.l; 6]),
-    }
+    check_joint_values(design, row).map_err(|b| {
+        Error::invalid(b.column(design), crate::error::number(b.value), b.allowed).to_string()
+    })
 }
 
 /// Replays a log: a [`Replay`] over all of `rows` at once.
@@ -188,7 +160,7 @@ impl Replay {
         let mut cfg = TrackConfig::new(Trajectory::a()).with_solver(s.formulation, s.method);
         cfg.settings = s.fk;
         cfg.predictor = s.predictor;
-        let (base, _) = joints_of(design, &[0.5; 6]);
+        let (base, _) = joint_inputs(design, &[0.5; 6]);
         let tracker = Tracker::new(&base, design.platform_joints(), &cfg, start)?;
         let modes = match (design, s.modes_every) {
             (Design::Stewart(d), n) if n > 0 => Some(
@@ -230,7 +202,7 @@ impl Replay {
                 out.push(None);
                 continue;
             };
-            let (base, lengths) = joints_of(&self.design, row);
+            let (base, lengths) = joint_inputs(&self.design, row);
             if guideway {
                 self.tracker.set_base(&base)?;
             }
@@ -242,7 +214,7 @@ impl Replay {
             out.push(Some(ReplayRow {
                 pose_deg: p.to_array(),
                 iterations: r.iterations,
-                converged: r.converged() && finite,
+                converged: crate::fk::converged_by_lengths(&r, &lengths),
                 max_length_error: if finite { r.max_length_error } else { f64::NAN },
                 real_modes: None,
                 mode_margin: None,
@@ -261,7 +233,7 @@ impl Replay {
                 .par_iter()
                 .map(|&k| {
                     let row = rows[k].expect("picked rows are present");
-                    let (base, lengths) = joints_of(&self.design, &row);
+                    let (base, lengths) = joint_inputs(&self.design, &row);
                     let solved = out[start + k].expect("solved above");
                     let reference = crate::pose::PoseDeg::from_array(solved.pose_deg).to_pose();
                     let all = match &self.modes {

@@ -5,15 +5,12 @@
 use std::path::Path;
 
 use serde_json::json;
-use stewart::batch::{BatchIkSettings, ReplaySettings};
-use stewart::fk::{FkSettings, Formulation, Method};
 use stewart::geometry::Design;
 use stewart::io::{FileOptions, FileReport};
-use stewart::pose::Pose;
-use stewart::track::Predictor;
-use stewart::{Error, Result};
+use stewart::Result;
 
-use super::{bad, num, print_json, FkArgs, IkArgs, TermBar};
+use super::{bad, print_json, FkArgs, IkArgs, TermBar};
+use stewart::tasks::in_cli_words;
 
 fn times(f: &FileReport) -> serde_json::Value {
     json!({"read_s": f.read_s, "compute_s": f.compute_s, "write_s": f.write_s, "renamed_input_columns": f.renamed})
@@ -36,18 +33,12 @@ fn time_line(f: &FileReport) -> String {
 }
 
 pub fn ik_poses(a: &IkArgs, name: &str, design: &Design, poses: &Path, out: &Path) -> Result<()> {
-    let diameter = a.strut_diameter.unwrap_or(0.0);
-    if !(diameter.is_finite() && diameter >= 0.0) {
-        return Err(Error::invalid(
-            "--strut-diameter",
-            num(diameter),
-            "a length ≥ 0",
-        ));
-    }
-    let settings = BatchIkSettings {
-        strut_diameter: diameter,
+    let settings = stewart::tasks::ik::BatchOptions {
+        strut_diameter: a.strut_diameter,
         condition: a.condition,
-    };
+    }
+    .settings()
+    .map_err(in_cli_words)?;
     let bar = TermBar::new("rows");
     let progress = |done: u64, total: u64| bar.update(done, total);
     let r = stewart::io::ik_file(
@@ -134,43 +125,14 @@ fn runs(rows: &[usize], t: &[(usize, f64)], limit: usize) -> String {
     parts.join(", ")
 }
 
-pub fn fk_lengths(
-    a: &FkArgs,
-    name: &str,
-    design: &Design,
-    formulation: Formulation,
-    method: Method,
-    guess: &Pose,
-    fk: FkSettings,
-) -> Result<()> {
+pub fn fk_lengths(a: &FkArgs, name: &str, design: &Design) -> Result<()> {
     let (Some(input), Some(out)) = (&a.lengths_file, &a.out) else {
         return Err(bad("--lengths-file needs --out FILE"));
     };
-    let predictor = match &a.predictor {
-        Some(p) => p.parse::<Predictor>().map_err(|_| {
-            bad(format!(
-                "invalid value for `--predictor`: {p} (allowed: none, linear, damped, midpoint)"
-            ))
-        })?,
-        None => Predictor::None,
-    };
-    let modes_every = match a.modes_every {
-        Some(n) => super::whole("modes-every", n, 1, 1_000_000_000)?,
-        None => 0,
-    };
-    if let Some(t) = a.margin_threshold {
-        if !(t.is_finite() && t >= 0.0) {
-            return Err(Error::invalid("--margin-threshold", num(t), "a length ≥ 0"));
-        }
-    }
-    let settings = ReplaySettings {
-        formulation,
-        method,
-        predictor,
-        fk,
-        modes_every,
-        margin_threshold: a.margin_threshold,
-    };
+    let (settings, guess) = super::kinematics::replay_options(a)?
+        .plan(design)
+        .map_err(in_cli_words)?;
+    let guess = &guess;
     let bar = TermBar::new("rows");
     let progress = |done: u64, total: u64| bar.update(done, total);
     let r = stewart::io::fk_file(
@@ -194,19 +156,19 @@ pub fn fk_lengths(
             "design": name,
             "input": input.display().to_string(),
             "output": out.display().to_string(),
-            "formulation": formulation.name(),
-            "method": method.name(),
-            "predictor": predictor.name(),
+            "formulation": settings.formulation.name(),
+            "method": settings.method.name(),
+            "predictor": settings.predictor.name(),
             "rows": r.file.rows,
             "bad_rows": r.file.bad_rows,
             "solved": s.rows,
             "converged": s.converged,
             "not_converged_rows": s.not_converged.iter().map(one).collect::<Vec<_>>(),
             "max_length_error": r.max_length_error,
-            "modes_every": modes_every,
+            "modes_every": settings.modes_every,
             "modes_rows": s.modes_rows,
             "modes_flagged": s.modes_flagged,
-            "margin_threshold": (modes_every > 0).then_some(s.margin_threshold),
+            "margin_threshold": (settings.modes_every > 0).then_some(s.margin_threshold),
             "low_margin_rows": s.low_margin.iter().map(one).collect::<Vec<_>>(),
             "min_margin": s.min_margin.map(|(i, m)| json!({"row": i + 1, "margin": m, "t": row_t(i)})),
             "times": times(&r.file),
@@ -215,9 +177,9 @@ pub fn fk_lengths(
     outln!(
         "{name}: replayed {} rows with {} + {}, predictor {}: {} converged, max length error {:.3e}",
         s.rows,
-        formulation.name(),
-        method.name(),
-        predictor.name(),
+        settings.formulation.name(),
+        settings.method.name(),
+        settings.predictor.name(),
         s.converged,
         r.max_length_error
     );
@@ -231,7 +193,7 @@ pub fn fk_lengths(
     if r.file.bad_rows > 0 {
         outln!("{} bad rows kept as status error", r.file.bad_rows);
     }
-    if modes_every > 0 {
+    if settings.modes_every > 0 {
         let min = s
             .min_margin
             .map(|(i, m)| {

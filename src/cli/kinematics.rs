@@ -3,25 +3,13 @@
 use nalgebra::Vector3;
 use serde_json::json;
 use stewart::geometry::{Design, SharedEnd};
-use stewart::pose::PoseDeg;
-use stewart::{Error, Result};
+use stewart::tasks::{self, in_cli_words};
+use stewart::Result;
 
 use super::{bad, load_design, parse_array, print_json, DesignSource, FkArgs, IkArgs};
 
 fn v3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
-}
-
-/// The largest strut-length residual of a converged solve, relative to the
-/// longest strut.
-const LENGTH_RESIDUAL: f64 = 1e-6;
-
-/// Refuses a pose whose position is so far out that the kinematics would
-/// compute infinities, or whose angles are beyond ±1e6 degrees (exit 2).
-fn check_pose(flag: &str, p: &[f64; 6]) -> Result<()> {
-    stewart::pose::check_pose_deg(p).map_err(|(name, v, allowed)| {
-        Error::invalid(format!("--{flag}"), format!("{name} = {v}"), allowed)
-    })
 }
 
 pub fn ik(a: &IkArgs) -> Result<()> {
@@ -30,9 +18,7 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         return super::data_files::ik_poses(a, &name, &design, poses, out);
     }
     let p = parse_array::<6>("pose", a.pose.as_deref().unwrap_or_default())?;
-    check_pose("pose", &p)?;
-    let pose = PoseDeg::from_array(p).to_pose();
-    let r = stewart::ik::ik(&design, &pose);
+    let r = tasks::ik::pose(&design, &p).map_err(in_cli_words)?;
     let guideway = matches!(design, Design::Guideway(_));
     if a.json {
         let struts: Vec<_> = r
@@ -211,43 +197,11 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     use stewart::fk::Prepared;
     let (name, design) = load_design(&a.source)?;
     if a.lengths_file.is_some() {
-        let (formulation, method, guess, settings) = solver_options(a, &design)?;
-        return super::data_files::fk_lengths(
-            a,
-            &name,
-            &design,
-            formulation,
-            method,
-            &guess,
-            settings,
-        );
+        return super::data_files::fk_lengths(a, &name, &design);
     }
-    let (base, lengths) = match (&design, &a.lengths, &a.sliders) {
-        (Design::Stewart(d), Some(l), None) => {
-            let v = parse_array::<6>("lengths", l)?;
-            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| **x <= 0.0) {
-                return Err(bad(format!(
-                    "invalid value for `--lengths`: value {} is {x} (allowed: a length > 0)",
-                    i + 1
-                )));
-            }
-            (d.base, v)
-        }
-        (Design::Guideway(g), None, Some(s)) => {
-            let s6 = parse_array::<6>("sliders", s)?;
-            if let Some((i, x)) = s6
-                .iter()
-                .enumerate()
-                .find(|(_, x)| !(0.0..=1.0).contains(*x))
-            {
-                return Err(bad(format!(
-                    "invalid value for `--sliders`: value {} is {} (allowed: [0, 1], the guideway from B_p to B_k)",
-                    i + 1,
-                    super::num(*x)
-                )));
-            }
-            (g.slider_positions(&s6), [g.l; 6])
-        }
+    let (field, values) = match (&design, &a.lengths, &a.sliders) {
+        (Design::Stewart(_), Some(l), None) => ("lengths", parse_array::<6>("lengths", l)?),
+        (Design::Guideway(_), None, Some(s)) => ("sliders", parse_array::<6>("sliders", s)?),
         (Design::Stewart(_), _, _) => {
             return Err(bad(
                 "model stewart needs `--lengths \"l1,...,l6\"` (and no `--sliders`)",
@@ -259,25 +213,34 @@ pub fn fk(a: &FkArgs) -> Result<()> {
             ))
         }
     };
-    let platform = *design.platform_joints();
     if a.all {
-        return fk_all(&name, &base, &platform, &lengths, &a.guess, &design, a.json);
+        let request = tasks::fk_all::AllModesRequest {
+            method: None,
+            reference_deg: a
+                .guess
+                .as_deref()
+                .map(|g| parse_array::<6>("guess", g))
+                .transpose()?,
+        };
+        let modes = request
+            .solve(&design, &values, field)
+            .map_err(in_cli_words)?;
+        return fk_all(&name, &modes, a.json);
     }
-    let (formulation, method, guess, settings) = solver_options(a, &design)?;
-    let mut prep = Prepared::new(&base, &platform, formulation)?;
+    tasks::fk::check_joint_values(&design, &values).map_err(|b| in_cli_words(b.in_list(field)))?;
+    let (base, lengths) = tasks::fk::joint_inputs(&design, &values);
+    let plan = solver_plan(a, &design)?;
+    let mut prep = Prepared::new(&base, design.platform_joints(), plan.formulation)?;
     prep.set_lengths(&lengths)?;
-    let r = prep.solve(&guess, method, &settings)?;
+    let r = prep.solve(&plan.guess, plan.method, &plan.settings)?;
     let p = r.pose.to_deg();
-    // Converged by the objective and by the lengths themselves: the largest
-    // strut-length residual within 1e-6 of the longest strut.
-    let longest = lengths.iter().copied().fold(0.0f64, f64::max).max(1.0);
-    let lengths_ok = r.max_length_error <= LENGTH_RESIDUAL * longest;
-    let converged = r.converged() && lengths_ok;
+    let lengths_ok = stewart::fk::lengths_within_tolerance(&r, &lengths);
+    let converged = tasks::fk::converged(&r, &lengths);
     if a.json {
         let out = json!({
             "design": name,
-            "formulation": formulation.name(),
-            "method": method.name(),
+            "formulation": plan.formulation.name(),
+            "method": plan.method.name(),
             "pose": {"x": p.x, "y": p.y, "z": p.z, "roll": p.roll, "pitch": p.pitch, "yaw": p.yaw},
             "converged": converged,
             "status": r.status.to_string(),
@@ -291,8 +254,8 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     }
     outln!(
         "{name}: forward kinematics with {} and {}",
-        formulation.name(),
-        method.name()
+        plan.formulation.name(),
+        plan.method.name()
     );
     outln!(
         "pose: x={:.12} y={:.12} z={:.12} roll={:.12}° pitch={:.12}° yaw={:.12}°",
@@ -314,103 +277,59 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         outln!(
             "not converged by the lengths: the largest residual {:.3e} exceeds {:.1e} of the longest strut",
             r.max_length_error,
-            LENGTH_RESIDUAL
+            stewart::fk::LENGTH_RESIDUAL
         );
     }
     Ok(())
 }
 
-/// The formulation, method, first guess and solver settings of `fk`.
-fn solver_options(
-    a: &FkArgs,
-    design: &Design,
-) -> Result<(
-    stewart::fk::Formulation,
-    stewart::fk::Method,
-    stewart::pose::Pose,
-    stewart::fk::FkSettings,
-)> {
-    use stewart::fk::{FkSettings, Formulation, Method};
-    let platform = *design.platform_joints();
-    let formulation = match &a.formulation {
-        Some(f) => f.parse::<Formulation>().map_err(|_| {
-            bad(format!(
-                "invalid value for `--formulation`: {f} (allowed: f1, f2, f3, f5)"
-            ))
-        })?,
-        None if stewart::fk::is_planar(&platform, 1e-9) => Formulation::F3,
-        None => Formulation::F1,
-    };
-    let method = a.method.parse::<Method>().map_err(|_| {
-        bad(format!(
-            "invalid value for `--method`: {} (allowed: nr, nr-const, powell, hooke-jeeves, steepest, dfp)",
-            a.method
-        ))
-    })?;
-    let guess = match &a.guess {
-        Some(g) => {
-            let p = parse_array::<6>("guess", g)?;
-            check_pose("guess", &p)?;
-            PoseDeg::from_array(p).to_pose()
-        }
-        None => design.home_pose(),
-    };
-    let mut settings = FkSettings::for_method(method);
-    if let Some(t) = a.tol {
-        // The objective is a sum of squared scaled residuals: above 1e-6
-        // (residuals of about 1e-3 of the platform size) a pose far from
-        // the lengths would be called converged.
-        if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
-            return Err(Error::invalid("--tol", super::num(t), "0 to 1e-6"));
-        }
-        settings.tol = t;
-    }
-    if let Some(m) = a.max_iter {
-        settings.max_iter = super::whole("max-iter", m, 1, 1_000_000)?;
-    }
-    settings.validate().map_err(|e| bad(e.to_string()))?;
-    Ok((formulation, method, guess, settings))
+/// The FK options of the command line (checked by [`tasks::fk::FkOptions::plan`]).
+fn fk_options(a: &FkArgs) -> Result<tasks::fk::FkOptions> {
+    Ok(tasks::fk::FkOptions {
+        formulation: a.formulation.clone(),
+        method: Some(a.method.clone()),
+        guess_deg: a
+            .guess
+            .as_deref()
+            .map(|g| parse_array::<6>("guess", g))
+            .transpose()?,
+        tol: a.tol,
+        max_iter: a.max_iter,
+    })
+}
+
+/// The formulation, method, first guess and solver settings of `fk`, in
+/// the command line's words.
+fn solver_plan(a: &FkArgs, design: &Design) -> Result<tasks::fk::FkPlan> {
+    fk_options(a)?.plan(design).map_err(in_cli_words)
+}
+
+/// The replay options of `fk --lengths-file`.
+pub fn replay_options(a: &FkArgs) -> Result<tasks::fk::ReplayOptions> {
+    Ok(tasks::fk::ReplayOptions {
+        fk: fk_options(a)?,
+        predictor: a.predictor.clone(),
+        modes_every: a.modes_every,
+        margin_threshold: a.margin_threshold,
+    })
 }
 
 /// `stewart fk --all`: every real assembly mode, sorted by distance to the
 /// guess (or home) pose.
-fn fk_all(
-    name: &str,
-    base: &[Vector3<f64>; 6],
-    platform: &[Vector3<f64>; 6],
-    lengths: &[f64; 6],
-    guess: &Option<String>,
-    design: &Design,
-    json_out: bool,
-) -> Result<()> {
-    use stewart::fk_all::{solve_all, HomotopyOptions};
-    let reference = match guess {
-        Some(g) => PoseDeg::from_array(parse_array::<6>("guess", g)?).to_pose(),
-        None => design.home_pose(),
-    };
-    let all = solve_all(base, platform, lengths, &HomotopyOptions::default())?;
-    let radius = stewart::fk::platform_radius(platform);
-    let mut sols: Vec<_> = all
-        .solutions
-        .iter()
-        .map(|s| {
-            let (dp, da) = stewart::fk::pose_error(&s.pose, &reference);
-            let d = stewart::fk::mode_distance(&s.pose, &reference, radius);
-            (d, dp, da.to_degrees(), s)
-        })
-        .collect();
-    sols.sort_by(|a, b| a.0.total_cmp(&b.0));
+fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result<()> {
+    let all = &modes.counts;
     if json_out {
-        let items: Vec<_> = sols
+        let items: Vec<_> = modes
+            .modes
             .iter()
-            .map(|(d, dp, da, s)| {
+            .map(|s| {
                 let p = s.pose.to_deg();
                 json!({
                     "pose": {"x": p.x, "y": p.y, "z": p.z, "roll": p.roll, "pitch": p.pitch, "yaw": p.yaw},
                     "condition": if s.condition.is_finite() { json!(s.condition) } else { json!(null) },
-                    "distance": d,
-                    "position_distance": dp,
-                    "angle_distance_deg": da,
+                    "distance": s.distance,
+                    "position_distance": s.position_distance,
+                    "angle_distance_deg": s.angle_distance_deg,
                     "max_length_error": s.max_length_error,
                 })
             })
@@ -425,7 +344,7 @@ fn fk_all(
             "failed": all.failed,
             "generic_count": all.generic_count,
             "design_count": all.design_count,
-            "layout": stewart::geometry::layout_name(base, platform),
+            "layout": modes.layout,
             "deficient": all.deficient,
             "degenerate": all.degenerate,
             "notes": all.notes,
@@ -436,7 +355,7 @@ fn fk_all(
     match all.design_count {
         Some(n) if n < all.generic_count => outln!(
             "{name} (layout {}): {} real assembly modes; {} finite of the design's {n} for generic lengths (a general 6-6 has {}) ({} paths, {} at infinity, {} failed)",
-            stewart::geometry::layout_name(base, platform), all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
+            modes.layout, all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
         ),
         _ => outln!(
             "{name}: {} real assembly modes; {} finite of the generic {} ({} paths, {} at infinity, {} failed)",
@@ -464,7 +383,7 @@ fn fk_all(
         "condition",
         "distance"
     );
-    for (i, (d, _, _, s)) in sols.iter().enumerate() {
+    for (i, s) in modes.modes.iter().enumerate() {
         let p = s.pose.to_deg();
         outln!(
             "{:>3} {:>12.6} {:>12.6} {:>12.6} {:>10.4} {:>10.4} {:>10.4} {:>11.3e} {:>10.4}",
@@ -476,7 +395,7 @@ fn fk_all(
             p.pitch,
             p.yaw,
             s.condition,
-            d
+            s.distance
         );
     }
     Ok(())

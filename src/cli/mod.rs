@@ -145,11 +145,6 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
     DesignSpec::load_file(path)
 }
 
-/// A number as a user would write it (see [`stewart::error::number`]).
-pub fn num(v: f64) -> String {
-    stewart::error::number(v)
-}
-
 /// A whole-number flag in `lo..=hi`, or an error naming it, its value and the range.
 pub fn whole(flag: &str, v: i64, lo: i64, hi: i64) -> Result<usize> {
     if (lo..=hi).contains(&v) {

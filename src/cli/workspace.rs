@@ -3,10 +3,12 @@
 
 use serde_json::json;
 use stewart::geometry::Design;
-use stewart::output::pictures::WorkspacePictures;
-use stewart::output::points::PointsWriter;
-use stewart::workspace::{DistanceSolver, Evaluator, Tilt, WorkspaceSettings, WorkspaceSummary};
-use stewart::{Error, Result};
+use stewart::tasks::in_cli_words;
+use stewart::tasks::workspace::{
+    WorkspaceAnswer, WorkspaceObserver, WorkspaceOutputs, WorkspaceRequest,
+};
+use stewart::workspace::{DistanceSolver, Tilt, WorkspaceSettings, WorkspaceSummary};
+use stewart::Result;
 
 use super::{bad, load_design, parse_list, print_json, DistanceSolverArg, TiltArg, WorkspaceArgs};
 
@@ -34,8 +36,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         condition: a.condition,
         max_condition: a.max_condition,
         max_points: super::whole("max-points", a.max_points, 1, i64::MAX)? as u64,
-        // The command certifies after the grid itself (with its progress).
-        certify: false,
+        certify: a.certify,
         certify_gap: a.gap.unwrap_or(0.01),
         certify_boxes: false,
     };
@@ -44,44 +45,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
             "--gap sets the certified bounds' gap: add --certify (or --boxes FILE)",
         ));
     }
-    if (a.certify || a.boxes.is_some()) && a.max_condition.is_some() {
-        return Err(Error::invalid(
-            "--certify",
-            "on",
-            "off with --max-condition: a condition-number limit is not bounded over a box",
-        ));
-    }
-    settings.validate().map_err(flag_error)?;
     Ok(settings)
-}
-
-/// A settings error in the words of the command line: the field becomes
-/// the flag that sets it (`theta_max_deg` → `--theta-max`).
-fn flag_error(e: Error) -> Error {
-    match e {
-        Error::Invalid {
-            field,
-            value,
-            allowed,
-            line,
-        } => {
-            let root = field.split('[').next().unwrap_or(&field);
-            let flag = match root {
-                "theta_max_deg" => "theta-max".to_string(),
-                "theta_step_deg" => "theta-step".to_string(),
-                "spin_search_deg" => "spin-search".to_string(),
-                "certify_gap" => "gap".to_string(),
-                other => other.replace('_', "-"),
-            };
-            Error::Invalid {
-                field: format!("--{flag}"),
-                value,
-                allowed: allowed.replace("max_points", "--max-points"),
-                line,
-            }
-        }
-        e => e,
-    }
 }
 
 /// The section plane from `--section x=V`.
@@ -101,30 +65,20 @@ fn section(a: &WorkspaceArgs) -> Result<(char, f64)> {
 
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
-    let settings = settings(a)?;
-    stewart::workspace::check_work(&design, &settings).map_err(flag_error)?;
-    // Output paths are checked before any work.
-    if let Some(p) = &a.points {
-        stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--points: {e}")))?;
-        let parquet = p
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-        if !parquet {
-            return Err(Error::invalid(
-                "--points",
-                p.display(),
-                "a .parquet file (the per-point table is written as Parquet)",
-            ));
-        }
-    }
-    if let Some(d) = &a.pictures {
-        stewart::output::check_output_dir(d)
-            .map_err(|e| Error::input(d, format!("--pictures: {e}")))?;
-    }
-    if let Some(p) = &a.boxes {
-        stewart::output::output_target(p).map_err(|e| Error::input(p, format!("--boxes: {e}")))?;
-    }
-    let (axis, value) = section(a)?;
+    let request = WorkspaceRequest {
+        design: &design,
+        name: &name,
+        settings: settings(a)?,
+        outputs: WorkspaceOutputs {
+            points: a.points.clone(),
+            pictures: a.pictures.clone(),
+            boxes: a.boxes.clone(),
+            section: section(a)?,
+            keep_slabs: false,
+        },
+    };
+    // Everything is checked before any work.
+    request.check().map_err(in_cli_words)?;
     if let Some(n) = a.threads {
         let n = super::whole("threads", n, 1, 4096)?;
         rayon::ThreadPoolBuilder::new()
@@ -132,133 +86,72 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
             .build_global()
             .ok();
     }
-    let t0 = std::time::Instant::now();
-    let mut summary = evaluate(a, &name, &design, &settings, (axis, value))?;
-    let secs = t0.elapsed().as_secs_f64();
-    if a.certify || a.boxes.is_some() {
-        let bar = super::TermBar::spinner();
-        use stewart::workspace::certify::KeepBoxes;
-        let keep = match (&a.boxes, &a.pictures) {
-            (Some(_), _) => KeepBoxes::All,
-            (None, Some(_)) => KeepBoxes::plane(&summary.grid, axis, value),
-            (None, None) => KeepBoxes::None,
-        };
-        let cert =
-            stewart::workspace::certify::certify(&design, &settings, keep, |round, worst| {
-                bar.note(format!(
-                    "certifying: round {round}, undecided {:.2} % of the inner volume",
-                    100.0 * worst
-                ))
-            })
-            .map_err(flag_error)?;
-        bar.finish();
-        if let Some(dir) = &a.pictures {
-            let files = stewart::output::pictures::certified_pictures(
-                dir,
-                &cert,
-                &summary.grid,
-                axis,
-                value,
-                &name,
-            )
-            .map_err(|e| Error::Table {
-                path: dir.clone(),
-                message: format!("drawing the certified section: {e}"),
-            })?;
-            for f in files {
-                eprintln!("wrote {}", f.display());
-            }
-        }
-        if let Some(p) = &a.boxes {
-            stewart::output::boxes::write_boxes(p, &cert, &name)?;
-            eprintln!(
-                "{} boxes × {} levels written to {}",
-                cert.box_list.len(),
-                cert.levels.len(),
-                p.display()
-            );
-        }
-        summary.certificate = Some(cert);
+    let observer = Terminal {
+        bar: super::TermBar::new("points"),
+        spinner: std::sync::OnceLock::new(),
+    };
+    let answer = request.run(&observer).map_err(in_cli_words)?;
+    observer.bar.finish();
+    if let Some(s) = observer.spinner.into_inner() {
+        s.finish();
     }
+    report_files(a, &answer);
     if a.json {
-        return print_json(&summary_json(&name, &summary, secs));
+        return print_json(&summary_json(&name, &answer.summary, answer.grid_seconds));
     }
-    print_summary(&name, &design, &settings, &summary, secs);
+    print_summary(
+        &name,
+        &design,
+        &request.settings,
+        &answer.summary,
+        answer.grid_seconds,
+    );
     Ok(())
 }
 
-/// Evaluates the workspace, streaming slabs into the points file and the
-/// pictures when asked for.
-fn evaluate(
-    a: &WorkspaceArgs,
-    name: &str,
-    design: &Design,
-    settings: &WorkspaceSettings,
-    (axis, value): (char, f64),
-) -> Result<WorkspaceSummary> {
-    let ev = match a.points.is_some() || a.pictures.is_some() {
-        true => Some(Evaluator::new(design, settings)?),
-        false => None,
-    };
-    let mut writer = match (&a.points, &ev) {
-        (Some(p), Some(ev)) => {
-            let meta = vec![
-                (
-                    "stewart_version".to_string(),
-                    env!("CARGO_PKG_VERSION").to_string(),
-                ),
-                ("design".to_string(), name.to_string()),
-                ("grid_step".to_string(), settings.grid_step.to_string()),
-            ];
-            let w = PointsWriter::create(p, ev.grid(), ev.cone().rings_deg.clone(), &meta)
-                .map_err(|e| Error::Table {
-                    path: p.clone(),
-                    message: e.to_string(),
-                })?;
-            Some((w, p))
-        }
-        _ => None,
-    };
-    let mut pics = match (&a.pictures, &ev) {
-        (Some(_), Some(ev)) => Some(WorkspacePictures::new(ev.grid(), axis, value)),
-        _ => None,
-    };
-    if let Some(why) = pics.as_ref().and_then(|p| p.solids_skipped()) {
-        eprintln!("note: {why}");
+/// The grid's progress bar and the certification's spinner, on a terminal.
+struct Terminal {
+    bar: super::TermBar,
+    spinner: std::sync::OnceLock<super::TermBar>,
+}
+
+impl WorkspaceObserver for Terminal {
+    fn grid(&self, done: u64, total: u64) {
+        self.bar.update(done, total);
     }
-    let bar = super::TermBar::new("points");
-    let summary = stewart::workspace::evaluate(
-        design,
-        settings,
-        |slab| {
-            if let Some(p) = pics.as_mut() {
-                p.push(slab);
-            }
-            if let Some((w, _)) = writer.as_mut() {
-                w.push(slab)
-                    .map_err(|e| Error::Internal(format!("writing points: {e}")))?;
-            }
-            Ok(())
-        },
-        |done, total| bar.update(done, total),
-    )?;
-    bar.finish();
-    if let Some((w, p)) = writer {
-        w.finish().map_err(|e| Error::Table {
-            path: p.clone(),
-            message: e.to_string(),
-        })?;
+    fn certify(&self, round: u32, worst: f64) {
+        self.spinner
+            .get_or_init(super::TermBar::spinner)
+            .note(format!(
+                "certifying: round {round}, undecided {:.2} % of the inner volume",
+                100.0 * worst
+            ));
     }
-    if let (Some(p), Some(dir)) = (pics, &a.pictures) {
-        let files = p
-            .finish(dir, design, &summary, name)
-            .map_err(|e| Error::Table {
-                path: dir.clone(),
-                message: format!("drawing the pictures: {e}"),
-            })?;
-        eprintln!("{} picture files in {}", files.len(), dir.display());
+    fn note(&self, message: &str) {
+        eprintln!("note: {message}");
     }
-    Ok(summary)
+}
+
+/// Says on stderr which files were written.
+fn report_files(a: &WorkspaceArgs, answer: &WorkspaceAnswer) {
+    if let Some(dir) = &a.pictures {
+        eprintln!(
+            "{} picture files in {}",
+            answer.picture_files.len(),
+            dir.display()
+        );
+    }
+    for f in &answer.certified_files {
+        eprintln!("wrote {}", f.display());
+    }
+    if let (Some(p), Some(cert)) = (&a.boxes, &answer.summary.certificate) {
+        eprintln!(
+            "{} boxes × {} levels written to {}",
+            cert.box_list.len(),
+            cert.levels.len(),
+            p.display()
+        );
+    }
 }
 
 fn summary_json(name: &str, s: &WorkspaceSummary, secs: f64) -> serde_json::Value {

@@ -440,6 +440,35 @@ pub struct FkResult {
     pub max_length_error: f64,
 }
 
+/// The formulation used when none is asked for: F3 for a planar platform
+/// (its canonical form exists), F1 otherwise.
+pub fn default_formulation(platform: &[Vector3<f64>; 6]) -> Formulation {
+    if is_planar(platform, 1e-9) {
+        Formulation::F3
+    } else {
+        Formulation::F1
+    }
+}
+
+/// The largest strut-length residual of a converged solve, relative to the
+/// longest strut (at least 1).
+pub const LENGTH_RESIDUAL: f64 = 1e-6;
+
+/// Whether a solve converged: the algorithm says so, the pose is finite,
+/// and the largest strut-length residual is within [`LENGTH_RESIDUAL`] of
+/// the longest of `lengths`. The one definition for every front-end (one
+/// solve, a replayed log, Python).
+pub fn converged_by_lengths(r: &FkResult, lengths: &[f64; 6]) -> bool {
+    r.converged() && r.pose.is_finite() && lengths_within_tolerance(r, lengths)
+}
+
+/// Whether the largest strut-length residual of `r` is within
+/// [`LENGTH_RESIDUAL`] of the longest of `lengths` (at least 1).
+pub fn lengths_within_tolerance(r: &FkResult, lengths: &[f64; 6]) -> bool {
+    let longest = lengths.iter().copied().fold(0.0f64, f64::max).max(1.0);
+    r.max_length_error <= LENGTH_RESIDUAL * longest
+}
+
 impl FkResult {
     /// `true` if the solve converged.
     pub fn converged(&self) -> bool {

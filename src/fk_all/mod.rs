@@ -83,6 +83,20 @@ pub enum Method {
     TotalDegree,
 }
 
+impl Method {
+    /// Every homotopy, in the order the messages list them.
+    pub const ALL: [Method; 3] = [Method::Lengths, Method::Parameter, Method::TotalDegree];
+
+    /// The name front-ends use: `lengths`, `parameter`, `total-degree`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Lengths => "lengths",
+            Method::Parameter => "parameter",
+            Method::TotalDegree => "total-degree",
+        }
+    }
+}
+
 /// Options of [`solve_all`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HomotopyOptions {

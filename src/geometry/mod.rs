@@ -12,6 +12,7 @@
 //! platform joints sit at `z = −l_tool` in the platform frame.
 
 mod guideway;
+pub mod joint_values;
 mod stewart;
 
 pub use guideway::{GuidewayDesign, GuidewayParams, RootRule};

@@ -67,8 +67,6 @@ impl PointsWriter {
         if self.buf.is_empty() {
             return Ok(());
         }
-        let (_, ny, nz) = self.grid.dims();
-        let s = self.grid.step;
         let n = self.rows;
         let (mut x, mut y, mut z) = (
             Vec::with_capacity(n),
@@ -81,21 +79,18 @@ impl PointsWriter {
             Vec::with_capacity(n),
         );
         for slab in &self.buf {
-            for j in 0..ny {
-                for k in 0..nz {
-                    let idx = j * nz + k;
-                    x.push(slab.ix as f64 * s);
-                    y.push((self.grid.iy.0 + j as i64) as f64 * s);
-                    z.push((self.grid.iz.0 + k as i64) as f64 * s);
-                    let l = slab.levels[idx];
-                    lev.push(l as i32);
-                    th.push(if l >= 0 {
-                        self.rings_deg[l as usize]
-                    } else {
-                        -1.0
-                    });
-                    fail.push(Failure::from_code(slab.failures[idx]).name());
-                }
+            let positions = self.grid.slab_positions(slab.ix);
+            for ((p, &l), &f) in positions.zip(&slab.levels).zip(&slab.failures) {
+                x.push(p[0]);
+                y.push(p[1]);
+                z.push(p[2]);
+                lev.push(l as i32);
+                th.push(if l >= 0 {
+                    self.rings_deg[l as usize]
+                } else {
+                    -1.0
+                });
+                fail.push(Failure::from_code(f).name());
             }
         }
         let df = DataFrame::new_infer_height(vec![

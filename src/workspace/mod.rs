@@ -111,6 +111,25 @@ impl Default for WorkspaceSettings {
 }
 
 impl WorkspaceSettings {
+    /// The keys of a study's `workspace:` section, in the file's order (a
+    /// test checks them against the serde schema).
+    pub const KEYS: [&'static str; 14] = [
+        "grid_step",
+        "theta_max_deg",
+        "theta_step_deg",
+        "azimuths",
+        "strut_diameter",
+        "distance_solver",
+        "spin_search_deg",
+        "tilt",
+        "condition",
+        "max_condition",
+        "max_points",
+        "certify",
+        "certify_gap",
+        "certify_boxes",
+    ];
+
     /// Checks every value against its allowed range.
     pub fn validate(&self) -> Result<()> {
         let s = self;
@@ -240,6 +259,18 @@ impl Grid {
         let n =
             |r: (i64, i64)| usize::try_from(r.1.saturating_sub(r.0).saturating_add(1)).unwrap_or(0);
         (n(self.ix), n(self.iy), n(self.iz))
+    }
+
+    /// The positions of a slab's nodes `(x, y, z)`, in the order of its
+    /// `levels` and `failures` (y outer, z inner): the one expansion of a
+    /// slab into nodes (the points table and the Python arrays use it).
+    pub fn slab_positions(&self, ix: i64) -> impl Iterator<Item = [f64; 3]> + '_ {
+        let (_, ny, nz) = self.dims();
+        let x = ix as f64 * self.step;
+        (0..ny).flat_map(move |j| {
+            let y = (self.iy.0 + j as i64) as f64 * self.step;
+            (0..nz).map(move |k| [x, y, (self.iz.0 + k as i64) as f64 * self.step])
+        })
     }
 
     /// Total number of nodes.
@@ -508,6 +539,17 @@ pub fn volume(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_keys_are_the_schemas() {
+        let v = serde_json::to_value(WorkspaceSettings::default()).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        let mut want = WorkspaceSettings::KEYS.to_vec();
+        let mut got = keys.clone();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(got, want);
+    }
 
     #[test]
     fn plane_index_rounds_and_bounds() {

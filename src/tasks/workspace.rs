@@ -1,0 +1,293 @@
+//! One design's workspace as a front-end asks for it: the grid evaluation
+//! (paper §6), its certified bounds, and the files that go with it (the
+//! per-node points table, the section pictures and solids, the certified
+//! section, the boxes table), in one flow.
+//!
+//! [`WorkspaceRequest::check`] refuses bad settings and unusable output
+//! paths before any work; [`WorkspaceRequest::run`] evaluates the grid,
+//! streaming slabs into the points table and the pictures (and keeping
+//! them in memory when asked, for the Python arrays), then certifies when
+//! `certify` or `certify_boxes` is on, keeping the boxes the boxes table
+//! (all) or the certified section picture (those its plane cuts) need.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+use crate::output::pictures::WorkspacePictures;
+use crate::output::points::PointsWriter;
+use crate::workspace::certify::KeepBoxes;
+use crate::workspace::{Slab, WorkspaceSettings, WorkspaceSummary};
+
+/// What to write besides the summary; all off by default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorkspaceOutputs {
+    /// The per-node table (Parquet).
+    pub points: Option<PathBuf>,
+    /// The folder of section pictures, solids and the certified section.
+    pub pictures: Option<PathBuf>,
+    /// The certified boxes table (certifies even without `certify`).
+    pub boxes: Option<PathBuf>,
+    /// The section plane: `x`, `y` or `z`, and its coordinate (default
+    /// `x = 0`, as Fig. 10).
+    pub section: (char, f64),
+    /// Keep every slab in the answer (for per-node arrays).
+    pub keep_slabs: bool,
+}
+
+impl Default for WorkspaceOutputs {
+    fn default() -> Self {
+        Self {
+            points: None,
+            pictures: None,
+            boxes: None,
+            section: ('x', 0.0),
+            keep_slabs: false,
+        }
+    }
+}
+
+/// Watches a workspace run; every method has an empty default.
+pub trait WorkspaceObserver: Sync {
+    /// `done` of `total` grid nodes are evaluated.
+    fn grid(&self, _done: u64, _total: u64) {}
+    /// The certification's refinement `round`, with `worst` the largest
+    /// undecided share of a level's inner volume.
+    fn certify(&self, _round: u32, _worst: f64) {}
+    /// Something the user should know (skipped solids).
+    fn note(&self, _message: &str) {}
+    /// Whether to stop: checked after each slab batch; the run then ends
+    /// with [`Error::Interrupted`].
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// The observer that shows nothing.
+pub struct Quiet;
+impl WorkspaceObserver for Quiet {}
+
+/// One design's workspace request.
+#[derive(Debug, Clone)]
+pub struct WorkspaceRequest<'a> {
+    /// The design.
+    pub design: &'a Design,
+    /// Its name (titles of pictures, metadata of tables).
+    pub name: &'a str,
+    /// The grid, the cone and the constraints; `certify` and
+    /// `certify_boxes` as in a study file.
+    pub settings: WorkspaceSettings,
+    /// The files to write.
+    pub outputs: WorkspaceOutputs,
+}
+
+/// What a workspace run found and wrote.
+#[derive(Debug)]
+pub struct WorkspaceAnswer {
+    /// Volumes per level, counts, failures, the lowest point, condition
+    /// numbers and (when certified) the certificate.
+    pub summary: WorkspaceSummary,
+    /// Every slab in x order (with `keep_slabs`), else empty.
+    pub slabs: Vec<Slab>,
+    /// Seconds of the grid evaluation (without the certification).
+    pub grid_seconds: f64,
+    /// The section pictures and solids written.
+    pub picture_files: Vec<PathBuf>,
+    /// The certified section pictures written.
+    pub certified_files: Vec<PathBuf>,
+}
+
+impl WorkspaceRequest<'_> {
+    /// Whether the run certifies.
+    fn certifies(&self) -> bool {
+        self.settings.certify || self.settings.certify_boxes || self.outputs.boxes.is_some()
+    }
+
+    /// Refuses, before any work, settings out of range (a certification
+    /// with a condition-number limit among them), a grid or cone too fine
+    /// (`max_points`), and output paths that cannot be written (errors name the setting,
+    /// or the output as `points`, `pictures`, `boxes`).
+    pub fn check(&self) -> Result<()> {
+        // A boxes table certifies: checked as `certify` is.
+        let s = WorkspaceSettings {
+            certify: self.certifies(),
+            ..self.settings.clone()
+        };
+        crate::workspace::check_work(self.design, &s)?;
+        let (axis, value) = self.outputs.section;
+        if !(matches!(axis, 'x' | 'y' | 'z') && value.is_finite()) {
+            return Err(Error::invalid(
+                "section",
+                format!("{axis}={value}"),
+                "x=V, y=V or z=V with a finite V",
+            ));
+        }
+        if let Some(p) = &self.outputs.points {
+            crate::output::output_target(p).map_err(|e| Error::input(p, format!("points: {e}")))?;
+            let parquet = p
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+            if !parquet {
+                return Err(Error::invalid(
+                    "points",
+                    p.display(),
+                    "a .parquet file (the per-point table is written as Parquet)",
+                ));
+            }
+        }
+        if let Some(d) = &self.outputs.pictures {
+            crate::output::check_output_dir(d)
+                .map_err(|e| Error::input(d, format!("pictures: {e}")))?;
+        }
+        if let Some(p) = &self.outputs.boxes {
+            crate::output::output_target(p).map_err(|e| Error::input(p, format!("boxes: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// Checks ([`WorkspaceRequest::check`]), evaluates, certifies and
+    /// writes.
+    pub fn run(&self, observer: &dyn WorkspaceObserver) -> Result<WorkspaceAnswer> {
+        self.check()?;
+        let t0 = std::time::Instant::now();
+        let (summary, slabs, picture_files) = self.grid(observer)?;
+        let mut answer = WorkspaceAnswer {
+            summary,
+            slabs,
+            grid_seconds: t0.elapsed().as_secs_f64(),
+            picture_files,
+            certified_files: Vec::new(),
+        };
+        if self.certifies() {
+            self.certify(&mut answer, observer)?;
+        }
+        Ok(answer)
+    }
+
+    /// The grid evaluation, streaming into the points table and pictures.
+    fn grid(
+        &self,
+        observer: &dyn WorkspaceObserver,
+    ) -> Result<(WorkspaceSummary, Vec<Slab>, Vec<PathBuf>)> {
+        let o = &self.outputs;
+        let streams = o.points.is_some() || o.pictures.is_some();
+        let ev = match streams {
+            true => Some(crate::workspace::Evaluator::new(
+                self.design,
+                &self.settings,
+            )?),
+            false => None,
+        };
+        let mut writer = match (&o.points, &ev) {
+            (Some(p), Some(ev)) => Some((self.points_writer(p, ev)?, p)),
+            _ => None,
+        };
+        let mut pics = match (&o.pictures, &ev) {
+            (Some(_), Some(ev)) => {
+                Some(WorkspacePictures::new(ev.grid(), o.section.0, o.section.1))
+            }
+            _ => None,
+        };
+        if let Some(why) = pics.as_ref().and_then(|p| p.solids_skipped()) {
+            observer.note(&why);
+        }
+        let mut slabs = Vec::new();
+        // The grid pass alone: certification follows with its own progress.
+        let grid_only = WorkspaceSettings {
+            certify: false,
+            certify_boxes: false,
+            ..self.settings.clone()
+        };
+        let summary = crate::workspace::evaluate(
+            self.design,
+            &grid_only,
+            |slab| {
+                if observer.cancelled() {
+                    return Err(Error::Interrupted("workspace".into()));
+                }
+                if let Some(p) = pics.as_mut() {
+                    p.push(slab);
+                }
+                if let Some((w, _)) = writer.as_mut() {
+                    w.push(slab)
+                        .map_err(|e| Error::Internal(format!("writing points: {e}")))?;
+                }
+                if o.keep_slabs {
+                    slabs.push(slab.clone());
+                }
+                Ok(())
+            },
+            |done, total| observer.grid(done, total),
+        )?;
+        if let Some((w, p)) = writer {
+            w.finish().map_err(|e| Error::Table {
+                path: p.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        let mut files = Vec::new();
+        if let (Some(p), Some(dir)) = (pics, &o.pictures) {
+            files = p
+                .finish(dir, self.design, &summary, self.name)
+                .map_err(|e| Error::Table {
+                    path: dir.clone(),
+                    message: format!("drawing the pictures: {e}"),
+                })?;
+        }
+        Ok((summary, slabs, files))
+    }
+
+    /// The points table, with the run's metadata.
+    fn points_writer(&self, p: &Path, ev: &crate::workspace::Evaluator) -> Result<PointsWriter> {
+        let meta = vec![
+            (
+                "stewart_version".to_string(),
+                env!("CARGO_PKG_VERSION").to_string(),
+            ),
+            ("design".to_string(), self.name.to_string()),
+            ("grid_step".to_string(), self.settings.grid_step.to_string()),
+        ];
+        PointsWriter::create(p, ev.grid(), ev.cone().rings_deg.clone(), &meta).map_err(|e| {
+            Error::Table {
+                path: p.to_path_buf(),
+                message: e.to_string(),
+            }
+        })
+    }
+
+    /// The certification, its section picture and its boxes table.
+    fn certify(
+        &self,
+        answer: &mut WorkspaceAnswer,
+        observer: &dyn WorkspaceObserver,
+    ) -> Result<()> {
+        let o = &self.outputs;
+        let (axis, value) = o.section;
+        let grid = answer.summary.grid;
+        let keep = if o.boxes.is_some() || self.settings.certify_boxes {
+            KeepBoxes::All
+        } else if o.pictures.is_some() {
+            KeepBoxes::plane(&grid, axis, value)
+        } else {
+            KeepBoxes::None
+        };
+        let cert =
+            crate::workspace::certify::certify(self.design, &self.settings, keep, |r, w| {
+                observer.certify(r, w)
+            })?;
+        if let Some(dir) = &o.pictures {
+            answer.certified_files = crate::output::pictures::certified_pictures(
+                dir, &cert, &grid, axis, value, self.name,
+            )
+            .map_err(|e| Error::Table {
+                path: dir.clone(),
+                message: format!("drawing the certified section: {e}"),
+            })?;
+        }
+        if let Some(p) = &o.boxes {
+            crate::output::boxes::write_boxes(p, &cert, self.name)?;
+        }
+        answer.summary.certificate = Some(cert);
+        Ok(())
+    }
+}

@@ -148,32 +148,57 @@ pub fn fk_lengths(a: &FkArgs, name: &str, design: &Design) -> Result<()> {
         },
     )?;
     bar.finish();
+    if a.json {
+        return print_json(&replay_json(name, input, out, &settings, &r));
+    }
+    replay_lines(name, &settings, &r);
+    outln!("wrote {} ({})", out.display(), time_line(&r.file));
+    Ok(())
+}
+
+/// `fk --lengths-file --json`: the replay's summary.
+fn replay_json(
+    name: &str,
+    input: &Path,
+    out: &Path,
+    settings: &stewart::batch::ReplaySettings,
+    r: &stewart::io::FkFileReport,
+) -> serde_json::Value {
     let s = &r.replay;
     let row_t = |i: usize| r.times.iter().find(|(k, _)| *k == i).map(|p| p.1);
-    if a.json {
-        let one = |i: &usize| json!(i + 1);
-        return print_json(&json!({
-            "design": name,
-            "input": input.display().to_string(),
-            "output": out.display().to_string(),
-            "formulation": settings.formulation.name(),
-            "method": settings.method.name(),
-            "predictor": settings.predictor.name(),
-            "rows": r.file.rows,
-            "bad_rows": r.file.bad_rows,
-            "solved": s.rows,
-            "converged": s.converged,
-            "not_converged_rows": s.not_converged.iter().map(one).collect::<Vec<_>>(),
-            "max_length_error": r.max_length_error,
-            "modes_every": settings.modes_every,
-            "modes_rows": s.modes_rows,
-            "modes_flagged": s.modes_flagged,
-            "margin_threshold": (settings.modes_every > 0).then_some(s.margin_threshold),
-            "low_margin_rows": s.low_margin.iter().map(one).collect::<Vec<_>>(),
-            "min_margin": s.min_margin.map(|(i, m)| json!({"row": i + 1, "margin": m, "t": row_t(i)})),
-            "times": times(&r.file),
-        }));
-    }
+    let one = |i: &usize| json!(i + 1);
+    json!({
+        "design": name,
+        "input": input.display().to_string(),
+        "output": out.display().to_string(),
+        "formulation": settings.formulation.name(),
+        "method": settings.method.name(),
+        "predictor": settings.predictor.name(),
+        "rows": r.file.rows,
+        "bad_rows": r.file.bad_rows,
+        "solved": s.rows,
+        "converged": s.converged,
+        "not_converged_rows": s.not_converged.iter().map(one).collect::<Vec<_>>(),
+        "max_length_error": r.max_length_error,
+        "modes_every": settings.modes_every,
+        "modes_rows": s.modes_rows,
+        "modes_flagged": s.modes_flagged,
+        "margin_threshold": (settings.modes_every > 0).then_some(s.margin_threshold),
+        "low_margin_rows": s.low_margin.iter().map(one).collect::<Vec<_>>(),
+        "min_margin": s.min_margin.map(|(i, m)| json!({"row": i + 1, "margin": m, "t": row_t(i)})),
+        "times": times(&r.file),
+    })
+}
+
+/// `fk --lengths-file`'s summary lines (the last, what was written, is the
+/// caller's).
+fn replay_lines(
+    name: &str,
+    settings: &stewart::batch::ReplaySettings,
+    r: &stewart::io::FkFileReport,
+) {
+    let s = &r.replay;
+    let row_t = |i: usize| r.times.iter().find(|(k, _)| *k == i).map(|p| p.1);
     outln!(
         "{name}: replayed {} rows with {} + {}, predictor {}: {} converged, max length error {:.3e}",
         s.rows,
@@ -223,6 +248,4 @@ pub fn fk_lengths(a: &FkArgs, name: &str, design: &Design) -> Result<()> {
             );
         }
     }
-    outln!("wrote {} ({})", out.display(), time_line(&r.file));
-    Ok(())
 }

@@ -19,36 +19,47 @@ pub fn ik(a: &IkArgs) -> Result<()> {
     }
     let p = parse_array::<6>("pose", a.pose.as_deref().unwrap_or_default())?;
     let r = tasks::ik::pose(&design, &p).map_err(in_cli_words)?;
-    let guideway = matches!(design, Design::Guideway(_));
     if a.json {
-        let struts: Vec<_> = r
-            .struts
-            .iter()
-            .map(|s| {
-                let mut o = json!({
-                    "length": s.length,
-                    "direction": v3(&s.direction),
-                    "base_joint": v3(&s.base_joint),
-                    "platform_joint": v3(&s.platform_joint),
-                    "in_range": s.in_range,
-                });
-                if guideway {
-                    o["s"] = json!(s.s);
-                    o["s_roots"] = json!(s.s_roots.map(|(a, b)| [a, b]));
-                }
-                o
-            })
-            .collect();
-        let out = json!({
-            "design": name,
-            "model": design.model_name(),
-            "pose": {"x": p[0], "y": p[1], "z": p[2], "roll": p[3], "pitch": p[4], "yaw": p[5]},
-            "reachable": r.reachable,
-            "struts": struts,
-        });
-        print_json(&out)?;
-        return Ok(());
+        return ik_json(&name, &design, &p, &r);
     }
+    ik_table(&name, &design, &p, &r);
+    Ok(())
+}
+
+/// `ik --json`: the struts and reachability.
+fn ik_json(name: &str, design: &Design, p: &[f64; 6], r: &stewart::IkResult) -> Result<()> {
+    let guideway = matches!(design, Design::Guideway(_));
+    let struts: Vec<_> = r
+        .struts
+        .iter()
+        .map(|s| {
+            let mut o = json!({
+                "length": s.length,
+                "direction": v3(&s.direction),
+                "base_joint": v3(&s.base_joint),
+                "platform_joint": v3(&s.platform_joint),
+                "in_range": s.in_range,
+            });
+            if guideway {
+                o["s"] = json!(s.s);
+                o["s_roots"] = json!(s.s_roots.map(|(a, b)| [a, b]));
+            }
+            o
+        })
+        .collect();
+    let out = json!({
+        "design": name,
+        "model": design.model_name(),
+        "pose": {"x": p[0], "y": p[1], "z": p[2], "roll": p[3], "pitch": p[4], "yaw": p[5]},
+        "reachable": r.reachable,
+        "struts": struts,
+    });
+    print_json(&out)
+}
+
+/// `ik`'s table: one line per strut.
+fn ik_table(name: &str, design: &Design, p: &[f64; 6], r: &stewart::IkResult) {
+    let guideway = matches!(design, Design::Guideway(_));
     outln!(
         "{name} ({}), pose x={} y={} z={} roll={}° pitch={}° yaw={}°",
         design.model_name(),
@@ -111,7 +122,6 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         }
     }
     outln!("reachable: {}", if r.reachable { "yes" } else { "no" });
-    Ok(())
 }
 
 pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {

@@ -223,6 +223,103 @@ fn transform(
     Ok(report)
 }
 
+/// Poses beyond the tool's limits (as for `ik --pose`) are bad rows: with
+/// `skip_bad` their message joins `bad`, else the first one is an error
+/// naming its line.
+fn beyond_limits(
+    input: &Path,
+    reader: &RowReader,
+    offset: usize,
+    rows: &[[f64; 6]],
+    bad: &[Option<String>],
+    skip_bad: bool,
+) -> Result<Vec<Option<String>>> {
+    let mut bad = bad.to_vec();
+    for (i, r) in rows.iter().enumerate() {
+        if bad[i].is_some() {
+            continue;
+        }
+        if let Err((name, v, allowed)) = crate::pose::check_pose_deg(r) {
+            let msg = format!("invalid value for `{name}`: {v} (allowed: {allowed})");
+            if !skip_bad {
+                return Err(Error::Input {
+                    path: input.to_path_buf(),
+                    reason: format!("{}: {msg}", reader.locate(offset + i)),
+                });
+            }
+            bad[i] = Some(msg);
+        }
+    }
+    Ok(bad)
+}
+
+/// The IK columns of one chunk: the six values, `reachable`,
+/// `first_failure` and (with `condition`) `condition`; null on bad rows.
+fn ik_columns(
+    values: &[String],
+    out: &[IkRow],
+    bad: &[Option<String>],
+    condition: bool,
+) -> Vec<Column> {
+    let clean = bad.iter().all(Option::is_none);
+    let ok = |i: usize| bad[i].is_none();
+    let mut cols = Vec::with_capacity(11);
+    let mut dense: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(out.len()));
+    let mut any_nan = false;
+    if clean {
+        // One pass over the rows for all six columns.
+        for r in out {
+            for (col, &v) in dense.iter_mut().zip(&r.values) {
+                col.push(v);
+                any_nan |= v.is_nan();
+            }
+        }
+    }
+    for (k, name) in values.iter().enumerate() {
+        if clean && !any_nan {
+            let v = std::mem::take(&mut dense[k]);
+            cols.push(Column::new(name.as_str().into(), v));
+        } else {
+            cols.push(f64_col(
+                name,
+                out.iter()
+                    .enumerate()
+                    .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
+            ));
+        }
+    }
+    if clean {
+        let reach: Vec<bool> = out.iter().map(IkRow::reachable).collect();
+        cols.push(Column::new("reachable".into(), reach));
+        let names: Vec<&str> = out.iter().map(|r| r.first_failure.name()).collect();
+        cols.push(Column::new("first_failure".into(), names));
+    } else {
+        cols.push(Column::new(
+            "reachable".into(),
+            out.iter()
+                .enumerate()
+                .map(|(i, r)| ok(i).then_some(r.reachable()))
+                .collect::<Vec<Option<bool>>>(),
+        ));
+        cols.push(Column::new(
+            "first_failure".into(),
+            out.iter()
+                .enumerate()
+                .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
+                .collect::<Vec<Option<&str>>>(),
+        ));
+    }
+    if condition {
+        cols.push(f64_col(
+            "condition",
+            out.iter()
+                .enumerate()
+                .map(|(i, r)| (ok(i) && !r.condition.is_nan()).then_some(r.condition)),
+        ));
+    }
+    cols
+}
+
 /// Inverse kinematics of every pose of `input` (columns `x, y, z, roll,
 /// pitch, yaw`, degrees; other columns copied through) into `output`:
 /// `l1..l6` (model 2: `s1..s6`), `reachable`, `first_failure`, with
@@ -260,84 +357,13 @@ pub fn ik_file(
         &new,
         opts,
         |reader, chunk, rows, bad| {
-            // Poses beyond the tool's limits (as for `ik --pose`) are bad rows.
-            let mut bad = bad.to_vec();
-            for (i, r) in rows.iter().enumerate() {
-                if bad[i].is_none() {
-                    if let Err((name, v, allowed)) = crate::pose::check_pose_deg(r) {
-                        let msg = format!("invalid value for `{name}`: {v} (allowed: {allowed})");
-                        if !opts.skip_bad {
-                            return Err(Error::Input {
-                                path: input.to_path_buf(),
-                                reason: format!("{}: {msg}", reader.locate(chunk.offset + i)),
-                            });
-                        }
-                        bad[i] = Some(msg);
-                    }
-                }
-            }
-            let bad = &bad[..];
+            let bad = &beyond_limits(input, reader, chunk.offset, rows, bad, opts.skip_bad)?[..];
             let clock = Instant::now();
             ik.rows(rows, &mut out);
             let kinematics_s = clock.elapsed().as_secs_f64();
-            let clean = bad.iter().all(Option::is_none);
-            let ok = |i: usize| bad[i].is_none();
-            let mut cols = Vec::with_capacity(11);
-            let mut dense: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(out.len()));
-            let mut any_nan = false;
-            if clean {
-                // One pass over the rows for all six columns.
-                for r in &out {
-                    for (col, &v) in dense.iter_mut().zip(&r.values) {
-                        col.push(v);
-                        any_nan |= v.is_nan();
-                    }
-                }
-            }
-            for (k, name) in values.iter().enumerate() {
-                if clean && !any_nan {
-                    let v = std::mem::take(&mut dense[k]);
-                    cols.push(Column::new(name.as_str().into(), v));
-                } else {
-                    cols.push(f64_col(
-                        name,
-                        out.iter()
-                            .enumerate()
-                            .map(|(i, r)| (ok(i) && !r.values[k].is_nan()).then_some(r.values[k])),
-                    ));
-                }
-            }
-            if clean {
-                let reach: Vec<bool> = out.iter().map(IkRow::reachable).collect();
-                cols.push(Column::new("reachable".into(), reach));
-                let names: Vec<&str> = out.iter().map(|r| r.first_failure.name()).collect();
-                cols.push(Column::new("first_failure".into(), names));
-            } else {
-                cols.push(Column::new(
-                    "reachable".into(),
-                    out.iter()
-                        .enumerate()
-                        .map(|(i, r)| ok(i).then_some(r.reachable()))
-                        .collect::<Vec<Option<bool>>>(),
-                ));
-                cols.push(Column::new(
-                    "first_failure".into(),
-                    out.iter()
-                        .enumerate()
-                        .map(|(i, r)| ok(i).then_some(r.first_failure.name()))
-                        .collect::<Vec<Option<&str>>>(),
-                ));
-            }
-            if settings.condition {
-                cols.push(f64_col(
-                    "condition",
-                    out.iter()
-                        .enumerate()
-                        .map(|(i, r)| (ok(i) && !r.condition.is_nan()).then_some(r.condition)),
-                ));
-            }
+            let mut cols = ik_columns(&values, &out, bad, settings.condition);
             for (i, r) in out.iter().enumerate() {
-                if ok(i) {
+                if bad[i].is_none() {
                     counts[r.first_failure as usize] += 1;
                 }
             }
@@ -358,6 +384,92 @@ pub fn ik_file(
             .map(|f| (f.name().to_string(), counts[*f as usize]))
             .collect(),
     })
+}
+
+/// The rows of a chunk that pass the semantic checks of a length log
+/// ([`check_row`]: lengths > 0, sliders on the guideway), `None` for the
+/// others: with `skip_bad` their message joins `bad`, else the first one is
+/// an error naming its line.
+fn checked_rows(
+    design: &Design,
+    input: &Path,
+    reader: &RowReader,
+    offset: usize,
+    rows: &[[f64; 6]],
+    bad: &mut [Option<String>],
+    skip_bad: bool,
+) -> Result<Vec<Option<[f64; 6]>>> {
+    let mut present = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        if bad[i].is_some() {
+            present.push(None);
+            continue;
+        }
+        match check_row(design, r) {
+            Ok(()) => present.push(Some(*r)),
+            Err(msg) if skip_bad => {
+                bad[i] = Some(msg);
+                present.push(None);
+            }
+            Err(msg) => {
+                return Err(Error::Input {
+                    path: input.to_path_buf(),
+                    reason: format!("{}: {msg}", reader.locate(offset + i)),
+                })
+            }
+        }
+    }
+    Ok(present)
+}
+
+/// The replay's columns of one chunk: the pose, `iterations`, `converged`,
+/// `max_length_error` and (with `modes`) `real_modes`, `mode_margin`; null
+/// on bad rows.
+fn fk_columns(out: &[Option<ReplayRow>], modes: bool) -> Vec<Column> {
+    let mut cols = Vec::with_capacity(12);
+    for (k, name) in POSE_COLUMNS.iter().enumerate() {
+        cols.push(f64_col(name, out.iter().map(|r| r.map(|r| r.pose_deg[k]))));
+    }
+    cols.push(Column::new(
+        "iterations".into(),
+        out.iter()
+            .map(|r| r.map(|r| r.iterations as u32))
+            .collect::<Vec<Option<u32>>>(),
+    ));
+    cols.push(Column::new(
+        "converged".into(),
+        out.iter()
+            .map(|r| r.map(|r| r.converged))
+            .collect::<Vec<Option<bool>>>(),
+    ));
+    cols.push(f64_col(
+        "max_length_error",
+        out.iter().map(|r| r.map(|r| r.max_length_error)),
+    ));
+    if modes {
+        cols.push(Column::new(
+            "real_modes".into(),
+            out.iter()
+                .map(|r| r.and_then(|r| r.real_modes))
+                .collect::<Vec<Option<u32>>>(),
+        ));
+        cols.push(f64_col(
+            "mode_margin",
+            out.iter().map(|r| r.and_then(|r| r.mode_margin)),
+        ));
+    }
+    cols
+}
+
+/// The rows a replay's report names: not converged, low margin, smallest
+/// margin.
+fn named_rows(summary: &ReplaySummary) -> impl Iterator<Item = usize> + '_ {
+    summary
+        .not_converged
+        .iter()
+        .chain(&summary.low_margin)
+        .copied()
+        .chain(summary.min_margin.map(|m| m.0))
 }
 
 /// The forward-kinematics replay of the length log `input` (columns
@@ -406,77 +518,28 @@ pub fn fk_file(
             // Semantic checks (lengths > 0), with the row number.
             checked_bad.clear();
             checked_bad.extend(bad.iter().cloned());
-            let mut present: Vec<Option<[f64; 6]>> = Vec::with_capacity(rows.len());
-            for (i, r) in rows.iter().enumerate() {
-                if checked_bad[i].is_some() {
-                    present.push(None);
-                    continue;
-                }
-                match check_row(design, r) {
-                    Ok(()) => present.push(Some(*r)),
-                    Err(msg) if opts.skip_bad => {
-                        checked_bad[i] = Some(msg);
-                        present.push(None);
-                    }
-                    Err(msg) => {
-                        return Err(Error::Input {
-                            path: input.to_path_buf(),
-                            reason: format!("{}: {msg}", reader.locate(chunk.offset + i)),
-                        })
-                    }
-                }
-            }
+            let present = checked_rows(
+                design,
+                input,
+                reader,
+                chunk.offset,
+                rows,
+                &mut checked_bad,
+                opts.skip_bad,
+            )?;
             out.clear();
             let clock = Instant::now();
             replay.push(&present, &mut out, &|_, _| {})?;
             let kinematics_s = clock.elapsed().as_secs_f64();
             let t_col = RowReader::optional_numbers(chunk, "t").unwrap_or_default();
-            let mut cols = Vec::with_capacity(12);
-            for (k, name) in POSE_COLUMNS.iter().enumerate() {
-                cols.push(f64_col(name, out.iter().map(|r| r.map(|r| r.pose_deg[k]))));
-            }
-            cols.push(Column::new(
-                "iterations".into(),
-                out.iter()
-                    .map(|r| r.map(|r| r.iterations as u32))
-                    .collect::<Vec<Option<u32>>>(),
-            ));
-            cols.push(Column::new(
-                "converged".into(),
-                out.iter()
-                    .map(|r| r.map(|r| r.converged))
-                    .collect::<Vec<Option<bool>>>(),
-            ));
-            cols.push(f64_col(
-                "max_length_error",
-                out.iter().map(|r| r.map(|r| r.max_length_error)),
-            ));
             for r in out.iter().flatten() {
                 max_err = max_err.max(r.max_length_error);
             }
-            if settings.modes_every > 0 {
-                cols.push(Column::new(
-                    "real_modes".into(),
-                    out.iter()
-                        .map(|r| r.and_then(|r| r.real_modes))
-                        .collect::<Vec<Option<u32>>>(),
-                ));
-                cols.push(f64_col(
-                    "mode_margin",
-                    out.iter().map(|r| r.and_then(|r| r.mode_margin)),
-                ));
-            }
+            let mut cols = fk_columns(&out, settings.modes_every > 0);
             if !t_col.is_empty() {
                 // Only the times of the rows a report names (bounded memory).
                 let range = chunk.offset..chunk.offset + t_col.len();
-                let sum = replay.summary();
-                let named = sum
-                    .not_converged
-                    .iter()
-                    .chain(&sum.low_margin)
-                    .copied()
-                    .chain(sum.min_margin.map(|m| m.0))
-                    .filter(|i| range.contains(i));
+                let named = named_rows(replay.summary()).filter(|i| range.contains(i));
                 for i in named {
                     if let Some(t) = t_col[i - chunk.offset] {
                         times.push((i, t));
@@ -494,13 +557,7 @@ pub fn fk_file(
     )?;
     let summary = replay.finish();
     // Keep only the times a report needs.
-    let wanted: std::collections::BTreeSet<usize> = summary
-        .not_converged
-        .iter()
-        .chain(&summary.low_margin)
-        .copied()
-        .chain(summary.min_margin.map(|m| m.0))
-        .collect();
+    let wanted: std::collections::BTreeSet<usize> = named_rows(&summary).collect();
     times.retain(|(i, _)| wanted.contains(i));
     times.sort_unstable_by_key(|p| p.0);
     times.dedup_by_key(|p| p.0);

@@ -176,7 +176,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
         );
     }
     outln!(
-        "(Table 2: the text's reading gives 71830; only the β = 105° layout (preset table2-beta105), whose neighbouring struts meet at the home pose, reaches the figure; see README and results/table2-readings.csv)"
+        "(Table 2: the text's reading gives 71830; only the β = 105° layout (preset table2-beta105), whose neighbouring struts meet at the home pose, reaches the figure; see docs/workspace.md and results/table2-readings.csv)"
     );
     outln!("outputs, pictures and tables in {}", a.out.display());
     Ok(())

@@ -344,7 +344,7 @@ impl DesignSpec {
             "table2" | "table2-beta105" => {
                 if p == "table2-beta105" {
                     // The layout that reaches the published figure: each
-                    // platform pair turned to β = 105° (see README, Table 2).
+                    // platform pair turned to β = 105° (see docs/workspace.md, Table 2).
                     self.platform_offset_deg.get_or_insert(120.0);
                 }
                 let t = GuidewayParams::table2();

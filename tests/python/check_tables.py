@@ -57,7 +57,7 @@ output: {pictures: false}
 
 
 def check_readme_pivot(stewart: str, tmp: pathlib.Path) -> None:
-    """README's polars pivot works on a sweep with a zip pair."""
+    """The polars pivot of docs/studies.md works on a sweep with a zip pair."""
     text = STUDY.replace("    phi_deg: [20, 40]\n", "    phi_deg: [20, 40]\n  zip:\n    lmin: [45, 50]\n    lmax: [85, 90]\n")
     study = tmp / "zip.yaml"
     study.write_text(text)

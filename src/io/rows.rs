@@ -16,6 +16,9 @@ use polars::prelude::*;
 use crate::error::{Error, Result};
 use crate::output::tables::StreamingParquet;
 
+/// One value of a numeric column, or what it is and what is allowed instead.
+type Cell = std::result::Result<f64, (String, &'static str)>;
+
 /// Rows per chunk of a Parquet input.
 pub const CHUNK_ROWS: usize = 1 << 20;
 
@@ -226,82 +229,24 @@ impl RowReader {
         let mut rows = vec![[0.0f64; 6]; n];
         let mut bad: Vec<Option<String>> = vec![None; n];
         for (c, name) in names.iter().enumerate() {
-            let col = chunk.frame.column(name).cloned().map_err(|_| {
-                let have: Vec<&str> = chunk
-                    .frame
-                    .get_column_names()
-                    .iter()
-                    .map(|s| s.as_str())
-                    .collect();
-                Error::Input {
-                    path: self.path.clone(),
-                    reason: format!(
-                        "no column `{name}` (the file has {}; it needs {})",
-                        have.join(", "),
-                        names.join(", ")
-                    ),
-                }
-            })?;
-            // Each value, or what it is and what is allowed instead.
-            type Cell = std::result::Result<f64, (String, &'static str)>;
-            let finite = |x: f64, shown: &dyn Fn() -> String| -> Cell {
-                if x.is_finite() {
-                    Ok(x)
-                } else {
-                    Err((shown(), "a finite number"))
-                }
-            };
+            let col = self.column_of(chunk, name, names)?;
             if col.dtype() == &DataType::Float64 && col.null_count() == 0 {
                 // The common case: plain finite doubles, no per-cell work.
                 let ca = col.f64().map_err(|e| table_error(&self.path, e))?;
-                let mut i = 0;
-                for arr in ca.downcast_iter() {
-                    for &x in arr.values().iter() {
-                        if x.is_finite() {
-                            rows[i][c] = x;
-                        } else {
-                            bad[i].get_or_insert(format!(
-                                "invalid value for `{name}`: {} (allowed: a finite number)",
-                                crate::error::number(x)
-                            ));
-                        }
-                        i += 1;
+                let values = ca.downcast_iter().flat_map(|arr| arr.values().iter());
+                for (i, &x) in values.enumerate() {
+                    if x.is_finite() {
+                        rows[i][c] = x;
+                    } else {
+                        bad[i].get_or_insert(format!(
+                            "invalid value for `{name}`: {} (allowed: a finite number)",
+                            crate::error::number(x)
+                        ));
                     }
                 }
                 continue;
             }
-            let cells: Vec<Cell> = match col.dtype() {
-                DataType::String => {
-                    let ca = col.str().map_err(|e| table_error(&self.path, e))?;
-                    ca.iter()
-                        .map(|v| match v {
-                            None => Err(("(missing)".to_string(), "a number")),
-                            Some(s) => match s.trim().parse::<f64>() {
-                                Ok(x) => finite(x, &|| format!("{s:?}")),
-                                Err(_) => Err((format!("{s:?}"), "a number")),
-                            },
-                        })
-                        .collect()
-                }
-                t if t.is_primitive_numeric() => {
-                    let f = col
-                        .cast(&DataType::Float64)
-                        .map_err(|e| table_error(&self.path, e))?;
-                    let ca = f.f64().map_err(|e| table_error(&self.path, e))?;
-                    ca.iter()
-                        .map(|v| match v {
-                            None => Err(("(missing)".to_string(), "a number")),
-                            Some(x) => finite(x, &|| crate::error::number(x)),
-                        })
-                        .collect()
-                }
-                t => {
-                    return Err(Error::Input {
-                        path: self.path.clone(),
-                        reason: format!("column `{name}` holds {t} values (allowed: numbers)"),
-                    })
-                }
-            };
+            let cells = self.cells(&col, name)?;
             if col.dtype() == &DataType::String {
                 let parsed: Vec<Option<f64>> =
                     cells.iter().map(|c| c.as_ref().ok().copied()).collect();
@@ -340,6 +285,71 @@ impl RowReader {
             }
         }
         Ok((rows, bad))
+    }
+
+    /// The column `name` of `chunk`, or an error listing the file's columns
+    /// and the `needed` ones.
+    fn column_of(&self, chunk: &Chunk, name: &str, needed: &[String; 6]) -> Result<Column> {
+        chunk.frame.column(name).cloned().map_err(|_| {
+            let have: Vec<&str> = chunk
+                .frame
+                .get_column_names()
+                .iter()
+                .map(|s| s.as_str())
+                .collect();
+            Error::Input {
+                path: self.path.clone(),
+                reason: format!(
+                    "no column `{name}` (the file has {}; it needs {})",
+                    have.join(", "),
+                    needed.join(", ")
+                ),
+            }
+        })
+    }
+
+    /// Each value of a text or numeric column, or what it is and what is
+    /// allowed instead; another type is an error naming the column.
+    fn cells(&self, col: &Column, name: &str) -> Result<Vec<Cell>> {
+        let finite = |x: f64, shown: &dyn Fn() -> String| -> Cell {
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err((shown(), "a finite number"))
+            }
+        };
+        Ok(match col.dtype() {
+            DataType::String => {
+                let ca = col.str().map_err(|e| table_error(&self.path, e))?;
+                ca.iter()
+                    .map(|v| match v {
+                        None => Err(("(missing)".to_string(), "a number")),
+                        Some(s) => match s.trim().parse::<f64>() {
+                            Ok(x) => finite(x, &|| format!("{s:?}")),
+                            Err(_) => Err((format!("{s:?}"), "a number")),
+                        },
+                    })
+                    .collect()
+            }
+            t if t.is_primitive_numeric() => {
+                let f = col
+                    .cast(&DataType::Float64)
+                    .map_err(|e| table_error(&self.path, e))?;
+                let ca = f.f64().map_err(|e| table_error(&self.path, e))?;
+                ca.iter()
+                    .map(|v| match v {
+                        None => Err(("(missing)".to_string(), "a number")),
+                        Some(x) => finite(x, &|| crate::error::number(x)),
+                    })
+                    .collect()
+            }
+            t => {
+                return Err(Error::Input {
+                    path: self.path.clone(),
+                    reason: format!("column `{name}` holds {t} values (allowed: numbers)"),
+                })
+            }
+        })
     }
 
     /// The float column `name` of `chunk`, when it has one that is numeric

@@ -1,0 +1,414 @@
+//! Hostile inputs: nothing aborts, hangs, exhausts memory or replaces what
+//! it should not, and every message names the field, the value and the
+//! allowed range, in the words of the command line or the file.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+
+use crate::common::{run_cli, stewart, tmpdir, validate_error, write_study, SWEEP};
+
+/// Runs `stewart ARGS` expecting exit 2 and returns standard error.
+fn refused(args: &[&str]) -> String {
+    let out = stewart().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
+}
+
+#[test]
+fn flag_messages_name_the_flag_value_and_range() {
+    let t1 = ["workspace", "--preset", "table1"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        t1.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    insta::assert_snapshot!("grid_step_0", refused(&with(&["--grid-step", "0"])));
+    insta::assert_snapshot!("grid_step_negative", refused(&with(&["--grid-step", "-1"])));
+    insta::assert_snapshot!("theta_max", refused(&with(&["--theta-max", "95"])));
+    insta::assert_snapshot!("azimuths_negative", refused(&with(&["--azimuths", "-3"])));
+    insta::assert_snapshot!("threads_zero", refused(&with(&["--threads", "0"])));
+    let fk = ["fk", "--preset", "table1", "--lengths", "70,70,70,70,70,70"];
+    let fk_with = |extra: &[&'static str]| -> Vec<&'static str> {
+        fk.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    insta::assert_snapshot!("tol_negative", refused(&fk_with(&["--tol", "-1"])));
+    insta::assert_snapshot!("tol_nan", refused(&fk_with(&["--tol", "NaN"])));
+    insta::assert_snapshot!("tol_huge", refused(&fk_with(&["--tol", "1e300"])));
+    insta::assert_snapshot!("max_iter_zero", refused(&fk_with(&["--max-iter", "0"])));
+    insta::assert_snapshot!(
+        "pose_far",
+        refused(&["ik", "--preset", "table1", "--pose", "0,0,1e200,0,0,0"])
+    );
+}
+
+#[test]
+fn work_is_estimated_before_it_starts() {
+    insta::assert_snapshot!(
+        "grid_too_fine",
+        refused(&["workspace", "--preset", "table1", "--grid-step", "1e-6"])
+    );
+    insta::assert_snapshot!(
+        "cone_too_fine",
+        refused(&["workspace", "--preset", "table1", "--theta-step", "1e-9"])
+    );
+    // The limit can be raised (or lowered) explicitly.
+    let e = refused(&[
+        "workspace",
+        "--preset",
+        "table1",
+        "--grid-step",
+        "2",
+        "--max-points",
+        "1000",
+    ]);
+    assert!(e.contains("--max-points"), "{e}");
+    // A study: refused by validate, and run starts no work.
+    let d = tmpdir("fine-study");
+    let study = write_study(&d, &SWEEP.replace("grid_step: 4.0", "grid_step: 1e-6"));
+    let e = validate_error(&SWEEP.replace("grid_step: 4.0", "grid_step: 1e-6"));
+    assert!(
+        e.contains("workspace.grid_step") && e.contains("max_points"),
+        "{e}"
+    );
+    let out = run_cli(&study, &d.join("out"), &[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!d.join("out/journal.jsonl").exists());
+    let e = validate_error(&SWEEP.replace("theta_step_deg: 5", "theta_step_deg: 1e-9"));
+    assert!(e.contains("theta_step_deg"), "{e}");
+    // Tracking: the samples of the whole study.
+    let e = validate_error(
+        "schema: 1\nname: t\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [A]\n  period_s: 1e-7\n",
+    );
+    assert!(
+        e.starts_with("line 7") && e.contains("track.max_samples"),
+        "{e}"
+    );
+}
+
+/// Spawns `stewart ARGS`, reads at most one line of its output and closes
+/// the pipe; the program must end quietly with status 0.
+fn close_early(args: &[&str]) {
+    let mut child = Command::new(assert_cmd::cargo::cargo_bin("stewart"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        let stdout = child.stdout.take().unwrap();
+        let mut first = String::new();
+        let _ = BufReader::new(stdout).read_line(&mut first);
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !err.contains("panicked"),
+        "{args:?}: {:?} {err}",
+        out.status
+    );
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let d = tmpdir("pipe");
+    // Enough output to fill the pipe after the reader has gone.
+    let values: Vec<String> = (0..20000)
+        .map(|i| format!("{}", 10.0 + i as f64 * 1e-3))
+        .collect();
+    let big = SWEEP.replace("r2: [20, 25, 30]", &format!("r2: [{}]", values.join(", ")));
+    let study = write_study(&d, &big);
+    let s = study.to_str().unwrap();
+    close_early(&["expand", s]);
+    close_early(&["validate", s]);
+    close_early(&["ik", "--preset", "table1", "--pose", "0,0,70,0,0,0"]);
+    close_early(&["show", "--preset", "table2"]);
+    close_early(&[
+        "fk",
+        "--all",
+        "--preset",
+        "table1",
+        "--lengths",
+        "70,70,70,70,70,70",
+    ]);
+    close_early(&[
+        "workspace",
+        "--preset",
+        "table1",
+        "--grid-step",
+        "4",
+        "--json",
+    ]);
+}
+
+#[test]
+fn outputs_refuse_devices_and_directories_and_write_through_links() {
+    let d = tmpdir("outputs");
+    let ws = |points: &std::path::Path| {
+        stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--grid-step",
+                "4",
+                "--points",
+            ])
+            .arg(points)
+            .output()
+            .unwrap()
+    };
+    // A device is never replaced.
+    let out = ws(std::path::Path::new("/dev/null"));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a regular file"));
+    let meta = std::fs::metadata("/dev/null").unwrap();
+    assert!(!meta.is_file(), "/dev/null was replaced");
+    // A directory, and a file as a parent: refused before any work.
+    for (p, why) in [
+        (d.clone(), "is a directory"),
+        (d.join("afile/points.parquet"), "is not a directory"),
+        (d.join("points.csv"), "a .parquet file"),
+    ] {
+        std::fs::write(d.join("afile"), b"x").unwrap();
+        let out = ws(&p);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(why), "{err}");
+        assert!(
+            out.stdout.is_empty(),
+            "work was done: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+    // A symlink: the file it points to is written, the link stays.
+    let target = d.join("real.parquet");
+    std::os::unix::fs::symlink(&target, d.join("link.parquet")).unwrap();
+    let out = ws(&d.join("link.parquet"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(target.is_file());
+    assert!(std::fs::symlink_metadata(d.join("link.parquet"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    // A study's output directory that is a file.
+    let study = write_study(&d, SWEEP);
+    let out = run_cli(&study, &d.join("afile"), &[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a directory"));
+    // No table format at all.
+    let e = validate_error(&SWEEP.replace(
+        "  strut_diameter: 2",
+        "  strut_diameter: 2\noutput:\n  formats: []",
+    ));
+    assert!(e.contains("output.formats"), "{e}");
+}
+
+#[test]
+fn skipped_solids_are_said() {
+    let d = tmpdir("solids");
+    let out = stewart()
+        .args([
+            "workspace",
+            "--preset",
+            "table1",
+            "--grid-step",
+            "0.4",
+            "--theta-max",
+            "0",
+            "--pictures",
+        ])
+        .arg(d.join("pics"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("VTK and PLY solids are not written"), "{err}");
+    assert!(!d.join("pics/workspace.vtk").exists());
+    assert!(d.join("pics/section_x0.png").exists());
+}
+
+#[test]
+fn file_messages_are_in_the_files_words() {
+    insta::assert_snapshot!(
+        "sweep_values",
+        validate_error(&SWEEP.replace("r2: [20, 25, 30]", "r2: [20, abc]"))
+    );
+    insta::assert_snapshot!(
+        "linspace_count",
+        validate_error(&SWEEP.replace("r2: [20, 25, 30]", "r2: {linspace: [20, 30, 2.5]}"))
+    );
+    let d = tmpdir("design-files");
+    let design = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = stewart()
+            .arg("show")
+            .arg("--design")
+            .arg(&p)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&out.stderr).to_string();
+        e.split_once(&format!("{name}: "))
+            .map(|x| x.1.trim().to_string())
+            .unwrap_or(e)
+    };
+    insta::assert_snapshot!(
+        "joint_axis",
+        design(
+            "axis.yaml",
+            "preset: table1\njoint_axis: {base: [[0, 0, 1]]}\n"
+        )
+    );
+    insta::assert_snapshot!(
+        "duplicate_key",
+        design("dup.yaml", "model: stewart\nr1: 50\nr2: 25\nr1: 40\n")
+    );
+}
+
+#[test]
+fn tracking_off_the_strut_range_is_marked() {
+    let d = tmpdir("track-range");
+    // The tracking design's struts are 9.3 to 22.8 long: rising from its home
+    // height 5.5 to 30 leaves them.
+    std::fs::write(
+        d.join("up.csv"),
+        "t,x,y,z,roll,pitch,yaw\n0,0,0,5.5,0,0,0\n1,0,0,30,0,0,0\n",
+    )
+    .unwrap();
+    let study = write_study(
+        &d,
+        "schema: 1\nname: up\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [up.csv]\n  period_s: 0.01\noutput: {pictures: false}\n",
+    );
+    let out = run_cli(&study, &d.join("out"), &["--progress", "none"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("reachable: false"), "{err}");
+    let csv = std::fs::read_to_string(d.join("out/track_summary.csv")).unwrap();
+    let (head, row) = csv.split_once('\n').unwrap();
+    let col = head
+        .split(',')
+        .position(|c| c == "unreachable_samples")
+        .unwrap();
+    let n: usize = row.split(',').nth(col).unwrap().parse().unwrap();
+    assert!(n > 0 && n < 100, "{n} of 100 samples unreachable");
+    let samples = std::fs::read_to_string(d.join("out/track_samples.csv")).unwrap();
+    assert!(samples.lines().next().unwrap().contains("reachable"));
+}
+
+#[test]
+fn the_small_things() {
+    // `--progress bar` draws into a log file too.
+    let d = tmpdir("small");
+    let study = write_study(&d, SWEEP);
+    let out = run_cli(&study, &d.join("out"), &["--progress", "bar"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/6 designs"));
+    // `show` prints the joint axes; the help names every preset.
+    let out = stewart()
+        .args(["show", "--preset", "table1"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("base joint axis"));
+    let out = stewart().args(["ik", "--help"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("track"));
+    // FK reports convergence by the length residual as well.
+    let out = stewart()
+        .args([
+            "fk",
+            "--preset",
+            "table1",
+            "--lengths",
+            "72,72,72,72,72,72",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["lengths_within_tolerance"],
+        serde_json::json!(true),
+        "{v}"
+    );
+    assert_eq!(v["converged"], serde_json::json!(true), "{v}");
+    // `plot` on a directory without pictures says why.
+    std::fs::create_dir_all(d.join("empty")).unwrap();
+    let e = refused(&["plot", d.join("empty").to_str().unwrap()]);
+    assert!(e.contains("nothing to redraw"), "{e}");
+}
+
+#[test]
+fn sweep_plots_draw_one_line_per_combination() {
+    // A product and a zip pair: volume against r2 has one line per
+    // (phi_deg, zip pair), never a line through both zip values.
+    let d = tmpdir("zip-plots");
+    let text = SWEEP.replace(
+        "phi_deg: [20, 40]",
+        "phi_deg: [20, 40]\n  zip:\n    lmin: [45, 50]\n    lmax: [85, 90]",
+    );
+    let study = write_study(&d, &text);
+    let out = run_cli(&study, &d.join("out"), &["--progress", "none"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(d.join("out/sweep_volume_vs_r2_by_phi_deg.svg")).unwrap();
+    for label in [
+        "phi_deg = 20, lmin = 45, lmax = 85",
+        "phi_deg = 40, lmin = 50, lmax = 90",
+    ] {
+        assert!(svg.contains(label), "{label} missing");
+    }
+    // Against lmin, its zip partner lmax is not another line.
+    let svg = std::fs::read_to_string(d.join("out/sweep_volume_vs_lmin_by_r2.svg")).unwrap();
+    assert!(svg.contains("r2 = 20, phi_deg = 20") && !svg.contains("lmax = 85"));
+}
+
+#[test]
+fn the_smallest_step_named_passes_and_tiny_steps_never_overflow() {
+    use stewart::workspace::{check_work, WorkspaceSettings};
+    let design = stewart::study::DesignSpec::preset("table1")
+        .unwrap()
+        .build(None)
+        .unwrap();
+    let named = |e: stewart::Error| -> f64 {
+        let t = e.to_string();
+        let at = t.split("at least ").nth(1).unwrap_or_else(|| panic!("{t}"));
+        at.split(' ').next().unwrap().parse().unwrap()
+    };
+    for (step, max) in [(0.5, 100_000u64), (1e-17, 1_000_000), (1e-300, 1_000_000)] {
+        let s = WorkspaceSettings {
+            grid_step: step,
+            max_points: max,
+            ..Default::default()
+        };
+        let suggested = named(check_work(&design, &s).unwrap_err());
+        let ok = WorkspaceSettings {
+            grid_step: suggested,
+            ..s.clone()
+        };
+        assert!(check_work(&design, &ok).is_ok(), "{suggested} from {step}");
+    }
+    let cone = WorkspaceSettings {
+        theta_step_deg: 1e-9,
+        ..Default::default()
+    };
+    let suggested = named(cone.validate().unwrap_err());
+    let ok = WorkspaceSettings {
+        theta_step_deg: suggested,
+        ..Default::default()
+    };
+    assert!(ok.validate().is_ok(), "{suggested}");
+    // A vertical-only cone has one direction whatever the azimuths.
+    let vertical = WorkspaceSettings {
+        theta_max_deg: 0.0,
+        azimuths: 3600,
+        spin_search_deg: vec![10.0; 20],
+        ..Default::default()
+    };
+    assert!(vertical.validate().is_ok());
+}

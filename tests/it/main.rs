@@ -1,0 +1,32 @@
+//! The integration tests: one test binary (so the library and polars are
+//! linked once), one module per area.
+//!
+//! Adding an area is one file and one line: write `tests/it/<area>.rs`
+//! (its `//!` doc says what it covers) and add `mod <area>;` below. Helpers
+//! and fixtures used by more than one area live in [`common`]
+//! (`use crate::common::{...}`); each area gets its own scratch folder,
+//! `target/tmp/<area>`, without asking. Snapshots of an area are
+//! `snapshots/it__<area>__<name>.snap`.
+//!
+//! Run one area with `cargo test --release --test it <area>::`.
+
+mod common;
+
+mod batch_files;
+mod certify;
+mod cli;
+mod distance_agreement;
+mod engine;
+mod fk_all;
+mod fk_cli;
+mod fk_recovery;
+mod fuzz_parsers;
+mod hardening;
+mod ik_properties;
+mod optimize;
+mod pictures;
+mod shared_joints;
+mod study;
+mod study_outputs;
+mod track;
+mod workspace;

@@ -8,7 +8,8 @@
 //! `target/tmp/<area>`, without asking. Snapshots of an area are
 //! `snapshots/it__<area>__<name>.snap`.
 //!
-//! Run one area with `cargo test --release --test it <area>::`.
+//! Run one area with `cargo test --release --test it <area>::` (the filter
+//! is a substring: `cli::` runs `fk_cli::` too).
 
 mod common;
 

@@ -17,6 +17,7 @@ mod batch_files;
 mod certify;
 mod cli;
 mod distance_agreement;
+mod docs;
 mod engine;
 mod fk_all;
 mod fk_cli;

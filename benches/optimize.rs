@@ -14,8 +14,11 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("optimize");
     g.sample_size(20);
     let study = Study::from_yaml(include_str!("../studies/optimize_pareto.yaml")).unwrap();
-    let req = study.file.required_workspace.clone().unwrap();
-    let ws = study.file.workspace.clone().unwrap();
+    let stewart::study::KindSettings::Optimize(opt) = &study.file.settings else {
+        panic!("optimize_pareto.yaml is an optimisation study");
+    };
+    let req = opt.required.clone().unwrap();
+    let ws = opt.workspace.clone();
     let settings = required_settings(&ws, &req);
     let points = req.sample_points().unwrap();
     let design = DesignSpec::preset("table1").unwrap().build(None).unwrap();

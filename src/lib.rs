@@ -58,7 +58,8 @@ pub use geometry::{
 pub use ik::{ik, IkResult};
 pub use pose::{Pose, PoseDeg};
 pub use study::runner::{
-    merge, run_study, Kind, MergeReport, NoProgress, Progress, RunOptions, RunReport, Shard,
+    merge, run_study, KindEvaluation, KindReport, MergeReport, NoProgress, Progress, RunOptions,
+    RunReport, Shard,
 };
 pub use study::{DesignSpec, Study};
 pub use workspace::{evaluate, Evaluator, WorkspaceSettings, WorkspaceSummary};

@@ -101,6 +101,31 @@ impl Table {
         self.columns.iter().find(|c| c.0 == name).map(|c| &c.1)
     }
 
+    /// The values of the float column `name` (`None` without one).
+    pub(crate) fn floats(&self, name: &str) -> Option<&[Option<f64>]> {
+        match self.column(name)? {
+            Values::F64(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The values of the unsigned integer column `name` (`None` without one).
+    pub(crate) fn unsigned(&self, name: &str) -> Option<Vec<Option<u64>>> {
+        match self.column(name)? {
+            Values::U64(v) => Some(v.clone()),
+            Values::U32(v) => Some(v.iter().map(|x| x.map(u64::from)).collect()),
+            _ => None,
+        }
+    }
+
+    /// The values of the text column `name` (`None` without one).
+    pub(crate) fn texts(&self, name: &str) -> Option<&[Option<String>]> {
+        match self.column(name)? {
+            Values::Str(v) => Some(v),
+            _ => None,
+        }
+    }
+
     /// The float column `name` as values (nulls as NaN).
     pub fn f64s(&self, name: &str) -> Option<Vec<f64>> {
         match self.column(name)? {

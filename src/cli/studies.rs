@@ -21,68 +21,13 @@ fn base_dir(study: &Path) -> std::path::PathBuf {
 pub fn validate(a: &StudyArgs) -> Result<()> {
     let s = Study::load_file(&a.study)?;
     let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
-    if let Some(plan) = &s.optimize {
-        outln!(
-            "{}: ok (optimize study \"{}\", {} searched parameters, {} evaluations in {units} generations)",
-            a.study.display(),
-            s.file.name,
-            plan.vars.len(),
-            plan.optimizer.evaluations,
-        );
-        return Ok(());
-    }
-    outln!(
-        "{}: ok ({} study \"{}\", {} design{}, {units} work units)",
-        a.study.display(),
-        s.file.kind.name(),
-        s.file.name,
-        s.designs.len(),
-        if s.designs.len() == 1 { "" } else { "s" }
-    );
+    outln!("{}: ok ({})", a.study.display(), s.description(units));
     Ok(())
 }
 
 pub fn expand(a: &StudyArgs) -> Result<()> {
     let s = Study::load_file(&a.study)?;
-    if let Some(plan) = &s.optimize {
-        // An optimisation has no list of designs: its search space.
-        outln!(
-            "{:>14} {:>12} {:>12}  values",
-            "parameter",
-            "lower",
-            "upper"
-        );
-        for v in &plan.vars {
-            let (lo, hi) = v.domain.bounds();
-            let kind = match &v.domain {
-                stewart::study::optimize_spec::Domain::Range(..) => "range".to_string(),
-                stewart::study::optimize_spec::Domain::Choices(c) => format!("{} choices", c.len()),
-            };
-            outln!("{:>14} {lo:>12} {hi:>12}  {kind}", v.name);
-        }
-        let objectives: Vec<String> = plan.objectives.iter().map(|o| o.label()).collect();
-        outln!(
-            "{}; {} constraints; {} with {} evaluations, {} per generation",
-            objectives.join(", "),
-            plan.constraints.len(),
-            plan.optimizer.algorithm.name(),
-            plan.optimizer.evaluations,
-            plan.optimizer.population
-        );
-        return Ok(());
-    }
-    out!("{:>9}", "design_id");
-    for k in s.swept_keys() {
-        out!(" {k:>12}");
-    }
-    outln!();
-    for d in &s.designs {
-        out!("{:>9}", d.design_id);
-        for (_, v) in &d.values {
-            out!(" {v:>12}");
-        }
-        outln!();
-    }
+    out!("{}", s.expansion());
     Ok(())
 }
 
@@ -151,7 +96,7 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
 }
 
 pub fn plot(a: &PlotArgs) -> Result<()> {
-    let n = stewart::output::redraw::redraw(&a.dir)?;
+    let n = runner::redraw(&a.dir)?;
     if n == 0 {
         return Err(Error::input(
             &a.dir,

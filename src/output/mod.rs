@@ -9,7 +9,6 @@ pub mod pictures;
 pub mod plots;
 pub mod points;
 pub mod progress;
-pub mod redraw;
 pub mod study;
 pub(crate) mod tables;
 pub mod vtk;

@@ -1,15 +1,16 @@
-//! Pictures next to the tables: workspace sections (Fig. 10) and solids
-//! (Figs. 11–12) per design, sweep plots per study, tracking error plots
-//! (Figs. 2–5) per run; and redrawing them from the saved tables.
+//! Workspace pictures: sections (Fig. 10), the certified section and
+//! solids (Figs. 11–12) of one design, the section tables saved next to
+//! them and redrawing from those; and writing one picture as PNG and SVG.
+//! The study kinds' own plots (sweeps, tracking errors, optimisation) are
+//! drawn by their reports (`study/kinds/*/report.rs`).
 
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
 use super::plots::{
-    write_certified_section, write_error_plot, write_failure_section, write_line_plot,
-    write_section, write_sweep_plot, CertifiedSection, ImageFormat, PlotError, Section,
-    SectionBuilder, SectionStyle, DEFAULT_SIZE,
+    write_certified_section, write_failure_section, write_section, CertifiedSection, ImageFormat,
+    PlotError, Section, SectionBuilder, SectionStyle,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
@@ -29,7 +30,7 @@ fn perr(e: impl std::fmt::Display) -> PolarsError {
 
 /// Writes one picture as `<stem>.png` and `<stem>.svg` in `dir`, each by
 /// `write` (given the path and the format); returns both paths.
-fn write_png_and_svg<T>(
+pub(crate) fn write_png_and_svg<T>(
     dir: &Path,
     stem: &str,
     write: impl Fn(&Path, ImageFormat) -> Result<T, PlotError>,
@@ -425,265 +426,40 @@ pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
     draw_sections(dir, &tag, &section, &rings, volume, &title)
 }
 
-/// Sweep plots from a designs table: for each swept key with several
-/// values, volume against it, one line per combination of the other swept
-/// keys (so a line joins designs that differ only in that key; a key that
-/// moves with it, its `zip` partner, is not another key). Past [`MAX_SWEEP_LINES`] combinations, only the
-/// designs with the keys after the first other one at their first design's
-/// values are drawn, one line per value of the first other key.
-pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    let col =
-        |k: &str| -> PolarsResult<Vec<Option<f64>>> { Ok(df.column(k)?.f64()?.iter().collect()) };
-    let vol = col("volume")?;
-    let cols: Vec<Vec<Option<f64>>> = swept.iter().map(|k| col(k)).collect::<PolarsResult<_>>()?;
-    for (a, x) in swept.iter().enumerate() {
-        let xs = &cols[a];
-        let mut distinct: Vec<f64> = xs.iter().flatten().copied().collect();
-        distinct.sort_by(f64::total_cmp);
-        distinct.dedup();
-        if distinct.len() < 2 {
-            continue;
-        }
-        // The other keys, without those that move with x (a `zip` partner:
-        // every design with one value of x has one value of it).
-        // Whether key `b` moves with key `k`: one value of k, one of b.
-        let moves_with = |k: usize, b: usize| {
-            let mut seen: std::collections::HashMap<u64, Option<u64>> = Default::default();
-            (0..df.height()).all(|i| {
-                let kv = cols[k][i].map_or(u64::MAX, f64::to_bits);
-                let bv = cols[b][i].map(f64::to_bits);
-                *seen.entry(kv).or_insert(bv) == bv
-            })
-        };
-        let others: Vec<usize> = (0..swept.len())
-            .filter(|&b| b != a && !moves_with(a, b))
+/// Redraws the workspace sections saved under `pics` (every
+/// `pics/*/section_*.parquet`, in name order); returns how many files
+/// were written.
+pub(crate) fn redraw_sections(pics: &Path) -> crate::Result<usize> {
+    use crate::Error;
+    let mut n = 0;
+    if !pics.is_dir() {
+        return Ok(0);
+    }
+    let list = |d: &Path| -> crate::Result<Vec<PathBuf>> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| Error::io("read", d, e))?
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
             .collect();
-        let key = |i: usize, keys: &[usize]| -> Vec<u64> {
-            keys.iter()
-                .map(|&b| cols[b][i].map_or(u64::MAX, f64::to_bits))
-                .collect()
-        };
-        let mut rows: Vec<usize> = (0..df.height()).collect();
-        let mut group_keys = others.clone();
-        let count = |rows: &[usize], keys: &[usize]| {
-            let mut g: Vec<Vec<u64>> = rows.iter().map(|&i| key(i, keys)).collect();
-            g.sort();
-            g.dedup();
-            g.len()
-        };
-        let mut title = format!("Workspace volume against {x}");
-        if count(&rows, &group_keys) > MAX_SWEEP_LINES && others.len() > 1 {
-            // Keys that move with the first other key stay free with it.
-            let fixed: Vec<usize> = others[1..]
-                .iter()
-                .copied()
-                .filter(|&b| !moves_with(others[0], b))
-                .collect();
-            let fixed = &fixed[..];
-            let first = key(0, fixed);
-            rows.retain(|&i| key(i, fixed) == first);
-            group_keys = vec![others[0]];
-            let at: Vec<String> = fixed
-                .iter()
-                .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][0]?)))
-                .collect();
-            title = format!("{title} ({})", at.join(", "));
-        }
-        let mut groups: std::collections::BTreeMap<Vec<u64>, Vec<usize>> = Default::default();
-        for &i in &rows {
-            groups.entry(key(i, &group_keys)).or_default().push(i);
-        }
-        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        for members in groups.values() {
-            let mut pts: Vec<(f64, f64)> = members
-                .iter()
-                .filter_map(|&i| Some((xs[i]?, vol[i]?)))
-                .collect();
-            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-            let label: Vec<String> = group_keys
-                .iter()
-                .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][members[0]]?)))
-                .collect();
-            let label = if label.is_empty() {
-                "volume".to_string()
-            } else {
-                label.join(", ")
-            };
-            series.push((label, pts));
-        }
-        if series.len() > MAX_SWEEP_LINES {
-            series.truncate(MAX_SWEEP_LINES);
-        }
-        let stem = match others.first() {
-            Some(&o) => format!("sweep_volume_vs_{x}_by_{}", swept[o]),
-            None => format!("sweep_volume_vs_{x}"),
-        };
-        let y_label = "volume V(ϑmax)";
-        out.extend(write_png_and_svg(dir, &stem, |p, format| {
-            write_sweep_plot(p, x, &series, y_label, &title, DEFAULT_SIZE, format)
-        })?);
-    }
-    Ok(out)
-}
-
-/// The most lines a sweep plot draws.
-pub(crate) const MAX_SWEEP_LINES: usize = 24;
-
-/// Error plots of one tracking run (Figs. 2–5): the largest absolute error
-/// of the last `window` samples, angles (degrees) and coordinates separately.
-pub(crate) fn track_plots(
-    dir: &Path,
-    stem: &str,
-    title: &str,
-    t: &[f64],
-    windowed: &[[f64; 6]],
-) -> PolarsResult<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    let names = ["x", "y", "z", "α (roll)", "β (pitch)", "γ (yaw)"];
-    for (kind, range, ylab) in [
-        (
-            "angles",
-            3..6,
-            "absolute angle error, degrees (max of last 100 ms)",
-        ),
-        (
-            "coordinates",
-            0..3,
-            "absolute coordinate error (max of last 100 ms)",
-        ),
-    ] {
-        let series: Vec<(String, Vec<f64>)> = range
-            .map(|c| {
-                (
-                    names[c].to_string(),
-                    windowed.iter().map(|e| e[c]).collect(),
-                )
-            })
-            .collect();
-        let full_title = format!("{title}: {kind}");
-        let kind_stem = format!("{stem}_{kind}");
-        out.extend(write_png_and_svg(dir, &kind_stem, |p, format| {
-            write_error_plot(p, &full_title, t, &series, ylab, DEFAULT_SIZE, format)
-        })?);
-    }
-    Ok(out)
-}
-
-/// The assembly-mode margin of a tracking run against time (distance from
-/// the true pose to the nearest other real assembly mode), and the number
-/// of real modes.
-pub(crate) fn margin_plot(
-    dir: &Path,
-    stem: &str,
-    title: &str,
-    t: &[f64],
-    margin: &[f64],
-    count: &[f64],
-) -> PolarsResult<Vec<PathBuf>> {
-    let series = vec![
-        (
-            "margin to the nearest other mode".to_string(),
-            margin.to_vec(),
-        ),
-        ("real assembly modes".to_string(), count.to_vec()),
-    ];
-    let full = format!("{title}: assembly modes");
-    let (x_label, y_label) = (
-        "time t [s]",
-        "margin (length + angle × platform radius) / count",
-    );
-    write_png_and_svg(dir, &format!("{stem}_modes"), |p, format| {
-        write_line_plot(p, &full, x_label, t, &series, y_label, DEFAULT_SIZE, format)
-    })
-}
-
-/// The pictures of one tracking run into `dir`: the error plots
-/// ([`track_plots`], windowed over [`crate::track::PLOT_WINDOW_S`]) and,
-/// when the assembly modes were counted, the margin plot ([`margin_plot`]).
-pub(crate) fn track_run_plots(
-    dir: &Path,
-    run: &crate::study::kinds::track::TrackRun,
-    period_s: f64,
-) -> crate::Result<Vec<PathBuf>> {
-    use crate::track::{window_samples, windowed_max, PLOT_WINDOW_S};
-    let draw_error = |e: PolarsError| crate::Error::Table {
-        path: dir.to_path_buf(),
-        message: format!("drawing the plots of run {}: {e}", run.info.run_id),
+        v.sort();
+        Ok(v)
     };
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io("create", dir, e))?;
-    let stem = format!("run_{}", run.info.run_id);
-    let title = crate::study::kinds::track::run_title(&run.info);
-    let errors: Vec<[f64; 6]> = run.samples.iter().map(|s| s.error).collect();
-    let w = windowed_max(&errors, window_samples(PLOT_WINDOW_S, period_s));
-    let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
-    let mut files = track_plots(dir, &stem, &title, &t, &w).map_err(draw_error)?;
-    let modes = &run.modes;
-    if !modes.index.is_empty() {
-        let mt: Vec<f64> = modes.index.iter().map(|&i| run.samples[i].t).collect();
-        let margin: Vec<f64> = modes.margin.iter().map(|m| m.unwrap_or(f64::NAN)).collect();
-        let count: Vec<f64> = modes.real.iter().map(|&c| c as f64).collect();
-        files.extend(margin_plot(dir, &stem, &title, &mt, &margin, &count).map_err(draw_error)?);
-    }
-    Ok(files)
-}
-
-/// The objective pairs of a two-objective optimisation: every feasible
-/// design, and the front sorted by the first objective.
-pub type ParetoPoints = (Vec<(f64, f64)>, Vec<(f64, f64)>);
-
-/// The plots of an optimisation, into `dir`: `convergence.{png,svg}` (the
-/// best feasible objective, or for several objectives the hypervolume of
-/// the feasible front, after each generation, against evaluations) and, for
-/// two objectives, `pareto.{png,svg}` (every feasible design as a marker
-/// and the front as a line). `objectives` are the names and whether each is
-/// maximised; `scatter` holds the feasible designs' and the front's
-/// objective pairs.
-pub fn optimisation_plots(
-    dir: &Path,
-    title: &str,
-    objectives: &[(String, bool)],
-    evaluations: &[f64],
-    curve: &[f64],
-    scatter: Option<&ParetoPoints>,
-) -> PolarsResult<Vec<PathBuf>> {
-    let label = match objectives {
-        [(name, max)] => format!(
-            "best feasible {name} ({})",
-            if *max { "maximised" } else { "minimised" }
-        ),
-        _ => "hypervolume of the feasible front".to_string(),
-    };
-    let series = vec![(label.clone(), curve.to_vec())];
-    let mut out = write_png_and_svg(dir, "convergence", |p, f| {
-        write_line_plot(
-            p,
-            title,
-            "evaluations",
-            evaluations,
-            &series,
-            &label,
-            DEFAULT_SIZE,
-            f,
-        )
-    })?;
-    if let (Some((all, front)), [(a, amax), (b, bmax)]) = (scatter, objectives) {
-        // Isolated markers: a NaN between points leaves them unjoined.
-        let mut pts = Vec::with_capacity(2 * all.len());
-        for &p in all {
-            pts.push(p);
-            pts.push((f64::NAN, f64::NAN));
+    for d in list(pics)?.iter().filter(|p| p.is_dir()) {
+        for f in list(d)? {
+            let is_section = f
+                .file_name()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| x.starts_with("section_"))
+                && f.extension().is_some_and(|e| e == "parquet");
+            if is_section {
+                n += redraw_section(&f)
+                    .map_err(|e| Error::Table {
+                        path: f.clone(),
+                        message: e.to_string(),
+                    })?
+                    .len();
+            }
         }
-        let series = vec![
-            ("feasible designs".to_string(), pts),
-            ("Pareto front".to_string(), front.clone()),
-        ];
-        let dir_word = |m: bool| if m { "max" } else { "min" };
-        let x = format!("{a} ({})", dir_word(*amax));
-        let y = format!("{b} ({})", dir_word(*bmax));
-        out.extend(write_png_and_svg(dir, "pareto", |p, f| {
-            write_sweep_plot(p, &x, &series, &y, title, DEFAULT_SIZE, f)
-        })?);
     }
-    Ok(out)
+    Ok(n)
 }

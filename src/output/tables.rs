@@ -72,6 +72,40 @@ pub fn frame(t: &Table) -> PolarsResult<DataFrame> {
     DataFrame::new_infer_height(cols)
 }
 
+/// Reads a Parquet file written by [`write_table`] back into a [`Table`]
+/// named after the file's stem (columns of other types are refused).
+pub(crate) fn read_table(path: &Path) -> Result<Table> {
+    let table_error = |message: String| Error::Table {
+        path: path.to_path_buf(),
+        message,
+    };
+    let df = read_parquet(path).map_err(|e| table_error(e.to_string()))?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut t = Table::new(name);
+    for c in df.columns() {
+        let values = table_values(c).map_err(|e| table_error(e.to_string()))?;
+        t.columns.push((c.name().to_string(), values));
+    }
+    Ok(t)
+}
+
+/// A polars column as [`Values`], by its type.
+fn table_values(c: &Column) -> PolarsResult<Values> {
+    Ok(match c.dtype() {
+        DataType::UInt64 => Values::U64(c.u64()?.iter().collect()),
+        DataType::UInt32 => Values::U32(c.u32()?.iter().collect()),
+        DataType::Float64 => Values::F64(c.f64()?.iter().collect()),
+        DataType::Boolean => Values::Bool(c.bool()?.iter().collect()),
+        DataType::String => Values::Str(c.str()?.iter().map(|v| v.map(str::to_string)).collect()),
+        other => {
+            polars_bail!(ComputeError: "column {} has type {other}, not one a table holds", c.name())
+        }
+    })
+}
+
 /// Writes a table as `dir/NAME.parquet` (with `metadata`) and/or
 /// `dir/NAME.csv`, per `formats`; returns the files written.
 pub(crate) fn write_table(

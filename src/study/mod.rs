@@ -5,11 +5,14 @@
 //! `fk_static` or `track` section) and where results go (`output`). Designs
 //! are numbered in expansion order (`design_id`): the Cartesian `product`
 //! (the last key varies fastest), then the lock-step `zip` lists innermost.
+//!
+//! The file's YAML is read into [`StudyFileSchema`] (every section of every
+//! kind optional), checked, and kept as a [`StudyFile`] whose kind-specific
+//! settings are one [`KindSettings`], made by the kind (see [`kinds`]).
 
 pub(crate) mod design_spec;
 pub(crate) mod journal;
 pub mod kinds;
-pub mod optimize_spec;
 pub mod reproduce;
 pub mod runner;
 
@@ -17,36 +20,10 @@ use serde::{Deserialize, Serialize};
 
 pub(crate) use design_spec::{find_key_line, yaml_error};
 pub use design_spec::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
+pub use kinds::{KindSettings, StudyKind};
 
 use crate::error::{Error, Result};
 use crate::workspace::WorkspaceSettings;
-
-/// What a study evaluates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StudyKind {
-    /// Workspace volumes (paper §6).
-    Workspace,
-    /// Static forward-kinematics comparison (paper §4).
-    FkStatic,
-    /// Real-time tracking (paper §4, trajectories A and B).
-    Track,
-    /// Design optimisation: the designs that best meet objectives under
-    /// constraints (CMA-ES, NSGA-II).
-    Optimize,
-}
-
-impl StudyKind {
-    /// The name used in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            StudyKind::Workspace => "workspace",
-            StudyKind::FkStatic => "fk_static",
-            StudyKind::Track => "track",
-            StudyKind::Optimize => "optimize",
-        }
-    }
-}
 
 /// Output table formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -174,10 +151,12 @@ pub struct Sweep {
     pub zip: Option<serde_yaml::Mapping>,
 }
 
-/// A study file.
+/// A study file as written: the serde schema of its YAML, every section
+/// that any kind reads optional. [`Study::from_yaml`] checks it into a
+/// [`StudyFile`], whose kind-specific settings are one [`KindSettings`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StudyFile {
+pub struct StudyFileSchema {
     /// Schema version: 1.
     pub schema: u32,
     /// Study name (default output directory `results/<name>`).
@@ -189,7 +168,7 @@ pub struct StudyFile {
     /// Swept parameters.
     #[serde(default)]
     pub sweep: Option<Sweep>,
-    /// Workspace settings (kind `workspace`).
+    /// Workspace settings (kinds `workspace` and `optimize`).
     #[serde(default)]
     pub workspace: Option<WorkspaceSettings>,
     /// Static FK comparison settings (kind `fk_static`).
@@ -207,19 +186,62 @@ pub struct StudyFile {
     pub search: Option<serde_yaml::Mapping>,
     /// Optimisation objectives (kind `optimize`).
     #[serde(default)]
-    pub objectives: Option<Vec<optimize_spec::ObjectiveSpec>>,
+    pub objectives: Option<Vec<kinds::optimize::settings::ObjectiveSpec>>,
     /// Optimisation constraints, `"metric >= number"` (kind `optimize`).
     #[serde(default)]
     pub constraints: Option<Vec<String>>,
     /// Optimiser settings (kind `optimize`).
     #[serde(default)]
-    pub optimizer: Option<optimize_spec::OptimizerSpec>,
+    pub optimizer: Option<kinds::optimize::settings::OptimizerSpec>,
     /// Study seed: every derived seed is a function of it and the design id.
     #[serde(default)]
     pub seed: u64,
     /// Where results go.
     #[serde(default)]
     pub output: OutputSpec,
+}
+
+impl StudyFileSchema {
+    /// The optional sections, in file order, and whether each is present.
+    fn sections(&self) -> [(&'static str, bool); 8] {
+        [
+            ("workspace", self.workspace.is_some()),
+            ("fk_static", self.fk_static.is_some()),
+            ("track", self.track.is_some()),
+            ("required_workspace", self.required_workspace.is_some()),
+            ("search", self.search.is_some()),
+            ("objectives", self.objectives.is_some()),
+            ("constraints", self.constraints.is_some()),
+            ("optimizer", self.optimizer.is_some()),
+        ]
+    }
+}
+
+/// A checked study file: the sections every kind has, and the
+/// kind-specific settings as one [`KindSettings`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyFile {
+    /// Schema version: 1.
+    pub schema: u32,
+    /// Study name (default output directory `results/<name>`).
+    pub name: String,
+    /// The base design.
+    pub design: DesignSpec,
+    /// Swept parameters.
+    pub sweep: Option<Sweep>,
+    /// What to evaluate, and how: the kind's checked settings.
+    pub settings: KindSettings,
+    /// Study seed: every derived seed is a function of it and the design id.
+    pub seed: u64,
+    /// Where results go.
+    pub output: OutputSpec,
+}
+
+impl StudyFile {
+    /// What the study evaluates.
+    pub fn kind(&self) -> StudyKind {
+        self.settings.kind()
+    }
 }
 
 /// One design of an expanded study.
@@ -242,8 +264,6 @@ pub struct Study {
     pub source: String,
     /// The designs, in expansion order (an optimisation study: its base design).
     pub designs: Vec<DesignPoint>,
-    /// The checked optimisation sections (kind `optimize`).
-    pub optimize: Option<optimize_spec::OptimizePlan>,
 }
 
 fn mapping_entries(
@@ -285,7 +305,7 @@ fn mapping_entries(
 type KeyValues = Vec<(String, Vec<f64>)>;
 
 /// Attaches the line of the error's field (its last path component) in `src`.
-fn at_key_line(src: &str, e: Error) -> Error {
+pub(crate) fn at_key_line(src: &str, e: Error) -> Error {
     // The innermost component of the field's path that starts a line:
     // `sweep.product.r2.linspace[2]` → `r2` when the values are inline.
     let l = e.field().and_then(|f| {
@@ -300,7 +320,7 @@ fn at_key_line(src: &str, e: Error) -> Error {
 }
 
 /// `schema` and `name`.
-fn check_header(file: &StudyFile, src: &str) -> Result<()> {
+fn check_header(file: &StudyFileSchema, src: &str) -> Result<()> {
     if file.schema != 1 {
         return Err(Error::Invalid {
             field: "schema".into(),
@@ -320,9 +340,9 @@ fn check_header(file: &StudyFile, src: &str) -> Result<()> {
     Ok(())
 }
 
-/// The evaluation settings, the `output` section, and that only the
-/// section of the study's kind is present.
-fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
+/// The values of every section present, the `output` section, and that
+/// only sections the study's kind reads are present.
+fn check_sections(file: &StudyFileSchema, src: &str) -> Result<()> {
     let at = |e| at_key_line(src, e);
     if let Some(w) = &file.workspace {
         w.validate().map_err(at)?;
@@ -333,55 +353,17 @@ fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
     if let Some(t) = &file.track {
         t.validate().map_err(at)?;
     }
-    if file.output.formats.is_empty() {
-        return Err(Error::Invalid {
-            field: "output.formats".into(),
-            value: "[]".into(),
-            allowed: "one or both of parquet, csv".into(),
-            line: find_key_line(src, "formats"),
-        });
-    }
-    if !matches!(file.output.section_axis, 'x' | 'y' | 'z') {
-        return Err(Error::Invalid {
-            field: "output.section_axis".into(),
-            value: file.output.section_axis.to_string(),
-            allowed: "x, y, z".into(),
-            line: find_key_line(src, "section_axis"),
-        });
-    }
-    if !file.output.section_value.is_finite() {
-        return Err(Error::Invalid {
-            field: "output.section_value".into(),
-            value: file.output.section_value.to_string(),
-            allowed: "a finite number".into(),
-            line: find_key_line(src, "section_value"),
-        });
-    }
+    check_output(&file.output, src)?;
     if let Some(r) = &file.required_workspace {
         r.validate().map_err(at)?;
     }
-    use StudyKind::{FkStatic, Optimize, Track, Workspace};
-    let sections: [(bool, &str, &[StudyKind]); 8] = [
-        (
-            file.workspace.is_some(),
-            "workspace",
-            &[Workspace, Optimize],
-        ),
-        (file.fk_static.is_some(), "fk_static", &[FkStatic]),
-        (file.track.is_some(), "track", &[Track]),
-        (
-            file.required_workspace.is_some(),
-            "required_workspace",
-            &[Workspace, Optimize],
-        ),
-        (file.search.is_some(), "search", &[Optimize]),
-        (file.objectives.is_some(), "objectives", &[Optimize]),
-        (file.constraints.is_some(), "constraints", &[Optimize]),
-        (file.optimizer.is_some(), "optimizer", &[Optimize]),
-    ];
-    for (present, section, kinds) in sections {
-        if present && !kinds.contains(&file.kind) {
-            let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+    for (section, present) in file.sections() {
+        if present && !file.kind.sections().contains(&section) {
+            let names: Vec<&str> = StudyKind::ALL
+                .iter()
+                .filter(|k| k.sections().contains(&section))
+                .map(|k| k.name())
+                .collect();
             return Err(Error::Invalid {
                 field: section.into(),
                 value: "(section present)".into(),
@@ -397,8 +379,37 @@ fn check_sections(file: &StudyFile, src: &str) -> Result<()> {
     Ok(())
 }
 
+/// The `output` section.
+fn check_output(output: &OutputSpec, src: &str) -> Result<()> {
+    if output.formats.is_empty() {
+        return Err(Error::Invalid {
+            field: "output.formats".into(),
+            value: "[]".into(),
+            allowed: "one or both of parquet, csv".into(),
+            line: find_key_line(src, "formats"),
+        });
+    }
+    if !matches!(output.section_axis, 'x' | 'y' | 'z') {
+        return Err(Error::Invalid {
+            field: "output.section_axis".into(),
+            value: output.section_axis.to_string(),
+            allowed: "x, y, z".into(),
+            line: find_key_line(src, "section_axis"),
+        });
+    }
+    if !output.section_value.is_finite() {
+        return Err(Error::Invalid {
+            field: "output.section_value".into(),
+            value: output.section_value.to_string(),
+            allowed: "a finite number".into(),
+            line: find_key_line(src, "section_value"),
+        });
+    }
+    Ok(())
+}
+
 /// The swept values: the `product` keys and the `zip` keys, checked.
-fn sweep_values(file: &StudyFile, src: &str) -> Result<(KeyValues, KeyValues)> {
+fn sweep_values(file: &StudyFileSchema, src: &str) -> Result<(KeyValues, KeyValues)> {
     let at = |e| at_key_line(src, e);
     let (product, zip) = match &file.sweep {
         None => (Vec::new(), Vec::new()),
@@ -471,9 +482,15 @@ fn sweep_values(file: &StudyFile, src: &str) -> Result<(KeyValues, KeyValues)> {
     Ok((pvals, zvals))
 }
 
+/// Every design of a study file's sweep, in expansion order, each checked.
+pub(crate) fn sweep_designs(file: &StudyFileSchema, src: &str) -> Result<Vec<DesignPoint>> {
+    let (pvals, zvals) = sweep_values(file, src)?;
+    expand(file, src, &pvals, &zvals)
+}
+
 /// Every design of the sweep, in expansion order, each checked.
 fn expand(
-    file: &StudyFile,
+    file: &StudyFileSchema,
     src: &str,
     pvals: &KeyValues,
     zvals: &KeyValues,
@@ -548,48 +565,23 @@ impl Study {
     /// Parses and validates a study file's text: schema, keys, sweep, every
     /// expanded design and the evaluation settings, before any work starts.
     pub fn from_yaml(src: &str) -> Result<Self> {
-        let file: StudyFile = serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))?;
-        check_header(&file, src)?;
-        check_sections(&file, src)?;
-        if file.kind == StudyKind::Optimize {
-            let plan = optimize_spec::OptimizePlan::from_file(&file, src)?;
-            // The base design must build with the searched values at the
-            // middle of their ranges (an infeasible design is a result).
-            let mut mid = file.design.clone();
-            for (k, v) in plan.values(&vec![0.5; plan.vars.len()]) {
-                mid.set(k, v)?;
-            }
-            // An error on a searched parameter is a result of that candidate
-            // (e.g. lmin > lmax at the middle of overlapping ranges).
-            let searched = |e: &Error| {
-                e.field()
-                    .and_then(|f| f.split(['[', '.', ' ']).next())
-                    .is_some_and(|f| plan.vars.iter().any(|v| v.name == f))
-            };
-            match mid.build(None) {
-                Ok(_) | Err(Error::Infeasible(_)) => {}
-                Err(e) if searched(&e) => {}
-                Err(e) => return Err(at_key_line(src, e)),
-            }
-            let designs = vec![DesignPoint {
-                design_id: 0,
-                values: Vec::new(),
-                spec: file.design.clone(),
-            }];
-            return Ok(Self {
-                file,
-                source: src.to_string(),
-                designs,
-                optimize: Some(plan),
-            });
-        }
-        let (pvals, zvals) = sweep_values(&file, src)?;
-        let designs = expand(&file, src, &pvals, &zvals)?;
+        let raw: StudyFileSchema = serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))?;
+        check_header(&raw, src)?;
+        check_sections(&raw, src)?;
+        let (settings, designs) = KindSettings::load(raw.kind, &raw, src)?;
+        let file = StudyFile {
+            schema: raw.schema,
+            name: raw.name,
+            design: raw.design,
+            sweep: raw.sweep,
+            settings,
+            seed: raw.seed,
+            output: raw.output,
+        };
         Ok(Self {
             file,
             source: src.to_string(),
             designs,
-            optimize: None,
         })
     }
 
@@ -607,11 +599,6 @@ impl Study {
             .first()
             .map(|d| d.values.iter().map(|v| v.0.clone()).collect())
             .unwrap_or_default()
-    }
-
-    /// The workspace settings (defaults when the section is absent).
-    pub(crate) fn workspace_settings(&self) -> WorkspaceSettings {
-        self.file.workspace.clone().unwrap_or_default()
     }
 }
 

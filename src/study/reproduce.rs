@@ -2,12 +2,12 @@
 //! the paper's figures: Table 1 and Table 2 volumes (§6) and the tracking
 //! errors of movements A and B (§4, Figs. 2–5).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::kinds::track::{max_errors, TrackKind, TrackRun};
-use super::kinds::workspace::WorkspaceKind;
-use super::runner::{run_kind, Progress, RunOptions};
-use super::Study;
+use super::kinds::track::{max_errors, TrackRun, TrackStudy};
+use super::kinds::workspace::WorkspaceStudy;
+use super::runner::{run_kind_of, Progress, RunOptions};
+use super::{KindSettings, Study};
 use crate::error::{Error, Result};
 
 /// The embedded paper studies: (file name, text).
@@ -63,7 +63,10 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
             out: Some(out.join(&study.file.name)),
             ..RunOptions::default()
         };
-        let (_, rows) = run_kind(&WorkspaceKind::new(&study, None)?, &study, &opts, progress)?;
+        let KindSettings::Workspace(settings) = &study.file.settings else {
+            return Err(Error::Internal(format!("{label}: not a workspace study")));
+        };
+        let (_, rows) = run_kind_of::<WorkspaceStudy>(&study, settings, &opts, progress)?;
         let row = rows.first();
         let ours = row.and_then(|r| r.volume).unwrap_or(f64::NAN);
         let proven = row.and_then(|r| Some((*r.volumes_inner.last()?, *r.volumes_outer.last()?)));
@@ -96,10 +99,16 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
         let study = embedded(i)?;
         let opts = RunOptions {
             out: Some(out.join(PAPER_STUDIES[i].0.trim_end_matches(".yaml"))),
+            base_dir: PathBuf::from("."),
             ..RunOptions::default()
         };
-        let kind = TrackKind::new(&study, Path::new("."))?;
-        let (_, runs) = run_kind(&kind, &study, &opts, progress)?;
+        let KindSettings::Track(settings) = &study.file.settings else {
+            return Err(Error::Internal(format!(
+                "{}: not a tracking study",
+                PAPER_STUDIES[i].0
+            )));
+        };
+        let (_, runs) = run_kind_of::<TrackStudy>(&study, settings, &opts, progress)?;
         lines.extend(runs.iter().filter_map(track_comparison));
     }
     Ok(lines)

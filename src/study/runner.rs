@@ -1,11 +1,15 @@
 //! The study engine: one loop that runs every study kind.
 //!
-//! A kind ([`Kind`]) says what its work units are, how to evaluate one into
-//! rows, and how rows become tables and pictures. The engine owns the rest,
-//! once for every kind: the output directory and its lock, sharding by unit
-//! id, the resume journal, parallelism and the thread count, progress,
-//! atomic writes of the tables in the study's `output.formats`, the Parquet
-//! key–value metadata and `run.json`, and merging shards ([`merge`]).
+//! A kind has two halves: its evaluation ([`KindEvaluation`]) says what its
+//! work units are and how to evaluate one into rows; its report
+//! ([`KindReport`]) how rows become tables, pictures (drawn from the tables
+//! alone), other files and a summary. The engine owns the rest, once for
+//! every kind: the output directory and its lock, sharding by unit id, the
+//! resume journal, parallelism and the thread count, progress, atomic
+//! writes of the tables in the study's `output.formats`, the Parquet
+//! key–value metadata and `run.json`, merging shards ([`merge`]) and
+//! redrawing a results directory's pictures ([`redraw`]). The one dispatch
+//! from a study to its kind is [`super::kinds`]'s registration.
 //!
 //! Output directories: `--out DIR` (or the study's `output.dir`, or
 //! `results/NAME`); a shard `K/N` always writes into `DIR/shard-K-of-N`, so
@@ -21,10 +25,8 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::journal::{read_journal, Finished, Journal, JournalHeader, JOURNAL_FILE};
-use super::kinds::{
-    fk_static::FkStaticKind, optimize::OptimizeKind, track::TrackKind, workspace::WorkspaceKind,
-};
-use super::{Study, StudyKind};
+use super::kinds::{self, KindVisitor, StudyKindDef};
+use super::Study;
 use crate::error::{Error, Result};
 use crate::output::study::{RunMeta, RUN_FILE};
 use crate::table::Table;
@@ -185,10 +187,12 @@ impl UnitContext<'_> {
     }
 }
 
-/// A study kind, as the engine sees it. Implementations live in
-/// [`super::kinds`]; a new kind implements this trait and gets sharding,
-/// resume, progress, tables, metadata and merging from the engine.
-pub trait Kind: Sync {
+/// The evaluation half of a study kind, as the engine sees it: what its
+/// work units are and how one is evaluated into rows. Implementations live
+/// in [`super::kinds`] (each kind's `evaluate.rs`); with a [`KindReport`]
+/// a kind gets sharding, resume, progress, tables, metadata and merging
+/// from the engine.
+pub trait KindEvaluation: Sync {
     /// One row of the kind's main table (stored in the journal).
     type Row: Serialize + DeserializeOwned + Send + Sync;
     /// The kind's name in files (`workspace`, …).
@@ -212,7 +216,7 @@ pub trait Kind: Sync {
     fn work_total(&self) -> Option<u64> {
         None
     }
-    /// The work of one unit (with [`Kind::work_total`]).
+    /// The work of one unit (with [`KindEvaluation::work_total`]).
     fn unit_work(&self, _unit: usize) -> u64 {
         0
     }
@@ -231,22 +235,46 @@ pub trait Kind: Sync {
     fn failed(&self, _row: &Self::Row) -> bool {
         false
     }
-    /// The tables of the rows of all units (or of one shard's), in unit order.
-    fn tables(&self, rows: &[Self::Row]) -> Vec<Table>;
-    /// Pictures drawn from all rows and tables into `dir` (not per unit);
-    /// `partial` is true for a shard, whose study-wide plots are left to
-    /// the merge. Returns the files written.
-    fn pictures(
-        &self,
-        rows: &[Self::Row],
-        tables: &[Table],
-        dir: &Path,
-        partial: bool,
-    ) -> Result<Vec<PathBuf>>;
     /// SHA-256 of the input files the study names (empty: none), kept in
     /// the journal header so that a resume refuses a changed input.
     fn inputs_sha256(&self) -> String {
         String::new()
+    }
+    /// Pictures that need evaluating more once every unit is done (the
+    /// workspace of an optimisation's best design), drawn into `dir` after
+    /// the report's pictures when the study draws pictures. Returns the
+    /// files written.
+    fn final_pictures(&self, _rows: &[Self::Row], _dir: &Path) -> Result<Vec<PathBuf>> {
+        Ok(Vec::new())
+    }
+}
+
+/// The report half of a study kind: how rows become tables, pictures,
+/// other files and a summary. It is built from the study alone (no input
+/// files), so a merge and `stewart plot` use the same report as the run.
+/// Implementations live in each kind's `report.rs`.
+pub trait KindReport {
+    /// The rows it reports (the evaluation's [`KindEvaluation::Row`]).
+    type Row: Serialize + DeserializeOwned + Send + Sync;
+    /// The tables of the rows of all units (or of one shard's), in unit order.
+    fn tables(&self, rows: &[Self::Row]) -> Vec<Table>;
+    /// The names of the tables [`KindReport::pictures`] reads (redrawing
+    /// reads them back from `NAME.parquet`).
+    fn picture_tables(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Pictures drawn from the tables alone into `dir` (not per unit);
+    /// `partial` is true for a shard, whose study-wide plots are left to
+    /// the merge. A table it reads that is not in `tables` draws nothing.
+    /// Returns the files written.
+    fn pictures(&self, _tables: &[Table], _dir: &Path, _partial: bool) -> Result<Vec<PathBuf>> {
+        Ok(Vec::new())
+    }
+    /// Redraws the per-unit pictures of the results directory `dir` from
+    /// the tables saved next to them (e.g. workspace sections); returns
+    /// how many files were written.
+    fn redraw_unit_pictures(&self, _dir: &Path) -> Result<usize> {
+        Ok(0)
     }
     /// Files other than tables and pictures, written into `dir` after the
     /// tables (e.g. the best design of an optimisation as a design file).
@@ -319,38 +347,47 @@ pub fn output_dir(study: &Study, out: Option<&Path>, shard: Option<Shard>) -> Pa
 
 /// Runs (or resumes) a study of any kind.
 pub fn run_study(study: &Study, opts: &RunOptions, progress: &dyn Progress) -> Result<RunReport> {
-    Ok(match study.file.kind {
-        StudyKind::Workspace => {
-            let kind = WorkspaceKind::new(study, Some(&opts.base_dir))?;
-            run_kind(&kind, study, opts, progress)?.0
+    struct Run<'a>(&'a RunOptions, &'a dyn Progress);
+    impl KindVisitor for Run<'_> {
+        type Output = Result<RunReport>;
+        fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output {
+            Ok(run_kind_of::<K>(study, settings, self.0, self.1)?.0)
         }
-        StudyKind::Optimize => {
-            let kind = OptimizeKind::new(study, &opts.base_dir)?;
-            run_kind(&kind, study, opts, progress)?.0
-        }
-        StudyKind::FkStatic => run_kind(&FkStaticKind::new(study)?, study, opts, progress)?.0,
-        StudyKind::Track => {
-            run_kind(
-                &TrackKind::new(study, &opts.base_dir)?,
-                study,
-                opts,
-                progress,
-            )?
-            .0
-        }
-    })
+    }
+    kinds::dispatch(study, Run(opts, progress))
 }
 
 /// Checks a study as a run would before any work: the kind's settings and
 /// every input it names (e.g. trajectory files, relative to `base_dir`).
 /// Returns the number of work units.
 pub fn check(study: &Study, base_dir: &Path) -> Result<usize> {
-    Ok(match study.file.kind {
-        StudyKind::Workspace => WorkspaceKind::new(study, Some(base_dir))?.unit_count(),
-        StudyKind::Optimize => OptimizeKind::new(study, base_dir)?.unit_count(),
-        StudyKind::FkStatic => FkStaticKind::new(study)?.unit_count(),
-        StudyKind::Track => TrackKind::new(study, base_dir)?.unit_count(),
-    })
+    struct Check<'a>(&'a Path);
+    impl KindVisitor for Check<'_> {
+        type Output = Result<usize>;
+        fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output {
+            Ok(K::evaluation(study, settings, self.0)?.unit_count())
+        }
+    }
+    kinds::dispatch(study, Check(base_dir))
+}
+
+/// Runs (or resumes) a study of kind `K` whose checked settings are
+/// `settings`: builds both halves of the kind (inputs relative to
+/// `opts.base_dir`) and runs them; returns the report and all rows.
+pub(crate) fn run_kind_of<K: StudyKindDef>(
+    study: &Study,
+    settings: &K::Settings,
+    opts: &RunOptions,
+    progress: &dyn Progress,
+) -> Result<(RunReport, Vec<K::Row>)> {
+    let evaluation = K::evaluation(study, settings, &opts.base_dir)?;
+    run_kind(
+        &evaluation,
+        &K::report(study, settings),
+        study,
+        opts,
+        progress,
+    )
 }
 
 /// Runs `f` on a pool of `threads` workers (or the global pool).
@@ -366,15 +403,33 @@ fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -
     }
 }
 
-/// Runs (or resumes) a study with a given kind; returns the report and all
-/// rows of the run, in unit order.
-pub fn run_kind<K: Kind>(
-    kind: &K,
+/// The output directory of a run, created and locked, with its stale
+/// temporary files removed (noted in `ctx`'s notes by the caller).
+fn open_output_dir(dir: &Path) -> Result<(DirLock, usize)> {
+    crate::output::check_output_dir(dir)
+        .map_err(|e| Error::input(dir, format!("the output directory {e}")))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io("create", dir, e))?;
+    let lock = DirLock::acquire(dir)?;
+    let stale =
+        crate::output::remove_stale_temporaries(dir).map_err(|e| Error::io("clean up", dir, e))?;
+    Ok((lock, stale))
+}
+
+/// Runs (or resumes) a study with the two halves of its kind; returns the
+/// report and all rows of the run, in unit order.
+pub fn run_kind<E, R>(
+    evaluation: &E,
+    report: &R,
     study: &Study,
     opts: &RunOptions,
     progress: &dyn Progress,
-) -> Result<(RunReport, Vec<K::Row>)> {
+) -> Result<(RunReport, Vec<E::Row>)>
+where
+    E: KindEvaluation,
+    R: KindReport<Row = E::Row>,
+{
     let t0 = Instant::now();
+    let kind = evaluation;
     if opts.shard.is_some() && !kind.shardable() {
         return Err(Error::Unsupported(format!(
             "a {} study runs as one job: each unit needs the one before, so it cannot be sharded (drop --shard and any scheduler array)",
@@ -382,10 +437,7 @@ pub fn run_kind<K: Kind>(
         )));
     }
     let dir = output_dir(study, opts.out.as_deref(), opts.shard);
-    crate::output::check_output_dir(&dir)
-        .map_err(|e| Error::input(&dir, format!("the output directory {e}")))?;
-    std::fs::create_dir_all(&dir).map_err(|e| Error::io("create", &dir, e))?;
-    let _lock = DirLock::acquire(&dir)?;
+    let (_lock, stale) = open_output_dir(&dir)?;
     let notes = Mutex::new(Vec::new());
     let pictures_dir = study.file.output.pictures.then(|| dir.join("pictures"));
     let ctx = UnitContext {
@@ -394,8 +446,6 @@ pub fn run_kind<K: Kind>(
         progress,
         notes: &notes,
     };
-    let stale = crate::output::remove_stale_temporaries(&dir)
-        .map_err(|e| Error::io("clean up", &dir, e))?;
     if stale > 0 {
         ctx.note(format!(
             "removed {stale} temporary files of an interrupted run"
@@ -409,14 +459,9 @@ pub fn run_kind<K: Kind>(
         units: kind.unit_count(),
         inputs_sha256: kind.inputs_sha256(),
     };
-    let (journal, finished): (Journal, Finished<K::Row>) = Journal::open(&dir, &header, &in_shard)?;
+    let (journal, finished): (Journal, Finished<E::Row>) = Journal::open(&dir, &header, &in_shard)?;
     let units: Vec<usize> = (0..kind.unit_count()).filter(|&u| in_shard(u)).collect();
-    let todo: Vec<usize> = units
-        .iter()
-        .copied()
-        .filter(|u| !finished.contains_key(u))
-        .collect();
-    let (unit_label, work_label) = kind.labels();
+    let (unit_label, _) = kind.labels();
     if !finished.is_empty() {
         ctx.note(format!(
             "resuming {}: {} of {} {unit_label} already done",
@@ -425,6 +470,57 @@ pub fn run_kind<K: Kind>(
             units.len()
         ));
     }
+    let evaluated = evaluate_units(kind, &ctx, journal, &finished, &units, opts.threads)?;
+    let n_evaluated = evaluated.len();
+    let mut all: BTreeMap<usize, Vec<E::Row>> = finished;
+    all.extend(evaluated);
+    let rows: Vec<E::Row> = all.into_values().flatten().collect();
+    let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
+    meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
+    let files = write_outputs(
+        report,
+        study,
+        &rows,
+        &dir,
+        &meta,
+        opts.shard.is_some(),
+        || kind.final_pictures(&rows, &dir.join("pictures")),
+    )?;
+    let run_report = RunReport {
+        dir,
+        kind: kind.name(),
+        unit_label,
+        units: units.len(),
+        skipped: units.len() - n_evaluated,
+        evaluated: n_evaluated,
+        failed: rows.iter().filter(|r| kind.failed(r)).count(),
+        rows: rows.len(),
+        elapsed_s: t0.elapsed().as_secs_f64(),
+        files,
+        notes: notes.into_inner().unwrap_or_default(),
+        summary: report.summary(&rows),
+    };
+    Ok((run_report, rows))
+}
+
+/// Replays the journaled units into the kind, then evaluates the units of
+/// `units` that are not finished (in parallel when the kind allows),
+/// journaling each; returns the rows of the units evaluated now.
+fn evaluate_units<E: KindEvaluation>(
+    kind: &E,
+    ctx: &UnitContext,
+    journal: Journal,
+    finished: &Finished<E::Row>,
+    units: &[usize],
+    threads: Option<usize>,
+) -> Result<Vec<(usize, Vec<E::Row>)>> {
+    let (progress, dir) = (ctx.progress, ctx.out_dir);
+    let todo: Vec<usize> = units
+        .iter()
+        .copied()
+        .filter(|u| !finished.contains_key(u))
+        .collect();
+    let (unit_label, work_label) = kind.labels();
     for (n, (u, rows)) in finished.iter().enumerate() {
         // Kinds that replay run their units in order: unit n is on line n + 2.
         kind.replay(*u, rows).map_err(|reason| Error::Journal {
@@ -444,14 +540,14 @@ pub fn run_kind<K: Kind>(
         progress.work_total(total, done);
     }
     let journal = Mutex::new(journal);
-    let evaluate = |u: &usize| -> Result<(usize, Vec<K::Row>)> {
+    let evaluate = |u: &usize| -> Result<(usize, Vec<E::Row>)> {
         if progress.cancelled() {
             return Err(Error::Interrupted(format!(
                 "the run was stopped; the {unit_label} finished so far are in {} and a rerun resumes from there",
                 dir.join(JOURNAL_FILE).display()
             )));
         }
-        let rows = kind.evaluate(*u, &ctx)?;
+        let rows = kind.evaluate(*u, ctx)?;
         journal
             .lock()
             .map_err(|_| Error::Internal("the journal lock is poisoned".into()))?
@@ -459,7 +555,7 @@ pub fn run_kind<K: Kind>(
         progress.unit_done();
         Ok((*u, rows))
     };
-    let evaluated = with_threads(opts.threads, || -> Result<Vec<(usize, Vec<K::Row>)>> {
+    let evaluated = with_threads(threads, || -> Result<Vec<(usize, Vec<E::Row>)>> {
         if kind.parallel_units() {
             todo.par_iter().map(evaluate).collect()
         } else {
@@ -467,41 +563,21 @@ pub fn run_kind<K: Kind>(
         }
     });
     progress.finish();
-    let evaluated = evaluated??;
-    let n_evaluated = evaluated.len();
-    let mut all: BTreeMap<usize, Vec<K::Row>> = finished;
-    all.extend(evaluated);
-    let rows: Vec<K::Row> = all.into_values().flatten().collect();
-    let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
-    meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
-    let files = write_outputs(kind, study, &rows, &dir, &meta, opts.shard.is_some())?;
-    let report = RunReport {
-        dir,
-        kind: kind.name(),
-        unit_label,
-        units: units.len(),
-        skipped: units.len() - n_evaluated,
-        evaluated: n_evaluated,
-        failed: rows.iter().filter(|r| kind.failed(r)).count(),
-        rows: rows.len(),
-        elapsed_s: t0.elapsed().as_secs_f64(),
-        files,
-        notes: notes.into_inner().unwrap_or_default(),
-        summary: kind.summary(&rows),
-    };
-    Ok((report, rows))
+    evaluated?
 }
 
-/// Writes the tables (in the study's formats), the pictures and `run.json`.
-fn write_outputs<K: Kind>(
-    kind: &K,
+/// Writes the tables (in the study's formats), the extra files, the
+/// report's pictures, then those of `final_pictures`, and `run.json`.
+fn write_outputs<R: KindReport>(
+    report: &R,
     study: &Study,
-    rows: &[K::Row],
+    rows: &[R::Row],
     dir: &Path,
     meta: &RunMeta,
     partial: bool,
+    final_pictures: impl FnOnce() -> Result<Vec<PathBuf>>,
 ) -> Result<Vec<PathBuf>> {
-    let tables = kind.tables(rows);
+    let tables = report.tables(rows);
     let pairs = meta.pairs();
     let mut files = Vec::new();
     for t in &tables {
@@ -512,9 +588,10 @@ fn write_outputs<K: Kind>(
             &pairs,
         )?);
     }
-    files.extend(kind.extra_files(rows, dir)?);
+    files.extend(report.extra_files(rows, dir)?);
     if study.file.output.pictures {
-        files.extend(kind.pictures(rows, &tables, dir, partial)?);
+        files.extend(report.pictures(&tables, dir, partial)?);
+        files.extend(final_pictures()?);
     }
     let run_json = dir.join(RUN_FILE);
     let text = serde_json::to_string_pretty(meta).map_err(|e| Error::Internal(e.to_string()))?;
@@ -597,39 +674,60 @@ pub struct MergeReport {
 /// writes. The shards must be of one study and one shard count, each at
 /// most once, and — unless `partial` — cover every shard, each finished.
 pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport> {
+    struct Merge<'a>(&'a [PathBuf], &'a Path, bool);
+    impl KindVisitor for Merge<'_> {
+        type Output = Result<MergeReport>;
+        fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output {
+            if let Some(why) = K::UNMERGEABLE {
+                return Err(Error::Merge(why.into()));
+            }
+            let units = K::units(study, settings);
+            merge_kind(
+                &K::report(study, settings),
+                study,
+                units,
+                self.0,
+                self.1,
+                self.2,
+            )
+        }
+    }
     let first = dirs
         .first()
         .ok_or_else(|| Error::Merge("no directories to merge".into()))?;
     let meta = RunMeta::read(first)?;
     let study = Study::from_yaml(&meta.study_yaml)
         .map_err(|e| Error::input(&first.join(RUN_FILE), format!("its study: {e}")))?;
-    match study.file.kind {
-        StudyKind::Workspace => {
-            merge_kind(&WorkspaceKind::new(&study, None)?, &study, dirs, out, partial)
-        }
-        StudyKind::FkStatic => merge_kind(&FkStaticKind::new(&study)?, &study, dirs, out, partial),
-        StudyKind::Track => merge_kind(&TrackKind::plan(&study)?, &study, dirs, out, partial),
-        StudyKind::Optimize => Err(Error::Merge(
-            "an optimisation study runs as one job (each generation needs the one before), so it has no shards to merge".into(),
-        )),
-    }
+    kinds::dispatch(&study, Merge(dirs, out, partial))
 }
 
-fn merge_kind<K: Kind>(
-    kind: &K,
+/// The shards read for a merge: where each is, by index, and every
+/// finished unit.
+struct Shards<Row> {
+    seen: BTreeMap<usize, PathBuf>,
+    all: Finished<Row>,
+    count: Option<usize>,
+    inputs: Option<String>,
+}
+
+/// Reads the journals of `dirs`, checking that they are shards of one
+/// study (`total` units) and one shard count, each at most once and —
+/// unless `partial` — finished.
+fn read_shards<Row: DeserializeOwned>(
     study: &Study,
+    total: usize,
     dirs: &[PathBuf],
-    out: &Path,
     partial: bool,
-) -> Result<MergeReport> {
+) -> Result<Shards<Row>> {
     let sha = crate::output::study::sha256_hex(&study.source);
-    let total = kind.unit_count();
-    let mut count = None;
-    let mut seen: BTreeMap<usize, PathBuf> = BTreeMap::new();
-    let mut all: Finished<K::Row> = BTreeMap::new();
-    let mut inputs: Option<String> = None;
+    let mut s = Shards {
+        seen: BTreeMap::new(),
+        all: BTreeMap::new(),
+        count: None,
+        inputs: None,
+    };
     for d in dirs {
-        let (h, finished) = read_journal::<K::Row>(&d.join(JOURNAL_FILE))?;
+        let (h, finished) = read_journal::<Row>(&d.join(JOURNAL_FILE))?;
         let shard = Shard::parse_label(&h.shard)
             .map_err(|r| Error::input(d, r))?
             .ok_or_else(|| Error::Merge(format!("{} holds an unsharded run", d.display())))?;
@@ -641,23 +739,23 @@ fn merge_kind<K: Kind>(
                 dirs[0].display()
             )));
         }
-        if *inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {
+        if *s.inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {
             return Err(Error::Merge(format!(
                 "{} ran on other input files (a points or trajectory file) than {}",
                 d.display(),
                 dirs[0].display()
             )));
         }
-        if *count.get_or_insert(shard.count) != shard.count {
+        if *s.count.get_or_insert(shard.count) != shard.count {
             return Err(Error::Merge(format!(
                 "{} is shard {} but {} was cut into {} shards",
                 d.display(),
                 h.shard,
                 dirs[0].display(),
-                count.unwrap_or(0)
+                s.count.unwrap_or(0)
             )));
         }
-        if let Some(other) = seen.insert(shard.index, d.clone()) {
+        if let Some(other) = s.seen.insert(shard.index, d.clone()) {
             return Err(Error::Merge(format!(
                 "shard {} is given twice: {} and {}",
                 h.shard,
@@ -675,8 +773,27 @@ fn merge_kind<K: Kind>(
                 expected
             )));
         }
-        all.extend(finished);
+        s.all.extend(finished);
     }
+    Ok(s)
+}
+
+/// Merges the shards of a study of `total` units with its kind's report.
+fn merge_kind<R: KindReport>(
+    report: &R,
+    study: &Study,
+    total: usize,
+    dirs: &[PathBuf],
+    out: &Path,
+    partial: bool,
+) -> Result<MergeReport> {
+    let kind = study.file.kind().name();
+    let Shards {
+        seen,
+        all,
+        count,
+        inputs,
+    } = read_shards::<R::Row>(study, total, dirs, partial)?;
     let n = count.unwrap_or(1);
     let missing: Vec<String> = (0..n)
         .filter(|k| !seen.contains_key(k))
@@ -703,16 +820,25 @@ fn merge_kind<K: Kind>(
     }
     let complete = all.len() == total;
     if complete {
-        write_merged_journal(kind, study, out, &all, inputs.as_deref().unwrap_or(""))?;
+        let header = JournalHeader {
+            study_sha256: crate::output::study::sha256_hex(&study.source),
+            kind: kind.into(),
+            shard: Shard::label(None),
+            units: total,
+            inputs_sha256: inputs.unwrap_or_default(),
+        };
+        write_merged_journal(out, &header, &all)?;
     }
     let units = all.len();
-    let rows: Vec<K::Row> = all.into_values().flatten().collect();
-    let mut meta = RunMeta::new(study, kind.name(), None, units);
+    let rows: Vec<R::Row> = all.into_values().flatten().collect();
+    let mut meta = RunMeta::new(study, kind, None, units);
     meta.shard = if complete { "merged" } else { "partial" }.into();
-    let files = write_outputs(kind, study, &rows, out, &meta, !complete)?;
+    let files = write_outputs(report, study, &rows, out, &meta, !complete, || {
+        Ok(Vec::new())
+    })?;
     Ok(MergeReport {
         dir: out.to_path_buf(),
-        kind: kind.name(),
+        kind,
         units,
         study_units: total,
         rows: rows.len(),
@@ -722,29 +848,72 @@ fn merge_kind<K: Kind>(
 
 /// The journal of a complete merge, as the unsharded run would leave it (a
 /// later `stewart run --out` on the merged directory finds everything done).
-fn write_merged_journal<K: Kind>(
-    kind: &K,
-    study: &Study,
+fn write_merged_journal<Row: Serialize + DeserializeOwned>(
     out: &Path,
-    all: &Finished<K::Row>,
-    inputs: &str,
+    header: &JournalHeader,
+    all: &Finished<Row>,
 ) -> Result<()> {
     let path = out.join(JOURNAL_FILE);
     if path.exists() {
         std::fs::remove_file(&path).map_err(|e| Error::io("replace", &path, e))?;
     }
-    let header = JournalHeader {
-        study_sha256: crate::output::study::sha256_hex(&study.source),
-        kind: kind.name().into(),
-        shard: Shard::label(None),
-        units: kind.unit_count(),
-        inputs_sha256: inputs.to_string(),
-    };
-    let (mut journal, _) = Journal::open::<K::Row>(out, &header, &|_| true)?;
+    let (mut journal, _) = Journal::open::<Row>(out, header, &|_| true)?;
     for (u, rows) in all {
         journal.append(*u, rows)?;
     }
     Ok(())
+}
+
+/// Redraws every picture of the results directory `dir` that its saved
+/// tables allow (`stewart plot`), with the report of the kind recorded in
+/// its `run.json`: the same code that drew them in the run. Returns how
+/// many files were written (0 without a `run.json`).
+pub fn redraw(dir: &Path) -> Result<usize> {
+    struct Redraw<'a>(&'a Path);
+    impl KindVisitor for Redraw<'_> {
+        type Output = Result<usize>;
+        fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output {
+            redraw_kind(&K::report(study, settings), self.0)
+        }
+    }
+    if !dir.is_dir() {
+        return Err(Error::input(dir, "not a results directory"));
+    }
+    let run_file = dir.join(RUN_FILE);
+    if !run_file.exists() {
+        return Ok(0);
+    }
+    let meta = RunMeta::read(dir)?;
+    let study = Study::from_yaml(&meta.study_yaml)
+        .map_err(|e| Error::input(&run_file, format!("its study: {e}")))?;
+    // The kind recorded in run.json (its study's, for a run.json without one).
+    if !meta.kind.is_empty() && meta.kind != study.file.kind().name() {
+        return Err(Error::input(
+            &run_file,
+            format!(
+                "it records kind {:?} but its study is kind: {}",
+                meta.kind,
+                study.file.kind().name()
+            ),
+        ));
+    }
+    kinds::dispatch(&study, Redraw(dir))
+}
+
+/// Redraws a results directory with a kind's report: its per-unit
+/// pictures, then its pictures from the tables it reads, read back from
+/// their Parquet files (a table that is not there draws nothing).
+fn redraw_kind<R: KindReport>(report: &R, dir: &Path) -> Result<usize> {
+    let mut n = report.redraw_unit_pictures(dir)?;
+    let mut tables = Vec::new();
+    for name in report.picture_tables() {
+        let path = dir.join(format!("{name}.parquet"));
+        if path.exists() {
+            tables.push(crate::output::tables::read_table(&path)?);
+        }
+    }
+    n += report.pictures(&tables, dir, false)?.len();
+    Ok(n)
 }
 
 /// Copies a shard's per-unit pictures (`pictures/…`) into the merge.

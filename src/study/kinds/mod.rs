@@ -1,6 +1,8 @@
-//! The study kinds, each a [`Kind`](super::runner::Kind) of the engine in
-//! [`super::runner`]: what a work unit is, how it is evaluated into rows,
-//! and how rows become tables and pictures.
+//! The study kinds, one folder each: its checked settings (`settings.rs`),
+//! its evaluation (`evaluate.rs`, a [`KindEvaluation`]: what a work unit is
+//! and how it is evaluated into rows) and its report (`report.rs`, a
+//! [`KindReport`]: tables, pictures drawn from the tables alone, other
+//! files, summary). Its `mod.rs` ties them together as a [`StudyKindDef`].
 //!
 //! | kind | work unit | tables |
 //! |---|---|---|
@@ -8,9 +10,218 @@
 //! | [`fk_static`] | a batch of random poses of a design | `fk_static`, `fk_static_summary` |
 //! | [`track`] | a run (design × trajectory × speed × formulation × method × predictor) | `track_samples`, `track_summary` |
 //! | [`optimize`] | a generation of candidate designs | `evaluations`, `pareto` |
+//!
+//! The registration at the end of this file is the one place that lists
+//! the kinds: it makes the `kind:` names ([`StudyKind`]), the checked
+//! settings of a study ([`KindSettings`], one variant per kind) and the one
+//! dispatch from a study to its kind ([`dispatch`]) that running, checking,
+//! merging and redrawing go through. A new kind is a folder here whose
+//! `mod.rs` implements [`StudyKindDef`], and one registration line (and,
+//! when it reads a section of the study file of its own, that section's
+//! field in [`StudyFileSchema`]).
 
 pub mod fk_static;
 pub mod optimize;
 pub(crate) mod required_task;
 pub mod track;
 pub mod workspace;
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::runner::{KindEvaluation, KindReport};
+use super::{DesignPoint, Study, StudyFileSchema};
+use crate::error::Result;
+
+/// A study kind: its settings, its rows and its two halves, each built
+/// honestly for what its caller does (the evaluation reads the inputs the
+/// study names; the report needs only the study).
+pub(crate) trait StudyKindDef {
+    /// The kind's checked settings (its variant of [`KindSettings`]).
+    type Settings;
+    /// One row of its main table (stored in the journal).
+    type Row: Serialize + DeserializeOwned + Send + Sync;
+    /// Its evaluation half.
+    type Evaluation<'a>: KindEvaluation<Row = Self::Row>;
+    /// Its report half.
+    type Report<'a>: KindReport<Row = Self::Row>;
+    /// The optional sections of a study file it reads (any other present
+    /// is refused).
+    const SECTIONS: &'static [&'static str];
+    /// Why a study of this kind has no shards to merge (`None`: it has).
+    const UNMERGEABLE: Option<&'static str> = None;
+    /// Its settings from a study file whose sections are checked (`src`:
+    /// the file's text, for the lines of errors).
+    fn settings(file: &StudyFileSchema, src: &str) -> Result<Self::Settings>;
+    /// The designs of the study: by default every design of the sweep.
+    fn designs(
+        file: &StudyFileSchema,
+        src: &str,
+        _settings: &Self::Settings,
+    ) -> Result<Vec<DesignPoint>> {
+        super::sweep_designs(file, src)
+    }
+    /// Number of work units of the study.
+    fn units(study: &Study, settings: &Self::Settings) -> usize;
+    /// The evaluation half: everything checked and every input read
+    /// (relative to `base_dir`) before any work.
+    fn evaluation<'a>(
+        study: &'a Study,
+        settings: &'a Self::Settings,
+        base_dir: &Path,
+    ) -> Result<Self::Evaluation<'a>>;
+    /// The report half.
+    fn report<'a>(study: &'a Study, settings: &'a Self::Settings) -> Self::Report<'a>;
+    /// What `stewart validate` says of the study after `ok`.
+    fn description(study: &Study, _settings: &Self::Settings, units: usize) -> String {
+        let n = study.designs.len();
+        format!(
+            "{} study \"{}\", {n} design{}, {units} work units",
+            study.file.kind().name(),
+            study.file.name,
+            if n == 1 { "" } else { "s" }
+        )
+    }
+    /// What `stewart expand` prints: by default the designs with their
+    /// swept values.
+    fn expansion(study: &Study, _settings: &Self::Settings) -> String {
+        use std::fmt::Write;
+        let mut s = format!("{:>9}", "design_id");
+        for k in study.swept_keys() {
+            let _ = write!(s, " {k:>12}");
+        }
+        s.push('\n');
+        for d in &study.designs {
+            let _ = write!(s, "{:>9}", d.design_id);
+            for (_, v) in &d.values {
+                let _ = write!(s, " {v:>12}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Something done with a study's kind, generic over it: [`dispatch`]
+/// calls `visit` with the study's kind and its checked settings.
+pub(crate) trait KindVisitor {
+    /// What it gives.
+    type Output;
+    /// Does it for kind `K`.
+    fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output;
+}
+
+impl Study {
+    /// What the study is and how much work it holds (`units` work units),
+    /// as `stewart validate` says it.
+    pub fn description(&self, units: usize) -> String {
+        struct Describe(usize);
+        impl KindVisitor for Describe {
+            type Output = String;
+            fn visit<K: StudyKindDef>(self, study: &Study, s: &K::Settings) -> String {
+                K::description(study, s, self.0)
+            }
+        }
+        dispatch(self, Describe(units))
+    }
+
+    /// The study's designs (or an optimisation's search space) as a text
+    /// table, as `stewart expand` prints it.
+    pub fn expansion(&self) -> String {
+        struct Expand;
+        impl KindVisitor for Expand {
+            type Output = String;
+            fn visit<K: StudyKindDef>(self, study: &Study, s: &K::Settings) -> String {
+                K::expansion(study, s)
+            }
+        }
+        dispatch(self, Expand)
+    }
+}
+
+/// The registration of the study kinds: one line per kind,
+/// `Variant = "name", SettingsType => KindDefType,` with its documentation.
+/// It makes [`StudyKind`] (the names, in this order), [`KindSettings`] and
+/// [`dispatch`].
+macro_rules! study_kinds {
+    ($($(#[doc = $doc:literal])* $variant:ident = $name:literal, $settings:ty => $def:ty,)+) => {
+        /// What a study evaluates: the `kind` of a study file.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum StudyKind {
+            $($(#[doc = $doc])* #[serde(rename = $name)] $variant,)+
+        }
+
+        impl StudyKind {
+            /// Every kind, in registration order.
+            pub const ALL: &'static [StudyKind] = &[$(StudyKind::$variant),+];
+
+            /// The name used in files.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(StudyKind::$variant => $name,)+
+                }
+            }
+
+            /// The optional sections of a study file this kind reads.
+            pub(crate) fn sections(self) -> &'static [&'static str] {
+                match self {
+                    $(StudyKind::$variant => <$def as StudyKindDef>::SECTIONS,)+
+                }
+            }
+        }
+
+        /// The checked kind-specific settings of a study, built once when
+        /// its file is loaded: one variant per kind.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum KindSettings {
+            $($(#[doc = $doc])* $variant($settings),)+
+        }
+
+        impl KindSettings {
+            /// The kind.
+            pub fn kind(&self) -> StudyKind {
+                match self {
+                    $(KindSettings::$variant(_) => StudyKind::$variant,)+
+                }
+            }
+
+            /// The settings and designs of a study file of kind `kind`
+            /// whose sections are checked.
+            pub(crate) fn load(
+                kind: StudyKind,
+                file: &StudyFileSchema,
+                src: &str,
+            ) -> Result<(Self, Vec<DesignPoint>)> {
+                match kind {
+                    $(StudyKind::$variant => {
+                        let s = <$def as StudyKindDef>::settings(file, src)?;
+                        let designs = <$def as StudyKindDef>::designs(file, src, &s)?;
+                        Ok((KindSettings::$variant(s), designs))
+                    })+
+                }
+            }
+        }
+
+        /// Calls `visitor` with the study's kind and its settings: the one
+        /// dispatch from a study to its kind.
+        pub(crate) fn dispatch<V: KindVisitor>(study: &Study, visitor: V) -> V::Output {
+            match &study.file.settings {
+                $(KindSettings::$variant(s) => visitor.visit::<$def>(study, s),)+
+            }
+        }
+    };
+}
+
+study_kinds! {
+    /// Workspace volumes (paper §6).
+    Workspace = "workspace", workspace::WorkspaceStudySettings => workspace::WorkspaceStudy,
+    /// Static forward-kinematics comparison (paper §4).
+    FkStatic = "fk_static", fk_static::FkStaticSettings => fk_static::FkStaticStudy,
+    /// Real-time tracking (paper §4, trajectories A and B).
+    Track = "track", track::TrackSettings => track::TrackStudy,
+    /// Design optimisation: the designs that best meet objectives under
+    /// constraints (CMA-ES, NSGA-II).
+    Optimize = "optimize", optimize::OptimizeSettings => optimize::OptimizeStudy,
+}

@@ -9,9 +9,9 @@ use nalgebra::Vector3;
 
 use crate::error::{Error, Result};
 use crate::geometry::Design;
-use crate::study::Study;
 use crate::workspace::required::{
-    evaluate_required, points_from_csv, required_settings, RequiredSummary, Shape,
+    evaluate_required, points_from_csv, required_settings, RequiredSummary, RequiredWorkspace,
+    Shape,
 };
 use crate::workspace::WorkspaceSettings;
 
@@ -25,10 +25,14 @@ pub(crate) struct RequiredTask {
 }
 
 impl RequiredTask {
-    /// The study's required workspace (`None` without the block); a points
-    /// file is read relative to `base_dir`.
-    pub fn load(study: &Study, base_dir: &Path) -> Result<Option<Self>> {
-        let Some(req) = &study.file.required_workspace else {
+    /// A study's required workspace `req` (`None` without the block) with
+    /// its workspace settings; a points file is read relative to `base_dir`.
+    pub fn load(
+        req: Option<&RequiredWorkspace>,
+        workspace: &WorkspaceSettings,
+        base_dir: &Path,
+    ) -> Result<Option<Self>> {
+        let Some(req) = req else {
             return Ok(None);
         };
         let mut digest = String::new();
@@ -46,7 +50,7 @@ impl RequiredTask {
             _ => req.sample_points()?,
         };
         Ok(Some(Self {
-            settings: required_settings(&study.workspace_settings(), req),
+            settings: required_settings(workspace, req),
             points,
             digest,
         }))

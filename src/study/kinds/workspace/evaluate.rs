@@ -1,19 +1,19 @@
-//! Workspace studies (paper §6): one work unit per design, one tidy row
-//! per design (volumes per ϑ level, limiting constraints, conditioning),
-//! with the section pictures of each design and the sweep plots.
+//! The evaluation of a workspace study: one work unit per design, one row
+//! per design (volumes per ϑ level, limiting constraints, conditioning, the
+//! required workspace), drawing each design's section pictures as its
+//! slabs stream past.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::required_task::RequiredTask;
-use crate::constraints::Failure;
+use super::settings::WorkspaceStudySettings;
 use crate::error::{Error, Result};
-use crate::study::design_spec::{param_columns, param_values};
-use crate::study::runner::{Kind, UnitContext};
+use crate::study::design_spec::param_values;
+use crate::study::kinds::required_task::RequiredTask;
+use crate::study::runner::{KindEvaluation, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
-use crate::table::Table;
-use crate::workspace::{evaluate_keeping, Cone, WorkspaceSettings};
+use crate::workspace::{evaluate_keeping, WorkspaceSettings};
 
 /// One design's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,58 +167,33 @@ pub(crate) fn workspace_row(
     (row, extra)
 }
 
-/// Column name of the volume at ring angle `deg`: `volume_theta_5_deg`,
-/// `volume_theta_2p5_deg`.
-pub(crate) fn volume_column(deg: f64) -> String {
-    let s = format!("{deg}");
-    format!("volume_theta_{}_deg", s.replace('.', "p"))
-}
-
-/// Column name of a limiting-constraint count.
-pub(crate) fn limit_column(f: Failure) -> String {
-    format!("limit_{}", f.name())
-}
-
-/// The workspace study kind.
-pub(crate) struct WorkspaceKind<'a> {
+/// The evaluation half of a workspace study.
+pub(crate) struct WorkspaceEvaluation<'a> {
     study: &'a Study,
-    settings: WorkspaceSettings,
-    /// The required workspace (`None` without one, and for a merge, which
-    /// evaluates nothing).
+    settings: &'a WorkspaceSettings,
+    /// The required workspace, prepared (`None` without one).
     required: Option<RequiredTask>,
-    rings_deg: Vec<f64>,
-    model: Model,
 }
 
-impl<'a> WorkspaceKind<'a> {
-    /// The kind for a workspace study; `base_dir` resolves a required
-    /// workspace's points file (`None`: a merge, which evaluates nothing).
-    pub fn new(study: &'a Study, base_dir: Option<&Path>) -> Result<Self> {
-        let required = match base_dir {
-            Some(dir) => RequiredTask::load(study, dir)?,
-            None => None,
-        };
-        let settings = study.workspace_settings();
+impl<'a> WorkspaceEvaluation<'a> {
+    /// The evaluation of a workspace study: the required workspace's points
+    /// file is read relative to `base_dir`, and every design's grid is
+    /// checked against the work limit before any work starts.
+    pub fn new(
+        study: &'a Study,
+        settings: &'a WorkspaceStudySettings,
+        base_dir: &Path,
+    ) -> Result<Self> {
+        let required =
+            RequiredTask::load(settings.required.as_ref(), &settings.workspace, base_dir)?;
+        let settings = &settings.workspace;
         settings.validate()?;
-        let rings_deg = Cone::new(
-            settings.theta_max_deg,
-            settings.theta_step_deg,
-            1,
-            settings.tilt,
-            &[],
-        )
-        .rings_deg;
-        let model = study
-            .designs
-            .first()
-            .and_then(|d| d.spec.resolved().model)
-            .unwrap_or(Model::Stewart);
         // The work of every design, estimated before any work starts.
         for d in &study.designs {
             let Ok(design) = d.spec.build(None) else {
                 continue; // an infeasible design is its row's result
             };
-            crate::workspace::check_grid_size(&design, &settings).map_err(|e| match e {
+            crate::workspace::check_grid_size(&design, settings).map_err(|e| match e {
                 Error::Invalid {
                     field,
                     value,
@@ -237,8 +212,6 @@ impl<'a> WorkspaceKind<'a> {
             study,
             settings,
             required,
-            rings_deg,
-            model,
         })
     }
 
@@ -252,7 +225,7 @@ impl<'a> WorkspaceKind<'a> {
             (true, _) => KeepBoxes::All,
             (false, Some(_)) if self.settings.certify => match d.spec.build(None) {
                 Ok(design) => KeepBoxes::plane(
-                    &crate::workspace::grid_box(&design, &self.settings),
+                    &crate::workspace::grid_box(&design, self.settings),
                     out.section_axis,
                     out.section_value,
                 ),
@@ -261,14 +234,14 @@ impl<'a> WorkspaceKind<'a> {
             _ => KeepBoxes::None,
         };
         let (mut row, extra) =
-            workspace_row(d, &self.settings, keep, &|n| ctx.work(n), &mut |slab| {
+            workspace_row(d, self.settings, keep, &|n| ctx.work(n), &mut |slab| {
                 let Some(_) = ctx.pictures_dir else { return };
                 let p = pics.get_or_insert_with(|| {
                     let grid = d
                         .spec
                         .build(None)
                         .ok()
-                        .and_then(|des| crate::workspace::Evaluator::new(&des, &self.settings).ok())
+                        .and_then(|des| crate::workspace::Evaluator::new(&des, self.settings).ok())
                         .map(|e| e.grid());
                     grid.map(|g| {
                         crate::output::pictures::WorkspacePictures::new(
@@ -329,7 +302,7 @@ impl<'a> WorkspaceKind<'a> {
     }
 }
 
-impl Kind for WorkspaceKind<'_> {
+impl KindEvaluation for WorkspaceEvaluation<'_> {
     type Row = DesignRow;
 
     fn name(&self) -> &'static str {
@@ -357,168 +330,5 @@ impl Kind for WorkspaceKind<'_> {
 
     fn failed(&self, row: &DesignRow) -> bool {
         row.status != "ok"
-    }
-
-    fn tables(&self, rows: &[DesignRow]) -> Vec<Table> {
-        let required = self.study.file.required_workspace.is_some();
-        let certified = self.settings.certify || self.settings.certify_boxes;
-        vec![design_table(
-            rows,
-            self.model,
-            &self.rings_deg,
-            required,
-            certified,
-        )]
-    }
-
-    fn pictures(
-        &self,
-        _rows: &[DesignRow],
-        tables: &[Table],
-        dir: &Path,
-        partial: bool,
-    ) -> Result<Vec<PathBuf>> {
-        let keys = self.study.swept_keys();
-        if partial || keys.is_empty() {
-            return Ok(Vec::new());
-        }
-        let plot_error = |e: polars::prelude::PolarsError| Error::Table {
-            path: dir.to_path_buf(),
-            message: format!("drawing the sweep plots: {e}"),
-        };
-        let df = crate::output::tables::frame(&tables[0]).map_err(plot_error)?;
-        crate::output::pictures::sweep_plots(dir, &df, &keys).map_err(plot_error)
-    }
-
-    fn summary(&self, rows: &[DesignRow]) -> String {
-        use std::fmt::Write;
-        let keys = self.study.swept_keys();
-        let mut s = format!("{:>9}", "design_id");
-        for k in &keys {
-            let _ = write!(s, " {k:>12}");
-        }
-        let _ = writeln!(s, " {:>12} {:>8}", "volume", "status");
-        for r in rows {
-            let _ = write!(s, "{:>9}", r.design_id);
-            for (_, v) in &self.study.designs[r.design_id].values {
-                let _ = write!(s, " {v:>12}");
-            }
-            let _ = match (&r.volume, &r.error) {
-                (Some(v), _) => writeln!(s, " {v:>12} {:>8}", r.status),
-                (None, e) => writeln!(
-                    s,
-                    " {:>12} {:>8} {}",
-                    "-",
-                    r.status,
-                    e.as_deref().unwrap_or_default()
-                ),
-            };
-        }
-        s
-    }
-}
-
-/// The tidy per-design table `designs`. `rings_deg` names the volume
-/// columns; `required` adds the required-workspace columns.
-pub(crate) fn design_table(
-    rows: &[DesignRow],
-    model: Model,
-    rings_deg: &[f64],
-    required: bool,
-    certified: bool,
-) -> Table {
-    let mut t = Table::new("designs");
-    t.col("design_id", rows.iter().map(|r| r.design_id));
-    t.col("name", rows.iter().map(|r| r.name.as_str()));
-    t.col("model", rows.iter().map(|r| r.model.as_str()));
-    for (c, key) in param_columns(model).iter().enumerate() {
-        t.col(
-            *key,
-            rows.iter().map(|r| r.params.get(c).copied().flatten()),
-        );
-    }
-    t.col("joint_axis", rows.iter().map(|r| r.joint_axis.as_str()));
-    t.col("volume", rows.iter().map(|r| r.volume));
-    for (k, deg) in rings_deg.iter().enumerate() {
-        t.col(
-            volume_column(*deg),
-            rows.iter().map(|r| r.volumes.get(k).copied()),
-        );
-    }
-    if certified {
-        // Certified bounds: `volume_inner ≤ V ≤ volume_outer` at ϑmax and per level.
-        let last = |v: &Vec<f64>| v.last().copied();
-        t.col("volume_inner", rows.iter().map(|r| last(&r.volumes_inner)));
-        t.col("volume_outer", rows.iter().map(|r| last(&r.volumes_outer)));
-        for (k, deg) in rings_deg.iter().enumerate() {
-            let name = volume_column(*deg).replacen("volume", "volume_inner", 1);
-            t.col(name, rows.iter().map(|r| r.volumes_inner.get(k).copied()));
-            let name = volume_column(*deg).replacen("volume", "volume_outer", 1);
-            t.col(name, rows.iter().map(|r| r.volumes_outer.get(k).copied()));
-        }
-    }
-    t.col("grid_points", rows.iter().map(|r| r.grid_points));
-    for f in Failure::ALL {
-        let name = if f == Failure::None {
-            "points_full".to_string()
-        } else {
-            limit_column(f)
-        };
-        t.col(name, rows.iter().map(|r| r.limits[f as usize]));
-    }
-    for (c, name) in ["lowest_x", "lowest_y", "lowest_z"].iter().enumerate() {
-        t.col(*name, rows.iter().map(|r| r.lowest_point.map(|p| p[c])));
-    }
-    for (c, name) in ["condition_min", "condition_median", "condition_max"]
-        .iter()
-        .enumerate()
-    {
-        t.col(*name, rows.iter().map(|r| r.condition.map(|p| p[c])));
-    }
-    if required {
-        fn req(r: &DesignRow) -> Option<&RequiredRow> {
-            r.required.as_ref()
-        }
-        t.col(
-            "required_points",
-            rows.iter().map(|r| req(r).map(|q| q.points as u64)),
-        );
-        t.col(
-            "required_coverage",
-            rows.iter().map(|r| req(r).map(|q| q.coverage)),
-        );
-        t.col(
-            "required_first_failure",
-            rows.iter().map(|r| req(r).map(|q| q.first_failure.clone())),
-        );
-        t.col(
-            "condition_max_required",
-            rows.iter().map(|r| req(r).map(|q| q.condition_max)),
-        );
-    }
-    t.col("status", rows.iter().map(|r| r.status.as_str()));
-    t.col("error", rows.iter().map(|r| r.error.clone()));
-    t.col("eval_seconds", rows.iter().map(|r| r.eval_seconds));
-    t
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parameter_columns_are_the_models_parameters() {
-        for (preset, model, n) in [
-            ("table1", Model::Stewart, 8),
-            ("table2", Model::Guideway, 10),
-        ] {
-            let spec = crate::study::DesignSpec::preset(preset).unwrap().resolved();
-            let cols = param_columns(model);
-            assert_eq!(cols.len(), n);
-            // platform_offset_deg has a default (60°) and need not be set.
-            let set = |k: &&str| *k == "platform_offset_deg" || spec.get(k).is_some();
-            assert!(cols.iter().all(set), "{preset}: {cols:?}");
-        }
-        assert_eq!(param_columns(Model::Stewart).last(), Some(&"l_tool"));
     }
 }

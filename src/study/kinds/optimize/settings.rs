@@ -11,9 +11,63 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::design_spec::{find_key_line, param_columns};
-use super::{Model, StudyFile};
 use crate::error::{Error, Result};
+use crate::study::design_spec::{find_key_line, param_columns};
+use crate::study::{at_key_line, Model, StudyFileSchema};
+use crate::workspace::required::RequiredWorkspace;
+use crate::workspace::WorkspaceSettings;
+
+/// The sections an optimisation study reads.
+pub(crate) const SECTIONS: &[&str] = &[
+    "workspace",
+    "required_workspace",
+    "search",
+    "objectives",
+    "constraints",
+    "optimizer",
+];
+
+/// The checked settings of an optimisation study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimizeSettings {
+    /// The checked optimisation sections.
+    pub plan: OptimizePlan,
+    /// The workspace settings of the volume metrics and the required
+    /// workspace (defaults when the section is absent).
+    pub workspace: WorkspaceSettings,
+    /// The task workspace a design must hold, when the study has one.
+    pub required: Option<RequiredWorkspace>,
+}
+
+impl OptimizeSettings {
+    /// The settings of a study file whose sections are checked: the plan,
+    /// and that the base design builds with the searched values at the
+    /// middle of their ranges (an infeasible design is a result).
+    pub(crate) fn from_file(file: &StudyFileSchema, src: &str) -> Result<Self> {
+        let plan = OptimizePlan::from_file(file, src)?;
+        let mut mid = file.design.clone();
+        for (k, v) in plan.values(&vec![0.5; plan.vars.len()]) {
+            mid.set(k, v)?;
+        }
+        // An error on a searched parameter is a result of that candidate
+        // (e.g. lmin > lmax at the middle of overlapping ranges).
+        let searched = |e: &Error| {
+            e.field()
+                .and_then(|f| f.split(['[', '.', ' ']).next())
+                .is_some_and(|f| plan.vars.iter().any(|v| v.name == f))
+        };
+        match mid.build(None) {
+            Ok(_) | Err(Error::Infeasible(_)) => {}
+            Err(e) if searched(&e) => {}
+            Err(e) => return Err(at_key_line(src, e)),
+        }
+        Ok(Self {
+            plan,
+            workspace: file.workspace.clone().unwrap_or_default(),
+            required: file.required_workspace.clone(),
+        })
+    }
+}
 
 /// A quantity of a design that an objective or a constraint names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -466,7 +520,7 @@ fn find_text_line(src: &str, needle: &str) -> Option<usize> {
 impl OptimizePlan {
     /// Checks the optimisation sections of a study file (`src` is its text,
     /// for the lines of errors).
-    pub(crate) fn from_file(file: &StudyFile, src: &str) -> Result<Self> {
+    pub(crate) fn from_file(file: &StudyFileSchema, src: &str) -> Result<Self> {
         let model = file.design.resolved().model.unwrap_or(Model::Stewart);
         if file.sweep.is_some() {
             return Err(Error::Invalid {
@@ -523,7 +577,7 @@ impl OptimizePlan {
     /// The `objectives` section: each a known metric once, a design
     /// parameter only when it is searched.
     fn objectives(
-        file: &StudyFile,
+        file: &StudyFileSchema,
         vars: &[Var],
         model: Model,
         src: &str,
@@ -705,7 +759,7 @@ fn fmt_bound(v: f64) -> String {
 /// constraint that can never hold and to default the hypervolume
 /// reference): a parameter's search range or fixed value, the known range
 /// of the others.
-fn metric_range(m: Metric, vars: &[Var], file: &StudyFile) -> (f64, f64) {
+fn metric_range(m: Metric, vars: &[Var], file: &StudyFileSchema) -> (f64, f64) {
     let base = file.design.resolved();
     let param = |p: &str| -> (f64, f64) {
         match vars.iter().find(|v| v.name == p) {

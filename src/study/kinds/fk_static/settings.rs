@@ -1,0 +1,90 @@
+//! The `fk_static` section of a study: how many random poses, how they
+//! are drawn and perturbed, and which formulations and methods to compare.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::fk::{Formulation, Method};
+
+/// The sections a static FK comparison reads.
+pub(crate) const SECTIONS: &[&str] = &["fk_static"];
+
+/// The `fk_static:` section of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FkStaticSettings {
+    /// Number of random reachable poses.
+    pub poses: usize,
+    /// Random poses: tool offset from home up to ± this in x and y.
+    pub sample_xy: f64,
+    /// Random poses: tool offset from home up to ± this in z.
+    pub sample_z: f64,
+    /// Random poses: roll, pitch, yaw up to ± this, degrees.
+    pub sample_angle_deg: f64,
+    /// Perturbed start: position offset (length of a random direction).
+    pub perturb_position: f64,
+    /// Perturbed start: angle offset per angle, degrees (random sign).
+    pub perturb_angle_deg: f64,
+    /// Formulations to compare.
+    pub formulations: Vec<Formulation>,
+    /// Methods to compare.
+    pub methods: Vec<Method>,
+    /// Iteration limit override (default: each method's own).
+    pub max_iter: Option<usize>,
+}
+
+impl Default for FkStaticSettings {
+    fn default() -> Self {
+        Self {
+            poses: 100,
+            sample_xy: 10.0,
+            sample_z: 8.0,
+            sample_angle_deg: 15.0,
+            perturb_position: 1.0,
+            perturb_angle_deg: 3.0,
+            formulations: Formulation::ALL.to_vec(),
+            methods: Method::ALL.to_vec(),
+            max_iter: None,
+        }
+    }
+}
+
+impl FkStaticSettings {
+    /// Checks every value.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=1_000_000).contains(&self.poses) {
+            return Err(Error::invalid("poses", self.poses, "1 to 1000000"));
+        }
+        for (k, v) in [
+            ("sample_xy", self.sample_xy),
+            ("sample_z", self.sample_z),
+            ("sample_angle_deg", self.sample_angle_deg),
+            ("perturb_position", self.perturb_position),
+            ("perturb_angle_deg", self.perturb_angle_deg),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(k, v, "a finite number ≥ 0"));
+            }
+        }
+        if self.formulations.is_empty() {
+            return Err(Error::invalid(
+                "formulations",
+                "[]",
+                "one or more of f1, f2, f3, f5",
+            ));
+        }
+        if self.methods.is_empty() {
+            return Err(Error::invalid(
+                "methods",
+                "[]",
+                "one or more of nr, nr-const, powell, hooke-jeeves, steepest, dfp",
+            ));
+        }
+        if let Some(m) = self.max_iter {
+            if m == 0 {
+                return Err(Error::invalid("max_iter", m, "1 or more"));
+            }
+        }
+        Ok(())
+    }
+}

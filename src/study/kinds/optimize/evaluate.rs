@@ -1,0 +1,408 @@
+//! The evaluation of an optimisation study: one work unit per generation,
+//! its candidates asked of the optimiser, evaluated in parallel into one
+//! row each, and told back (replayed from the journal on resume); once
+//! every generation is done, the best design's workspace pictures.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::settings::{Algorithm, Domain, Metric, OptimizePlan, OptimizeSettings};
+use super::Scoring;
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+use crate::optimize::pareto::pareto_set;
+use crate::optimize::{cmaes::CmaEs, grid, nsga2::Nsga2, Fitness, Optimizer};
+use crate::study::design_spec::param_values;
+use crate::study::kinds::required_task::RequiredTask;
+use crate::study::runner::{KindEvaluation, UnitContext};
+use crate::study::{DesignSpec, Study};
+use crate::workspace::WorkspaceSettings;
+
+/// One evaluated candidate design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct EvalRow {
+    /// Evaluation number, from 0, in generation order.
+    pub eval_id: usize,
+    /// Generation, from 0.
+    pub generation: usize,
+    /// The candidate on the optimiser's unit box (replayed on resume).
+    pub u: Vec<f64>,
+    /// The model's parameters (see [`crate::study::design_spec::param_columns`]).
+    pub params: Vec<Option<f64>>,
+    /// The study's metric columns (see [`super::metric_columns`]).
+    pub metrics: Vec<f64>,
+    /// The constraint that fails most on the required workspace.
+    pub required_first_failure: Option<String>,
+    /// Per constraint, its violation (0 when it holds).
+    pub violations: Vec<f64>,
+    /// Sum of the violations (∞ for a design that could not be evaluated).
+    pub violation: f64,
+    /// Every constraint holds.
+    pub feasible: bool,
+    /// `ok` or `error`.
+    pub status: String,
+    /// The error, when `status` is `error`.
+    pub error: Option<String>,
+    /// Wall time of the evaluation, seconds.
+    pub eval_seconds: f64,
+}
+
+/// The optimiser and what the run has found so far.
+struct State {
+    optimizer: Box<dyn Optimizer>,
+    /// The next generation to ask for.
+    next: usize,
+    /// The feasible non-dominated fitness values so far (for one
+    /// objective, the best).
+    front: Vec<Fitness>,
+}
+
+impl State {
+    /// Adds a generation's fitness values to the front.
+    fn absorb(&mut self, fits: Vec<Fitness>) {
+        self.front.extend(fits);
+        let keep = pareto_set(&self.front);
+        self.front = keep.into_iter().map(|i| self.front[i].clone()).collect();
+    }
+}
+
+/// The evaluation half of an optimisation study.
+pub(crate) struct OptimizeEvaluation<'a> {
+    scoring: Scoring<'a>,
+    workspace: &'a WorkspaceSettings,
+    required: Option<RequiredTask>,
+    /// Evaluations of the whole run (the budget; for the grid, its size).
+    total: usize,
+    state: Mutex<State>,
+}
+
+/// The grid baseline of a plan's search and budget.
+fn grid(plan: &OptimizePlan) -> grid::Grid {
+    let choices: Vec<Option<usize>> = plan
+        .vars
+        .iter()
+        .map(|v| match &v.domain {
+            Domain::Choices(c) => Some(c.len()),
+            Domain::Range(..) => None,
+        })
+        .collect();
+    grid::Grid::new(&choices, plan.optimizer.evaluations)
+}
+
+/// Evaluations of the whole run: the budget (for the grid, its size).
+fn total(plan: &OptimizePlan) -> usize {
+    match plan.optimizer.algorithm {
+        Algorithm::Grid => grid(plan).len(),
+        _ => plan.optimizer.evaluations,
+    }
+}
+
+/// The generations of a run (its work units).
+pub(crate) fn generations(plan: &OptimizePlan) -> usize {
+    total(plan).div_ceil(plan.optimizer.population)
+}
+
+impl<'a> OptimizeEvaluation<'a> {
+    /// The evaluation of an optimisation study; a required workspace's
+    /// points file is read relative to `base_dir`.
+    pub fn new(study: &'a Study, settings: &'a OptimizeSettings, base_dir: &Path) -> Result<Self> {
+        let plan = &settings.plan;
+        let workspace = &settings.workspace;
+        workspace.validate()?;
+        if workspace.certify || workspace.certify_boxes {
+            let key = if workspace.certify {
+                "certify"
+            } else {
+                "certify_boxes"
+            };
+            return Err(Error::invalid(
+                format!("workspace.{key}"),
+                "true",
+                "false in an optimisation study: name the metric volume_inner (the certified lower bound of V, within workspace.certify_gap) in an objective or a constraint to certify each candidate",
+            ));
+        }
+        if plan.uses(Metric::VolumeInner) && workspace.max_condition.is_some() {
+            return Err(Error::invalid(
+                "workspace.max_condition",
+                crate::error::number(workspace.max_condition.unwrap_or_default()),
+                "unset when an objective or a constraint names volume_inner: a condition-number limit is not bounded over a box of positions",
+            ));
+        }
+        let required = RequiredTask::load(settings.required.as_ref(), workspace, base_dir)?;
+        let n = plan.vars.len();
+        let optimizer: Box<dyn Optimizer> = match plan.optimizer.algorithm {
+            Algorithm::Cmaes | Algorithm::Auto => Box::new(CmaEs::new(
+                n,
+                plan.optimizer.population,
+                plan.optimizer.sigma0,
+                plan.optimizer.seed,
+            )),
+            Algorithm::Nsga2 => Box::new(Nsga2::new(
+                n,
+                plan.optimizer.population,
+                plan.optimizer.seed,
+            )),
+            Algorithm::Grid => Box::new(grid(plan)),
+        };
+        Ok(Self {
+            scoring: Scoring::new(study, settings),
+            workspace,
+            required,
+            total: total(plan),
+            state: Mutex::new(State {
+                optimizer,
+                next: 0,
+                front: Vec::new(),
+            }),
+        })
+    }
+
+    /// Candidates in generation `g`.
+    fn generation_size(&self, g: usize) -> usize {
+        let pop = self.scoring.plan.optimizer.population;
+        self.total.saturating_sub(g * pop).min(pop)
+    }
+
+    /// Evaluates one candidate. Never fails: a design that cannot be built
+    /// or evaluated is a row with `status: error` and violation ∞.
+    fn evaluate_one(&self, eval_id: usize, generation: usize, u: &[f64]) -> EvalRow {
+        let t0 = std::time::Instant::now();
+        let mut row = EvalRow {
+            eval_id,
+            generation,
+            u: u.to_vec(),
+            params: Vec::new(),
+            metrics: vec![f64::NAN; self.scoring.metrics.len()],
+            required_first_failure: None,
+            violations: vec![f64::INFINITY; self.scoring.plan.constraints.len()],
+            violation: f64::INFINITY,
+            feasible: false,
+            status: "ok".into(),
+            error: None,
+            eval_seconds: 0.0,
+        };
+        let result = self.scoring.spec(u).and_then(|spec| {
+            let filled = spec.resolved();
+            row.params = param_values(&filled, self.scoring.plan.model);
+            let design = spec.build(None)?;
+            self.measure(&design, &filled, &mut row)
+        });
+        match result {
+            Ok(()) => {
+                for (i, c) in self.scoring.plan.constraints.iter().enumerate() {
+                    row.violations[i] = c.violation(self.scoring.value(&row, c.metric));
+                }
+                row.violation = row.violations.iter().sum();
+                let objectives_ok = self
+                    .scoring
+                    .plan
+                    .objectives
+                    .iter()
+                    .all(|o| !self.scoring.value(&row, o.metric).is_nan());
+                row.feasible = row.violation == 0.0 && objectives_ok;
+            }
+            Err(e) => {
+                row.status = "error".into();
+                row.error = Some(e.to_string());
+            }
+        }
+        row.eval_seconds = t0.elapsed().as_secs_f64();
+        row
+    }
+
+    /// Fills the metric columns of a built design.
+    fn measure(&self, design: &Design, spec: &DesignSpec, row: &mut EvalRow) -> Result<()> {
+        let mut required = None;
+        if let Some(task) = &self.required {
+            let s = task.evaluate(
+                design,
+                self.scoring.plan.uses(Metric::MinStrutDistanceRequired),
+            )?;
+            row.required_first_failure = Some(s.most_failed().name().into());
+            required = Some(s);
+        }
+        for (i, m) in self.scoring.metrics.iter().enumerate() {
+            row.metrics[i] = match m {
+                Metric::Stroke => spec.lmax.unwrap_or(f64::NAN) - spec.lmin.unwrap_or(f64::NAN),
+                Metric::StrokeRatio => {
+                    spec.lmax.unwrap_or(f64::NAN) / spec.lmin.unwrap_or(f64::NAN)
+                }
+                Metric::Footprint => footprint(design),
+                Metric::RequiredCoverage => required.as_ref().map_or(f64::NAN, |s| s.coverage),
+                Metric::ConditionMaxRequired => {
+                    required.as_ref().map_or(f64::NAN, |s| s.condition_max)
+                }
+                Metric::MinStrutDistanceRequired => required
+                    .as_ref()
+                    .and_then(|s| s.min_strut_distance)
+                    .unwrap_or(f64::NAN),
+                Metric::Volume => crate::workspace::volume(design, self.workspace)?.volume,
+                Metric::VolumeInner => {
+                    let c = crate::workspace::certify::certify(
+                        design,
+                        self.workspace,
+                        crate::workspace::certify::KeepBoxes::None,
+                        |_, _| {},
+                    )?;
+                    c.levels.last().map_or(f64::NAN, |l| l.volume_inner)
+                }
+                Metric::Param(_) => f64::NAN,
+            };
+        }
+        Ok(())
+    }
+}
+
+/// Radius of the smallest base-centred circle holding every base joint
+/// (model 1) or guideway end (model 2), in the xy plane.
+fn footprint(design: &Design) -> f64 {
+    let r = |p: &nalgebra::Vector3<f64>| p.x.hypot(p.y);
+    match design {
+        Design::Stewart(d) => d.base.iter().map(r).fold(0.0, f64::max),
+        Design::Guideway(g) => g.bp.iter().chain(&g.bk).map(r).fold(0.0, f64::max),
+    }
+}
+
+impl KindEvaluation for OptimizeEvaluation<'_> {
+    type Row = EvalRow;
+
+    fn name(&self) -> &'static str {
+        "optimize"
+    }
+
+    fn unit_count(&self) -> usize {
+        generations(self.scoring.plan)
+    }
+
+    fn labels(&self) -> (&'static str, &'static str) {
+        ("generations", "evaluations")
+    }
+
+    fn parallel_units(&self) -> bool {
+        false
+    }
+
+    fn shardable(&self) -> bool {
+        false
+    }
+
+    fn work_total(&self) -> Option<u64> {
+        Some(self.total as u64)
+    }
+
+    fn unit_work(&self, unit: usize) -> u64 {
+        self.generation_size(unit) as u64
+    }
+
+    fn replay(&self, unit: usize, rows: &[EvalRow]) -> std::result::Result<(), String> {
+        let mut st = self
+            .state
+            .lock()
+            .map_err(|_| "the optimiser lock is poisoned".to_string())?;
+        if unit != st.next {
+            return Err(format!(
+                "generation {unit} follows a missing generation {}",
+                st.next
+            ));
+        }
+        let asked = st.optimizer.ask(self.generation_size(unit));
+        let same = asked.len() == rows.len()
+            && asked.iter().zip(rows).enumerate().all(|(k, (u, r))| {
+                r.eval_id == unit * self.scoring.plan.optimizer.population + k
+                    && r.generation == unit
+                    && u.len() == r.u.len()
+                    && u.iter().zip(&r.u).all(|(a, b)| a.to_bits() == b.to_bits())
+            });
+        if !same {
+            return Err(format!(
+                "the candidates of generation {unit} are not the ones this optimiser draws from its seed (written by another version?); remove the journal to start again"
+            ));
+        }
+        let fits: Vec<Fitness> = rows.iter().map(|r| self.scoring.fitness(r)).collect();
+        st.optimizer.tell(&fits);
+        st.absorb(fits);
+        st.next += 1;
+        Ok(())
+    }
+
+    fn evaluate(&self, unit: usize, ctx: &UnitContext) -> Result<Vec<EvalRow>> {
+        let mut st = self
+            .state
+            .lock()
+            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
+        if unit != st.next {
+            return Err(Error::Internal(format!(
+                "generation {unit} asked for before generation {}",
+                st.next
+            )));
+        }
+        let asked = st.optimizer.ask(self.generation_size(unit));
+        let first = unit * self.scoring.plan.optimizer.population;
+        let rows: Vec<EvalRow> = asked
+            .par_iter()
+            .enumerate()
+            .map(|(k, u)| {
+                let r = self.evaluate_one(first + k, unit, u);
+                ctx.work(1);
+                r
+            })
+            .collect();
+        let fits: Vec<Fitness> = rows.iter().map(|r| self.scoring.fitness(r)).collect();
+        st.optimizer.tell(&fits);
+        st.absorb(fits);
+        st.next += 1;
+        ctx.status(&self.scoring.status_text(&st.front));
+        Ok(rows)
+    }
+
+    fn inputs_sha256(&self) -> String {
+        self.required
+            .as_ref()
+            .map(|r| r.digest.clone())
+            .unwrap_or_default()
+    }
+
+    fn failed(&self, row: &EvalRow) -> bool {
+        row.status != "ok"
+    }
+
+    fn final_pictures(&self, rows: &[EvalRow], pdir: &Path) -> Result<Vec<PathBuf>> {
+        let front = self.scoring.front(rows);
+        let Some(b) = self.scoring.best(rows, &front) else {
+            return Ok(Vec::new());
+        };
+        let study = self.scoring.study;
+        let spec = self.scoring.spec(&rows[b].u)?;
+        let out = &study.file.output;
+        let design = spec.build(None)?;
+        let ev = crate::workspace::Evaluator::new(&design, self.workspace)?;
+        let mut pics = crate::output::pictures::WorkspacePictures::new(
+            ev.grid(),
+            out.section_axis,
+            out.section_value,
+        );
+        let summary = crate::workspace::evaluate(
+            &design,
+            self.workspace,
+            |s| {
+                pics.push(s);
+                Ok(())
+            },
+            |_, _| {},
+        )?;
+        let bdir = pdir.join("best");
+        pics.finish(
+            &bdir,
+            &design,
+            &summary,
+            &format!("{} best", study.file.name),
+        )
+        .map_err(|e| Error::Table {
+            path: pdir.to_path_buf(),
+            message: format!("drawing the optimisation plots: {e}"),
+        })
+    }
+}

@@ -107,7 +107,7 @@ pub enum Error {
     Track(#[from] crate::track::TrackError),
     /// A picture or export file could not be made.
     #[error(transparent)]
-    Plot(#[from] crate::output::plots::PlotError),
+    Plot(#[from] crate::output::plot::PlotError),
     /// The reference distance solver failed.
     #[error(transparent)]
     Distance(#[from] crate::constraints::distance::DistanceError),
@@ -123,27 +123,6 @@ pub enum Error {
 fn fmt_invalid(field: &str, value: &str, allowed: &str, line: Option<usize>) -> String {
     let at = line.map(|l| format!("line {l}: ")).unwrap_or_default();
     format!("{at}invalid value for `{field}`: {value} (allowed: {allowed})")
-}
-
-/// A number as a user would write it in a message: `1e-300` rather than
-/// 300 digits, `0.25` as it is.
-pub fn number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
-/// `v` rounded *up* to `digits` significant digits, in exponent form: a
-/// smallest allowed value that is itself allowed.
-pub fn number_up(v: f64, digits: i32) -> String {
-    if !(v.is_finite() && v > 0.0) {
-        return number(v);
-    }
-    let scale = 10f64.powi(v.log10().floor() as i32 - (digits - 1));
-    let up = (v / scale).ceil() * scale;
-    format!("{up:.prec$e}", prec = (digits - 1) as usize)
 }
 
 impl Error {

@@ -39,6 +39,7 @@ pub mod fk_all;
 pub mod geometry;
 pub mod ik;
 pub mod io;
+pub mod numbers;
 pub mod optimize;
 pub mod output;
 pub mod pose;

@@ -78,7 +78,7 @@ pub fn check_pose_deg(p: &[f64; 6]) -> std::result::Result<(), (&'static str, St
         if v.is_nan() || v.abs() > limit {
             return Err((
                 NAMES[k],
-                crate::error::number(*v),
+                crate::numbers::number(*v),
                 format!("within ±{limit:e}{what}"),
             ));
         }

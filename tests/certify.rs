@@ -279,7 +279,7 @@ fn study_certify_columns_and_boxes() {
 #[test]
 fn certified_section_picture() {
     use stewart::output::pictures::certified_section;
-    use stewart::output::plots::{write_certified_section_png, CERTIFIED_COLOURS};
+    use stewart::output::plot::{write_certified_section, ImageFormat, CERTIFIED_COLOURS};
     let design = common::table1();
     let s = quick(0.2);
     let (grid, levels) = grid_levels(&design, &s);
@@ -346,7 +346,7 @@ fn certified_section_picture() {
     );
     let d = tmpdir("certified-section");
     let p = d.join("c.png");
-    let counts = write_certified_section_png(&p, &sec, "table1", None).unwrap();
+    let counts = write_certified_section(&p, ImageFormat::Png, &sec, "table1", None).unwrap();
     let n = |c: BoxClass| sec.cells.iter().filter(|x| x.2 == c).count();
     assert_eq!(
         counts.boxes,

@@ -7,16 +7,14 @@ use std::path::Path;
 mod common;
 
 use common::{read_png, tmpdir};
-use stewart::output::plots::{
-    failure_colour, level_shade, write_error_plot_png, write_error_plot_svg,
-    write_failure_section_png, write_failure_section_svg, write_line_plot_png, write_line_plot_svg,
-    write_section_png, write_section_svg, write_sweep_plot_png, write_sweep_plot_svg, PlotError,
-    Section, SectionBuilder, SectionStyle, REACHABLE_COLOUR,
+use stewart::output::plot::{
+    failure_colour, level_shade, write_error_plot, write_failure_section, write_line_plot,
+    write_section, write_sweep_plot, ImageFormat, PlotError, SectionStyle, REACHABLE_COLOUR,
 };
 use stewart::output::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
-use stewart::workspace::Grid;
+use stewart::workspace::{Grid, Section, SectionBuilder, SectionError};
 
 const RINGS: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
 
@@ -112,7 +110,7 @@ fn section_png_draws_every_cell_once_with_its_shade() {
     style.unit = Some("mm");
     style.size = (1100, 760);
     let path = dir.join("section.png");
-    let counts = write_section_png(&path, &sec, &style).expect("write the section");
+    let counts = write_section(&path, ImageFormat::Png, &sec, &style).expect("write the section");
 
     // Golden check: the shades drawn are the levels of the section.
     let hist = level_histogram(&sec.levels, RINGS.len());
@@ -158,7 +156,7 @@ fn section_svg_has_title_and_one_rect_per_cell() {
     assert_eq!(sec.value, 0.0);
     let style = SectionStyle::new("Table 1 design", &RINGS, 30099.0);
     let path = dir.join("section.svg");
-    let counts = write_section_svg(&path, &sec, &style).expect("write the section");
+    let counts = write_section(&path, ImageFormat::Svg, &sec, &style).expect("write the section");
     let text = fs::read_to_string(&path).expect("read the SVG");
     assert!(text.starts_with("<svg"), "{}", &text[..40.min(text.len())]);
     assert!(text.contains("Table 1 design"));
@@ -186,8 +184,8 @@ fn failure_section_colours_unreachable_cells_by_first_failure() {
     for reach in [0i8, 4] {
         style.reach_level = reach;
         let path = dir.join(format!("failure_{reach}.png"));
-        let counts =
-            write_failure_section_png(&path, &sec, &style).expect("write the failure view");
+        let counts = write_failure_section(&path, ImageFormat::Png, &sec, &style)
+            .expect("write the failure view");
         let mut want = [0usize; 6];
         let mut reachable = 0;
         for (&l, &f) in sec.levels.iter().zip(&sec.failures) {
@@ -216,7 +214,7 @@ fn failure_section_colours_unreachable_cells_by_first_failure() {
         }
     }
     let svg = dir.join("failure.svg");
-    write_failure_section_svg(&svg, &sec, &style).expect("write the SVG");
+    write_failure_section(&svg, ImageFormat::Svg, &sec, &style).expect("write the SVG");
     let text = fs::read_to_string(&svg).expect("read the SVG");
     assert!(text.starts_with("<svg") && text.contains("strut collision"));
     // Codes 1 and 2 share the actuator colour; the others differ.
@@ -269,7 +267,7 @@ fn slab_builder_matches_from_grid() {
     let (l, f) = slab(0);
     b.push_slab(0, l, f).expect("a slab");
     assert!(!b.is_complete());
-    assert!(matches!(b.clone().finish(), Err(PlotError::Section(_))));
+    assert!(matches!(b.clone().finish(), Err(SectionError(_))));
     assert!(b.push_slab(0, &l[1..], f).is_err());
     assert!(b.push_slab(d.grid.ix.1 + 1, l, f).is_err());
     assert!(SectionBuilder::new(&d.grid, 'q', 0.0).is_none());
@@ -534,8 +532,9 @@ fn error_and_line_plots() {
         series.push((name.to_string(), ys));
     }
     let png_path = dir.join("angles.png");
-    write_error_plot_png(
+    write_error_plot(
         &png_path,
+        ImageFormat::Png,
         "Absolute angle error, movement B",
         &t,
         &series,
@@ -546,8 +545,9 @@ fn error_and_line_plots() {
     let img = read_png(&png_path);
     assert_eq!((img.width, img.height), (1000, 600));
     let svg_path = dir.join("angles.svg");
-    write_error_plot_svg(
+    write_error_plot(
         &svg_path,
+        ImageFormat::Svg,
         "Absolute angle error, movement B",
         &t,
         &series,
@@ -566,8 +566,9 @@ fn error_and_line_plots() {
         t.iter().map(|&x| 2.0 + (3.0 * x).sin()).collect(),
     )];
     let lp = dir.join("margin.png");
-    write_line_plot_png(
+    write_line_plot(
         &lp,
+        ImageFormat::Png,
         "Assembly-mode margin",
         "time t [s]",
         &t,
@@ -577,8 +578,9 @@ fn error_and_line_plots() {
     )
     .expect("write the line plot");
     assert_eq!((read_png(&lp).width, read_png(&lp).height), (800, 500));
-    write_line_plot_svg(
+    write_line_plot(
         dir.join("margin.svg"),
+        ImageFormat::Svg,
         "Assembly-mode margin",
         "time t [s]",
         &t,
@@ -590,16 +592,35 @@ fn error_and_line_plots() {
 
     // Mismatched lengths and silly sizes are refused with the path named.
     let short = vec![("x".to_string(), vec![1.0; 3])];
-    let err = write_error_plot_png(&png_path, "t", &t, &short, "e", (800, 500)).expect_err("short");
+    let err = write_error_plot(
+        &png_path,
+        ImageFormat::Png,
+        "t",
+        &t,
+        &short,
+        "e",
+        (800, 500),
+    )
+    .expect_err("short");
     assert!(
         matches!(err, PlotError::Input { .. }) && err.to_string().contains("angles.png"),
         "{err}"
     );
-    let err = write_error_plot_png(&png_path, "t", &t, &series, "e", (10, 10)).expect_err("tiny");
+    let err = write_error_plot(&png_path, ImageFormat::Png, "t", &t, &series, "e", (10, 10))
+        .expect_err("tiny");
     assert!(err.to_string().contains("angles.png"));
     // A folder where the file should go.
-    let err =
-        write_line_plot_png(&dir, "t", "x", &t, &margin, "m", (800, 500)).expect_err("a folder");
+    let err = write_line_plot(
+        &dir,
+        ImageFormat::Png,
+        "t",
+        "x",
+        &t,
+        &margin,
+        "m",
+        (800, 500),
+    )
+    .expect_err("a folder");
     assert!(matches!(err, PlotError::Io { .. }), "{err}");
     no_temp_files(&dir);
 }
@@ -623,8 +644,9 @@ fn sweep_plots() {
         })
         .collect();
     let p = dir.join("sweep.png");
-    write_sweep_plot_png(
+    write_sweep_plot(
         &p,
+        ImageFormat::Png,
         "lmax",
         &series,
         "V(ϑmax = 20°)",
@@ -634,8 +656,9 @@ fn sweep_plots() {
     .expect("write the sweep plot");
     assert_eq!(read_png(&p).width, 900);
     let s = dir.join("sweep.svg");
-    write_sweep_plot_svg(
+    write_sweep_plot(
         &s,
+        ImageFormat::Svg,
         "lmax",
         &series,
         "V(ϑmax = 20°)",
@@ -650,8 +673,9 @@ fn sweep_plots() {
             && text.contains("r1 = 55")
     );
     // An empty sweep still draws axes.
-    write_sweep_plot_png(
+    write_sweep_plot(
         dir.join("empty.png"),
+        ImageFormat::Png,
         "lmax",
         &[],
         "V",

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use common::{stewart, tmpdir};
 use polars::prelude::*;
-use stewart::output::plots::{write_section_png, Section, SectionStyle};
-use stewart::workspace::{evaluate, WorkspaceSettings};
+use stewart::output::plot::{write_section, ImageFormat, SectionStyle};
+use stewart::workspace::{evaluate, Section, WorkspaceSettings};
 
 fn png_size(p: &Path) -> (u32, u32) {
     let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
@@ -36,8 +36,9 @@ fn section_shades_add_up_to_the_volumes() {
             let sec: Section =
                 Section::x_from_slab(&g, &slab.levels, &slab.failures, slab.ix).unwrap();
             let rings = [0.0, 5.0, 10.0, 15.0, 20.0];
-            let c = write_section_png(
+            let c = write_section(
                 dir.join("s.png"),
+                ImageFormat::Png,
                 &sec,
                 &SectionStyle::new("t", &rings, 0.0),
             )

@@ -93,7 +93,7 @@ fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
             .ok_or_else(|| {
                 value_error(format!(
                     "invalid value for `{at}`: {} (allowed: a finite number)",
-                    stewart::error::number(x)
+                    stewart::numbers::number(x)
                 ))
             });
     }
@@ -551,7 +551,7 @@ fn fk<'py>(
         if !(t.is_finite() && (0.0..=1e-6).contains(&t)) {
             return Err(value_error(format!(
                 "invalid value for `tol`: {} (allowed: 0 to 1e-6)",
-                stewart::error::number(t)
+                stewart::numbers::number(t)
             )));
         }
         s.fk.tol = t;
@@ -895,14 +895,7 @@ fn run_study_file<'py>(
         base_dir: path.parent().map(PathBuf::from).unwrap_or_default(),
     };
     let observer: Box<dyn Progress> = if progress {
-        use std::io::IsTerminal;
-        if std::io::stderr().is_terminal() {
-            Box::new(stewart::output::progress::BarProgress::new())
-        } else {
-            Box::new(stewart::output::progress::LogProgress::new(
-                std::time::Duration::from_secs(10),
-            ))
-        }
+        Box::new(stewart::study::progress::LogProgress::default())
     } else {
         Box::new(NoProgress)
     };

@@ -201,8 +201,9 @@ def run_study(
 ) -> tuple[Path, dict]:
     """Runs (or resumes) a study file, as ``stewart run``: the output
     directory and the run's report (units, evaluated, failed, rows,
-    elapsed_s, files, notes, summary). Progress goes to stderr (a bar on a
-    terminal, else a line every 10 s). Ctrl-C stops the run once the
+    elapsed_s, files, notes, summary). Progress goes to stderr as plain
+    lines, as ``stewart run --progress plain`` writes them (one at the start,
+    one every 30 s, one at the end). Ctrl-C stops the run once the
     designs already running are journaled (KeyboardInterrupt); calling it
     again resumes."""
     d, report = _stewart.run_study_file(

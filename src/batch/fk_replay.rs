@@ -119,14 +119,14 @@ pub fn check_row(design: &Design, row: &[f64; 6]) -> std::result::Result<(), Str
                 return Err(format!(
                     "invalid value for `l{}`: {} (allowed: a length in (0, 1e9])",
                     i + 1,
-                    crate::error::number(v)
+                    crate::numbers::number(v)
                 ))
             }
             Design::Guideway(_) if !(0.0..=1.0).contains(&v) => {
                 return Err(format!(
                     "invalid value for `s{}`: {} (allowed: [0, 1], the guideway from B_p to B_k)",
                     i + 1,
-                    crate::error::number(v)
+                    crate::numbers::number(v)
                 ))
             }
             _ => {}
@@ -180,7 +180,7 @@ impl Replay {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(Error::invalid(
                     "margin_threshold",
-                    crate::error::number(t),
+                    crate::numbers::number(t),
                     "a length ≥ 0",
                 ));
             }

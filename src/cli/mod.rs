@@ -19,6 +19,7 @@ macro_rules! out {
 
 mod data_files;
 mod kinematics;
+mod progress;
 mod studies;
 mod workspace;
 
@@ -145,9 +146,9 @@ pub fn load_design(src: &DesignSource) -> Result<(String, Design)> {
     DesignSpec::load_file(path)
 }
 
-/// A number as a user would write it (see [`stewart::error::number`]).
+/// A number as a user would write it (see [`stewart::numbers::number`]).
 pub fn num(v: f64) -> String {
-    stewart::error::number(v)
+    stewart::numbers::number(v)
 }
 
 /// A whole-number flag in `lo..=hi`, or an error naming it, its value and the range.

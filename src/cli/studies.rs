@@ -4,13 +4,13 @@
 
 use std::io::IsTerminal;
 use std::path::Path;
-use std::time::Duration;
 
-use stewart::output::progress::{BarProgress, LogProgress};
+use stewart::study::progress::{LogProgress, LOG_INTERVAL};
 use stewart::study::runner::{self, NoProgress, Progress, RunOptions, Shard};
 use stewart::study::Study;
 use stewart::{Error, Result};
 
+use super::progress::BarProgress;
 use super::{MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
 
 /// The directory a study's relative paths are resolved against.
@@ -93,9 +93,7 @@ fn progress(mode: ProgressArg) -> Box<dyn Progress> {
         ProgressArg::Bar if !terminal => Box::new(BarProgress::forced()),
         ProgressArg::Bar => Box::new(BarProgress::new()),
         ProgressArg::Auto if terminal => Box::new(BarProgress::new()),
-        ProgressArg::Auto | ProgressArg::Plain => {
-            Box::new(LogProgress::new(Duration::from_secs(30)))
-        }
+        ProgressArg::Auto | ProgressArg::Plain => Box::new(LogProgress::new(LOG_INTERVAL)),
         ProgressArg::None => Box::new(NoProgress),
     }
 }

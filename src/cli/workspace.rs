@@ -160,11 +160,7 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
                 axis,
                 value,
                 &name,
-            )
-            .map_err(|e| Error::Table {
-                path: dir.clone(),
-                message: format!("drawing the certified section: {e}"),
-            })?;
+            )?;
             for f in files {
                 eprintln!("wrote {}", f.display());
             }
@@ -250,12 +246,7 @@ fn evaluate(
         })?;
     }
     if let (Some(p), Some(dir)) = (pics, &a.pictures) {
-        let files = p
-            .finish(dir, design, &summary, name)
-            .map_err(|e| Error::Table {
-                path: dir.clone(),
-                message: format!("drawing the pictures: {e}"),
-            })?;
+        let files = p.finish(dir, design, &summary, name)?;
         eprintln!("{} picture files in {}", files.len(), dir.display());
     }
     Ok(summary)

@@ -66,7 +66,7 @@ use complex::{random_patch, Vec8};
 use endgame::{classify, local_dimension, Endpoint, Local};
 use formulation::{generic_params, ParamSystem, Params, QuadSystem};
 use start::{run_total_degree, start_data};
-use tracker::{track, TrackSettings};
+use tracker::{track, PathTracking};
 
 /// Which homotopy [`solve_all`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -224,9 +224,9 @@ pub struct PathCounts {
 const ACCEPT: f64 = 1e-2;
 const TARGET: f64 = 1e-3;
 
-fn settings(method: Method) -> TrackSettings {
+fn settings(method: Method) -> PathTracking {
     match method {
-        Method::Lengths | Method::Parameter => TrackSettings {
+        Method::Lengths | Method::Parameter => PathTracking {
             h0: 0.05,
             hmax: 0.25,
             // Endpoints are polished at s = 1 anyway, so the corrector
@@ -234,9 +234,9 @@ fn settings(method: Method) -> TrackSettings {
             tol: 1e-6,
             accept_err: ACCEPT,
             target_err: TARGET,
-            ..TrackSettings::default()
+            ..PathTracking::default()
         },
-        Method::TotalDegree => TrackSettings::default(),
+        Method::TotalDegree => PathTracking::default(),
     }
 }
 

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::complex::{random_patch, Mat8, Vec8, C, NV};
 use super::endgame::{classify, Endpoint};
 use super::formulation::{generic_params, Params, QuadSystem};
-use super::tracker::{track, Homotopy, TrackSettings};
+use super::tracker::{track, Homotopy, PathTracking};
 use crate::rng::SplitMix64;
 
 /// Total-degree homotopy `(1 − s)·γ·G + s·F`.
@@ -74,7 +74,7 @@ pub(crate) fn total_degree_starts() -> Vec<Vec8> {
 pub(crate) fn run_total_degree(
     target: &QuadSystem,
     gamma: C,
-    set: &TrackSettings,
+    set: &PathTracking,
 ) -> (Vec<Endpoint>, usize) {
     let hom = TotalDegree { target, gamma };
     // Paths are independent: rayon tracks them in parallel (order, and so
@@ -130,7 +130,7 @@ pub(crate) fn compute_start_data(seed: u64) -> Result<StartData, String> {
     let patch = random_patch(&mut rng);
     let sys = QuadSystem::new(&params, &patch);
     let mut sols = Vec::new();
-    let set = TrackSettings::default();
+    let set = PathTracking::default();
     for run in 1..=8 {
         let (ends, _) = run_total_degree(&sys, rng.unit_complex(), &set);
         distinct_finite(&ends, &mut sols);

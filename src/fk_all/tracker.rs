@@ -1,6 +1,6 @@
 //! Predictor–corrector path tracking in complex arithmetic.
 //!
-//! Items: [`Homotopy`], [`TrackSettings`], [`PathStatus`], [`PathEnd`],
+//! Items: [`Homotopy`], [`PathTracking`], [`PathStatus`], [`PathEnd`],
 //! [`track`], [`newton`].
 //!
 //! Method (Allgower & Georg, "Numerical Continuation Methods", 1990;
@@ -23,9 +23,10 @@ pub(crate) trait Homotopy {
     fn eval(&self, z: &Vec8, s: f64, want_ds: bool) -> (Vec8, Mat8, Vec8);
 }
 
-/// Step-size control.
+/// How a homotopy path is tracked: the step-size control, the corrector
+/// tolerance and when a path is given up.
 #[derive(Debug, Clone, Copy)]
-pub struct TrackSettings {
+pub struct PathTracking {
     /// First step.
     pub h0: f64,
     /// Largest step.
@@ -44,7 +45,7 @@ pub struct TrackSettings {
     pub target_err: f64,
 }
 
-impl Default for TrackSettings {
+impl Default for PathTracking {
     fn default() -> Self {
         Self {
             h0: 0.02,
@@ -130,7 +131,7 @@ pub(crate) fn newton<H: Homotopy>(
 /// three iterations and its first update (the predictor error `e`, relative)
 /// is below `accept_err`; the next step is scaled by `(target_err / e)^(1/5)` clamped to
 /// `[0.5, 2]` (RK4 has local error `O(h⁵)`). A rejected step is halved.
-pub(crate) fn track<H: Homotopy>(h: &H, z0: &Vec8, set: &TrackSettings) -> PathEnd {
+pub(crate) fn track<H: Homotopy>(h: &H, z0: &Vec8, set: &PathTracking) -> PathEnd {
     let mut z = *z0;
     let mut s = 0.0f64;
     let mut step = set.h0;

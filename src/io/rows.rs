@@ -262,7 +262,7 @@ impl RowReader {
                         } else {
                             bad[i].get_or_insert(format!(
                                 "invalid value for `{name}`: {} (allowed: a finite number)",
-                                crate::error::number(x)
+                                crate::numbers::number(x)
                             ));
                         }
                         i += 1;
@@ -291,7 +291,7 @@ impl RowReader {
                     ca.iter()
                         .map(|v| match v {
                             None => Err(("(missing)".to_string(), "a number")),
-                            Some(x) => finite(x, &|| crate::error::number(x)),
+                            Some(x) => finite(x, &|| crate::numbers::number(x)),
                         })
                         .collect()
                 }

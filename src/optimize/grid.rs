@@ -9,16 +9,17 @@
 
 use super::{Fitness, Optimizer};
 
-/// The grid and how far it has been asked.
+/// The full-factorial grid search over the unit box, and how far it has
+/// been asked.
 #[derive(Debug, Clone)]
-pub struct Grid {
+pub struct GridSearch {
     counts: Vec<usize>,
     /// Per variable, its number of choices (`None`: continuous).
     choices: Vec<Option<usize>>,
     next: usize,
 }
 
-impl Grid {
+impl GridSearch {
     /// The grid of at most `budget` candidates over variables with these
     /// numbers of choices (`None` for a continuous one).
     pub fn new(choices: &[Option<usize>], budget: usize) -> Self {
@@ -78,7 +79,7 @@ impl Grid {
     }
 }
 
-impl Optimizer for Grid {
+impl Optimizer for GridSearch {
     fn ask(&mut self, max: usize) -> Vec<Vec<f64>> {
         let end = (self.next + max).min(self.len());
         let out = (self.next..end).map(|id| self.point(id)).collect();
@@ -96,14 +97,14 @@ mod tests {
     #[test]
     fn counts_fill_the_budget() {
         let cont = |n: usize| vec![None; n];
-        assert_eq!(Grid::new(&cont(5), 600).counts(), &[4, 4, 4, 3, 3]);
-        assert_eq!(Grid::new(&cont(5), 600).len(), 576);
-        assert_eq!(Grid::new(&cont(2), 100).counts(), &[10, 10]);
-        assert_eq!(Grid::new(&cont(3), 7).counts(), &[3, 2, 1]);
-        let g = Grid::new(&cont(2), 9);
+        assert_eq!(GridSearch::new(&cont(5), 600).counts(), &[4, 4, 4, 3, 3]);
+        assert_eq!(GridSearch::new(&cont(5), 600).len(), 576);
+        assert_eq!(GridSearch::new(&cont(2), 100).counts(), &[10, 10]);
+        assert_eq!(GridSearch::new(&cont(3), 7).counts(), &[3, 2, 1]);
+        let g = GridSearch::new(&cont(2), 9);
         assert_eq!(g.point(0), vec![0.0, 0.0]);
         assert_eq!(g.point(5), vec![0.5, 1.0]);
-        let mut g = Grid::new(&cont(3), 30);
+        let mut g = GridSearch::new(&cont(3), 30);
         let n = g.len();
         let a = g.ask(20);
         let b = g.ask(20);
@@ -114,14 +115,14 @@ mod tests {
     #[test]
     fn a_discrete_variable_gets_each_choice_once_and_frees_the_budget() {
         // Three choices and a continuous variable, budget 100: 3 × 33.
-        let g = Grid::new(&[None, Some(3)], 100);
+        let g = GridSearch::new(&[None, Some(3)], 100);
         assert_eq!(g.counts(), &[33, 3]);
         let picks: Vec<usize> = (0..3)
             .map(|j| ((g.point(j)[1] * 3.0) as usize).min(2))
             .collect();
         assert_eq!(picks, vec![0, 1, 2]);
         // Fewer values than choices: cell centres spread over the choices.
-        let g = Grid::new(&[Some(5)], 2);
+        let g = GridSearch::new(&[Some(5)], 2);
         assert_eq!(g.point(0), vec![0.25]);
         assert_eq!(g.point(1), vec![0.75]);
     }

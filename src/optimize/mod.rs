@@ -13,7 +13,8 @@
 //!   feasibility rules for constraints and reflection into the box;
 //! * [`nsga2`]: NSGA-II for two or more objectives (Deb et al. 2002), with
 //!   constrained domination;
-//! * [`grid`]: the full-factorial grid of a given budget, the baseline;
+//! * [`grid`]: the full-factorial grid search of a given budget
+//!   ([`grid::GridSearch`]), the baseline;
 //! * [`pareto`]: domination, non-dominated sorting, crowding distance and
 //!   the hypervolume indicator.
 

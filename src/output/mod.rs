@@ -1,18 +1,19 @@
 //! Writing results: Parquet/CSV tables (polars), per-point workspace
-//! tables, pictures, and atomic file writes. Everything here writes to a
-//! temporary file first and renames it into place, so an interrupted run
-//! never leaves a half-written table behind.
+//! tables, pictures ([`plot`]), VTK/PLY solids ([`vtk`]), and atomic file
+//! writes. Everything here writes to a temporary file first and renames it
+//! into place, so an interrupted run never leaves a half-written table
+//! behind.
 
 pub mod boxes;
 pub mod design_json;
 pub mod pictures;
-pub mod plots;
+pub mod plot;
 pub mod points;
-pub mod progress;
 pub mod redraw;
-pub mod study;
 pub(crate) mod tables;
 pub mod vtk;
+
+pub use tables::Format;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};

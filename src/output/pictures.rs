@@ -6,26 +6,23 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::plots::{
+use super::plot::{
     write_certified_section, write_error_plot, write_failure_section, write_line_plot,
-    write_section, write_sweep_plot, CertifiedSection, ImageFormat, PlotError, Section,
-    SectionBuilder, SectionStyle, DEFAULT_SIZE,
+    write_section, write_sweep_plot, CertifiedSection, ImageFormat, PlotError, SectionStyle,
+    DEFAULT_SIZE,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
+use crate::error::{Error, Result};
 use crate::geometry::Design;
 use crate::workspace::certify::{BoxClass, Certificate, KeepBoxes};
-use crate::workspace::{Grid, Slab, WorkspaceSummary};
+use crate::workspace::{Grid, Section, SectionBuilder, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
 /// PLY solids (2 bytes a node); larger grids get the sections only.
 pub(crate) const MAX_SOLID_NODES: u64 = 40_000_000;
-
-fn perr(e: impl std::fmt::Display) -> PolarsError {
-    polars_err!(ComputeError: "{e}")
-}
 
 /// Writes one picture as `<stem>.png` and `<stem>.svg` in `dir`, each by
 /// `write` (given the path and the format); returns both paths.
@@ -33,15 +30,23 @@ fn write_png_and_svg<T>(
     dir: &Path,
     stem: &str,
     write: impl Fn(&Path, ImageFormat) -> Result<T, PlotError>,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     ImageFormat::ALL
         .into_iter()
         .map(|format| {
             let p = dir.join(format!("{stem}.{}", format.extension()));
-            write(&p, format).map_err(perr)?;
+            write(&p, format)?;
             Ok(p)
         })
         .collect()
+}
+
+/// A table error for `path`.
+fn table_error(path: &Path) -> impl Fn(PolarsError) -> Error + '_ {
+    move |e| Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Collects what a design's pictures need while its slabs stream past.
@@ -106,8 +111,8 @@ impl WorkspacePictures {
         design: &Design,
         summary: &WorkspaceSummary,
         title: &str,
-    ) -> PolarsResult<Vec<PathBuf>> {
-        std::fs::create_dir_all(dir)?;
+    ) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io("create", dir, e))?;
         let mut out = Vec::new();
         let tag = format!("{}{}", self.axis, self.value);
         if let Some(section) = self.section.and_then(|b| b.finish().ok()).map(|s| crop(&s)) {
@@ -120,7 +125,8 @@ impl WorkspacePictures {
                 title,
             )?);
             let p = dir.join(format!("section_{tag}.parquet"));
-            save_section(&p, &section, &summary.rings_deg, summary.volume, title)?;
+            save_section(&p, &section, &summary.rings_deg, summary.volume, title)
+                .map_err(table_error(&p))?;
             out.push(p);
         }
         if let Some(cert) = &summary.certificate {
@@ -130,11 +136,11 @@ impl WorkspacePictures {
         }
         if let Some((levels, failures)) = &self.full {
             let p = dir.join("workspace.vtk");
-            write_vtk_structured_points(&p, &self.grid, levels, Some(failures)).map_err(perr)?;
+            write_vtk_structured_points(&p, &self.grid, levels, Some(failures))?;
             out.push(p);
             if let Some((pts, lev)) = grid_points(&self.grid, levels, 0) {
                 let p = dir.join("workspace.ply");
-                write_ply_points(&p, &pts, &lev).map_err(perr)?;
+                write_ply_points(&p, &pts, &lev)?;
                 out.push(p);
             }
         }
@@ -155,7 +161,7 @@ impl WorkspacePictures {
                 guideways,
             };
             let p = dir.join("hexapod.vtk");
-            write_vtk_hexapod(&p, &lines).map_err(perr)?;
+            write_vtk_hexapod(&p, &lines)?;
             out.push(p);
         }
         Ok(out)
@@ -174,17 +180,21 @@ pub fn certified_pictures(
     axis: char,
     value: f64,
     title: &str,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
+    let stem = format!("certified_{axis}{value}");
     let top = cert.levels.len().saturating_sub(1);
     let Some(section) = certified_section(cert, grid, axis, value, top) else {
-        return Err(PolarsError::ComputeError(
-            format!("the certificate keeps no box on the plane {axis} = {value}").into(),
+        return Err(PlotError::input(
+            &dir.join(&stem),
+            format!("the certificate keeps no box on the plane {axis} = {value}"),
         ));
     };
-    std::fs::create_dir_all(dir)?;
-    let stem = format!("certified_{axis}{value}");
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     write_png_and_svg(dir, &stem, |p, format| {
-        write_certified_section(p, &section, title, None, format)
+        write_certified_section(p, format, &section, title, None)
     })
 }
 
@@ -303,15 +313,15 @@ pub(crate) fn draw_sections(
     rings_deg: &[f64],
     volume: f64,
     title: &str,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut style = SectionStyle::new(title, rings_deg, volume);
     let (levels_stem, failures_stem) = (format!("section_{tag}"), format!("failures_{tag}"));
     let mut out = write_png_and_svg(dir, &levels_stem, |p, format| {
-        write_section(p, section, &style, format)
+        write_section(p, format, section, &style)
     })?;
     style.reach_level = (rings_deg.len() as i8 - 1).max(0);
     out.extend(write_png_and_svg(dir, &failures_stem, |p, format| {
-        write_failure_section(p, section, &style, format)
+        write_failure_section(p, format, section, &style)
     })?);
     Ok(out)
 }
@@ -356,7 +366,16 @@ fn save_section(
 }
 
 /// Reads a section saved by [`WorkspacePictures::finish`] and redraws it.
-pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
+pub(crate) fn redraw_section(path: &Path) -> Result<Vec<PathBuf>> {
+    let (section, rings, volume, title) = read_section(path).map_err(table_error(path))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tag = format!("{}{}", section.axis, section.value);
+    Ok(draw_sections(dir, &tag, &section, &rings, volume, &title)?)
+}
+
+/// A section saved by [`WorkspacePictures::finish`], with its rings, volume
+/// and title.
+fn read_section(path: &Path) -> PolarsResult<(Section, Vec<f64>, f64, String)> {
     let df = read_parquet(path)?;
     let mut f = std::fs::File::open(path)?;
     let md = ParquetReader::new(&mut f).get_metadata()?.clone();
@@ -420,9 +439,7 @@ pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
             .map(|f| f as u8)
             .collect(),
     };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let tag = format!("{axis}{value}");
-    draw_sections(dir, &tag, &section, &rings, volume, &title)
+    Ok((section, rings, volume, title))
 }
 
 /// Sweep plots from a designs table: for each swept key with several
@@ -431,12 +448,23 @@ pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
 /// moves with it, its `zip` partner, is not another key). Past [`MAX_SWEEP_LINES`] combinations, only the
 /// designs with the keys after the first other one at their first design's
 /// values are drawn, one line per value of the first other key.
-pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult<Vec<PathBuf>> {
+/// A column of the designs table that is missing or not numeric is an
+/// [`Error::Table`] naming `table`.
+pub fn sweep_plots(
+    dir: &Path,
+    table: &Path,
+    df: &DataFrame,
+    swept: &[String],
+) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     let col =
         |k: &str| -> PolarsResult<Vec<Option<f64>>> { Ok(df.column(k)?.f64()?.iter().collect()) };
-    let vol = col("volume")?;
-    let cols: Vec<Vec<Option<f64>>> = swept.iter().map(|k| col(k)).collect::<PolarsResult<_>>()?;
+    let vol = col("volume").map_err(table_error(table))?;
+    let cols: Vec<Vec<Option<f64>>> = swept
+        .iter()
+        .map(|k| col(k))
+        .collect::<PolarsResult<_>>()
+        .map_err(table_error(table))?;
     for (a, x) in swept.iter().enumerate() {
         let xs = &cols[a];
         let mut distinct: Vec<f64> = xs.iter().flatten().copied().collect();
@@ -521,7 +549,7 @@ pub fn sweep_plots(dir: &Path, df: &DataFrame, swept: &[String]) -> PolarsResult
         };
         let y_label = "volume V(ϑmax)";
         out.extend(write_png_and_svg(dir, &stem, |p, format| {
-            write_sweep_plot(p, x, &series, y_label, &title, DEFAULT_SIZE, format)
+            write_sweep_plot(p, format, x, &series, y_label, &title, DEFAULT_SIZE)
         })?);
     }
     Ok(out)
@@ -538,7 +566,7 @@ pub(crate) fn track_plots(
     title: &str,
     t: &[f64],
     windowed: &[[f64; 6]],
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
     let names = ["x", "y", "z", "α (roll)", "β (pitch)", "γ (yaw)"];
     for (kind, range, ylab) in [
@@ -564,7 +592,7 @@ pub(crate) fn track_plots(
         let full_title = format!("{title}: {kind}");
         let kind_stem = format!("{stem}_{kind}");
         out.extend(write_png_and_svg(dir, &kind_stem, |p, format| {
-            write_error_plot(p, &full_title, t, &series, ylab, DEFAULT_SIZE, format)
+            write_error_plot(p, format, &full_title, t, &series, ylab, DEFAULT_SIZE)
         })?);
     }
     Ok(out)
@@ -580,7 +608,7 @@ pub(crate) fn margin_plot(
     t: &[f64],
     margin: &[f64],
     count: &[f64],
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let series = vec![
         (
             "margin to the nearest other mode".to_string(),
@@ -594,7 +622,7 @@ pub(crate) fn margin_plot(
         "margin (length + angle × platform radius) / count",
     );
     write_png_and_svg(dir, &format!("{stem}_modes"), |p, format| {
-        write_line_plot(p, &full, x_label, t, &series, y_label, DEFAULT_SIZE, format)
+        write_line_plot(p, format, &full, x_label, t, &series, y_label, DEFAULT_SIZE)
     })
 }
 
@@ -605,25 +633,21 @@ pub(crate) fn track_run_plots(
     dir: &Path,
     run: &crate::study::kinds::track::TrackRun,
     period_s: f64,
-) -> crate::Result<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>> {
     use crate::track::{window_samples, windowed_max, PLOT_WINDOW_S};
-    let draw_error = |e: PolarsError| crate::Error::Table {
-        path: dir.to_path_buf(),
-        message: format!("drawing the plots of run {}: {e}", run.info.run_id),
-    };
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io("create", dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io("create", dir, e))?;
     let stem = format!("run_{}", run.info.run_id);
     let title = crate::study::kinds::track::run_title(&run.info);
     let errors: Vec<[f64; 6]> = run.samples.iter().map(|s| s.error).collect();
     let w = windowed_max(&errors, window_samples(PLOT_WINDOW_S, period_s));
     let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
-    let mut files = track_plots(dir, &stem, &title, &t, &w).map_err(draw_error)?;
+    let mut files = track_plots(dir, &stem, &title, &t, &w)?;
     let modes = &run.modes;
     if !modes.index.is_empty() {
         let mt: Vec<f64> = modes.index.iter().map(|&i| run.samples[i].t).collect();
         let margin: Vec<f64> = modes.margin.iter().map(|m| m.unwrap_or(f64::NAN)).collect();
         let count: Vec<f64> = modes.real.iter().map(|&c| c as f64).collect();
-        files.extend(margin_plot(dir, &stem, &title, &mt, &margin, &count).map_err(draw_error)?);
+        files.extend(margin_plot(dir, &stem, &title, &mt, &margin, &count)?);
     }
     Ok(files)
 }
@@ -646,7 +670,7 @@ pub fn optimisation_plots(
     evaluations: &[f64],
     curve: &[f64],
     scatter: Option<&ParetoPoints>,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let label = match objectives {
         [(name, max)] => format!(
             "best feasible {name} ({})",
@@ -658,13 +682,13 @@ pub fn optimisation_plots(
     let mut out = write_png_and_svg(dir, "convergence", |p, f| {
         write_line_plot(
             p,
+            f,
             title,
             "evaluations",
             evaluations,
             &series,
             &label,
             DEFAULT_SIZE,
-            f,
         )
     })?;
     if let (Some((all, front)), [(a, amax), (b, bmax)]) = (scatter, objectives) {
@@ -682,7 +706,7 @@ pub fn optimisation_plots(
         let x = format!("{a} ({})", dir_word(*amax));
         let y = format!("{b} ({})", dir_word(*bmax));
         out.extend(write_png_and_svg(dir, "pareto", |p, f| {
-            write_sweep_plot(p, &x, &series, &y, title, DEFAULT_SIZE, f)
+            write_sweep_plot(p, f, &x, &series, &y, title, DEFAULT_SIZE)
         })?);
     }
     Ok(out)

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::pictures::{redraw_section, sweep_plots, track_plots};
-use super::study::RunMeta;
 use super::tables::read_parquet;
 use crate::error::{Error, Result};
 use crate::study::kinds::track::ERROR_COLUMNS;
+use crate::study::run_meta::{RunMeta, RUN_FILE};
 use crate::track::{window_samples, windowed_max, PLOT_WINDOW_S};
 
 fn table_error(path: &Path) -> impl Fn(PolarsError) -> Error + '_ {
@@ -29,20 +29,18 @@ pub fn redraw(dir: &Path) -> Result<usize> {
     }
     let mut n = redraw_sections(&dir.join("pictures"))?;
     let designs = dir.join("designs.parquet");
-    if designs.exists() && dir.join(super::study::RUN_FILE).exists() {
+    if designs.exists() && dir.join(RUN_FILE).exists() {
         let meta = RunMeta::read(dir)?;
         if let Ok(study) = crate::study::Study::from_yaml(&meta.study_yaml) {
             let keys = study.swept_keys();
             if !keys.is_empty() {
                 let df = read_parquet(&designs).map_err(table_error(&designs))?;
-                n += sweep_plots(dir, &df, &keys)
-                    .map_err(table_error(&designs))?
-                    .len();
+                n += sweep_plots(dir, &designs, &df, &keys)?.len();
             }
         }
     }
     let evaluations = dir.join("evaluations.parquet");
-    if evaluations.exists() && dir.join(super::study::RUN_FILE).exists() {
+    if evaluations.exists() && dir.join(RUN_FILE).exists() {
         n += redraw_optimisation(dir, &evaluations)?;
     }
     let samples = dir.join("track_samples.parquet");
@@ -57,7 +55,7 @@ pub fn redraw(dir: &Path) -> Result<usize> {
 fn redraw_optimisation(dir: &Path, evaluations: &Path) -> Result<usize> {
     let meta = RunMeta::read(dir)?;
     let study = crate::study::Study::from_yaml(&meta.study_yaml)
-        .map_err(|e| Error::input(&dir.join(super::study::RUN_FILE), format!("its study: {e}")))?;
+        .map_err(|e| Error::input(&dir.join(RUN_FILE), format!("its study: {e}")))?;
     let Some(plan) = &study.optimize else {
         return Ok(0);
     };
@@ -101,11 +99,7 @@ fn redraw_optimisation(dir: &Path, evaluations: &Path) -> Result<usize> {
         .collect();
     let pics = dir.join("pictures");
     std::fs::create_dir_all(&pics).map_err(|e| Error::io("create", &pics, e))?;
-    Ok(
-        crate::study::kinds::optimize::draw_plots(&pics, &study, &gens, &fits)
-            .map_err(&err)?
-            .len(),
-    )
+    Ok(crate::study::kinds::optimize::draw_plots(&pics, &study, &gens, &fits)?.len())
 }
 
 /// The workspace sections under `pictures/design_*/section_*.parquet`.
@@ -131,7 +125,7 @@ fn redraw_sections(pics: &Path) -> Result<usize> {
                 .is_some_and(|x| x.starts_with("section_"))
                 && f.extension().is_some_and(|e| e == "parquet");
             if is_section {
-                n += redraw_section(&f).map_err(table_error(&f))?.len();
+                n += redraw_section(&f)?.len();
             }
         }
     }
@@ -196,9 +190,7 @@ fn redraw_track(samples: &Path, pdir: &Path) -> Result<usize> {
             &form[start],
             &pred[start],
         );
-        n += track_plots(pdir, &format!("run_{id}"), &title, ts, &w)
-            .map_err(&err)?
-            .len();
+        n += track_plots(pdir, &format!("run_{id}"), &title, ts, &w)?.len();
         start = end;
     }
     Ok(n)

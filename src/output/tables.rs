@@ -6,10 +6,31 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
+use serde::{Deserialize, Serialize};
+
 use super::write_atomic_with;
 use crate::error::{Error, Result};
-use crate::study::Format;
 use crate::table::{Table, Values};
+
+/// Output table formats (a study's `output.formats`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    /// Apache Parquet.
+    Parquet,
+    /// Comma-separated values.
+    Csv,
+}
+
+impl Format {
+    /// The file extension (`parquet`, `csv`).
+    pub(crate) fn extension(self) -> &'static str {
+        match self {
+            Format::Parquet => "parquet",
+            Format::Csv => "csv",
+        }
+    }
+}
 
 fn to_io(e: PolarsError) -> std::io::Error {
     match e {

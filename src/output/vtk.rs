@@ -24,7 +24,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::plots::{write_atomic_with, PlotError};
+use super::plot::{write_atomic_with, PlotError};
 use crate::workspace::Grid;
 
 /// The nodes of a grid whose level is at least `min_level`, with their

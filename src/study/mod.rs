@@ -10,11 +10,15 @@ pub(crate) mod design_spec;
 pub(crate) mod journal;
 pub mod kinds;
 pub mod optimize_spec;
+pub mod progress;
 pub mod reproduce;
+pub(crate) mod run_meta;
 pub mod runner;
 
 use serde::{Deserialize, Serialize};
 
+/// The table formats of `output.formats` (defined with the table writers).
+pub use crate::output::Format;
 pub(crate) use design_spec::{find_key_line, yaml_error};
 pub use design_spec::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
 
@@ -44,26 +48,6 @@ impl StudyKind {
             StudyKind::FkStatic => "fk_static",
             StudyKind::Track => "track",
             StudyKind::Optimize => "optimize",
-        }
-    }
-}
-
-/// Output table formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Format {
-    /// Apache Parquet.
-    Parquet,
-    /// Comma-separated values.
-    Csv,
-}
-
-impl Format {
-    /// The file extension (`parquet`, `csv`).
-    pub(crate) fn extension(self) -> &'static str {
-        match self {
-            Format::Parquet => "parquet",
-            Format::Csv => "csv",
         }
     }
 }

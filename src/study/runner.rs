@@ -24,9 +24,9 @@ use super::journal::{read_journal, Finished, Journal, JournalHeader, JOURNAL_FIL
 use super::kinds::{
     fk_static::FkStaticKind, optimize::OptimizeKind, track::TrackKind, workspace::WorkspaceKind,
 };
+use super::run_meta::{RunMeta, RUN_FILE};
 use super::{Study, StudyKind};
 use crate::error::{Error, Result};
-use crate::output::study::{RunMeta, RUN_FILE};
 use crate::table::Table;
 
 /// One shard of a study: the units whose id is `index` modulo `count`.
@@ -122,8 +122,8 @@ impl Shard {
 
 /// Watches a run: the engine calls it from worker threads. Every method
 /// has an empty default, so an observer implements only what it shows.
-/// The terminal bar and the plain log lines of the `stewart` binary are
-/// two implementations ([`crate::output::progress`]).
+/// The plain log lines are [`super::progress::LogProgress`]; the `stewart`
+/// binary adds a terminal bar.
 pub trait Progress: Sync {
     /// The run starts: `total` units of which `done` are already finished;
     /// `unit` and `work` name what is counted (`designs`, `points`).
@@ -403,7 +403,7 @@ pub fn run_kind<K: Kind>(
     }
     let in_shard = |u: usize| opts.shard.is_none_or(|s| s.contains(u));
     let header = JournalHeader {
-        study_sha256: crate::output::study::sha256_hex(&study.source),
+        study_sha256: crate::study::run_meta::sha256_hex(&study.source),
         kind: kind.name().into(),
         shard: Shard::label(opts.shard),
         units: kind.unit_count(),
@@ -567,7 +567,7 @@ impl DirLock {
             file,
             "process {} since {}",
             std::process::id(),
-            crate::output::study::now_rfc3339()
+            crate::study::run_meta::now_rfc3339()
         )
         .map_err(io)?;
         file.sync_data().map_err(io)?;
@@ -622,7 +622,7 @@ fn merge_kind<K: Kind>(
     out: &Path,
     partial: bool,
 ) -> Result<MergeReport> {
-    let sha = crate::output::study::sha256_hex(&study.source);
+    let sha = crate::study::run_meta::sha256_hex(&study.source);
     let total = kind.unit_count();
     let mut count = None;
     let mut seen: BTreeMap<usize, PathBuf> = BTreeMap::new();
@@ -734,7 +734,7 @@ fn write_merged_journal<K: Kind>(
         std::fs::remove_file(&path).map_err(|e| Error::io("replace", &path, e))?;
     }
     let header = JournalHeader {
-        study_sha256: crate::output::study::sha256_hex(&study.source),
+        study_sha256: crate::study::run_meta::sha256_hex(&study.source),
         kind: kind.name().into(),
         shard: Shard::label(None),
         units: kind.unit_count(),

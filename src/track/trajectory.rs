@@ -44,8 +44,9 @@ pub fn movement_b(t: f64) -> PoseDeg {
     }
 }
 
+/// What a trajectory follows: one of the paper's movements, or timed poses.
 #[derive(Debug, Clone, PartialEq)]
-enum Kind {
+enum Movement {
     A,
     B,
     Samples(Vec<(f64, PoseDeg)>),
@@ -59,18 +60,22 @@ enum Kind {
 /// to that interval.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    kind: Kind,
+    movement: Movement,
 }
 
 impl Trajectory {
     /// Movement A (eq. 11), `0 ≤ t ≤ 4`.
     pub fn a() -> Self {
-        Self { kind: Kind::A }
+        Self {
+            movement: Movement::A,
+        }
     }
 
     /// Movement B (eq. 12), `0 ≤ t ≤ 4`.
     pub fn b() -> Self {
-        Self { kind: Kind::B }
+        Self {
+            movement: Movement::B,
+        }
     }
 
     /// A trajectory through timed poses `(t, pose)`, linearly interpolated
@@ -110,40 +115,40 @@ impl Trajectory {
             }
         }
         Ok(Self {
-            kind: Kind::Samples(samples),
+            movement: Movement::Samples(samples),
         })
     }
 
     /// A short name: `"A"`, `"B"` or `"samples"`.
     pub fn name(&self) -> &'static str {
-        match self.kind {
-            Kind::A => "A",
-            Kind::B => "B",
-            Kind::Samples(_) => "samples",
+        match self.movement {
+            Movement::A => "A",
+            Movement::B => "B",
+            Movement::Samples(_) => "samples",
         }
     }
 
     /// The timed poses of a sampled trajectory (`None` for A and B).
     pub fn samples(&self) -> Option<&[(f64, PoseDeg)]> {
-        match &self.kind {
-            Kind::Samples(s) => Some(s),
+        match &self.movement {
+            Movement::Samples(s) => Some(s),
             _ => None,
         }
     }
 
     /// The first time of the trajectory (0 for A and B).
     pub fn start_time(&self) -> f64 {
-        match &self.kind {
-            Kind::A | Kind::B => 0.0,
-            Kind::Samples(s) => s[0].0,
+        match &self.movement {
+            Movement::A | Movement::B => 0.0,
+            Movement::Samples(s) => s[0].0,
         }
     }
 
     /// The last time of the trajectory (4 s for A and B).
     pub fn end_time(&self) -> f64 {
-        match &self.kind {
-            Kind::A | Kind::B => 4.0,
-            Kind::Samples(s) => s[s.len() - 1].0,
+        match &self.movement {
+            Movement::A | Movement::B => 4.0,
+            Movement::Samples(s) => s[s.len() - 1].0,
         }
     }
 
@@ -156,10 +161,10 @@ impl Trajectory {
     /// Does not allocate.
     pub fn pose_at(&self, t: f64) -> PoseDeg {
         let t = t.clamp(self.start_time(), self.end_time());
-        match &self.kind {
-            Kind::A => movement_a(t),
-            Kind::B => movement_b(t),
-            Kind::Samples(s) => interpolate(s, t),
+        match &self.movement {
+            Movement::A => movement_a(t),
+            Movement::B => movement_b(t),
+            Movement::Samples(s) => interpolate(s, t),
         }
     }
 

@@ -416,7 +416,7 @@ pub fn certify(
     let mut stopped = end.floored.then(|| {
         format!(
             "boxes reached the size floor ({} in every direction)",
-            crate::error::number(r.floor)
+            crate::numbers::number(r.floor)
         )
     });
     if stopped.is_none() && r.needs(&end.inner, &end.undecided).iter().any(|&n| n) {

@@ -128,9 +128,12 @@ fn separating_axes(design: &Design) -> [Vector3<f64>; 15] {
     })
 }
 
+/// The design's model as the evaluator uses it: the base joints and squared
+/// strut limits of the Stewart platform (model 1), or the guideways of the
+/// fixed-strut hexapod (model 2) with what its tests need precomputed.
 #[derive(Debug, Clone)]
 #[allow(clippy::large_enum_variant)] // one per evaluator
-enum Kind {
+enum PreparedModel {
     Stewart {
         base: Joints,
         lmin2: f64,
@@ -156,7 +159,7 @@ enum Kind {
 /// A prepared workspace evaluator for one design and one set of settings.
 #[derive(Debug)]
 pub struct Evaluator {
-    kind: Kind,
+    model: PreparedModel,
     axb: Joints,
     cos_psi: f64,
     rots: Vec<Rot>,
@@ -310,9 +313,9 @@ pub(crate) fn check_grid_size(design: &Design, s: &WorkspaceSettings) -> Result<
     }
     let hint = if found {
         // Rounded up, so the step named passes.
-        let mut named = crate::error::number_up(hi, 4);
+        let mut named = crate::numbers::number_up(hi, 4);
         if !named.parse::<f64>().is_ok_and(fits) {
-            named = crate::error::number_up(hi * 1.001, 4);
+            named = crate::numbers::number_up(hi * 1.001, 4);
         }
         format!("at least {named} for this design")
     } else {
@@ -320,7 +323,7 @@ pub(crate) fn check_grid_size(design: &Design, s: &WorkspaceSettings) -> Result<
     };
     Err(crate::error::Error::invalid(
         "grid_step",
-        crate::error::number(s.grid_step),
+        crate::numbers::number(s.grid_step),
         format!(
             "{hint}: the grid would have {nodes:.3e} nodes, more than max_points = {} (raise max_points to allow more)",
             s.max_points
@@ -392,14 +395,14 @@ impl Evaluator {
             }
             ring_ends.push(dir_rots.len());
         }
-        let kind = match design {
-            Design::Stewart(d) => Kind::Stewart {
+        let model = match design {
+            Design::Stewart(d) => PreparedModel::Stewart {
                 base: d.base,
                 lmin2: d.lmin * d.lmin,
                 lmax2: d.lmax * d.lmax,
                 lmax: d.lmax,
             },
-            Design::Guideway(d) => Kind::Guideway {
+            Design::Guideway(d) => PreparedModel::Guideway {
                 bp: d.bp,
                 u: std::array::from_fn(|i| d.bk[i] - d.bp[i]),
                 uu: std::array::from_fn(|i| (d.bk[i] - d.bp[i]).norm_squared()),
@@ -449,7 +452,7 @@ impl Evaluator {
             design: design.clone(),
             condition: s.condition || s.max_condition.is_some(),
             max_condition: s.max_condition,
-            kind,
+            model,
             axb: axes.base,
             cos_psi: design.psi_rad().map(f64::cos).unwrap_or(-2.0),
             rots,
@@ -495,7 +498,7 @@ impl Evaluator {
         let (_, ny, nz) = self.grid.dims();
         let mut levels = vec![-1i8; ny * nz];
         let mut failures = vec![Failure::StrutLength as u8; ny * nz];
-        if let Kind::Guideway { .. } = self.kind {
+        if let PreparedModel::Guideway { .. } = self.model {
             failures.fill(Failure::Guideway as u8);
         }
         let mut condition = if self.condition {
@@ -679,7 +682,7 @@ impl Evaluator {
     /// so those nodes fail the vertical with a strut-length failure (exact;
     /// one node of margin on each side guards the rounding).
     fn column_range(&self, x: f64, y: f64, nz: usize) -> (usize, usize) {
-        let (Some(c), Kind::Stewart { lmax, .. }) = (&self.lens, &self.kind) else {
+        let (Some(c), PreparedModel::Stewart { lmax, .. }) = (&self.lens, &self.model) else {
             return (0, nz);
         };
         let mut zlo = f64::NEG_INFINITY;
@@ -806,9 +809,9 @@ impl Evaluator {
         let mut out = [(Vector3::zeros(), Vector3::zeros()); 6];
         for i in 0..6 {
             let a = t + rot.ra[i];
-            out[i] = match &self.kind {
-                Kind::Stewart { base, .. } => (base[i], a),
-                Kind::Guideway {
+            out[i] = match &self.model {
+                PreparedModel::Stewart { base, .. } => (base[i], a),
+                PreparedModel::Guideway {
                     bp, u, l, root_low, ..
                 } => {
                     let (lo, hi) = guideway_roots(&bp[i], &u[i], &a, *l)?;
@@ -826,8 +829,8 @@ impl Evaluator {
         let (mut wx, mut wy, mut wz, mut len2) =
             ([0.0f64; 6], [0.0f64; 6], [0.0f64; 6], [0.0f64; 6]);
         let mut sliders = [Vector3::zeros(); 6];
-        let b: &Joints = match &self.kind {
-            Kind::Stewart {
+        let b: &Joints = match &self.model {
+            PreparedModel::Stewart {
                 base, lmin2, lmax2, ..
             } => {
                 let mut l2 = [0.0f64; 6];
@@ -847,7 +850,7 @@ impl Evaluator {
                 len2 = l2;
                 base
             }
-            Kind::Guideway {
+            PreparedModel::Guideway {
                 bp,
                 u,
                 uu,
@@ -980,7 +983,7 @@ impl Evaluator {
                 }
             }
         }
-        if let Kind::Guideway { bp, u, z0, .. } = &self.kind {
+        if let PreparedModel::Guideway { bp, u, z0, .. } = &self.model {
             let half = 0.5 * self.diameter;
             for i in 0..6 {
                 // The platform end of every strut stays above the base plane

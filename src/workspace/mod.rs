@@ -9,7 +9,8 @@
 //! (−1 when even the vertical fails) and the first constraint that failed.
 //!
 //! Grid nodes sit at integer multiples of `grid_step` in the base frame, so
-//! at step 1 a volume is a count of points: `V(ϑ) = count · step³`.
+//! at step 1 a volume is a count of points: `V(ϑ) = count · step³`. A plane
+//! of the grid with each node's level and first failure is a [`Section`].
 
 pub mod certify;
 mod clipped_box;
@@ -17,10 +18,12 @@ mod directions;
 mod eval;
 mod guideway_column;
 pub mod required;
+mod section;
 
 pub use directions::{Cone, Direction, Tilt};
 pub(crate) use eval::{check_grid_size, grid_box};
 pub use eval::{Evaluator, Slab};
+pub use section::{Section, SectionBuilder, SectionError};
 
 use serde::{Deserialize, Serialize};
 
@@ -179,7 +182,7 @@ impl WorkspaceSettings {
             let allowed = if r_max >= 2.0 {
                 format!(
                     "at least {} here: the cone would have about {rotations:.3e} tool rotations (at most {MAX_DIRECTIONS})",
-                    crate::error::number_up(s.theta_max_deg / (r_max - 1.0), 4)
+                    crate::numbers::number_up(s.theta_max_deg / (r_max - 1.0), 4)
                 )
             } else {
                 format!(
@@ -190,7 +193,7 @@ impl WorkspaceSettings {
             };
             return Err(Error::invalid(
                 "theta_step_deg",
-                crate::error::number(s.theta_step_deg),
+                crate::numbers::number(s.theta_step_deg),
                 allowed,
             ));
         }

@@ -122,7 +122,7 @@ impl<'a> OptimizeKind<'a> {
         if plan.uses(Metric::VolumeInner) && workspace.max_condition.is_some() {
             return Err(Error::invalid(
                 "workspace.max_condition",
-                crate::error::number(workspace.max_condition.unwrap_or_default()),
+                crate::numbers::number(workspace.max_condition.unwrap_or_default()),
                 "unset when an objective or a constraint names volume_inner: a condition-number limit is not bounded over a box of positions",
             ));
         }
@@ -162,7 +162,7 @@ impl<'a> OptimizeKind<'a> {
     }
 
     /// The grid baseline of a plan's search and budget.
-    fn grid(plan: &OptimizePlan) -> grid::Grid {
+    fn grid(plan: &OptimizePlan) -> grid::GridSearch {
         let choices: Vec<Option<usize>> = plan
             .vars
             .iter()
@@ -171,7 +171,7 @@ impl<'a> OptimizeKind<'a> {
                 Domain::Range(..) => None,
             })
             .collect();
-        grid::Grid::new(&choices, plan.optimizer.evaluations)
+        grid::GridSearch::new(&choices, plan.optimizer.evaluations)
     }
 
     /// The metric columns: `stroke` and `stroke_ratio` (model 1),
@@ -503,7 +503,7 @@ pub(crate) fn draw_plots(
     study: &Study,
     gens: &[usize],
     fits: &[Fitness],
-) -> polars::prelude::PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, crate::output::plot::PlotError> {
     let Some(plan) = &study.optimize else {
         return Ok(Vec::new());
     };
@@ -701,13 +701,9 @@ impl Kind for OptimizeKind<'_> {
     ) -> Result<Vec<PathBuf>> {
         let pdir = dir.join("pictures");
         std::fs::create_dir_all(&pdir).map_err(|e| Error::io("create", &pdir, e))?;
-        let plot_error = |e: polars::prelude::PolarsError| Error::Table {
-            path: pdir.clone(),
-            message: format!("drawing the optimisation plots: {e}"),
-        };
         let gens: Vec<usize> = rows.iter().map(|r| r.generation).collect();
         let fits: Vec<Fitness> = rows.iter().map(|r| self.fitness(r)).collect();
-        let mut files = draw_plots(&pdir, self.study, &gens, &fits).map_err(plot_error)?;
+        let mut files = draw_plots(&pdir, self.study, &gens, &fits)?;
         let front = self.front(rows);
         if let Some(b) = self.best(rows, &front) {
             let spec = self.spec(&rows[b].u)?;
@@ -729,15 +725,12 @@ impl Kind for OptimizeKind<'_> {
                 |_, _| {},
             )?;
             let bdir = pdir.join("best");
-            files.extend(
-                pics.finish(
-                    &bdir,
-                    &design,
-                    &summary,
-                    &format!("{} best", self.study.file.name),
-                )
-                .map_err(plot_error)?,
-            );
+            files.extend(pics.finish(
+                &bdir,
+                &design,
+                &summary,
+                &format!("{} best", self.study.file.name),
+            )?);
         }
         Ok(files)
     }

@@ -40,7 +40,7 @@ impl RequiredTask {
                     path: path.clone(),
                     reason: format!("cannot read the required_workspace.file: {e}"),
                 })?;
-                digest = crate::output::study::sha256_hex(&text);
+                digest = crate::study::run_meta::sha256_hex(&text);
                 points_from_csv(&text, &format!("required_workspace.file {name}"))?
             }
             _ => req.sample_points()?,

@@ -278,7 +278,7 @@ impl TrackKind {
             })
             .collect();
         if !files.is_empty() {
-            kind.inputs = crate::output::study::sha256_hex(&files.concat());
+            kind.inputs = crate::study::run_meta::sha256_hex(&files.concat());
         }
         // The samples of the whole study, estimated before any work.
         let mut per_design = 0u64;

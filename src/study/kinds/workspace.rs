@@ -319,11 +319,7 @@ impl<'a> WorkspaceKind<'a> {
         if let (Some(Some(p)), Some((design, summary)), Some(dir)) = (pics, extra, ctx.pictures_dir)
         {
             let pdir = dir.join(format!("design_{}", d.design_id));
-            p.finish(&pdir, &design, &summary, &row.name)
-                .map_err(|e| Error::Table {
-                    path: pdir.clone(),
-                    message: format!("drawing the pictures: {e}"),
-                })?;
+            p.finish(&pdir, &design, &summary, &row.name)?;
         }
         Ok(row)
     }
@@ -382,12 +378,12 @@ impl Kind for WorkspaceKind<'_> {
         if partial || keys.is_empty() {
             return Ok(Vec::new());
         }
-        let plot_error = |e: polars::prelude::PolarsError| Error::Table {
-            path: dir.to_path_buf(),
-            message: format!("drawing the sweep plots: {e}"),
-        };
-        let df = crate::output::tables::frame(&tables[0]).map_err(plot_error)?;
-        crate::output::pictures::sweep_plots(dir, &df, &keys).map_err(plot_error)
+        let table = dir.join(&tables[0].name);
+        let df = crate::output::tables::frame(&tables[0]).map_err(|e| Error::Table {
+            path: table.clone(),
+            message: e.to_string(),
+        })?;
+        crate::output::pictures::sweep_plots(dir, &table, &df, &keys)
     }
 
     fn summary(&self, rows: &[DesignRow]) -> String {

@@ -52,7 +52,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::box_proof::{Proof, GUIDE_PAIR_IDS, PAIR_IDS, SLACK};
-use super::{Evaluator, Kind, PoseBox, Rot};
+use super::{Evaluator, PoseBox, PreparedModel, Rot};
 use crate::workspace::clipped_box::ClippedBox;
 
 /// Levels per box whose cut volumes are kept (later undecided levels of
@@ -233,8 +233,8 @@ impl Evaluator {
         let cones = c > -1.0;
         let eye = Matrix3::identity();
         let platform_axis = |i: usize| Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i]);
-        match &self.kind {
-            Kind::Stewart {
+        match &self.model {
+            PreparedModel::Stewart {
                 base, lmin2, lmax2, ..
             } => {
                 for i in 0..6 {
@@ -271,7 +271,7 @@ impl Evaluator {
                     }
                 }
             }
-            Kind::Guideway {
+            PreparedModel::Guideway {
                 bp,
                 u,
                 l,

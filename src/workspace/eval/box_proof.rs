@@ -43,7 +43,7 @@
 
 use nalgebra::Vector3;
 
-use super::{Evaluator, Kind, Rot, PAIRS};
+use super::{Evaluator, PreparedModel, Rot, PAIRS};
 use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq};
 use crate::ik::guideway_roots;
 
@@ -279,8 +279,8 @@ impl Evaluator {
         let mut ends = [(Vector3::zeros(), Vector3::zeros()); 6];
         let mut moves = [rho; 6];
         let mut centre_ok = true;
-        match &self.kind {
-            Kind::Stewart {
+        match &self.model {
+            PreparedModel::Stewart {
                 base, lmin2, lmax2, ..
             } => {
                 let want_ends = self.diameter > 0.0 && v.wants(PAIR_IDS);
@@ -316,7 +316,7 @@ impl Evaluator {
                     }
                 }
             }
-            Kind::Guideway {
+            PreparedModel::Guideway {
                 bp,
                 u,
                 l,
@@ -449,7 +449,7 @@ impl Evaluator {
                 return true;
             }
         }
-        if let Kind::Guideway { bp, u, .. } = &self.kind {
+        if let PreparedModel::Guideway { bp, u, .. } = &self.model {
             let half = 0.5 * dia;
             for i in 0..6 {
                 if !v.wants(1 << (51 + i)) {

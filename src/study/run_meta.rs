@@ -1,14 +1,15 @@
 //! Run metadata: the `run.json` sidecar of a study's output directory and
-//! the same facts as Parquet key–value metadata.
+//! the same facts as Parquet key–value metadata; the hash that identifies a
+//! study or input file, and the clock of `run.json` and the directory lock.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use super::runner::Shard;
+use super::Study;
 use crate::error::{Error, Result};
-use crate::study::runner::Shard;
-use crate::study::Study;
 
 /// The metadata file's name in an output directory.
 pub(crate) const RUN_FILE: &str = "run.json";

@@ -90,7 +90,7 @@ fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
             .ok_or_else(|| {
                 value_error(format!(
                     "invalid value for `{at}`: {} (allowed: a finite number)",
-                    stewart::error::number(x)
+                    stewart::numbers::number(x)
                 ))
             });
     }
@@ -823,14 +823,7 @@ fn run_study_file<'py>(
         base_dir: path.parent().map(PathBuf::from).unwrap_or_default(),
     };
     let observer: Box<dyn Progress> = if progress {
-        use std::io::IsTerminal;
-        if std::io::stderr().is_terminal() {
-            Box::new(stewart::output::progress::BarProgress::new())
-        } else {
-            Box::new(stewart::output::progress::LogProgress::new(
-                std::time::Duration::from_secs(10),
-            ))
-        }
+        Box::new(stewart::study::progress::LogProgress::default())
     } else {
         Box::new(NoProgress)
     };

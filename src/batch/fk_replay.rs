@@ -111,7 +111,7 @@ pub struct ReplaySummary {
 /// column and the allowed range.
 pub fn check_row(design: &Design, row: &[f64; 6]) -> std::result::Result<(), String> {
     check_joint_values(design, row).map_err(|b| {
-        Error::invalid(b.column(design), crate::error::number(b.value), b.allowed).to_string()
+        Error::invalid(b.column(design), crate::numbers::number(b.value), b.allowed).to_string()
     })
 }
 
@@ -152,7 +152,7 @@ impl Replay {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(Error::invalid(
                     "margin_threshold",
-                    crate::error::number(t),
+                    crate::numbers::number(t),
                     "a length ≥ 0",
                 ));
             }

@@ -19,6 +19,7 @@ macro_rules! out {
 
 mod data_files;
 mod kinematics;
+mod progress;
 mod studies;
 mod workspace;
 

@@ -37,7 +37,7 @@ impl BadJointValue {
             format!(
                 "value {} is {}",
                 self.index + 1,
-                crate::error::number(self.value)
+                crate::numbers::number(self.value)
             ),
             self.allowed,
         )

@@ -8,25 +8,22 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::plots::{
+use super::plot::{
     write_certified_section, write_failure_section, write_section, CertifiedSection, ImageFormat,
-    PlotError, Section, SectionBuilder, SectionStyle,
+    PlotError, SectionStyle,
 };
 use super::tables::{read_parquet, write_parquet};
 use super::vtk::{
     grid_points, write_ply_points, write_vtk_hexapod, write_vtk_structured_points, HexapodLines,
 };
+use crate::error::{Error, Result};
 use crate::geometry::Design;
 use crate::workspace::certify::{BoxClass, Certificate, KeepBoxes};
-use crate::workspace::{Grid, Slab, WorkspaceSummary};
+use crate::workspace::{Grid, Section, SectionBuilder, Slab, WorkspaceSummary};
 
 /// Grids up to this many nodes keep the full level array for the VTK and
 /// PLY solids (2 bytes a node); larger grids get the sections only.
 pub(crate) const MAX_SOLID_NODES: u64 = 40_000_000;
-
-fn perr(e: impl std::fmt::Display) -> PolarsError {
-    polars_err!(ComputeError: "{e}")
-}
 
 /// Writes one picture as `<stem>.png` and `<stem>.svg` in `dir`, each by
 /// `write` (given the path and the format); returns both paths.
@@ -34,15 +31,23 @@ pub(crate) fn write_png_and_svg<T>(
     dir: &Path,
     stem: &str,
     write: impl Fn(&Path, ImageFormat) -> Result<T, PlotError>,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     ImageFormat::ALL
         .into_iter()
         .map(|format| {
             let p = dir.join(format!("{stem}.{}", format.extension()));
-            write(&p, format).map_err(perr)?;
+            write(&p, format)?;
             Ok(p)
         })
         .collect()
+}
+
+/// A table error for `path`.
+fn table_error(path: &Path) -> impl Fn(PolarsError) -> Error + '_ {
+    move |e| Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Collects what a design's pictures need while its slabs stream past.
@@ -107,8 +112,8 @@ impl WorkspacePictures {
         design: &Design,
         summary: &WorkspaceSummary,
         title: &str,
-    ) -> PolarsResult<Vec<PathBuf>> {
-        std::fs::create_dir_all(dir)?;
+    ) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io("create", dir, e))?;
         let mut out = Vec::new();
         let tag = format!("{}{}", self.axis, self.value);
         if let Some(section) = self.section.and_then(|b| b.finish().ok()).map(|s| crop(&s)) {
@@ -121,7 +126,8 @@ impl WorkspacePictures {
                 title,
             )?);
             let p = dir.join(format!("section_{tag}.parquet"));
-            save_section(&p, &section, &summary.rings_deg, summary.volume, title)?;
+            save_section(&p, &section, &summary.rings_deg, summary.volume, title)
+                .map_err(table_error(&p))?;
             out.push(p);
         }
         if let Some(cert) = &summary.certificate {
@@ -131,11 +137,11 @@ impl WorkspacePictures {
         }
         if let Some((levels, failures)) = &self.full {
             let p = dir.join("workspace.vtk");
-            write_vtk_structured_points(&p, &self.grid, levels, Some(failures)).map_err(perr)?;
+            write_vtk_structured_points(&p, &self.grid, levels, Some(failures))?;
             out.push(p);
             if let Some((pts, lev)) = grid_points(&self.grid, levels, 0) {
                 let p = dir.join("workspace.ply");
-                write_ply_points(&p, &pts, &lev).map_err(perr)?;
+                write_ply_points(&p, &pts, &lev)?;
                 out.push(p);
             }
         }
@@ -156,7 +162,7 @@ impl WorkspacePictures {
                 guideways,
             };
             let p = dir.join("hexapod.vtk");
-            write_vtk_hexapod(&p, &lines).map_err(perr)?;
+            write_vtk_hexapod(&p, &lines)?;
             out.push(p);
         }
         Ok(out)
@@ -175,17 +181,21 @@ pub fn certified_pictures(
     axis: char,
     value: f64,
     title: &str,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
+    let stem = format!("certified_{axis}{value}");
     let top = cert.levels.len().saturating_sub(1);
     let Some(section) = certified_section(cert, grid, axis, value, top) else {
-        return Err(PolarsError::ComputeError(
-            format!("the certificate keeps no box on the plane {axis} = {value}").into(),
+        return Err(PlotError::input(
+            &dir.join(&stem),
+            format!("the certificate keeps no box on the plane {axis} = {value}"),
         ));
     };
-    std::fs::create_dir_all(dir)?;
-    let stem = format!("certified_{axis}{value}");
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     write_png_and_svg(dir, &stem, |p, format| {
-        write_certified_section(p, &section, title, None, format)
+        write_certified_section(p, format, &section, title, None)
     })
 }
 
@@ -304,15 +314,15 @@ pub(crate) fn draw_sections(
     rings_deg: &[f64],
     volume: f64,
     title: &str,
-) -> PolarsResult<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut style = SectionStyle::new(title, rings_deg, volume);
     let (levels_stem, failures_stem) = (format!("section_{tag}"), format!("failures_{tag}"));
     let mut out = write_png_and_svg(dir, &levels_stem, |p, format| {
-        write_section(p, section, &style, format)
+        write_section(p, format, section, &style)
     })?;
     style.reach_level = (rings_deg.len() as i8 - 1).max(0);
     out.extend(write_png_and_svg(dir, &failures_stem, |p, format| {
-        write_failure_section(p, section, &style, format)
+        write_failure_section(p, format, section, &style)
     })?);
     Ok(out)
 }
@@ -357,7 +367,16 @@ fn save_section(
 }
 
 /// Reads a section saved by [`WorkspacePictures::finish`] and redraws it.
-pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
+pub(crate) fn redraw_section(path: &Path) -> Result<Vec<PathBuf>> {
+    let (section, rings, volume, title) = read_section(path).map_err(table_error(path))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tag = format!("{}{}", section.axis, section.value);
+    Ok(draw_sections(dir, &tag, &section, &rings, volume, &title)?)
+}
+
+/// A section saved by [`WorkspacePictures::finish`], with its rings, volume
+/// and title.
+fn read_section(path: &Path) -> PolarsResult<(Section, Vec<f64>, f64, String)> {
     let df = read_parquet(path)?;
     let mut f = std::fs::File::open(path)?;
     let md = ParquetReader::new(&mut f).get_metadata()?.clone();
@@ -421,9 +440,7 @@ pub(crate) fn redraw_section(path: &Path) -> PolarsResult<Vec<PathBuf>> {
             .map(|f| f as u8)
             .collect(),
     };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let tag = format!("{axis}{value}");
-    draw_sections(dir, &tag, &section, &rings, volume, &title)
+    Ok((section, rings, volume, title))
 }
 
 /// Redraws the workspace sections saved under `pics` (every

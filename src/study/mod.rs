@@ -13,37 +13,21 @@
 pub(crate) mod design_spec;
 pub(crate) mod journal;
 pub mod kinds;
+pub mod progress;
 pub mod reproduce;
+pub(crate) mod run_meta;
 pub mod runner;
 
 use serde::{Deserialize, Serialize};
 
+/// The table formats of `output.formats` (defined with the table writers).
+pub use crate::output::Format;
 pub(crate) use design_spec::{find_key_line, yaml_error};
 pub use design_spec::{DesignSpec, JointAxisSpec, Model, SWEEPABLE};
 pub use kinds::{KindSettings, StudyKind};
 
 use crate::error::{Error, Result};
 use crate::workspace::WorkspaceSettings;
-
-/// Output table formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Format {
-    /// Apache Parquet.
-    Parquet,
-    /// Comma-separated values.
-    Csv,
-}
-
-impl Format {
-    /// The file extension (`parquet`, `csv`).
-    pub(crate) fn extension(self) -> &'static str {
-        match self {
-            Format::Parquet => "parquet",
-            Format::Csv => "csv",
-        }
-    }
-}
 
 /// The `output` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

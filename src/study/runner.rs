@@ -26,9 +26,9 @@ use serde::Serialize;
 
 use super::journal::{read_journal, Finished, Journal, JournalHeader, JOURNAL_FILE};
 use super::kinds::{self, KindVisitor, StudyKindDef};
+use super::run_meta::{RunMeta, RUN_FILE};
 use super::Study;
 use crate::error::{Error, Result};
-use crate::output::study::{RunMeta, RUN_FILE};
 use crate::table::Table;
 
 /// One shard of a study: the units whose id is `index` modulo `count`.
@@ -124,8 +124,8 @@ impl Shard {
 
 /// Watches a run: the engine calls it from worker threads. Every method
 /// has an empty default, so an observer implements only what it shows.
-/// The terminal bar and the plain log lines of the `stewart` binary are
-/// two implementations ([`crate::output::progress`]).
+/// The plain log lines are [`super::progress::LogProgress`]; the `stewart`
+/// binary adds a terminal bar.
 pub trait Progress: Sync {
     /// The run starts: `total` units of which `done` are already finished;
     /// `unit` and `work` name what is counted (`designs`, `points`).
@@ -453,7 +453,7 @@ where
     }
     let in_shard = |u: usize| opts.shard.is_none_or(|s| s.contains(u));
     let header = JournalHeader {
-        study_sha256: crate::output::study::sha256_hex(&study.source),
+        study_sha256: crate::study::run_meta::sha256_hex(&study.source),
         kind: kind.name().into(),
         shard: Shard::label(opts.shard),
         units: kind.unit_count(),
@@ -644,7 +644,7 @@ impl DirLock {
             file,
             "process {} since {}",
             std::process::id(),
-            crate::output::study::now_rfc3339()
+            crate::study::run_meta::now_rfc3339()
         )
         .map_err(io)?;
         file.sync_data().map_err(io)?;
@@ -719,7 +719,7 @@ fn read_shards<Row: DeserializeOwned>(
     dirs: &[PathBuf],
     partial: bool,
 ) -> Result<Shards<Row>> {
-    let sha = crate::output::study::sha256_hex(&study.source);
+    let sha = crate::study::run_meta::sha256_hex(&study.source);
     let mut s = Shards {
         seen: BTreeMap::new(),
         all: BTreeMap::new(),
@@ -821,7 +821,7 @@ fn merge_kind<R: KindReport>(
     let complete = all.len() == total;
     if complete {
         let header = JournalHeader {
-            study_sha256: crate::output::study::sha256_hex(&study.source),
+            study_sha256: crate::study::run_meta::sha256_hex(&study.source),
             kind: kind.into(),
             shard: Shard::label(None),
             units: total,

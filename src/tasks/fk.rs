@@ -106,7 +106,7 @@ impl FkOptions {
             if !(t.is_finite() && (0.0..=TOL_MAX).contains(&t)) {
                 return Err(Error::invalid(
                     "tol",
-                    crate::error::number(t),
+                    crate::numbers::number(t),
                     format!("0 to {TOL_MAX:e}"),
                 ));
             }
@@ -161,7 +161,7 @@ impl ReplayOptions {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(Error::invalid(
                     "margin_threshold",
-                    crate::error::number(t),
+                    crate::numbers::number(t),
                     "a length ≥ 0",
                 ));
             }

@@ -35,7 +35,7 @@ impl BatchOptions {
         if !(d.is_finite() && d >= 0.0) {
             return Err(Error::invalid(
                 "strut_diameter",
-                crate::error::number(d),
+                crate::numbers::number(d),
                 "a length ≥ 0",
             ));
         }

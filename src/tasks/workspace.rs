@@ -227,12 +227,7 @@ impl WorkspaceRequest<'_> {
         }
         let mut files = Vec::new();
         if let (Some(p), Some(dir)) = (pics, &o.pictures) {
-            files = p
-                .finish(dir, self.design, &summary, self.name)
-                .map_err(|e| Error::Table {
-                    path: dir.clone(),
-                    message: format!("drawing the pictures: {e}"),
-                })?;
+            files = p.finish(dir, self.design, &summary, self.name)?;
         }
         Ok((summary, slabs, files))
     }
@@ -278,11 +273,7 @@ impl WorkspaceRequest<'_> {
         if let Some(dir) = &o.pictures {
             answer.certified_files = crate::output::pictures::certified_pictures(
                 dir, &cert, &grid, axis, value, self.name,
-            )
-            .map_err(|e| Error::Table {
-                path: dir.clone(),
-                message: format!("drawing the certified section: {e}"),
-            })?;
+            )?;
         }
         if let Some(p) = &o.boxes {
             crate::output::boxes::write_boxes(p, &cert, self.name)?;

@@ -80,7 +80,7 @@ pub(crate) struct OptimizeEvaluation<'a> {
 }
 
 /// The grid baseline of a plan's search and budget.
-fn grid(plan: &OptimizePlan) -> grid::Grid {
+fn grid(plan: &OptimizePlan) -> grid::GridSearch {
     let choices: Vec<Option<usize>> = plan
         .vars
         .iter()
@@ -89,7 +89,7 @@ fn grid(plan: &OptimizePlan) -> grid::Grid {
             Domain::Range(..) => None,
         })
         .collect();
-    grid::Grid::new(&choices, plan.optimizer.evaluations)
+    grid::GridSearch::new(&choices, plan.optimizer.evaluations)
 }
 
 /// Evaluations of the whole run: the budget (for the grid, its size).
@@ -127,7 +127,7 @@ impl<'a> OptimizeEvaluation<'a> {
         if plan.uses(Metric::VolumeInner) && workspace.max_condition.is_some() {
             return Err(Error::invalid(
                 "workspace.max_condition",
-                crate::error::number(workspace.max_condition.unwrap_or_default()),
+                crate::numbers::number(workspace.max_condition.unwrap_or_default()),
                 "unset when an objective or a constraint names volume_inner: a condition-number limit is not bounded over a box of positions",
             ));
         }
@@ -378,31 +378,18 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         let spec = self.scoring.spec(&rows[b].u)?;
         let out = &study.file.output;
         let design = spec.build(None)?;
-        let ev = crate::workspace::Evaluator::new(&design, self.workspace)?;
-        let mut pics = crate::output::pictures::WorkspacePictures::new(
-            ev.grid(),
-            out.section_axis,
-            out.section_value,
-        );
-        let summary = crate::workspace::evaluate(
-            &design,
-            self.workspace,
-            |s| {
-                pics.push(s);
-                Ok(())
+        // The same request as `stewart workspace --pictures`.
+        let name = format!("{} best", study.file.name);
+        let request = crate::tasks::workspace::WorkspaceRequest {
+            design: &design,
+            name: &name,
+            settings: self.workspace.clone(),
+            outputs: crate::tasks::workspace::WorkspaceOutputs {
+                pictures: Some(pdir.join("best")),
+                section: (out.section_axis, out.section_value),
+                ..Default::default()
             },
-            |_, _| {},
-        )?;
-        let bdir = pdir.join("best");
-        pics.finish(
-            &bdir,
-            &design,
-            &summary,
-            &format!("{} best", study.file.name),
-        )
-        .map_err(|e| Error::Table {
-            path: pdir.to_path_buf(),
-            message: format!("drawing the optimisation plots: {e}"),
-        })
+        };
+        Ok(request.run(&crate::tasks::workspace::Quiet)?.picture_files)
     }
 }

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::optimize::pareto::{hypervolume, pareto_set};
 use crate::optimize::Fitness;
 use crate::output::pictures::write_png_and_svg;
-use crate::output::plots::{write_line_plot, write_sweep_plot, DEFAULT_SIZE};
+use crate::output::plot::{write_line_plot, write_sweep_plot, PlotError, DEFAULT_SIZE};
 use crate::study::design_spec::param_columns;
 use crate::study::runner::KindReport;
 use crate::study::Study;
@@ -154,10 +154,7 @@ impl KindReport for OptimizeReport<'_> {
         let pdir = dir.join("pictures");
         std::fs::create_dir_all(&pdir).map_err(|e| Error::io("create", &pdir, e))?;
         let (study, plan) = (self.scoring.study, self.scoring.plan);
-        draw_plots(&pdir, study, plan, evaluations).map_err(|e| Error::Table {
-            path: pdir.clone(),
-            message: format!("drawing the optimisation plots: {e}"),
-        })
+        draw_plots(&pdir, study, plan, evaluations)
     }
 
     fn redraw_unit_pictures(&self, dir: &Path) -> Result<usize> {
@@ -261,9 +258,11 @@ fn draw_plots(
     study: &Study,
     plan: &OptimizePlan,
     evaluations: &Table,
-) -> std::result::Result<Vec<PathBuf>, String> {
-    let missing =
-        |c: &str| format!("the {EVALUATIONS_TABLE} table has no column {c:?} of its type");
+) -> Result<Vec<PathBuf>> {
+    let missing = |c: &str| Error::Table {
+        path: dir.join(format!("{EVALUATIONS_TABLE}.parquet")),
+        message: format!("the {EVALUATIONS_TABLE} table has no column {c:?} of its type"),
+    };
     let gens: Vec<usize> = evaluations
         .unsigned(GENERATION)
         .ok_or_else(|| missing(GENERATION))?
@@ -327,7 +326,14 @@ fn draw_plots(
         plan.optimizer.algorithm.name(),
         fits.len()
     );
-    optimisation_plots(dir, &title, &names, &xs, &ys, scatter.as_ref())
+    Ok(optimisation_plots(
+        dir,
+        &title,
+        &names,
+        &xs,
+        &ys,
+        scatter.as_ref(),
+    )?)
 }
 
 /// The objective pairs of a two-objective optimisation: every feasible
@@ -348,7 +354,7 @@ fn optimisation_plots(
     evaluations: &[f64],
     curve: &[f64],
     scatter: Option<&ParetoPoints>,
-) -> std::result::Result<Vec<PathBuf>, String> {
+) -> std::result::Result<Vec<PathBuf>, PlotError> {
     let label = match objectives {
         [(name, max)] => format!(
             "best feasible {name} ({})",
@@ -360,16 +366,15 @@ fn optimisation_plots(
     let mut out = write_png_and_svg(dir, "convergence", |p, f| {
         write_line_plot(
             p,
+            f,
             title,
             "evaluations",
             evaluations,
             &series,
             &label,
             DEFAULT_SIZE,
-            f,
         )
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     if let (Some((all, front)), [(a, amax), (b, bmax)]) = (scatter, objectives) {
         // Isolated markers: a NaN between points leaves them unjoined.
         let mut pts = Vec::with_capacity(2 * all.len());
@@ -384,12 +389,9 @@ fn optimisation_plots(
         let dir_word = |m: bool| if m { "max" } else { "min" };
         let x = format!("{a} ({})", dir_word(*amax));
         let y = format!("{b} ({})", dir_word(*bmax));
-        out.extend(
-            write_png_and_svg(dir, "pareto", |p, f| {
-                write_sweep_plot(p, &x, &series, &y, title, DEFAULT_SIZE, f)
-            })
-            .map_err(|e| e.to_string())?,
-        );
+        out.extend(write_png_and_svg(dir, "pareto", |p, f| {
+            write_sweep_plot(p, f, &x, &series, &y, title, DEFAULT_SIZE)
+        })?);
     }
     Ok(out)
 }

@@ -208,7 +208,7 @@ impl<'a> TrackEvaluation<'a> {
         let inputs = if files.is_empty() {
             String::new()
         } else {
-            crate::output::study::sha256_hex(&files.concat())
+            crate::study::run_meta::sha256_hex(&files.concat())
         };
         check_samples(study, settings, &trajectories)?;
         Ok(Self {

@@ -10,7 +10,7 @@ use super::evaluate::{RunInfo, TrackRun};
 use super::settings::TrackSettings;
 use crate::error::{Error, Result};
 use crate::output::pictures::write_png_and_svg;
-use crate::output::plots::{write_error_plot, write_line_plot, DEFAULT_SIZE};
+use crate::output::plot::{write_error_plot, write_line_plot, PlotError, DEFAULT_SIZE};
 use crate::study::runner::KindReport;
 use crate::table::Table;
 use crate::track::{window_samples, windowed_max, TrackSummary, PLOT_WINDOW_S};
@@ -133,10 +133,6 @@ impl TrackReport<'_> {
     fn run_plots(&self, dir: &Path, s: &Samples, rows: Range<usize>) -> Result<Vec<PathBuf>> {
         let i0 = rows.start;
         let run_id = s.run_id[i0].unwrap_or_default();
-        let draw_error = |e: String| Error::Table {
-            path: dir.to_path_buf(),
-            message: format!("drawing the plots of run {run_id}: {e}"),
-        };
         std::fs::create_dir_all(dir).map_err(|e| Error::io("create", dir, e))?;
         let stem = format!("run_{run_id}");
         let text = |c: usize| s.names[c][i0].as_deref().unwrap_or("");
@@ -157,7 +153,7 @@ impl TrackReport<'_> {
             window_samples(PLOT_WINDOW_S, self.settings.period_s),
         );
         let t: Vec<f64> = rows.clone().map(|i| value(s.t[i])).collect();
-        let mut files = track_plots(dir, &stem, &title, &t, &w).map_err(draw_error)?;
+        let mut files = track_plots(dir, &stem, &title, &t, &w)?;
         // The modes, at the samples where they were counted.
         let counted: Vec<usize> = rows.filter(|&i| s.real_modes[i].is_some()).collect();
         if !counted.is_empty() {
@@ -167,8 +163,7 @@ impl TrackReport<'_> {
                 .iter()
                 .map(|&i| s.real_modes[i].unwrap_or_default() as f64)
                 .collect();
-            files
-                .extend(margin_plot(dir, &stem, &title, &mt, &margin, &count).map_err(draw_error)?);
+            files.extend(margin_plot(dir, &stem, &title, &mt, &margin, &count)?);
         }
         Ok(files)
     }
@@ -346,7 +341,7 @@ pub(crate) fn track_plots(
     title: &str,
     t: &[f64],
     windowed: &[[f64; 6]],
-) -> std::result::Result<Vec<PathBuf>, String> {
+) -> std::result::Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
     let names = ["x", "y", "z", "α (roll)", "β (pitch)", "γ (yaw)"];
     for (kind, range, ylab) in [
@@ -371,12 +366,9 @@ pub(crate) fn track_plots(
             .collect();
         let full_title = format!("{title}: {kind}");
         let kind_stem = format!("{stem}_{kind}");
-        out.extend(
-            write_png_and_svg(dir, &kind_stem, |p, format| {
-                write_error_plot(p, &full_title, t, &series, ylab, DEFAULT_SIZE, format)
-            })
-            .map_err(|e| e.to_string())?,
-        );
+        out.extend(write_png_and_svg(dir, &kind_stem, |p, format| {
+            write_error_plot(p, format, &full_title, t, &series, ylab, DEFAULT_SIZE)
+        })?);
     }
     Ok(out)
 }
@@ -391,7 +383,7 @@ pub(crate) fn margin_plot(
     t: &[f64],
     margin: &[f64],
     count: &[f64],
-) -> std::result::Result<Vec<PathBuf>, String> {
+) -> std::result::Result<Vec<PathBuf>, PlotError> {
     let series = vec![
         (
             "margin to the nearest other mode".to_string(),
@@ -405,7 +397,6 @@ pub(crate) fn margin_plot(
         "margin (length + angle × platform radius) / count",
     );
     write_png_and_svg(dir, &format!("{stem}_modes"), |p, format| {
-        write_line_plot(p, &full, x_label, t, &series, y_label, DEFAULT_SIZE, format)
+        write_line_plot(p, format, &full, x_label, t, &series, y_label, DEFAULT_SIZE)
     })
-    .map_err(|e| e.to_string())
 }

@@ -292,11 +292,7 @@ impl<'a> WorkspaceEvaluation<'a> {
         if let (Some(Some(p)), Some((design, summary)), Some(dir)) = (pics, extra, ctx.pictures_dir)
         {
             let pdir = dir.join(format!("design_{}", d.design_id));
-            p.finish(&pdir, &design, &summary, &row.name)
-                .map_err(|e| Error::Table {
-                    path: pdir.clone(),
-                    message: format!("drawing the pictures: {e}"),
-                })?;
+            p.finish(&pdir, &design, &summary, &row.name)?;
         }
         Ok(row)
     }

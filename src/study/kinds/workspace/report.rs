@@ -10,7 +10,7 @@ use super::settings::WorkspaceStudySettings;
 use crate::constraints::Failure;
 use crate::error::{Error, Result};
 use crate::output::pictures::write_png_and_svg;
-use crate::output::plots::{write_sweep_plot, DEFAULT_SIZE};
+use crate::output::plot::{write_sweep_plot, DEFAULT_SIZE};
 use crate::study::design_spec::param_columns;
 use crate::study::runner::KindReport;
 use crate::study::{Model, Study};
@@ -90,10 +90,7 @@ impl KindReport for WorkspaceReport<'_> {
         if partial || keys.is_empty() {
             return Ok(Vec::new());
         }
-        sweep_plots(dir, designs, &keys).map_err(|e| Error::Table {
-            path: dir.to_path_buf(),
-            message: format!("drawing the sweep plots: {e}"),
-        })
+        sweep_plots(dir, designs, &keys)
     }
 
     fn redraw_unit_pictures(&self, dir: &Path) -> Result<usize> {
@@ -219,15 +216,14 @@ pub(crate) fn design_table(
 /// [`MAX_SWEEP_LINES`] combinations, only the
 /// designs with the keys after the first other one at their first design's
 /// values are drawn, one line per value of the first other key.
-pub(crate) fn sweep_plots(
-    dir: &Path,
-    designs: &Table,
-    swept: &[String],
-) -> std::result::Result<Vec<PathBuf>, String> {
+pub(crate) fn sweep_plots(dir: &Path, designs: &Table, swept: &[String]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     let col = |k: &str| match designs.column(k) {
         Some(Values::F64(v)) => Ok(v),
-        _ => Err(format!("the designs table has no number column {k:?}")),
+        _ => Err(Error::Table {
+            path: dir.join(format!("{}.parquet", designs.name)),
+            message: format!("the designs table has no number column {k:?}"),
+        }),
     };
     let vol = col(VOLUME)?;
     let cols: Vec<&Vec<Option<f64>>> = swept
@@ -318,12 +314,9 @@ pub(crate) fn sweep_plots(
             None => format!("sweep_volume_vs_{x}"),
         };
         let y_label = "volume V(ϑmax)";
-        out.extend(
-            write_png_and_svg(dir, &stem, |p, format| {
-                write_sweep_plot(p, x, &series, y_label, &title, DEFAULT_SIZE, format)
-            })
-            .map_err(|e| e.to_string())?,
-        );
+        out.extend(write_png_and_svg(dir, &stem, |p, format| {
+            write_sweep_plot(p, format, x, &series, y_label, &title, DEFAULT_SIZE)
+        })?);
     }
     Ok(out)
 }

@@ -225,3 +225,99 @@ study_kinds! {
     /// constraints (CMA-ES, NSGA-II).
     Optimize = "optimize", optimize::OptimizeSettings => optimize::OptimizeStudy,
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+    use std::path::PathBuf;
+
+    use super::*;
+    use crate::study::runner::{redraw, run_study, NoProgress, RunOptions};
+
+    #[test]
+    fn every_section_is_read_by_a_kind_and_the_names_stay() {
+        let names: Vec<&str> = StudyKind::ALL.iter().map(|k| k.name()).collect();
+        assert_eq!(names, ["workspace", "fk_static", "track", "optimize"]);
+        let src = "schema: 1\nname: t\nkind: workspace\ndesign: {preset: table1}\n";
+        let file: StudyFileSchema = serde_yaml::from_str(src).unwrap();
+        for (section, _) in file.sections() {
+            assert!(
+                StudyKind::ALL
+                    .iter()
+                    .any(|k| k.sections().contains(&section)),
+                "{section}"
+            );
+        }
+        for k in StudyKind::ALL {
+            assert!(k
+                .sections()
+                .iter()
+                .all(|s| file.sections().iter().any(|(f, _)| f == s)));
+        }
+    }
+
+    /// Every picture file (PNG, SVG) under `dir`, with its bytes.
+    fn pictures(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+        let mut out = BTreeMap::new();
+        let mut todo = vec![dir.to_path_buf()];
+        while let Some(d) = todo.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    todo.push(p);
+                } else if p.extension().is_some_and(|x| x == "png" || x == "svg") {
+                    out.insert(p.clone(), std::fs::read(&p).unwrap());
+                }
+            }
+        }
+        out
+    }
+
+    /// Runs `yaml`, removes its pictures, redraws them, and checks that the
+    /// redraw wrote the same files, byte for byte.
+    fn redraws_as_run(name: &str, yaml: &str) {
+        let dir =
+            std::env::temp_dir().join(format!("stewart-redraw-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let study = Study::from_yaml(yaml).unwrap();
+        let opts = RunOptions {
+            out: Some(dir.clone()),
+            ..RunOptions::default()
+        };
+        run_study(&study, &opts, &NoProgress).unwrap();
+        let drawn = pictures(&dir);
+        assert!(!drawn.is_empty(), "{name}: no pictures");
+        for p in drawn.keys() {
+            std::fs::remove_file(p).unwrap();
+        }
+        let n = redraw(&dir).unwrap();
+        let redrawn = pictures(&dir);
+        assert_eq!(n, redrawn.len(), "{name}");
+        assert_eq!(
+            drawn.keys().collect::<Vec<_>>(),
+            redrawn.keys().collect::<Vec<_>>(),
+            "{name}"
+        );
+        for (p, bytes) in &drawn {
+            assert!(redrawn[p] == *bytes, "{name}: {} differs", p.display());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_redraw_draws_the_pictures_of_the_run() {
+        // A tracking study at a speed other than 1, with the mode margin.
+        redraws_as_run(
+            "track",
+            "schema: 1\nname: t\nkind: track\ndesign: {preset: table1}\ntrack: {trajectories: [A], speeds: [2], period_s: 0.01, modes_every: 100}\n",
+        );
+        redraws_as_run(
+            "workspace",
+            "schema: 1\nname: w\nkind: workspace\ndesign: {preset: table1}\nsweep:\n  product:\n    r2: [20, 25]\nworkspace: {grid_step: 6.0, theta_max_deg: 10, azimuths: 6}\n",
+        );
+        redraws_as_run(
+            "optimize",
+            "schema: 1\nname: o\nkind: optimize\ndesign: {preset: table1}\nsearch:\n  lmax: [80, 100]\nobjectives:\n  - minimize: lmax\nconstraints:\n  - stroke >= 20\noptimizer: {evaluations: 8, population: 4, seed: 1}\nworkspace: {grid_step: 6.0, theta_max_deg: 10, azimuths: 6}\n",
+        );
+    }
+}

@@ -216,9 +216,9 @@ pub(crate) fn design_table(
 /// values, volume against it, one line per combination of the other swept
 /// keys (so a line joins designs that differ only in that key; a key that
 /// moves with it, its `zip` partner, is not another key). Past
-/// [`MAX_SWEEP_LINES`] combinations, only the
-/// designs with the keys after the first other one at their first design's
-/// values are drawn, one line per value of the first other key.
+/// [`MAX_SWEEP_LINES`] combinations, only the designs with the keys after
+/// the first other one at their first design's values are drawn, one line
+/// per value of the first other key.
 pub(crate) fn sweep_plots(
     dir: &Path,
     designs: &Table,
@@ -257,11 +257,7 @@ pub(crate) fn sweep_plots(
         let others: Vec<usize> = (0..swept.len())
             .filter(|&b| b != a && !moves_with(a, b))
             .collect();
-        let key = |i: usize, keys: &[usize]| -> Vec<u64> {
-            keys.iter()
-                .map(|&b| cols[b][i].map_or(u64::MAX, f64::to_bits))
-                .collect()
-        };
+        let key = |i: usize, keys: &[usize]| values_key(&cols, i, keys);
         let mut rows: Vec<usize> = (0..height).collect();
         let mut group_keys = others.clone();
         let count = |rows: &[usize], keys: &[usize]| {
@@ -288,31 +284,7 @@ pub(crate) fn sweep_plots(
                 .collect();
             title = format!("{title} ({})", at.join(", "));
         }
-        let mut groups: std::collections::BTreeMap<Vec<u64>, Vec<usize>> = Default::default();
-        for &i in &rows {
-            groups.entry(key(i, &group_keys)).or_default().push(i);
-        }
-        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        for members in groups.values() {
-            let mut pts: Vec<(f64, f64)> = members
-                .iter()
-                .filter_map(|&i| Some((xs[i]?, vol[i]?)))
-                .collect();
-            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-            let label: Vec<String> = group_keys
-                .iter()
-                .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][members[0]]?)))
-                .collect();
-            let label = if label.is_empty() {
-                "volume".to_string()
-            } else {
-                label.join(", ")
-            };
-            series.push((label, pts));
-        }
-        if series.len() > MAX_SWEEP_LINES {
-            series.truncate(MAX_SWEEP_LINES);
-        }
+        let series = sweep_series(&rows, &group_keys, swept, &cols, vol, a);
         let stem = match others.first() {
             Some(&o) => format!("sweep_volume_vs_{x}_by_{}", swept[o]),
             None => format!("sweep_volume_vs_{x}"),
@@ -326,6 +298,56 @@ pub(crate) fn sweep_plots(
         );
     }
     Ok(out)
+}
+
+/// The values of the keys `keys` of design `i`, as a grouping key.
+fn values_key(cols: &[&Vec<Option<f64>>], i: usize, keys: &[usize]) -> Vec<u64> {
+    keys.iter()
+        .map(|&b| cols[b][i].map_or(u64::MAX, f64::to_bits))
+        .collect()
+}
+
+/// The lines of a sweep plot against key `a`: the designs `rows` grouped
+/// by the values of `group_keys`, each group's volumes against key `a`,
+/// labelled by the group's values; at most [`MAX_SWEEP_LINES`].
+fn sweep_series(
+    rows: &[usize],
+    group_keys: &[usize],
+    swept: &[String],
+    cols: &[&Vec<Option<f64>>],
+    vol: &[Option<f64>],
+    a: usize,
+) -> Vec<(String, Vec<(f64, f64)>)> {
+    let xs = cols[a];
+    let mut groups: std::collections::BTreeMap<Vec<u64>, Vec<usize>> = Default::default();
+    for &i in rows {
+        groups
+            .entry(values_key(cols, i, group_keys))
+            .or_default()
+            .push(i);
+    }
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for members in groups.values() {
+        let mut pts: Vec<(f64, f64)> = members
+            .iter()
+            .filter_map(|&i| Some((xs[i]?, vol[i]?)))
+            .collect();
+        pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let label: Vec<String> = group_keys
+            .iter()
+            .filter_map(|&b| Some(format!("{} = {}", swept[b], cols[b][members[0]]?)))
+            .collect();
+        let label = if label.is_empty() {
+            "volume".to_string()
+        } else {
+            label.join(", ")
+        };
+        series.push((label, pts));
+    }
+    if series.len() > MAX_SWEEP_LINES {
+        series.truncate(MAX_SWEEP_LINES);
+    }
+    series
 }
 
 /// The most lines a sweep plot draws.

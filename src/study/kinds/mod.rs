@@ -2,7 +2,7 @@
 //! its evaluation (`evaluate.rs`, a [`KindEvaluation`]: what a work unit is
 //! and how it is evaluated into rows) and its report (`report.rs`, a
 //! [`KindReport`]: tables, pictures drawn from the tables alone, other
-//! files, summary). Its `mod.rs` ties them together as a [`StudyKindDef`].
+//! files, summary). Its `mod.rs` ties them together as a `StudyKindDef`.
 //!
 //! | kind | work unit | tables |
 //! |---|---|---|
@@ -11,12 +11,12 @@
 //! | [`track`] | a run (design × trajectory × speed × formulation × method × predictor) | `track_samples`, `track_summary` |
 //! | [`optimize`] | a generation of candidate designs | `evaluations`, `pareto` |
 //!
-//! The registration at the end of this file is the one place that lists
+//! The registration below (`study_kinds!`) is the one place that lists
 //! the kinds: it makes the `kind:` names ([`StudyKind`]), the checked
 //! settings of a study ([`KindSettings`], one variant per kind) and the one
-//! dispatch from a study to its kind ([`dispatch`]) that running, checking,
+//! dispatch from a study to its kind (`dispatch`) that running, checking,
 //! merging and redrawing go through. A new kind is a folder here whose
-//! `mod.rs` implements [`StudyKindDef`], and one registration line (and,
+//! `mod.rs` implements `StudyKindDef`, and one registration line (and,
 //! when it reads a section of the study file of its own, that section's
 //! field in [`StudyFileSchema`]).
 

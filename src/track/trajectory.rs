@@ -227,11 +227,7 @@ fn interpolate(s: &[(f64, PoseDeg)], t: f64) -> PoseDeg {
 /// name: a bad header, a missing or extra field, a value that is not a
 /// finite number, times that do not increase, fewer than two rows.
 pub fn parse_trajectory_csv(text: &str) -> Result<Trajectory, TrackError> {
-    let csv = |line: usize, column: usize, message: String| TrackError::Csv {
-        line,
-        column,
-        message,
-    };
+    let csv = csv_error;
     let mut rows = text
         .lines()
         .enumerate()
@@ -244,6 +240,50 @@ pub fn parse_trajectory_csv(text: &str) -> Result<Trajectory, TrackError> {
             "empty input: expected the header t,x,y,z,roll,pitch,yaw".to_string(),
         ));
     };
+    let order = header_order(header_line, header)?;
+    let mut samples = Vec::new();
+    let mut lines = Vec::new();
+    for (line, row) in rows {
+        let v = csv_row(line, row, &order)?;
+        samples.push((
+            v[0],
+            PoseDeg::from_array([v[1], v[2], v[3], v[4], v[5], v[6]]),
+        ));
+        lines.push(line);
+    }
+    let last_line = lines.last().copied().unwrap_or(header_line);
+    Trajectory::from_samples(samples).map_err(|e| match e {
+        TrackError::TooFewSamples(n) => csv(
+            last_line,
+            1,
+            format!("a trajectory needs at least 2 rows of samples, found {n}"),
+        ),
+        TrackError::InvalidSample {
+            index,
+            field,
+            reason,
+        } => {
+            let k = FIELDS.iter().position(|f| *f == field).unwrap_or(0);
+            let column = order.iter().position(|&o| o == k).unwrap_or(0) + 1;
+            csv(lines[index], column, format!("{field}: {reason}"))
+        }
+        other => other,
+    })
+}
+
+/// An error of a trajectory CSV at `line` and `column` (1-based).
+fn csv_error(line: usize, column: usize, message: String) -> TrackError {
+    TrackError::Csv {
+        line,
+        column,
+        message,
+    }
+}
+
+/// The header's column order: `order[c]` is the index in `FIELDS` of
+/// column `c`; every field once.
+fn header_order(header_line: usize, header: &str) -> Result<[usize; 7], TrackError> {
+    let csv = csv_error;
     // order[c] = index in FIELDS of column c.
     let mut order = [usize::MAX; 7];
     let mut seen = [false; 7];
@@ -278,69 +318,49 @@ pub fn parse_trajectory_csv(text: &str) -> Result<Trajectory, TrackError> {
             ),
         ));
     }
-    let mut samples = Vec::new();
-    let mut lines = Vec::new();
-    for (line, row) in rows {
-        let mut v = [0.0f64; 7];
-        let mut count = 0;
-        for (c, field) in row.split(',').enumerate() {
-            if c >= 7 {
-                return Err(csv(
-                    line,
-                    c + 1,
-                    format!("extra field {:?}: the header has 7 columns", field.trim()),
-                ));
-            }
-            let name = FIELDS[order[c]];
-            let value: f64 = field.trim().parse().map_err(|_| {
-                csv(
-                    line,
-                    c + 1,
-                    format!("{name}: {:?} is not a number", field.trim()),
-                )
-            })?;
-            if !value.is_finite() {
-                return Err(csv(
-                    line,
-                    c + 1,
-                    format!("{name}: {value} is not a finite number"),
-                ));
-            }
-            v[order[c]] = value;
-            count += 1;
-        }
-        if count < 7 {
+    Ok(order)
+}
+
+/// One sample row's seven values, in `FIELDS` order.
+fn csv_row(line: usize, row: &str, order: &[usize; 7]) -> Result<[f64; 7], TrackError> {
+    let csv = csv_error;
+    let mut v = [0.0f64; 7];
+    let mut count = 0;
+    for (c, field) in row.split(',').enumerate() {
+        if c >= 7 {
             return Err(csv(
                 line,
-                count + 1,
-                format!(
-                    "missing field {:?}: expected 7 fields, found {count}",
-                    FIELDS[order[count]]
-                ),
+                c + 1,
+                format!("extra field {:?}: the header has 7 columns", field.trim()),
             ));
         }
-        samples.push((
-            v[0],
-            PoseDeg::from_array([v[1], v[2], v[3], v[4], v[5], v[6]]),
-        ));
-        lines.push(line);
-    }
-    let last_line = lines.last().copied().unwrap_or(header_line);
-    Trajectory::from_samples(samples).map_err(|e| match e {
-        TrackError::TooFewSamples(n) => csv(
-            last_line,
-            1,
-            format!("a trajectory needs at least 2 rows of samples, found {n}"),
-        ),
-        TrackError::InvalidSample {
-            index,
-            field,
-            reason,
-        } => {
-            let k = FIELDS.iter().position(|f| *f == field).unwrap_or(0);
-            let column = order.iter().position(|&o| o == k).unwrap_or(0) + 1;
-            csv(lines[index], column, format!("{field}: {reason}"))
+        let name = FIELDS[order[c]];
+        let value: f64 = field.trim().parse().map_err(|_| {
+            csv(
+                line,
+                c + 1,
+                format!("{name}: {:?} is not a number", field.trim()),
+            )
+        })?;
+        if !value.is_finite() {
+            return Err(csv(
+                line,
+                c + 1,
+                format!("{name}: {value} is not a finite number"),
+            ));
         }
-        other => other,
-    })
+        v[order[c]] = value;
+        count += 1;
+    }
+    if count < 7 {
+        return Err(csv(
+            line,
+            count + 1,
+            format!(
+                "missing field {:?}: expected 7 fields, found {count}",
+                FIELDS[order[count]]
+            ),
+        ));
+    }
+    Ok(v)
 }

@@ -126,12 +126,12 @@ fn runs(rows: &[usize], t: &[(usize, f64)], limit: usize) -> String {
 }
 
 pub fn fk_lengths(a: &FkArgs, name: &str, design: &Design) -> Result<()> {
-    let (Some(input), Some(out)) = (&a.lengths_file, &a.out) else {
-        return Err(bad("--lengths-file needs --out FILE"));
-    };
     let (settings, guess) = super::kinematics::replay_options(a)?
         .plan(design)
         .map_err(in_cli_words)?;
+    let (Some(input), Some(out)) = (&a.lengths_file, &a.out) else {
+        return Err(bad("--lengths-file needs --out FILE"));
+    };
     let guess = &guess;
     let bar = TermBar::new("rows");
     let progress = |done: u64, total: u64| bar.update(done, total);

@@ -224,6 +224,9 @@ pub fn fk(a: &FkArgs) -> Result<()> {
         }
     };
     if a.all {
+        // The values first, then the reference (`--guess`).
+        tasks::fk::check_joint_values(&design, &values)
+            .map_err(|b| in_cli_words(b.in_list(field)))?;
         let request = tasks::fk_all::AllModesRequest {
             method: None,
             reference_deg: a

@@ -65,7 +65,7 @@ fn section(a: &WorkspaceArgs) -> Result<(char, f64)> {
 
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let (name, design) = load_design(&a.source)?;
-    let request = WorkspaceRequest {
+    let mut request = WorkspaceRequest {
         design: &design,
         name: &name,
         settings: settings(a)?,
@@ -73,12 +73,14 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
             points: a.points.clone(),
             pictures: a.pictures.clone(),
             boxes: a.boxes.clone(),
-            section: section(a)?,
             keep_slabs: false,
+            ..Default::default()
         },
     };
-    // Everything is checked before any work.
+    // Everything is checked before any work: the settings and outputs,
+    // then the section plane.
     request.check().map_err(in_cli_words)?;
+    request.outputs.section = section(a)?;
     if let Some(n) = a.threads {
         let n = super::whole("threads", n, 1, 4096)?;
         rayon::ThreadPoolBuilder::new()
@@ -87,14 +89,16 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
             .ok();
     }
     let observer = Terminal {
-        bar: super::TermBar::new("points"),
+        bar: std::sync::Mutex::new(Some(super::TermBar::new("points"))),
         spinner: std::sync::OnceLock::new(),
+        pictures: a.pictures.as_deref(),
     };
-    let answer = request.run(&observer).map_err(in_cli_words)?;
-    observer.bar.finish();
+    let answer = request.run(&observer).map_err(in_cli_words);
+    observer.clear_bar();
     if let Some(s) = observer.spinner.into_inner() {
         s.finish();
     }
+    let answer = answer?;
     report_files(a, &answer);
     if a.json {
         return print_json(&summary_json(&name, &answer.summary, answer.grid_seconds));
@@ -109,15 +113,34 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     Ok(())
 }
 
-/// The grid's progress bar and the certification's spinner, on a terminal.
-struct Terminal {
-    bar: super::TermBar,
+/// The grid's progress bar and then the certification's spinner, on a
+/// terminal; says where the pictures went once the grid is done.
+struct Terminal<'a> {
+    bar: std::sync::Mutex<Option<super::TermBar>>,
     spinner: std::sync::OnceLock<super::TermBar>,
+    pictures: Option<&'a std::path::Path>,
 }
 
-impl WorkspaceObserver for Terminal {
+impl Terminal<'_> {
+    /// Removes the grid's bar (once).
+    fn clear_bar(&self) {
+        if let Some(b) = self.bar.lock().ok().and_then(|mut b| b.take()) {
+            b.finish();
+        }
+    }
+}
+
+impl WorkspaceObserver for Terminal<'_> {
     fn grid(&self, done: u64, total: u64) {
-        self.bar.update(done, total);
+        if let Some(b) = self.bar.lock().ok().as_ref().and_then(|b| b.as_ref()) {
+            b.update(done, total);
+        }
+    }
+    fn grid_done(&self, picture_files: &[std::path::PathBuf]) {
+        self.clear_bar();
+        if let Some(dir) = self.pictures {
+            eprintln!("{} picture files in {}", picture_files.len(), dir.display());
+        }
     }
     fn certify(&self, round: u32, worst: f64) {
         self.spinner
@@ -134,13 +157,6 @@ impl WorkspaceObserver for Terminal {
 
 /// Says on stderr which files were written.
 fn report_files(a: &WorkspaceArgs, answer: &WorkspaceAnswer) {
-    if let Some(dir) = &a.pictures {
-        eprintln!(
-            "{} picture files in {}",
-            answer.picture_files.len(),
-            dir.display()
-        );
-    }
     for f in &answer.certified_files {
         eprintln!("wrote {}", f.display());
     }

@@ -69,6 +69,7 @@ impl AllModesRequest {
     /// joint values (`field` names them: `lengths`, `sliders`), solves,
     /// and sorts the modes by their distance to the reference.
     pub fn solve(&self, design: &Design, values: &[f64; 6], field: &str) -> Result<AllModes> {
+        check_joint_values(design, values).map_err(|b| b.in_list(field))?;
         let method = match &self.method {
             Some(m) => method_named(m)?,
             None => Method::default(),
@@ -80,7 +81,6 @@ impl AllModesRequest {
             }
             None => design.home_pose(),
         };
-        check_joint_values(design, values).map_err(|b| b.in_list(field))?;
         let (base, lengths) = joint_inputs(design, values);
         let platform = *design.platform_joints();
         let opts = HomotopyOptions {

@@ -54,6 +54,9 @@ pub trait WorkspaceObserver: Sync {
     /// The certification's refinement `round`, with `worst` the largest
     /// undecided share of a level's inner volume.
     fn certify(&self, _round: u32, _worst: f64) {}
+    /// The grid is evaluated and its pictures (if any) written; the
+    /// certification, if any, follows.
+    fn grid_done(&self, _picture_files: &[PathBuf]) {}
     /// Something the user should know (skipped solids).
     fn note(&self, _message: &str) {}
     /// Whether to stop: checked after each slab batch; the run then ends
@@ -108,6 +111,13 @@ impl WorkspaceRequest<'_> {
     /// (`max_points`), and output paths that cannot be written (errors name the setting,
     /// or the output as `points`, `pictures`, `boxes`).
     pub fn check(&self) -> Result<()> {
+        if let (Some(p), Some(_)) = (&self.outputs.boxes, self.settings.max_condition) {
+            return Err(Error::invalid(
+                "boxes",
+                p.display(),
+                "no boxes table with max_condition: a condition-number limit is not bounded over a box",
+            ));
+        }
         // A boxes table certifies: checked as `certify` is.
         let s = WorkspaceSettings {
             certify: self.certifies(),
@@ -151,6 +161,7 @@ impl WorkspaceRequest<'_> {
         self.check()?;
         let t0 = std::time::Instant::now();
         let (summary, slabs, picture_files) = self.grid(observer)?;
+        observer.grid_done(&picture_files);
         let mut answer = WorkspaceAnswer {
             summary,
             slabs,

@@ -127,6 +127,7 @@ pub use forces::Forces;
 pub use inputs::{Actuators, LengthUnit, Load, StaticsInputs};
 pub use lines::{PoseLines, SINGULAR_CONDITION};
 pub use speed::{Speeds, ToolTwist};
+pub(crate) use stiffness::Beyond;
 pub use stiffness::{Deflection, Stiffness};
 pub use table::StaticsTable;
 
@@ -194,6 +195,13 @@ impl PoseLines {
     /// Every statics figure at these lines, as [`pose_figures`] computes
     /// them (for a caller that already holds the lines).
     pub fn figures(&self, inputs: &StaticsInputs) -> PoseFigures {
+        self.figures_beyond(inputs, &Beyond::NONE)
+    }
+
+    /// [`PoseLines::figures`] for a search of the worst over many poses:
+    /// the stiffnesses and worst process deflections are NaN where a bound
+    /// proves them no worse than the thresholds of `beyond`.
+    pub(crate) fn figures_beyond(&self, inputs: &StaticsInputs, beyond: &Beyond) -> PoseFigures {
         let act = &inputs.actuators;
         let speeds = Some(speed::speeds(self, act.max_speed_mm_s));
         if !self.is_regular() {
@@ -207,11 +215,11 @@ impl PoseLines {
             .load
             .as_ref()
             .and_then(|load| forces::forces(self, load, act.max_force_n));
-        let stiffness = stiffness::stiffness(self, act);
+        let stiffness = stiffness::stiffness_beyond(self, act, beyond);
         let deflection = match (&stiffness, &inputs.load) {
             (Some(s), Some(load)) => {
                 let w = forces::payload_wrench(load, self.rotation(), self.metres(), load.mass_kg);
-                Some(stiffness::deflection(s, load, &w))
+                Some(stiffness::deflection_beyond(s, load, &w, beyond))
             }
             _ => None,
         };

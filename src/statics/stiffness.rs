@@ -103,13 +103,73 @@ pub(crate) fn line_stiffness(lines: &PoseLines, actuators: &Actuators) -> Option
 
 /// The stiffness at `lines`; `None` without a stiffness input or at a
 /// singular pose.
+#[cfg(test)]
 pub(crate) fn stiffness(lines: &PoseLines, actuators: &Actuators) -> Option<Stiffness> {
+    stiffness_beyond(lines, actuators, &Beyond::NONE)
+}
+
+/// Thresholds for a search of the worst value over many poses
+/// ([`crate::workspace::statics_levels`]): a figure that needs an
+/// eigenvalue or the duality search is left NaN where a cheap bound proves
+/// it no worse than its threshold (not below it for a stiffness, not above
+/// it for a deflection), since it could not change the worst. NaN
+/// thresholds: every figure exact.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Beyond {
+    /// [`Stiffness::translational_min_n_per_um`].
+    pub stiffness_min_n_per_um: f64,
+    /// [`Stiffness::rotational_min_n_m_per_urad`].
+    pub stiffness_rot_min_n_m_per_urad: f64,
+    /// [`Deflection::process_translation_worst_um`].
+    pub deflection_process_um: f64,
+    /// [`Deflection::process_rotation_worst_urad`].
+    pub deflection_process_rot_urad: f64,
+    /// Whether [`Stiffness::cartesian_si`] is computed (NaN otherwise: a
+    /// search over poses needs only the compliance).
+    pub cartesian: bool,
+}
+
+impl Beyond {
+    /// No threshold: every figure exact.
+    pub const NONE: Self = Self {
+        stiffness_min_n_per_um: f64::NAN,
+        stiffness_rot_min_n_m_per_urad: f64::NAN,
+        deflection_process_um: f64::NAN,
+        deflection_process_rot_urad: f64::NAN,
+        cartesian: true,
+    };
+}
+
+/// `1/λmax(c)/PER_UM` for a symmetric positive semi-definite 3×3
+/// compliance block, or NaN when it is provably not below `beyond`: the
+/// smaller of the trace and the largest Gershgorin row sum bounds `λmax`
+/// from above, hence the stiffness from below.
+fn smallest_stiffness(c: &Matrix3<f64>, beyond: f64) -> f64 {
+    let row = |i: usize| c[(i, 0)].abs() + c[(i, 1)].abs() + c[(i, 2)].abs();
+    let lambda_upper = row(0).max(row(1)).max(row(2)).min(c.trace());
+    if 1.0 / lambda_upper / PER_UM >= beyond {
+        return f64::NAN;
+    }
+    1.0 / lambda_max_sym3(c) / PER_UM
+}
+
+/// [`stiffness`] with the thresholds of `beyond` (see [`Beyond`]).
+pub(crate) fn stiffness_beyond(
+    lines: &PoseLines,
+    actuators: &Actuators,
+    beyond: &Beyond,
+) -> Option<Stiffness> {
     let k = line_stiffness(lines, actuators)?;
     let g = lines.inverse_si()?;
     let j = lines.jacobian_si();
-    let kj = Matrix6::from_fn(|i, col| k[i] * j[(i, col)]);
     let gk = Matrix6::from_fn(|row, i| g[(row, i)] / k[i]);
-    let cartesian = symmetric(|a, b| j.column(a).dot(&kj.column(b)));
+    let cartesian = match beyond.cartesian {
+        true => {
+            let kj = Matrix6::from_fn(|i, col| k[i] * j[(i, col)]);
+            symmetric(|a, b| j.column(a).dot(&kj.column(b)))
+        }
+        false => Matrix6::repeat(f64::NAN),
+    };
     // C = G diag(1/k) Gᵀ: entry (a, b) is row a of G·diag(1/k) against row b of G.
     let compliance = symmetric(|a, b| gk.row(a).dot(&g.row(b)));
     let ctt: Matrix3<f64> = compliance.fixed_view::<3, 3>(0, 0).into_owned();
@@ -118,8 +178,11 @@ pub(crate) fn stiffness(lines: &PoseLines, actuators: &Actuators) -> Option<Stif
         line_n_per_um: k.map(|v| v / PER_UM),
         cartesian_si: cartesian,
         compliance_si: compliance,
-        translational_min_n_per_um: 1.0 / lambda_max_sym3(&ctt) / PER_UM,
-        rotational_min_n_m_per_urad: 1.0 / lambda_max_sym3(&crr) / PER_UM,
+        translational_min_n_per_um: smallest_stiffness(&ctt, beyond.stiffness_min_n_per_um),
+        rotational_min_n_m_per_urad: smallest_stiffness(
+            &crr,
+            beyond.stiffness_rot_min_n_m_per_urad,
+        ),
     })
 }
 
@@ -138,7 +201,28 @@ fn symmetric(entry: impl Fn(usize, usize) -> f64) -> Matrix6<f64> {
 
 /// The deflections under `load` with the compliance of `stiffness`;
 /// `payload` is the payload wrench (N, N·m).
+#[cfg(test)]
 pub(crate) fn deflection(stiffness: &Stiffness, load: &Load, payload: &Vector6<f64>) -> Deflection {
+    deflection_beyond(stiffness, load, payload, &Beyond::NONE)
+}
+
+/// `max |A f + B m|` over the process loads, µm (or µrad), or NaN when
+/// `F ‖A‖_F + M ‖B‖_F` (at least `F σmax(A) + M σmax(B)`, which bounds the
+/// worst case) is not above `beyond`.
+fn process_worst(a: &Matrix3<f64>, b: &Matrix3<f64>, f: f64, m: f64, beyond: f64) -> f64 {
+    if (f * a.norm() + m * b.norm()) * PER_UM <= beyond {
+        return f64::NAN;
+    }
+    worst_deflection(a, b, f, m) * PER_UM
+}
+
+/// [`deflection`] with the thresholds of `beyond` (see [`Beyond`]).
+pub(crate) fn deflection_beyond(
+    stiffness: &Stiffness,
+    load: &Load,
+    payload: &Vector6<f64>,
+    beyond: &Beyond,
+) -> Deflection {
     let c = &stiffness.compliance_si;
     let d = c * payload * PER_UM;
     let block =
@@ -147,8 +231,20 @@ pub(crate) fn deflection(stiffness: &Stiffness, load: &Load, payload: &Vector6<f
     Deflection {
         payload_translation_um: Vector3::new(d[0], d[1], d[2]),
         payload_rotation_urad: Vector3::new(d[3], d[4], d[5]),
-        process_translation_worst_um: worst_deflection(&block(0, 0), &block(0, 3), f, m) * PER_UM,
-        process_rotation_worst_urad: worst_deflection(&block(3, 0), &block(3, 3), f, m) * PER_UM,
+        process_translation_worst_um: process_worst(
+            &block(0, 0),
+            &block(0, 3),
+            f,
+            m,
+            beyond.deflection_process_um,
+        ),
+        process_rotation_worst_urad: process_worst(
+            &block(3, 0),
+            &block(3, 3),
+            f,
+            m,
+            beyond.deflection_process_rot_urad,
+        ),
     }
 }
 
@@ -374,5 +470,91 @@ mod tests {
                 assert!(fa.max(mb) <= worst * (1.0 + 1e-9) && worst <= (fa + mb) * (1.0 + 1e-9));
             }
         }
+    }
+
+    /// The thresholds of a search over poses skip a figure only where the
+    /// exact value (here by nalgebra's SVD and the unthresholded path) is
+    /// no worse than the threshold, and leave every other value exact.
+    #[test]
+    fn thresholds_skip_only_figures_that_cannot_be_worse() {
+        let mut rng = SplitMix64::new(41);
+        let load = Load {
+            mass_kg: 12.0,
+            com: Vector3::new(3.0, 1.0, 25.0),
+            force_n: 60.0,
+            moment_n_m: 4.0,
+            ..Load::default()
+        };
+        let (mut skipped, mut kept) = (0, 0);
+        for (name, design) in cases() {
+            for _ in 0..40 {
+                let pose = near_home(&design, &mut rng);
+                let lines = PoseLines::at(&design, &pose, UNIT).unwrap();
+                let act = actuators(Some(rng.range(5.0, 50.0)), Some(2e6));
+                let exact = stiffness(&lines, &act).unwrap();
+                let wp = payload_wrench(&load, &pose.r, UNIT.metres(), load.mass_kg);
+                let exact_d = deflection(&exact, &load, &wp);
+                let ctt = exact.compliance_si.fixed_view::<3, 3>(0, 0).into_owned();
+                let svd_t = 1.0 / ctt.singular_values().max() / PER_UM;
+                // Thresholds scattered around the exact values.
+                let f = |v: f64, rng: &mut SplitMix64| v * rng.range(0.5, 1.5);
+                let beyond = Beyond {
+                    stiffness_min_n_per_um: f(exact.translational_min_n_per_um, &mut rng),
+                    stiffness_rot_min_n_m_per_urad: f(exact.rotational_min_n_m_per_urad, &mut rng),
+                    deflection_process_um: f(exact_d.process_translation_worst_um, &mut rng),
+                    deflection_process_rot_urad: f(exact_d.process_rotation_worst_urad, &mut rng),
+                    cartesian: false,
+                };
+                let s = stiffness_beyond(&lines, &act, &beyond).unwrap();
+                let d = deflection_beyond(&s, &load, &wp, &beyond);
+                assert_eq!(s.compliance_si, exact.compliance_si, "{name}");
+                assert!(s.cartesian_si.iter().all(|v| v.is_nan()));
+                assert_eq!(d.payload_translation_um, exact_d.payload_translation_um);
+                let lower_is_worse = [
+                    (
+                        s.translational_min_n_per_um,
+                        svd_t,
+                        beyond.stiffness_min_n_per_um,
+                    ),
+                    (
+                        s.rotational_min_n_m_per_urad,
+                        exact.rotational_min_n_m_per_urad,
+                        beyond.stiffness_rot_min_n_m_per_urad,
+                    ),
+                ];
+                let higher_is_worse = [
+                    (
+                        d.process_translation_worst_um,
+                        exact_d.process_translation_worst_um,
+                        beyond.deflection_process_um,
+                    ),
+                    (
+                        d.process_rotation_worst_urad,
+                        exact_d.process_rotation_worst_urad,
+                        beyond.deflection_process_rot_urad,
+                    ),
+                ];
+                for (got, want, bar) in lower_is_worse {
+                    if got.is_nan() {
+                        assert!(want >= bar * (1.0 - 1e-12), "{name}: {want} < {bar}");
+                        skipped += 1;
+                    } else {
+                        assert!((got - want).abs() <= 1e-10 * want, "{name}");
+                        kept += 1;
+                    }
+                }
+                for (got, want, bar) in higher_is_worse {
+                    if got.is_nan() {
+                        assert!(want <= bar * (1.0 + 1e-12), "{name}: {want} > {bar}");
+                        skipped += 1;
+                    } else {
+                        assert_eq!(got, want, "{name}");
+                        kept += 1;
+                    }
+                }
+            }
+        }
+        // Both outcomes occur, so the test exercises both branches.
+        assert!(skipped > 50 && kept > 50, "{skipped} skipped, {kept} kept");
     }
 }

@@ -257,10 +257,11 @@ impl WorkspaceRequest<'_> {
         Option<LevelFigures>,
     )> {
         let o = &self.outputs;
-        let plan = self
-            .statics
-            .as_ref()
-            .map(|st| StaticsPlan::new(self.design, &st.inputs, st.twist));
+        // Per-node figures only for the points table and a coloured section.
+        let node_values = |st: &WorkspaceStatics| o.points.is_some() || st.color_by.is_some();
+        let plan = self.statics.as_ref().map(|st| {
+            StaticsPlan::new(self.design, &st.inputs, st.twist).keep_node_values(node_values(st))
+        });
         let streams = o.points.is_some() || o.pictures.is_some();
         let ev = match streams {
             true => Some(crate::workspace::Evaluator::new(

@@ -18,9 +18,16 @@
 //! at its level L. Per node the worst grows (or stays) with k; per level
 //! it need not, since a higher level has fewer nodes.
 //!
-//! Cost: one [`crate::statics::pose_figures`] per reachable node and
-//! direction of its rings (fixed-size, no allocation per pose); slabs run in
-//! parallel as [`super::evaluate`] does.
+//! Cost: the lines and one factorisation per reachable node and direction
+//! of its rings (fixed-size, no allocation per pose); slabs run in
+//! parallel as [`super::evaluate`] does. The figures that need an
+//! eigenvalue or the duality search (the smallest stiffnesses, the worst
+//! process deflections) are computed only where a cheap bound does not
+//! prove them no worse than what they could change: the node's running
+//! worst and, when no node values are kept, the slab's worst of every
+//! level the pose reaches ([`crate::statics::Beyond`]). The worsts are
+//! therefore the same as with every figure exact (a test checks it against
+//! that loop).
 
 use nalgebra::Vector3;
 
@@ -28,7 +35,7 @@ use super::{Evaluator, Slab, WorkspaceSettings, WorkspaceSummary};
 use crate::error::Result;
 use crate::geometry::Design;
 use crate::pose::Pose;
-use crate::statics::{Figure, StaticsInputs, ToolTwist};
+use crate::statics::{Beyond, Figure, PoseLines, StaticsInputs, ToolTwist};
 
 /// Number of figures ([`Figure::ALL`]).
 const NF: usize = Figure::ALL.len();
@@ -74,6 +81,8 @@ pub struct StaticsPlan {
     /// Per [`Figure::ALL`] index: computed.
     given: [bool; NF],
     largest: [bool; NF],
+    /// Per-node values kept ([`StaticsPlan::keep_node_values`]).
+    nodes: bool,
 }
 
 impl StaticsPlan {
@@ -93,6 +102,7 @@ impl StaticsPlan {
             index: (0..NF).filter(|&i| given[i]).collect(),
             given,
             largest: Figure::ALL.map(Figure::worst_is_largest),
+            nodes: true,
         }
     }
 
@@ -101,10 +111,39 @@ impl StaticsPlan {
         &self.figures
     }
 
+    /// Whether the per-node values are kept ([`SlabStatics::node`]): by
+    /// default yes; without them (`false`: a caller that needs only the
+    /// per-level worsts) more poses skip their costly figures, since a
+    /// pose then only has to be evaluated exactly where it could change a
+    /// level's worst.
+    pub fn keep_node_values(mut self, keep: bool) -> Self {
+        self.nodes = keep;
+        self
+    }
+
     /// The figures at one pose, as a row over [`Figure::ALL`].
-    #[inline]
+    #[cfg(test)]
     fn row(&self, pose: &Pose) -> Row {
-        let pf = crate::statics::pose_figures(&self.design, pose, &self.inputs);
+        self.row_beyond(pose, &EMPTY)
+    }
+
+    /// The figures at one pose, as a row over [`Figure::ALL`], each exact
+    /// or NaN where a bound proves it no worse than `beyond` (see
+    /// [`crate::statics::Beyond`]).
+    #[inline]
+    fn row_beyond(&self, pose: &Pose, beyond: &Row) -> Row {
+        let at = |f: Figure| beyond[f as usize];
+        let b = Beyond {
+            stiffness_min_n_per_um: at(Figure::StiffnessMin),
+            stiffness_rot_min_n_m_per_urad: at(Figure::StiffnessRotMin),
+            deflection_process_um: at(Figure::DeflectionProcess),
+            deflection_process_rot_urad: at(Figure::DeflectionProcessRot),
+            cartesian: false,
+        };
+        let pf = match PoseLines::at(&self.design, pose, self.inputs.unit) {
+            Some(lines) => lines.figures_beyond(&self.inputs, &b),
+            None => crate::statics::pose_figures(&self.design, pose, &self.inputs),
+        };
         let mut r = EMPTY;
         for (i, f) in Figure::ALL.into_iter().enumerate() {
             if self.given[i] {
@@ -121,6 +160,41 @@ impl StaticsPlan {
         }
     }
 
+    /// Per figure, the value a pose must beat to change every one of
+    /// `levels` (the least bad of them; NaN if one has none yet).
+    fn level_bar(&self, levels: &[Row]) -> Row {
+        let mut bar = EMPTY;
+        for i in 0..NF {
+            let mut b = f64::NAN;
+            for (j, l) in levels.iter().enumerate() {
+                let v = l[i];
+                if v.is_nan() {
+                    b = f64::NAN;
+                    break;
+                }
+                b = if j == 0 {
+                    v
+                } else {
+                    worse(!self.largest[i], b, v)
+                };
+            }
+            bar[i] = b;
+        }
+        bar
+    }
+
+    /// The threshold of a pose with the node's running worst `prefix` and
+    /// the levels' `level_bar`: a value no worse than the node's worst
+    /// changes nothing; without node values, neither does one no worse
+    /// than every level it reaches.
+    #[inline]
+    fn bar(&self, prefix: &Row, level_bar: &Row) -> Row {
+        if self.nodes {
+            return *prefix;
+        }
+        std::array::from_fn(|i| worse(self.largest[i], prefix[i], level_bar[i]))
+    }
+
     /// The figures of one evaluated slab: per node of level L ≥ 0, the
     /// worst over the directions of rings `0..=k` for every k ≤ L, merged
     /// per level; and per node its own level's worst.
@@ -129,7 +203,14 @@ impl StaticsPlan {
         let n_levels = cone.rings_deg.len();
         let nf = self.figures.len();
         let mut levels = vec![EMPTY; n_levels];
-        let mut nodes = vec![f64::NAN; slab.levels.len() * nf];
+        let mut nodes = vec![
+            f64::NAN;
+            if self.nodes {
+                slab.levels.len() * nf
+            } else {
+                0
+            }
+        ];
         let grid = ev.grid();
         let positions = grid.slab_positions(slab.ix);
         for (n, (p, &lev)) in positions.zip(&slab.levels).enumerate() {
@@ -140,24 +221,32 @@ impl StaticsPlan {
             let mut prefix = EMPTY;
             let mut d = 0usize;
             for (k, ring) in cone.rings.iter().enumerate().take(lev as usize + 1) {
+                // A pose of ring k reaches the node's worsts at rings k..=L
+                // and, through them, the slab's level worsts k..=L.
+                let level_bar = self.level_bar(&levels[k..=lev as usize]);
                 for dir in ring {
                     let which = if dir.rotations.len() > 1 {
                         ev.passing_rotation(&t, d).unwrap_or(0)
                     } else {
                         0
                     };
-                    let row = self.row(&Pose {
-                        t,
-                        r: dir.rotations[which],
-                    });
+                    let row = self.row_beyond(
+                        &Pose {
+                            t,
+                            r: dir.rotations[which],
+                        },
+                        &self.bar(&prefix, &level_bar),
+                    );
                     self.merge_into(&mut prefix, &row);
                     d += 1;
                 }
                 self.merge_into(&mut levels[k], &prefix);
             }
-            let out = &mut nodes[n * nf..(n + 1) * nf];
-            for (o, &i) in out.iter_mut().zip(&self.index) {
-                *o = prefix[i];
+            if self.nodes {
+                let out = &mut nodes[n * nf..(n + 1) * nf];
+                for (o, &i) in out.iter_mut().zip(&self.index) {
+                    *o = prefix[i];
+                }
             }
         }
         SlabStatics {
@@ -177,16 +266,22 @@ pub struct SlabStatics {
     n_figures: usize,
     /// Per node (the slab's order, `j·nz + k`) and computed figure
     /// ([`StaticsPlan::figures`]): the worst over the node's own level's
-    /// orientations, NaN for an unreachable node or a missing value.
+    /// orientations, NaN for an unreachable node or a missing value;
+    /// empty when the plan keeps no node values
+    /// ([`StaticsPlan::keep_node_values`]).
     pub nodes: Vec<f64>,
     /// Per level, over [`Figure::ALL`].
     levels: Vec<Row>,
 }
 
 impl SlabStatics {
-    /// The value of computed figure number `fi` at node `n`.
+    /// The value of computed figure number `fi` at node `n` (NaN when the
+    /// plan keeps no node values).
     pub fn node(&self, n: usize, fi: usize) -> f64 {
-        self.nodes[n * self.n_figures + fi]
+        self.nodes
+            .get(n * self.n_figures + fi)
+            .copied()
+            .unwrap_or(f64::NAN)
     }
 }
 
@@ -384,5 +479,125 @@ mod tests {
         assert_eq!(summary, super::super::volume(&d, &s).unwrap());
         assert_eq!(levels.worst.len(), summary.rings_deg.len());
         assert!(levels.get(0, Figure::ForceWorstMax).unwrap() > 0.0);
+    }
+
+    /// The thresholds change nothing: the per-level worsts (with and
+    /// without node values) and the node values equal those of a plain
+    /// loop that evaluates every figure exactly at every reachable node and
+    /// direction, for both models, an elastic strut and a spin search.
+    #[test]
+    fn thresholds_give_the_exhaustive_worsts() {
+        assert!(Figure::ALL
+            .iter()
+            .enumerate()
+            .all(|(i, &f)| f as usize == i));
+        let mut elastic = inputs();
+        elastic.actuators.ea_n = Some(3e6);
+        elastic.actuators.max_speed_mm_s = Some(40.0);
+        let cases = [
+            (Design::Stewart(StewartDesign::table1()), inputs(), vec![]),
+            (
+                Design::Stewart(StewartDesign::table1()),
+                elastic,
+                vec![15.0],
+            ),
+            (
+                Design::Guideway(crate::geometry::GuidewayDesign::table2()),
+                inputs(),
+                vec![],
+            ),
+        ];
+        for (d, inputs, spins) in cases {
+            let s = WorkspaceSettings {
+                grid_step: 4.0,
+                theta_max_deg: 15.0,
+                azimuths: 8,
+                spin_search_deg: spins,
+                ..Default::default()
+            };
+            let twist = ToolTwist {
+                speed_mm_s: 10.0,
+                rate_deg_s: 5.0,
+            };
+            let plan = StaticsPlan::new(&d, &inputs, Some(twist));
+            let ev = Evaluator::new(&d, &s).unwrap();
+            let cone = ev.cone();
+            let n_levels = cone.rings_deg.len();
+            // The exhaustive loop.
+            let mut want = vec![EMPTY; n_levels];
+            let mut want_nodes = Vec::new();
+            let grid = ev.grid();
+            for ix in grid.ix.0..=grid.ix.1 {
+                let slab = ev.slab(ix);
+                for (p, &lev) in grid.slab_positions(ix).zip(&slab.levels) {
+                    if lev < 0 {
+                        continue;
+                    }
+                    let t = Vector3::new(p[0], p[1], p[2]);
+                    let mut node = EMPTY;
+                    let mut dn = 0;
+                    for (k, ring) in cone.rings.iter().enumerate().take(lev as usize + 1) {
+                        for dir in ring {
+                            let which = match dir.rotations.len() > 1 {
+                                true => ev.passing_rotation(&t, dn).unwrap_or(0),
+                                false => 0,
+                            };
+                            let r = plan.row(&Pose {
+                                t,
+                                r: dir.rotations[which],
+                            });
+                            plan.merge_into(&mut node, &r);
+                            dn += 1;
+                        }
+                        plan.merge_into(&mut want[k], &node);
+                    }
+                    want_nodes.push(node);
+                }
+            }
+            for keep in [true, false] {
+                let plan = plan.clone().keep_node_values(keep);
+                let mut nodes = Vec::new();
+                let (_, got) = evaluate_statics(
+                    &d,
+                    &s,
+                    &plan,
+                    |slab, st| {
+                        for (n, &lev) in slab.levels.iter().enumerate() {
+                            if lev >= 0 && keep {
+                                nodes.push(
+                                    (0..plan.figures().len())
+                                        .map(|fi| st.node(n, fi))
+                                        .collect::<Vec<_>>(),
+                                );
+                            }
+                        }
+                        Ok(())
+                    },
+                    |_, _| {},
+                )
+                .unwrap();
+                assert_eq!(got.rows.len(), n_levels);
+                for (k, (g, w)) in got.rows.iter().zip(&want).enumerate() {
+                    for i in 0..NF {
+                        assert!(
+                            g[i] == w[i] || (g[i].is_nan() && w[i].is_nan()),
+                            "keep {keep}, level {k}, {:?}: {} vs {}",
+                            Figure::ALL[i],
+                            g[i],
+                            w[i]
+                        );
+                    }
+                }
+                if keep {
+                    assert_eq!(nodes.len(), want_nodes.len());
+                    for (g, w) in nodes.iter().zip(&want_nodes) {
+                        for (fi, &i) in plan.index.iter().enumerate() {
+                            assert!(g[fi] == w[i] || (g[fi].is_nan() && w[i].is_nan()));
+                        }
+                    }
+                }
+            }
+            assert!(plan.figures().contains(&Figure::StrutSpeedMax));
+        }
     }
 }

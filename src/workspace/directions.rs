@@ -42,6 +42,27 @@ pub struct Cone {
     pub rings: Vec<Vec<Direction>>,
 }
 
+/// The most ϑ levels (the vertical and the rings) a cone may have: a node
+/// stores its level in 8 bits, with room for "none" and one past the top.
+pub(crate) const MAX_LEVELS: usize = 127;
+
+/// The number of ϑ levels [`Cone::new`] builds for `theta_max_deg` and
+/// `theta_step_deg` (the vertical, the rings at multiples of the step up
+/// to ϑmax, and ϑmax itself when it is not one), without building them.
+pub(crate) fn level_count(theta_max_deg: f64, theta_step_deg: f64) -> f64 {
+    if !(theta_max_deg > 0.0) {
+        return 1.0;
+    }
+    let n = (theta_max_deg / theta_step_deg + 1e-9).floor();
+    let last = n * theta_step_deg;
+    let extra = if n < 1.0 || (last - theta_max_deg).abs() > 1e-9 {
+        1.0
+    } else {
+        0.0
+    };
+    1.0 + n + extra
+}
+
 impl Cone {
     /// Builds the cone: rings at `k·step` for k = 1.. while ≤ ϑmax (and a
     /// last ring at ϑmax if it is not a multiple of the step), `azimuths`
@@ -63,6 +84,10 @@ impl Cone {
                 rings_deg.push(theta_max_deg);
             }
         }
+        debug_assert_eq!(
+            rings_deg.len() as f64,
+            level_count(theta_max_deg, theta_step_deg)
+        );
         let make = |theta_deg: f64, azimuth_deg: f64| {
             let (th, az) = (theta_deg.to_radians(), azimuth_deg.to_radians());
             let dir = Vector3::new(th.sin() * az.cos(), th.sin() * az.sin(), th.cos());

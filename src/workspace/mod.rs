@@ -193,6 +193,22 @@ impl WorkspaceSettings {
         if s.max_points == 0 {
             return Err(Error::invalid("max_points", 0, "1 or more grid nodes"));
         }
+        let levels = directions::level_count(s.theta_max_deg, s.theta_step_deg);
+        if levels > directions::MAX_LEVELS as f64 {
+            // n + 2 levels at most for ⌊ϑ/Δϑ⌋ = n: n ≤ MAX − 2.
+            let step = s.theta_max_deg / (directions::MAX_LEVELS - 2) as f64;
+            return Err(Error::invalid(
+                "theta_step_deg",
+                crate::numbers::number(s.theta_step_deg),
+                format!(
+                    "at least {} here: ϑmax = {}° would give {} cone levels (at most {})",
+                    crate::numbers::number_up(step, 4),
+                    crate::numbers::number(s.theta_max_deg),
+                    levels,
+                    directions::MAX_LEVELS
+                ),
+            ));
+        }
         // Rotations of the cone: the vertical and every ring's azimuths, each
         // with its spins (a last ring at ϑmax counted when it is not a multiple).
         let spins = (1 + s.spin_search_deg.len()) as f64;

@@ -412,3 +412,66 @@ fn the_smallest_step_named_passes_and_tiny_steps_never_overflow() {
     };
     assert!(vertical.validate().is_ok());
 }
+
+/// A node keeps its cone level in 8 bits: 129 levels once wrapped round
+/// to a wrong volume. More than 127 are refused with the smallest step that
+/// fits, and at that step the vertical level is the default cone's and the
+/// finer cone (every default ring among its rings) is no larger at ϑmax.
+#[test]
+fn more_cone_levels_than_a_node_can_hold_are_refused() {
+    let e = refused(&[
+        "workspace",
+        "--preset",
+        "table1",
+        "--grid-step",
+        "4",
+        "--theta-step",
+        "0.157",
+    ]);
+    assert!(
+        e.contains("--theta-step") && e.contains("0.157") && e.contains("129 cone levels"),
+        "{e}"
+    );
+    let step = e
+        .split("at least ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    assert_eq!(step.parse::<f64>().unwrap(), 0.16, "{e}");
+    let levels = |extra: &[&str]| -> Vec<f64> {
+        let v = crate::common::json_output(
+            stewart()
+                .args([
+                    "workspace",
+                    "--preset",
+                    "table1",
+                    "--grid-step",
+                    "4",
+                    "--json",
+                ])
+                .args(extra),
+        );
+        v["levels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["volume"].as_f64().unwrap())
+            .collect()
+    };
+    let fine = levels(&["--theta-step", step]);
+    let coarse = levels(&[]);
+    // ϑmax / 0.16 = 125 rings and the vertical.
+    assert_eq!(fine.len(), 126);
+    assert_eq!(fine[0], coarse[0]);
+    let (top_fine, top_coarse) = (fine[125], coarse[4]);
+    assert!(
+        top_fine > 0.9 * top_coarse && top_fine <= top_coarse,
+        "{top_fine} vs {top_coarse}"
+    );
+    assert!(
+        fine.windows(2).all(|w| w[1] <= w[0]),
+        "levels shrink with ϑ"
+    );
+}

@@ -548,3 +548,94 @@ fn the_certified_volume_is_an_objective() {
         "best {best}, certified again {proven}"
     );
 }
+
+/// A journal row edited by hand is refused, naming the line, the row and
+/// the field, instead of panicking or leaving a self-inconsistent table:
+/// short lists, parameters that are not the candidate's design,
+/// violations, sums and feasibility that do not follow from the metrics,
+/// an unknown status or failure name. The untouched journal resumes.
+#[test]
+fn an_edited_journal_row_is_refused_with_its_field() {
+    let d = tmpdir("edited");
+    let out = d.join("out");
+    run(SHORT, &out, None);
+    let journal = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    let lines: Vec<String> = journal.lines().map(String::from).collect();
+    let row0 = |line: &str| -> serde_json::Value {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        v["rows"][0].clone()
+    };
+    let first = row0(&lines[2]);
+    let edits: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>)> = vec![
+        (
+            "`metrics` has 1 entries",
+            Box::new(|r| r["metrics"] = serde_json::json!([1.0])),
+        ),
+        (
+            "`violations` has 0 entries",
+            Box::new(|r| r["violations"] = serde_json::json!([])),
+        ),
+        (
+            "`params` are not the design",
+            Box::new(|r| r["params"][1] = serde_json::json!(1.5)),
+        ),
+        (
+            "`params` are not the design",
+            Box::new(|r| r["params"] = serde_json::json!([])),
+        ),
+        (
+            "`violations` do not follow",
+            Box::new(|r| r["violations"][0] = serde_json::json!(0.25)),
+        ),
+        (
+            "`violation` is not the sum",
+            Box::new(|r| r["violation"] = serde_json::json!(7.0)),
+        ),
+        (
+            "`feasible` is",
+            Box::new(|r| {
+                let f = r["feasible"].as_bool().unwrap();
+                r["feasible"] = serde_json::json!(!f)
+            }),
+        ),
+        (
+            "`status` is \"maybe\"",
+            Box::new(|r| r["status"] = serde_json::json!("maybe")),
+        ),
+        (
+            "`status` is \"error\"",
+            Box::new(|r| r["status"] = serde_json::json!("error")),
+        ),
+        (
+            "`required_first_failure` is \"gremlins\"",
+            Box::new(|r| r["required_first_failure"] = serde_json::json!("gremlins")),
+        ),
+    ];
+    assert!(first["metrics"].as_array().unwrap().len() > 1);
+    for (want, edit) in edits {
+        let mut unit: serde_json::Value = serde_json::from_str(&lines[2]).unwrap();
+        edit(&mut unit["rows"][0]);
+        let mut edited = lines.clone();
+        edited[2] = serde_json::to_string(&unit).unwrap();
+        let dir = d.join("case");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("journal.jsonl"), edited.join("\n") + "\n").unwrap();
+        let s = Study::from_yaml(SHORT).unwrap();
+        let opts = RunOptions {
+            out: Some(dir.clone()),
+            ..RunOptions::default()
+        };
+        let e = run_study(&s, &opts, &NoProgress).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        let e = e.to_string();
+        assert!(
+            e.contains("line 3") && e.contains("row 0") && e.contains(want),
+            "{want}: {e}"
+        );
+    }
+    // The journal as written resumes with nothing to evaluate.
+    let dir = d.join("case");
+    std::fs::write(dir.join("journal.jsonl"), journal).unwrap();
+    let r = run(SHORT, &dir, None);
+    assert_eq!(r.evaluated, 0);
+}

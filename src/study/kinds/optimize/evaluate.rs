@@ -220,19 +220,7 @@ impl<'a> OptimizeEvaluation<'a> {
             self.measure(&design, &filled, &mut row)
         });
         match result {
-            Ok(()) => {
-                for (i, c) in self.scoring.plan.constraints.iter().enumerate() {
-                    row.violations[i] = c.violation(self.scoring.value(&row, c.metric));
-                }
-                row.violation = row.violations.iter().sum();
-                let objectives_ok = self
-                    .scoring
-                    .plan
-                    .objectives
-                    .iter()
-                    .all(|o| !self.scoring.value(&row, o.metric).is_nan());
-                row.feasible = row.violation == 0.0 && objectives_ok;
-            }
+            Ok(()) => self.judge(&mut row),
             Err(e) => {
                 row.status = "error".into();
                 row.error = Some(e.to_string());
@@ -240,6 +228,113 @@ impl<'a> OptimizeEvaluation<'a> {
         }
         row.eval_seconds = t0.elapsed().as_secs_f64();
         row
+    }
+
+    /// The violations, their sum and feasibility of an evaluated row, from
+    /// its metrics.
+    fn judge(&self, row: &mut EvalRow) {
+        for (i, c) in self.scoring.plan.constraints.iter().enumerate() {
+            row.violations[i] = c.violation(self.scoring.value(row, c.metric));
+        }
+        row.violation = row.violations.iter().sum();
+        let objectives_ok = self
+            .scoring
+            .plan
+            .objectives
+            .iter()
+            .all(|o| !self.scoring.value(row, o.metric).is_nan());
+        row.feasible = row.violation == 0.0 && objectives_ok;
+    }
+
+    /// Why a journaled row cannot be trusted, if it cannot: the lists must
+    /// have the study's lengths, and what follows from the candidate `u`
+    /// (the parameters) and from the metrics (violations, their sum,
+    /// feasibility) must be what this study derives from them. The metrics
+    /// themselves are what the evaluation measured and are taken as written.
+    fn check_row(&self, k: usize, r: &EvalRow) -> std::result::Result<(), String> {
+        let what = |field: &str, why: String| format!("row {k}: `{field}` {why}");
+        let lens = [
+            ("metrics", r.metrics.len(), self.scoring.metrics.len()),
+            (
+                "violations",
+                r.violations.len(),
+                self.scoring.plan.constraints.len(),
+            ),
+        ];
+        for (field, got, want) in lens {
+            if got != want {
+                return Err(what(
+                    field,
+                    format!("has {got} entries, the study has {want}"),
+                ));
+            }
+        }
+        let ok = match (r.status.as_str(), &r.error) {
+            ("ok", None) => true,
+            ("error", Some(_)) => false,
+            (s, e) => {
+                return Err(what(
+                    "status",
+                    format!(
+                        "is \"{s}\" with {} error: allowed \"ok\" without an error or \"error\" with one",
+                        if e.is_some() { "an" } else { "no" }
+                    ),
+                ))
+            }
+        };
+        if let Some(f) = &r.required_first_failure {
+            if !crate::constraints::Failure::ALL
+                .iter()
+                .any(|x| x.name() == f)
+            {
+                return Err(what(
+                    "required_first_failure",
+                    format!("is \"{f}\", not a constraint name"),
+                ));
+            }
+        }
+        let params = self
+            .scoring
+            .spec(&r.u)
+            .map(|s| param_values(&s.resolved(), self.scoring.plan.model))
+            .unwrap_or_default();
+        let same = |a: &[Option<f64>], b: &[Option<f64>]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(x, y)| match (x, y) {
+                    (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
+                    (None, None) => true,
+                    _ => false,
+                })
+        };
+        if ok && !same(&params, &r.params) {
+            return Err(what("params", "are not the design of the row's `u`".into()));
+        }
+        let mut judged = r.clone();
+        match ok {
+            true => self.judge(&mut judged),
+            false => {
+                judged.violations.fill(f64::INFINITY);
+                judged.violation = f64::INFINITY;
+                judged.feasible = false;
+            }
+        }
+        let bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        if !bits(&judged.violations, &r.violations) {
+            return Err(what(
+                "violations",
+                "do not follow from the row's metrics".into(),
+            ));
+        }
+        if judged.violation.to_bits() != r.violation.to_bits() {
+            return Err(what("violation", "is not the sum of the violations".into()));
+        }
+        if judged.feasible != r.feasible {
+            return Err(what(
+                "feasible",
+                format!("is {}, the metrics say {}", r.feasible, judged.feasible),
+            ));
+        }
+        Ok(())
     }
 
     /// Fills the metric columns of a built design.
@@ -356,6 +451,9 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
             return Err(format!(
                 "the candidates of generation {unit} are not the ones this optimiser draws from its seed (written by another version?); remove the journal to start again"
             ));
+        }
+        for (k, r) in rows.iter().enumerate() {
+            self.check_row(k, r)?;
         }
         let fits: Vec<Fitness> = rows.iter().map(|r| self.scoring.fitness(r)).collect();
         st.optimizer.tell(&fits);

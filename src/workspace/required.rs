@@ -71,7 +71,9 @@ pub struct RequiredWorkspace {
 
 /// The `required_twist` of a required workspace: the size of a tool twist
 /// (a speed of the tool point and an angular rate, each of any direction)
-/// every required pose must allow.
+/// every required pose must allow. The same shape is a workspace study's
+/// `workspace.statics_twist` (the twist of the statics figures over the
+/// grid workspace).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RequiredTwist {
@@ -84,6 +86,26 @@ pub struct RequiredTwist {
 }
 
 impl RequiredTwist {
+    /// Refuses a size that is negative or not finite, naming
+    /// `<field>.speed_mm_s` or `<field>.rate_deg_s` (`field`: where the
+    /// twist sits, `required_workspace.required_twist` or
+    /// `workspace.statics_twist`).
+    pub(crate) fn check(&self, field: &str) -> Result<()> {
+        for (k, v) in [
+            ("speed_mm_s", self.speed_mm_s),
+            ("rate_deg_s", self.rate_deg_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(
+                    format!("{field}.{k}"),
+                    v,
+                    "a finite number ≥ 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The twist as the statics figures take it.
     pub fn tool_twist(&self) -> crate::statics::ToolTwist {
         crate::statics::ToolTwist {
@@ -139,15 +161,7 @@ impl RequiredWorkspace {
             ));
         }
         if let Some(tw) = &self.required_twist {
-            for (k, v) in [("speed_mm_s", tw.speed_mm_s), ("rate_deg_s", tw.rate_deg_s)] {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(Error::invalid(
-                        Self::field(&format!("required_twist.{k}")),
-                        v,
-                        "a finite number ≥ 0",
-                    ));
-                }
-            }
+            tw.check(&Self::field("required_twist"))?;
         }
         if let Some(v) = self.center.iter().flatten().find(|v| !v.is_finite()) {
             return Err(Error::invalid(

@@ -44,6 +44,8 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         certify_gap: a.gap.unwrap_or(0.01),
         certify_boxes: false,
         statics: false,
+        statics_twist: None,
+        color_by: None,
     };
     if a.gap.is_some() && !(a.certify || a.boxes.is_some()) {
         return Err(bad(

@@ -326,6 +326,17 @@ pub(crate) fn at_design_key_line(src: &str, e: Error) -> Error {
     at_key_line(src, e.at_line(l))
 }
 
+/// Attaches the line of an error's field in a study file: a field named by
+/// its path from the top (`workspace.statics_twist.speed_mm_s`) at that key
+/// inside its `section` block, any other field as [`at_key_line`] does.
+fn at_section_key_line(src: &str, section: &str, e: Error) -> Error {
+    let l = e
+        .field()
+        .filter(|f| f.starts_with(&format!("{section}.")))
+        .and_then(|f| design_inputs::find_nested_key_line(src, f));
+    at_key_line(src, e.at_line(l))
+}
+
 /// `schema` and `name`.
 fn check_header(file: &StudyFileSchema, src: &str) -> Result<()> {
     if file.schema != 1 {
@@ -352,7 +363,8 @@ fn check_header(file: &StudyFileSchema, src: &str) -> Result<()> {
 fn check_sections(file: &StudyFileSchema, src: &str) -> Result<()> {
     let at = |e| at_key_line(src, e);
     if let Some(w) = &file.workspace {
-        w.validate().map_err(at)?;
+        w.validate()
+            .map_err(|e| at_section_key_line(src, "workspace", e))?;
     }
     if let Some(f) = &file.fk_static {
         f.validate().map_err(at)?;

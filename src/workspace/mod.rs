@@ -90,6 +90,18 @@ pub struct WorkspaceSettings {
     /// and `actuators` over the workspace at ϑmax (summary columns of the
     /// designs table; [`statics_levels`]).
     pub statics: bool,
+    /// Workspace studies, with `statics`: the size of a tool twist (tool
+    /// speed mm/s, angular rate deg/s, each of any direction) for the
+    /// actuator-speed figure (`strut_speed_max_mm_s`), as the CLI's
+    /// `--twist`; the same shape as a required workspace's `required_twist`.
+    #[serde(default)]
+    pub statics_twist: Option<required::RequiredTwist>,
+    /// Workspace studies, with `statics` and pictures: also draw each
+    /// design's section coloured by this statics figure (a key, column or
+    /// summary name of [`crate::statics::Figure`], as the CLI's
+    /// `--color-by`).
+    #[serde(default)]
+    pub color_by: Option<String>,
 }
 
 /// Default [`WorkspaceSettings::max_points`]: 10⁹ grid nodes.
@@ -116,6 +128,8 @@ impl Default for WorkspaceSettings {
             certify_gap: 0.01,
             certify_boxes: false,
             statics: false,
+            statics_twist: None,
+            color_by: None,
         }
     }
 }
@@ -123,7 +137,7 @@ impl Default for WorkspaceSettings {
 impl WorkspaceSettings {
     /// The keys of a study's `workspace:` section, in the file's order (a
     /// test checks them against the serde schema).
-    pub const KEYS: [&'static str; 15] = [
+    pub const KEYS: [&'static str; 17] = [
         "grid_step",
         "theta_max_deg",
         "theta_step_deg",
@@ -139,6 +153,8 @@ impl WorkspaceSettings {
         "certify_gap",
         "certify_boxes",
         "statics",
+        "statics_twist",
+        "color_by",
     ];
 
     /// Checks every value against its allowed range.
@@ -224,6 +240,7 @@ impl WorkspaceSettings {
                 allowed,
             ));
         }
+        s.validate_statics()?;
         for (i, v) in s.spin_search_deg.iter().enumerate() {
             if !(v.is_finite() && (-180.0..=180.0).contains(v)) {
                 return Err(Error::invalid(
@@ -234,6 +251,54 @@ impl WorkspaceSettings {
             }
         }
         Ok(())
+    }
+
+    /// `statics_twist` and `color_by`: sizes finite and ≥ 0, a figure by
+    /// one of its names, both only with `statics` (errors name the key
+    /// from the top of the study file, `workspace.statics_twist.speed_mm_s`).
+    fn validate_statics(&self) -> Result<()> {
+        if let Some(t) = &self.statics_twist {
+            if !self.statics {
+                return Err(Error::invalid(
+                    "workspace.statics_twist",
+                    format!(
+                        "{{speed_mm_s: {}, rate_deg_s: {}}}",
+                        crate::numbers::number(t.speed_mm_s),
+                        crate::numbers::number(t.rate_deg_s)
+                    ),
+                    "only with workspace.statics: true (the tool twist of the statics figures over the workspace)",
+                ));
+            }
+            t.check("workspace.statics_twist")?;
+        }
+        if let Some(name) = &self.color_by {
+            if self.color_by_figure().is_none() {
+                return Err(Error::invalid(
+                    "workspace.color_by",
+                    format!("{name:?}"),
+                    format!(
+                        "a statics figure: {}",
+                        crate::statics::Figure::columns_list()
+                    ),
+                ));
+            }
+            if !self.statics {
+                return Err(Error::invalid(
+                    "workspace.color_by",
+                    name,
+                    "only with workspace.statics: true (the section is coloured by a statics figure)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The figure of `color_by`, `None` without one or for a name that is
+    /// none of a figure's ([`crate::statics::Figure::named`]).
+    pub fn color_by_figure(&self) -> Option<crate::statics::Figure> {
+        self.color_by
+            .as_deref()
+            .and_then(|n| crate::statics::Figure::named(n.trim()))
     }
 }
 

@@ -235,6 +235,42 @@ pub(crate) fn required_statics(
     Ok(RequiredStatics::given(&study.statics_inputs()?, task.twist))
 }
 
+/// Refuses a `workspace.color_by` the study cannot draw: without
+/// `output.pictures`, or a figure whose inputs the design (or
+/// `workspace.statics_twist`) lacks; the error names the key and its line.
+fn check_color_by(
+    study: &Study,
+    settings: &WorkspaceSettings,
+    inputs: &crate::statics::StaticsInputs,
+) -> Result<()> {
+    let Some(f) = settings.color_by_figure() else {
+        return Ok(());
+    };
+    let allowed = if !study.file.output.pictures {
+        "a figure only with output.pictures: true (the coloured section is drawn beside each design's section pictures)".to_string()
+    } else if !f.available(inputs, settings.statics_twist.is_some()) {
+        let needs = match f {
+            Figure::StrutSpeedMax => "workspace.statics_twist: {speed_mm_s, rate_deg_s}",
+            f => f.needs(),
+        };
+        format!(
+            "a figure the design's inputs give: {} needs {needs}",
+            f.key()
+        )
+    } else {
+        return Ok(());
+    };
+    Err(Error::Invalid {
+        field: "workspace.color_by".into(),
+        value: settings.color_by.clone().unwrap_or_default(),
+        allowed,
+        line: crate::study::design_inputs::find_nested_key_line(
+            &study.source,
+            "workspace.color_by",
+        ),
+    })
+}
+
 /// The evaluation half of a workspace study.
 pub(crate) struct WorkspaceEvaluation<'a> {
     study: &'a Study,
@@ -288,6 +324,7 @@ impl<'a> WorkspaceEvaluation<'a> {
                     line: crate::study::find_key_line(&study.source, "statics"),
                 });
             }
+            check_color_by(study, settings, &inputs)?;
         }
         let statics = required_statics(study, required.as_ref())?;
         Ok(Self {
@@ -307,7 +344,8 @@ impl<'a> WorkspaceEvaluation<'a> {
         (self.settings.statics && inputs.has_any()).then(|| {
             crate::tasks::workspace::WorkspaceStatics {
                 inputs: *inputs,
-                ..Default::default()
+                twist: self.settings.statics_twist.map(|t| t.tool_twist()),
+                color_by: self.settings.color_by_figure(),
             }
         })
     }

@@ -447,3 +447,197 @@ fn a_workspace_study_gains_the_summary_columns() {
         assert!(t.column("strut_speed_max_mm_s").is_err(), "no twist");
     }
 }
+
+/// The example design, inline as a study's `design:` (comments dropped),
+/// without its lines that contain any of `drop`.
+fn payload_inline(drop: &[&str]) -> String {
+    std::fs::read_to_string(payload())
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter(|l| !drop.iter().any(|d| l.contains(d)))
+        .map(|l| format!("  {l}\n"))
+        .collect()
+}
+
+/// A workspace study of the example design with the `workspace:` block
+/// `workspace` (its lines, indented by the caller) and `tail` after it.
+fn payload_study(workspace: &str, tail: &str) -> String {
+    format!(
+        "schema: 1\nname: ws_statics\nkind: workspace\ndesign:\n{}workspace:\n{workspace}{tail}",
+        payload_inline(&[])
+    )
+}
+
+/// `workspace.statics_twist` gives the actuator-speed column, and
+/// `workspace.color_by` each design's coloured section: the figures equal
+/// those `stewart workspace --statics --twist` prints for the same design
+/// and grid (the CLI, another front-end), and the picture is the one the
+/// CLI's `--color-by` draws.
+#[test]
+fn a_workspace_study_takes_a_twist_and_colours_its_sections() {
+    let dir = tmpdir("study_twist");
+    let study = payload_study(
+        "  grid_step: 6\n  azimuths: 6\n  statics: true\n  statics_twist: {speed_mm_s: 10, rate_deg_s: 5}\n  color_by: force_worst_max\n",
+        "output:\n  formats: [parquet]\n",
+    );
+    let p = crate::common::write_study(&dir, &study);
+    let out_dir = dir.join("out");
+    let out = crate::common::run_cli(&p, &out_dir, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let t = read_parquet(&out_dir.join("designs.parquet"));
+    // The CLI on the design file: its top level (ϑmax = 20°, level 4).
+    let cli_pics = dir.join("cli_pics");
+    let v = json_output(
+        stewart()
+            .args(["workspace", "--design"])
+            .arg(payload())
+            .args(["--grid-step", "6", "--azimuths", "6", "--statics"])
+            .args(["--twist", "10,5", "--color-by", "force_worst_max"])
+            .arg("--pictures")
+            .arg(&cli_pics)
+            .arg("--json"),
+    );
+    let top = &v["levels"][4];
+    assert_eq!(top["theta_deg"].as_f64(), Some(20.0));
+    let speed = t
+        .column("strut_speed_max_mm_s")
+        .expect("the twist gives the speed column")
+        .f64()
+        .unwrap()
+        .get(0)
+        .unwrap();
+    assert!(speed > 0.0 && speed.is_finite(), "{speed}");
+    // Every statics column of the table, the speed among them, as the CLI.
+    let mut compared = 0;
+    for f in Figure::ALL {
+        let name = stewart::workspace::statics_levels::level_column(f);
+        let col = t.column(&name).unwrap_or_else(|_| panic!("{name}"));
+        let got = col.f64().unwrap().get(0).unwrap();
+        let want = top[&name]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{name}: {top}"));
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{name}: study {got}, CLI {want}"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 14);
+    // The coloured section, beside the design's other section pictures,
+    // drawn as the CLI draws it.
+    let pics = out_dir.join("pictures").join("design_0");
+    assert!(pics.join("section_x0.png").is_file());
+    for ext in ["png", "svg"] {
+        let name = format!("section_x0_force_worst_max_n.{ext}");
+        let (a, b) = (
+            std::fs::read(pics.join(&name)).unwrap(),
+            std::fs::read(cli_pics.join(&name)).unwrap(),
+        );
+        assert!(a == b, "{name}: the study's picture differs from the CLI's");
+    }
+    let svg = std::fs::read_to_string(pics.join("section_x0_force_worst_max_n.svg")).unwrap();
+    assert!(
+        svg.contains("force_worst_max [N]"),
+        "the colour bar's label"
+    );
+    // Colouring by the speed figure uses the twist.
+    let study = study.replace(
+        "color_by: force_worst_max",
+        "color_by: strut_speed_max_mm_s",
+    );
+    let p = crate::common::write_study(&dir, &study);
+    let out_dir = dir.join("out_speed");
+    let out = crate::common::run_cli(&p, &out_dir, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = out_dir.join("pictures/design_0/section_x0_strut_speed_max_mm_s.svg");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        svg.contains("strut_speed_max [mm/s]"),
+        "the colour bar's label"
+    );
+}
+
+/// Bad `workspace.statics_twist` and `workspace.color_by` values are
+/// refused before any work, naming the key, the value, what is allowed and
+/// the key's line.
+#[test]
+fn bad_statics_twist_and_color_by_are_refused_with_the_line() {
+    use crate::common::validate_error;
+    // A required twist above the workspace block: the line is the
+    // workspace block's key, not the first `speed_mm_s`.
+    let required = "required_workspace:\n  shape: sphere\n  center: [0, 0, 60]\n  radius: 4\n  step: 4\n  theta_max_deg: 5\n  required_twist:\n    speed_mm_s: 1\n";
+    let twist = "  grid_step: 6\n  statics: true\n  statics_twist:\n    speed_mm_s: -1\n    rate_deg_s: 5\n";
+    let study = format!(
+        "schema: 1\nname: ws_statics\nkind: workspace\ndesign:\n{}{required}workspace:\n{twist}",
+        payload_inline(&[])
+    );
+    let msg = validate_error(&study);
+    let line = study
+        .lines()
+        .position(|l| l.contains("speed_mm_s: -1"))
+        .unwrap()
+        + 1;
+    assert!(msg.starts_with(&format!("line {line}: ")), "{msg}");
+    insta::assert_snapshot!("study_twist_negative", msg);
+    insta::assert_snapshot!(
+        "study_twist_not_finite",
+        validate_error(&payload_study(
+            "  statics: true\n  statics_twist: {speed_mm_s: 10, rate_deg_s: .nan}\n",
+            ""
+        ))
+    );
+    insta::assert_snapshot!(
+        "study_twist_without_statics",
+        validate_error(&payload_study(
+            "  grid_step: 6\n  statics_twist: {speed_mm_s: 10, rate_deg_s: 5}\n",
+            ""
+        ))
+    );
+    insta::assert_snapshot!(
+        "study_twist_unknown_key",
+        validate_error(&payload_study(
+            "  statics: true\n  statics_twist: {speed: 10}\n",
+            ""
+        ))
+    );
+    insta::assert_snapshot!(
+        "study_color_by_unknown",
+        validate_error(&payload_study("  statics: true\n  color_by: torque\n", ""))
+    );
+    insta::assert_snapshot!(
+        "study_color_by_without_statics",
+        validate_error(&payload_study(
+            "  grid_step: 6\n  color_by: force_worst_max\n",
+            ""
+        ))
+    );
+    insta::assert_snapshot!(
+        "study_color_by_twist_missing",
+        validate_error(&payload_study(
+            "  grid_step: 6\n  statics: true\n  color_by: strut_speed_max\n",
+            ""
+        ))
+    );
+    // A design without the actuators' resolution has no pose error.
+    let study = format!(
+        "schema: 1\nname: ws_statics\nkind: workspace\ndesign:\n{}workspace:\n  statics: true\n  color_by: pose_error_um\n",
+        payload_inline(&["resolution_um"])
+    );
+    insta::assert_snapshot!("study_color_by_missing_inputs", validate_error(&study));
+    insta::assert_snapshot!(
+        "study_color_by_without_pictures",
+        validate_error(&payload_study(
+            "  statics: true\n  color_by: force_worst_max\n",
+            "output:\n  pictures: false\n"
+        ))
+    );
+}

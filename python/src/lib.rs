@@ -664,9 +664,14 @@ fn workspace<'py>(
                     "invalid value for `statics`: true (allowed: false for a design without a load or actuators section; see docs/design-files.md)",
                 ));
             }
+            if let Some(name) = &s.color_by {
+                return Err(value_error(format!(
+                    "invalid value for `color_by`: {name} (allowed: unset; the coloured section is a picture: stewart workspace --color-by, or a workspace study)"
+                )));
+            }
             Some(stewart::tasks::workspace::WorkspaceStatics {
                 inputs,
-                twist: None,
+                twist: s.statics_twist.map(|t| t.tool_twist()),
                 color_by: None,
             })
         }

@@ -219,7 +219,9 @@ def workspace(design: Design, *, points: bool = False, **settings: Any) -> dict:
     design with a ``load`` or ``actuators`` section) per level the worst of
     each datasheet figure over the level's points and orientations, under
     the names of ``stewart workspace --statics`` (``force_worst_max_n``,
-    ``stiffness_min_n_per_um``, ``deflection_max_um``, …; docs/workspace.md)."""
+    ``stiffness_min_n_per_um``, ``deflection_max_um``, …; docs/workspace.md),
+    and with ``statics_twist={"speed_mm_s": 10, "rate_deg_s": 5}`` (as
+    ``--twist``) also ``strut_speed_max_mm_s``."""
     return _stewart.workspace(design, bool(points), settings)
 
 

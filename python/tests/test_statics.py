@@ -74,3 +74,19 @@ def test_workspace_statics_per_level(table1):
     assert (w["stiffness_min_n_per_um"] > 0).all()
     with pytest.raises(ValueError, match="statics"):
         stewart.workspace(table1, grid_step=4, statics=True)
+
+
+def test_workspace_statics_twist_matches_the_cli(cli_json):
+    d = stewart.Design.from_file(PAYLOAD)
+    twist = {"speed_mm_s": 10, "rate_deg_s": 5}
+    w = stewart.workspace(d, grid_step=4, theta_max_deg=10, statics=True, statics_twist=twist)
+    j = cli_json("workspace", "--design", str(PAYLOAD), "--grid-step", "4", "--theta-max", "10",
+                 "--statics", "--twist", "10,5")
+    want = [lv["strut_speed_max_mm_s"] for lv in j["levels"]]
+    assert len(want) == 3 and all(v > 0 for v in want)
+    assert list(w["strut_speed_max_mm_s"]) == want
+    assert "strut_speed_max_mm_s" not in stewart.workspace(d, grid_step=4, theta_max_deg=10, statics=True)
+    with pytest.raises(ValueError, match="statics_twist"):
+        stewart.workspace(d, grid_step=4, statics_twist=twist)
+    with pytest.raises(ValueError, match="color_by"):
+        stewart.workspace(d, grid_step=4, statics=True, color_by="force_worst_max")

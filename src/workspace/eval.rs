@@ -337,6 +337,14 @@ impl Evaluator {
         Self::build(design, s, true)
     }
 
+    /// An evaluator of the cone's directions at given points
+    /// ([`Evaluator::each_direction_rotation`], a required workspace): the
+    /// cone and constraints of `s`, without the grid's node-count check
+    /// (`max_points` bounds a grid, which this evaluator does not walk).
+    pub(crate) fn for_points(design: &Design, s: &WorkspaceSettings) -> Result<Self> {
+        Self::build(design, s, false)
+    }
+
     /// An evaluator for single poses ([`Evaluator::check_pose`]): the
     /// constraints of `s` (strut diameter, distance solver) without a grid
     /// or a cone of tool directions.

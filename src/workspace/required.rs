@@ -515,7 +515,7 @@ pub fn evaluate_required_statics(
     distance: bool,
     statics: Option<&RequiredStatics>,
 ) -> Result<(RequiredSummary, Option<RequiredFigures>)> {
-    let ev = Evaluator::new(design, settings)?;
+    let ev = Evaluator::for_points(design, settings)?;
     let directions = ev.cone().len();
     // The cone's rotations in the evaluator's order (ring, direction, spin).
     let rotations: Vec<nalgebra::Matrix3<f64>> = ev

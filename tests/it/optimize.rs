@@ -639,3 +639,36 @@ fn an_edited_journal_row_is_refused_with_its_field() {
     let r = run(SHORT, &dir, None);
     assert_eq!(r.evaluated, 0);
 }
+
+/// `workspace.max_points` bounds a volume grid: without a volume metric no
+/// grid is walked, so a tiny limit leaves every candidate evaluated (a
+/// required workspace is checked at its own points); with the volume
+/// metric the limit refuses the grid of each candidate, as a row error.
+#[test]
+fn max_points_applies_only_to_a_volume_grid() {
+    // Per row: the error, "" for an evaluated row.
+    let errors = |text: &str, dir: &str| -> Vec<String> {
+        let out = tmpdir(dir);
+        run(text, &out, None);
+        let df = read(&out.join("evaluations.parquet"));
+        let s = df.column("error").unwrap().str().unwrap();
+        (0..s.len())
+            .map(|i| s.get(i).unwrap_or("").to_string())
+            .collect()
+    };
+    let grid = |e: &String| e.contains("max_points");
+    let tiny = SHORT.replace("output: {", "workspace: {max_points: 1000}\noutput: {");
+    let rows = errors(&tiny, "max-points-required");
+    assert!(!rows.is_empty() && !rows.iter().any(grid), "{rows:?}");
+    assert!(rows.iter().filter(|e| e.is_empty()).count() > rows.len() / 2);
+    let volume = tiny.replace(
+        "  - minimize: lmax\n",
+        "  - minimize: lmax\n  - maximize: volume\n",
+    );
+    assert_ne!(volume, tiny);
+    let rows = errors(&volume, "max-points-volume");
+    assert!(
+        rows.iter().filter(|e| grid(e)).count() > rows.len() / 2,
+        "{rows:?}"
+    );
+}

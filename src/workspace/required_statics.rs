@@ -17,6 +17,11 @@
 //! figure its limit ([`Figure::value`]: infinite forces, deflections and
 //! errors, zero stiffness and load capacity).
 //!
+//! **Where.** With each worst value, the pose where it is attained: the
+//! first required pose in evaluation order (points in order, then the
+//! cone's directions) whose value is the worst, so a tie goes to the
+//! earlier pose.
+//!
 //! **The load capacity** ([`Figure::PayloadMax`]) over the required
 //! workspace is the smallest per-pose capacity: the actuator forces are
 //! linear in the mass, so the largest mass that keeps every actuator within
@@ -83,10 +88,10 @@ pub struct RequiredFigures {
     /// The worst value of each figure of [`RequiredStatics::figures`], in
     /// its order (`None`: no reachable pose).
     pub worst: Vec<Worst>,
-    /// The pose of the largest worst-case actuator force
-    /// ([`Figure::ForceWorstMax`]), when the load is given and a pose is
-    /// reachable: for re-checking it with `stewart statics`.
-    pub force_worst_pose: Option<Pose>,
+    /// Where each worst value of [`RequiredFigures::worst`] is attained, in
+    /// its order: the first reachable pose with that value (`None`: no
+    /// pose had a value), for re-checking it with `stewart statics`.
+    pub worst_pose: Vec<Option<Pose>>,
 }
 
 impl RequiredFigures {
@@ -95,7 +100,7 @@ impl RequiredFigures {
         Self {
             poses: 0,
             worst: figures.iter().map(|f| Worst::new(*f)).collect(),
-            force_worst_pose: None,
+            worst_pose: vec![None; figures.len()],
         }
     }
 
@@ -107,6 +112,15 @@ impl RequiredFigures {
             .and_then(|w| w.value)
     }
 
+    /// The pose where the worst value of `f` is attained, when it was
+    /// computed and a pose reached.
+    pub fn pose(&self, f: Figure) -> Option<Pose> {
+        self.worst
+            .iter()
+            .position(|w| w.figure == f)
+            .and_then(|k| self.worst_pose[k])
+    }
+
     /// Takes one reachable pose into account (no allocation).
     pub(crate) fn push(
         &mut self,
@@ -116,13 +130,18 @@ impl RequiredFigures {
     ) {
         let pf = crate::statics::pose_figures(design, pose, &s.inputs);
         self.poses += 1;
-        for w in &mut self.worst {
+        for (w, at) in self.worst.iter_mut().zip(&mut self.worst_pose) {
             let v = w.figure.value(&pf, s.twist.as_ref());
-            if w.figure == Figure::ForceWorstMax {
-                if let Some(v) = v {
-                    if w.value.is_none_or(|old| v > old) {
-                        self.force_worst_pose = Some(*pose);
-                    }
+            if let Some(v) = v {
+                // Strictly worse than the worst so far: a tie keeps the
+                // earlier pose.
+                let worse = match w.value {
+                    None => true,
+                    Some(old) if w.figure.worst_is_largest() => v > old,
+                    Some(old) => v < old,
+                };
+                if worse {
+                    *at = Some(*pose);
                 }
             }
             w.push(v);
@@ -223,7 +242,7 @@ mod tests {
             let check = Evaluator::for_poses(&design, &settings).unwrap();
             let mut worst: Vec<Option<f64>> = vec![None; Figure::ALL.len()];
             let mut reached = 0u64;
-            let mut force_pose = None;
+            let mut at: Vec<Option<Pose>> = vec![None; Figure::ALL.len()];
             for t in &pts {
                 for d in cone.rings.iter().flatten() {
                     let Some(r) = d.rotations.iter().find(|r| {
@@ -246,9 +265,7 @@ mod tests {
                         };
                         if better {
                             worst[k] = Some(v);
-                            if *f == Figure::ForceWorstMax {
-                                force_pose = Some(pose);
-                            }
+                            at[k] = Some(pose);
                         }
                     }
                 }
@@ -261,7 +278,10 @@ mod tests {
                 assert_eq!(got.value(*f), worst[k], "{f:?}");
                 assert!(worst[k].is_some_and(f64::is_finite), "{f:?}");
             }
-            assert_eq!(got.force_worst_pose, force_pose);
+            for (k, f) in Figure::ALL.iter().enumerate() {
+                assert_eq!(got.pose(*f), at[k], "{f:?}");
+                assert!(at[k].is_some(), "{f:?}");
+            }
         }
     }
 

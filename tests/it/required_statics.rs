@@ -2,8 +2,10 @@
 //! table's `<figure>_required_<unit>` columns against a brute force of
 //! this file's own over the required poses, the optimisation metrics'
 //! messages (a metric whose inputs the design lacks, a bad required
-//! twist), and the shipped payload study's best design re-checked pose by
-//! pose.
+//! twist), the table `required_worst` of where each figure is worst
+//! (re-checked with `stewart statics` at the written pose and against the
+//! brute force), and the shipped payload study's best design re-checked
+//! pose by pose.
 
 use nalgebra::Vector3;
 use stewart::pose::{Pose, Rpy};
@@ -154,6 +156,179 @@ fn workspace_study_columns_are_the_worst_over_the_required_poses() {
     }
 }
 
+/// The rows of a `required_worst` table: (id, figure, value, unit, pose).
+type WorstRow = (u64, String, f64, String, [f64; 6]);
+
+fn required_worst_rows(path: &std::path::Path, id: &str) -> Vec<WorstRow> {
+    let df = read_parquet(path);
+    let f64s = |c: &str| -> Vec<f64> {
+        df.column(c)
+            .unwrap_or_else(|_| panic!("no column {c}"))
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let strs = |c: &str| -> Vec<String> {
+        df.column(c)
+            .unwrap()
+            .str()
+            .unwrap()
+            .iter()
+            .map(|v| v.unwrap().to_string())
+            .collect()
+    };
+    let ids: Vec<u64> = df
+        .column(id)
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    let (figure, value, unit) = (strs("figure"), f64s("value"), strs("unit"));
+    let pose: Vec<Vec<f64>> = ["x", "y", "z", "roll", "pitch", "yaw"]
+        .iter()
+        .map(|c| f64s(c))
+        .collect();
+    (0..df.height())
+        .map(|i| {
+            (
+                ids[i],
+                figure[i].clone(),
+                value[i],
+                unit[i].clone(),
+                std::array::from_fn(|c| pose[c][i]),
+            )
+        })
+        .collect()
+}
+
+/// `stewart statics --design FILE --pose P --json [EXTRA]`, through the binary.
+fn statics_cli(design: &std::path::Path, pose: &[f64; 6], extra: &[&str]) -> serde_json::Value {
+    let p = pose
+        .iter()
+        .map(|v| format!("{v:.17e}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    crate::common::json_output(
+        crate::common::stewart()
+            .args(["statics", "--design"])
+            .arg(design)
+            .args(["--pose", &p, "--json"])
+            .args(extra),
+    )
+}
+
+/// Whether `pose` is one of `poses` (to rounding: the table holds angles in
+/// degrees, the poses rotation matrices).
+fn is_one_of(pose: &[f64; 6], poses: &[Pose]) -> bool {
+    let p = stewart::PoseDeg::from_array(*pose).to_pose();
+    poses.iter().any(|q| {
+        (p.t - q.t).norm() <= 1e-9 && stewart::pose::rotation_distance(&p.r, &q.r) <= 1e-9
+    })
+}
+
+/// The table `required_worst` of a workspace study: for every design and
+/// every figure of the designs table, the value of its column, its unit,
+/// and a pose that is one of the required poses (this file's own list),
+/// where `stewart statics` (the binary, the row pasted as `--pose`) gives
+/// that value, and than which no required pose is worse (a brute force over
+/// the list). The table is also a poses file: `stewart ik --poses … --statics`
+/// gives every row's value in the figure's column.
+#[test]
+fn workspace_study_writes_where_each_required_figure_is_worst() {
+    let out = tmpdir("ws-worst");
+    let study = Study::from_yaml(WORKSPACE).unwrap();
+    let opts = RunOptions {
+        out: Some(out.clone()),
+        ..RunOptions::default()
+    };
+    run_study(&study, &opts, &NoProgress).unwrap();
+    let designs = read_parquet(&out.join("designs.parquet"));
+    let rows = required_worst_rows(&out.join("required_worst.parquet"), "design_id");
+    let figures: Vec<Figure> = Figure::ALL
+        .into_iter()
+        .filter(|f| !matches!(f, Figure::ToolSpeedMax | Figure::ToolRateMax))
+        .collect();
+    assert_eq!(rows.len(), 2 * figures.len());
+    let poses = required_poses([0.0, 0.0, 70.0], 5.0, 4.0, 5.0, 10.0);
+    let twist = ToolTwist {
+        speed_mm_s: 10.0,
+        rate_deg_s: 5.0,
+    };
+    let twist_flags = ["--speed-mm-s", "10", "--rate-deg-s", "5"];
+    for (k, r2) in [20, 25].into_iter().enumerate() {
+        let file = crate::common::write(
+            &format!("ws_worst_{k}.yaml"),
+            &format!(
+                "preset: table1\nr2: {r2}\nload: {{mass_kg: 20, com: [0, 0, 15], force_n: 50, moment_n_m: 2}}\nactuators: {{stiffness_n_per_um: 50, max_force_n: 500, resolution_um: 0.5}}\n"
+            ),
+        );
+        let (design, inputs) = study.designs[k].spec.build_with_inputs(None).unwrap();
+        let mine: Vec<&WorstRow> = rows.iter().filter(|r| r.0 == k as u64).collect();
+        assert_eq!(mine.len(), figures.len());
+        for (f, (_, name, value, unit, pose)) in figures.iter().zip(&mine) {
+            assert_eq!(name, &format!("{}_required", f.over_poses()));
+            assert_eq!(unit, f.unit());
+            let column = format!("{name}_{}", f.unit_suffix());
+            let table = designs.column(&column).unwrap().f64().unwrap().get(k);
+            assert_eq!(table, Some(*value), "{column}");
+            assert!(is_one_of(pose, &poses), "{name} at {pose:?}");
+            // No required pose is worse.
+            let want = worst(*f, &design, &inputs, Some(&twist), &poses);
+            assert!(
+                (value - want).abs() <= 1e-12 * want.abs(),
+                "design {k} {name}: {value} vs {want}"
+            );
+            // The binary at the written pose.
+            let j = statics_cli(&file, pose, &twist_flags);
+            assert_eq!(j["reachable"], true, "{name} at {pose:?}");
+            let cli = j["figures"][f.column()].as_f64().unwrap();
+            assert!(
+                (cli - value).abs() <= 1e-9 * value.abs(),
+                "design {k} {name}: statics {cli} vs table {value}"
+            );
+        }
+        // The table as a poses file.
+        let check = out.join(format!("check_{k}.parquet"));
+        let mine_csv = out.join(format!("worst_{k}.csv"));
+        let csv = std::fs::read_to_string(out.join("required_worst.csv")).unwrap();
+        let mut lines = csv.lines();
+        let mut text = format!("{}\n", lines.next().unwrap());
+        for l in lines.filter(|l| l.starts_with(&format!("{k},"))) {
+            text.push_str(l);
+            text.push('\n');
+        }
+        std::fs::write(&mine_csv, text).unwrap();
+        let status = crate::common::stewart()
+            .args(["ik", "--design"])
+            .arg(&file)
+            .arg("--poses")
+            .arg(&mine_csv)
+            .arg("--out")
+            .arg(&check)
+            .arg("--statics")
+            .args(twist_flags)
+            .output()
+            .unwrap();
+        assert!(
+            status.status.success(),
+            "{}",
+            String::from_utf8_lossy(&status.stderr)
+        );
+        let ik = read_parquet(&check);
+        assert_eq!(ik.height(), figures.len());
+        for (i, (f, (_, _, value, _, _))) in figures.iter().zip(&mine).enumerate() {
+            let got = ik.column(&f.column()).unwrap().f64().unwrap().get(i).unwrap();
+            assert!(
+                (got - value).abs() <= 1e-9 * value.abs(),
+                "{}: ik {got} vs table {value}",
+                f.column()
+            );
+        }
+    }
+}
+
 /// Without datasheet inputs or a twist the designs table has no statics
 /// column (every shipped table stays as it was).
 #[test]
@@ -251,6 +426,94 @@ fn bad_required_twist_names_its_key() {
     }
 }
 
+const OPT_STATICS: &str = "schema: 1
+name: opt_worst
+kind: optimize
+design:
+  preset: table1
+  load: {mass_kg: 20, com: [0, 0, 15], force_n: 50, moment_n_m: 2}
+  actuators: {max_force_n: 500}
+search:
+  lmax: [80, 120]
+objectives:
+  - minimize: lmax
+constraints:
+  - required_coverage >= 1
+  - force_worst_max_required <= 500
+  - payload_max_required >= 20
+required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 5, height: 4, step: 5, theta_max_deg: 10}
+optimizer: {evaluations: 24, population: 6, seed: 3}
+output: {pictures: false}
+";
+
+/// An optimisation with statics metrics writes `required_worst` for its
+/// pareto designs (one objective: the best, the design of `best.yaml`):
+/// the used metrics only, each with the pareto table's value, at one of the
+/// required poses where `stewart statics --design best.yaml` gives that
+/// value and than which no required pose is worse. A killed run resumes to
+/// the same table.
+#[test]
+fn optimisation_writes_where_the_best_designs_metrics_are_worst() {
+    let d = tmpdir("opt-worst");
+    let full = d.join("full");
+    let study = Study::from_yaml(OPT_STATICS).unwrap();
+    let run = |out: &std::path::Path| {
+        let opts = RunOptions {
+            out: Some(out.to_path_buf()),
+            ..RunOptions::default()
+        };
+        run_study(&study, &opts, &NoProgress).unwrap()
+    };
+    run(&full);
+    let pareto = read_parquet(&full.join("pareto.parquet"));
+    assert_eq!(pareto.height(), 1);
+    let best_id = pareto.column("eval_id").unwrap().u64().unwrap().get(0);
+    let rows = required_worst_rows(&full.join("required_worst.parquet"), "eval_id");
+    let names: Vec<&str> = rows.iter().map(|r| r.1.as_str()).collect();
+    assert_eq!(names, ["force_worst_max_required", "payload_max_required"]);
+    let best = full.join("best.yaml");
+    let text = std::fs::read_to_string(&best).unwrap();
+    let (design, inputs) = DesignSpec::from_yaml(&text)
+        .unwrap()
+        .build_with_inputs(Some(&text))
+        .unwrap();
+    let poses = required_poses([0.0, 0.0, 70.0], 5.0, 4.0, 5.0, 10.0);
+    for (id, name, value, unit, pose) in &rows {
+        assert_eq!(Some(*id), best_id);
+        let f = Figure::named(name.trim_end_matches("_required")).unwrap();
+        assert_eq!(unit, f.unit());
+        let table = pareto.column(name).unwrap().f64().unwrap().get(0);
+        assert_eq!(table, Some(*value), "{name}");
+        assert!(is_one_of(pose, &poses), "{name} at {pose:?}");
+        let want = worst(f, &design, &inputs, None, &poses);
+        assert!(
+            (value - want).abs() <= 1e-12 * want.abs(),
+            "{name}: {value} vs {want}"
+        );
+        let j = statics_cli(&best, pose, &[]);
+        assert_eq!(j["reachable"], true, "{name} at {pose:?}");
+        let cli = j["figures"][f.column()].as_f64().unwrap();
+        assert!(
+            (cli - value).abs() <= 1e-9 * value.abs(),
+            "{name}: statics {cli} vs table {value}"
+        );
+    }
+    // Killed after two of the four generations.
+    let killed = d.join("killed");
+    std::fs::create_dir_all(&killed).unwrap();
+    let journal = std::fs::read_to_string(full.join("journal.jsonl")).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    assert_eq!(lines.len(), 5);
+    std::fs::write(killed.join("journal.jsonl"), lines[..3].join("\n") + "\n").unwrap();
+    let r = run(&killed);
+    assert_eq!((r.skipped, r.evaluated), (2, 2));
+    let (a, b) = (
+        read_parquet(&full.join("required_worst.parquet")),
+        read_parquet(&killed.join("required_worst.parquet")),
+    );
+    assert!(a.equals_missing(&b), "{a}\n{b}");
+}
+
 /// The shipped payload study's best design, re-evaluated pose by pose over
 /// the required cylinder (its own loop, not the library's required
 /// figures): every actuator's worst-case force is within the 500 N
@@ -320,6 +583,33 @@ fn shipped_payload_best_design_holds_every_required_pose() {
         "{table} vs {largest}"
     );
     assert!(get("payload_max_required") >= 20.0);
+    // Its `required_worst` rows: the worst-case force where it is largest
+    // (the pose above, or one as bad) and the load capacity where it is
+    // smallest, each re-checked with `stewart statics`.
+    let rows = required_worst_rows(
+        &root.join("results/optimize_payload/required_worst.parquet"),
+        "eval_id",
+    );
+    let best_id = df.column("eval_id").unwrap().u64().unwrap().get(0);
+    let names: Vec<&str> = rows.iter().map(|r| r.1.as_str()).collect();
+    assert_eq!(names, ["force_worst_max_required", "payload_max_required"]);
+    let capacity = self::worst(Figure::PayloadMax, &design, &inputs, None, &poses);
+    for (id, name, value, _, pose) in &rows {
+        assert_eq!(Some(*id), best_id);
+        assert_eq!(*value, get(name), "{name}");
+        assert!(is_one_of(pose, &poses), "{name} at {pose:?}");
+        let (f, want) = match name.as_str() {
+            "force_worst_max_required" => (Figure::ForceWorstMax, largest),
+            _ => (Figure::PayloadMax, capacity),
+        };
+        assert!(
+            (value - want).abs() <= 1e-9 * want,
+            "{name}: {value} vs {want}"
+        );
+        let j = statics_cli(&best, pose, &[]);
+        let cli = j["figures"][f.column()].as_f64().unwrap();
+        assert!((cli - value).abs() <= 1e-9 * value, "{name}: {cli} vs {value}");
+    }
 }
 
 /// `workspace.statics` in an optimisation would be ignored: it is refused,

@@ -17,7 +17,7 @@ use crate::optimize::pareto::pareto_set;
 use crate::optimize::{cmaes::CmaEs, grid, nsga2::Nsga2, Fitness, Optimizer};
 use crate::statics::Figure;
 use crate::study::design_spec::param_values;
-use crate::study::kinds::required_task::RequiredTask;
+use crate::study::kinds::required_task::{RequiredTask, WorstPose};
 use crate::study::runner::{KindEvaluation, UnitContext};
 use crate::study::{DesignSpec, Study};
 use crate::workspace::required_statics::RequiredStatics;
@@ -38,6 +38,10 @@ pub(crate) struct EvalRow {
     pub metrics: Vec<f64>,
     /// The constraint that fails most on the required workspace.
     pub required_first_failure: Option<String>,
+    /// Where each statics metric over the required workspace attains its
+    /// worst (the table `required_worst`, for the pareto designs).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub required_worst: Vec<WorstPose>,
     /// Per constraint, its violation (0 when it holds).
     pub violations: Vec<f64>,
     /// Sum of the violations (∞ for a design that could not be evaluated).
@@ -206,6 +210,7 @@ impl<'a> OptimizeEvaluation<'a> {
             params: Vec::new(),
             metrics: vec![f64::NAN; self.scoring.metrics.len()],
             required_first_failure: None,
+            required_worst: Vec::new(),
             violations: vec![f64::INFINITY; self.scoring.plan.constraints.len()],
             violation: f64::INFINITY,
             feasible: false,
@@ -253,6 +258,7 @@ impl<'a> OptimizeEvaluation<'a> {
                 self.statics.as_ref(),
             )?;
             row.required_first_failure = Some(s.most_failed().name().into());
+            row.required_worst = f.as_ref().map(WorstPose::all).unwrap_or_default();
             required = Some(s);
             figures = f;
         }

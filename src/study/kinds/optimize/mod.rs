@@ -8,8 +8,11 @@
 //! checked against the journal bit for bit), so a resumed run ends with
 //! the same tables as an uninterrupted one, whatever the thread count.
 //!
-//! Tables: `evaluations` (every design evaluated) and `pareto` (the
-//! non-dominated feasible designs; for one objective, the best). Files:
+//! Tables: `evaluations` (every design evaluated), `pareto` (the
+//! non-dominated feasible designs; for one objective, the best) and, when
+//! a metric is a statics figure over the required workspace,
+//! `required_worst` (for each pareto design, the pose where each such
+//! figure is worst). Files:
 //! `best.yaml` (a design file of the best design: for one objective the
 //! best feasible, for more the front's design closest to the ideal point
 //! in objectives scaled to the front's range), the convergence plot, the
@@ -155,6 +158,12 @@ impl<'a> Scoring<'a> {
             .iter()
             .position(|x| *x == m)
             .map_or(f64::NAN, |i| row.metrics[i])
+    }
+
+    /// Whether a metric is a statics figure over the required workspace
+    /// (then the report has the table `required_worst`).
+    pub(crate) fn uses_required_statics(&self) -> bool {
+        self.metrics.iter().any(|m| matches!(m, Metric::Required(_)))
     }
 
     /// What the optimiser sees of a row: objectives in minimised form.

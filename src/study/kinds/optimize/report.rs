@@ -1,5 +1,7 @@
 //! The report of an optimisation study: the tables `evaluations` (every
-//! design evaluated) and `pareto` (the non-dominated feasible designs),
+//! design evaluated), `pareto` (the non-dominated feasible designs) and,
+//! with statics metrics over the required workspace, `required_worst`
+//! (where each is worst, for the pareto designs),
 //! `best.yaml`, the convergence and Pareto plots drawn from the
 //! evaluations table, and the summary of the front as a text table.
 
@@ -14,6 +16,7 @@ use crate::optimize::Fitness;
 use crate::output::pictures::write_png_and_svg;
 use crate::output::plot::{write_line_plot, write_sweep_plot, PlotError, DEFAULT_SIZE};
 use crate::study::design_spec::param_columns;
+use crate::study::kinds::required_task::required_worst_table;
 use crate::study::runner::KindReport;
 use crate::study::Study;
 use crate::table::Table;
@@ -115,10 +118,17 @@ impl KindReport for OptimizeReport<'_> {
             .into_iter()
             .map(|i| &rows[i])
             .collect();
-        vec![
+        let mut tables = vec![
             self.table(EVALUATIONS_TABLE, &all),
             self.table(PARETO_TABLE, &front),
-        ]
+        ];
+        if self.scoring.uses_required_statics() {
+            tables.push(required_worst_table(
+                EVAL_ID,
+                front.iter().map(|r| (r.eval_id, &r.required_worst[..])),
+            ));
+        }
+        tables
     }
 
     fn extra_files(&self, rows: &[EvalRow], dir: &Path) -> Result<Vec<PathBuf>> {

@@ -13,7 +13,7 @@ use super::settings::WorkspaceStudySettings;
 use crate::error::{Error, Result};
 use crate::statics::Figure;
 use crate::study::design_spec::param_values;
-use crate::study::kinds::required_task::RequiredTask;
+use crate::study::kinds::required_task::{RequiredTask, WorstPose};
 use crate::study::runner::{KindEvaluation, UnitContext};
 use crate::study::{DesignPoint, Model, Study};
 use crate::tasks::workspace::{WorkspaceObserver, WorkspaceOutputs, WorkspaceRequest};
@@ -81,6 +81,10 @@ pub(crate) struct RequiredRow {
     /// [`required_name`] (empty without datasheet inputs).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub statics: Vec<(String, Option<f64>)>,
+    /// Where each of those figures attains its worst (the table
+    /// `required_worst`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub worst: Vec<WorstPose>,
 }
 
 impl RequiredRow {
@@ -102,6 +106,7 @@ impl RequiredRow {
                         .collect()
                 })
                 .unwrap_or_default(),
+            worst: figures.map(WorstPose::all).unwrap_or_default(),
         }
     }
 

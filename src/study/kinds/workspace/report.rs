@@ -1,4 +1,6 @@
-//! The report of a workspace study: the tidy per-design table `designs`,
+//! The report of a workspace study: the tidy per-design table `designs`
+//! (with the statics figures over a required workspace, the long table
+//! `required_worst` of where each is worst),
 //! the sweep plots drawn from it, and a text summary. Each design's
 //! section pictures are drawn while it is evaluated; they are redrawn from
 //! the section tables saved next to them.
@@ -13,6 +15,7 @@ use crate::output::pictures::write_png_and_svg;
 use crate::output::plot::{write_sweep_plot, DEFAULT_SIZE};
 use crate::statics::Figure;
 use crate::study::design_spec::param_columns;
+use crate::study::kinds::required_task::required_worst_table;
 use crate::study::runner::KindReport;
 use crate::study::{Model, Study};
 use crate::table::{Table, Values};
@@ -87,14 +90,24 @@ impl KindReport for WorkspaceReport<'_> {
         let required = self.settings.required.is_some();
         let w = &self.settings.workspace;
         let certified = w.certify || w.certify_boxes;
-        vec![design_table(
+        let mut tables = vec![design_table(
             rows,
             self.model,
             &self.rings_deg,
             required,
             certified,
             &self.statics,
-        )]
+        )];
+        if !self.statics.is_empty() {
+            tables.push(required_worst_table(
+                "design_id",
+                rows.iter().map(|r| {
+                    let worst = r.required.as_ref().map(|q| &q.worst[..]);
+                    (r.design_id, worst.unwrap_or_default())
+                }),
+            ));
+        }
+        tables
     }
 
     fn picture_tables(&self) -> &'static [&'static str] {

@@ -223,9 +223,9 @@ fn statics_cli(design: &std::path::Path, pose: &[f64; 6], extra: &[&str]) -> ser
 /// degrees, the poses rotation matrices).
 fn is_one_of(pose: &[f64; 6], poses: &[Pose]) -> bool {
     let p = stewart::PoseDeg::from_array(*pose).to_pose();
-    poses.iter().any(|q| {
-        (p.t - q.t).norm() <= 1e-9 && stewart::pose::rotation_distance(&p.r, &q.r) <= 1e-9
-    })
+    poses
+        .iter()
+        .any(|q| (p.t - q.t).norm() <= 1e-9 && stewart::pose::rotation_distance(&p.r, &q.r) <= 1e-9)
 }
 
 /// The table `required_worst` of a workspace study: for every design and
@@ -319,7 +319,13 @@ fn workspace_study_writes_where_each_required_figure_is_worst() {
         let ik = read_parquet(&check);
         assert_eq!(ik.height(), figures.len());
         for (i, (f, (_, _, value, _, _))) in figures.iter().zip(&mine).enumerate() {
-            let got = ik.column(&f.column()).unwrap().f64().unwrap().get(i).unwrap();
+            let got = ik
+                .column(&f.column())
+                .unwrap()
+                .f64()
+                .unwrap()
+                .get(i)
+                .unwrap();
             assert!(
                 (got - value).abs() <= 1e-9 * value.abs(),
                 "{}: ik {got} vs table {value}",
@@ -608,7 +614,10 @@ fn shipped_payload_best_design_holds_every_required_pose() {
         );
         let j = statics_cli(&best, pose, &[]);
         let cli = j["figures"][f.column()].as_f64().unwrap();
-        assert!((cli - value).abs() <= 1e-9 * value, "{name}: {cli} vs {value}");
+        assert!(
+            (cli - value).abs() <= 1e-9 * value,
+            "{name}: {cli} vs {value}"
+        );
     }
 }
 

@@ -11,13 +11,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::geometry::Design;
+use crate::statics::Figure;
 use crate::statics::ToolTwist;
+use crate::table::Table;
 use crate::workspace::required::{
     evaluate_required_statics, points_from_csv, required_settings, RequiredSummary,
     RequiredWorkspace, Shape,
 };
-use crate::statics::Figure;
-use crate::table::Table;
 use crate::workspace::required_statics::{required_name, RequiredFigures, RequiredStatics};
 use crate::workspace::WorkspaceSettings;
 

@@ -163,7 +163,9 @@ impl<'a> Scoring<'a> {
     /// Whether a metric is a statics figure over the required workspace
     /// (then the report has the table `required_worst`).
     pub(crate) fn uses_required_statics(&self) -> bool {
-        self.metrics.iter().any(|m| matches!(m, Metric::Required(_)))
+        self.metrics
+            .iter()
+            .any(|m| matches!(m, Metric::Required(_)))
     }
 
     /// What the optimiser sees of a row: objectives in minimised form.

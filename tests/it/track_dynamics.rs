@@ -163,3 +163,163 @@ fn a_load_without_inertia_adds_no_columns_and_says_so() {
     let report = std::fs::read_to_string(out.join("run.json")).unwrap();
     assert!(report.contains("inertia_kg_m2"), "{report}");
 }
+
+/// The tool height of Table 1 that puts the platform joints at the base
+/// joints' height.
+fn base_plane_height() -> f64 {
+    let d = stewart::geometry::StewartDesign::table1();
+    assert!(d
+        .base
+        .iter()
+        .chain(&d.platform)
+        .all(|p| p.z == d.base[0].z || p.z == d.platform[0].z));
+    d.base[0].z - d.platform[0].z
+}
+
+/// Table 1 with a payload, along a trajectory of timed poses that starts
+/// with the platform joints in the base plane: every strut horizontal, so
+/// no strut force holds the weight (`J` singular); then straight up.
+fn singular_study(d: &std::path::Path) -> std::path::PathBuf {
+    let z0 = base_plane_height();
+    // At the singular height up to t = 0.02 s (every sample there is
+    // exactly at it, whatever the speed), then up at 300 mm/s.
+    let mut csv = String::from("t,x,y,z,roll,pitch,yaw\n");
+    for k in (0..=20).filter(|k| *k != 1) {
+        let t = k as f64 * 0.01;
+        let z = z0 + 300.0 * (t - 0.02).max(0.0);
+        csv.push_str(&format!("{t:?},0,0,{z:?},0,0,0\n"));
+    }
+    std::fs::write(d.join("through_singular.csv"), csv).unwrap();
+    write_study(
+        d,
+        "schema: 1
+name: dyn_singular
+kind: track
+design:
+  preset: table1
+  load:
+    mass_kg: 5
+    com: [0, 0, 5]
+    inertia_kg_m2: [[0.05, 0, 0], [0, 0.05, 0], [0, 0, 0.08]]
+track:
+  trajectories: [through_singular.csv]
+  speeds: [1, 0.5]
+  period_s: 0.01
+  formulations: [f1]
+  methods: [nr]
+output:
+  pictures: false
+",
+    )
+}
+
+/// A run with a sample at a singular pose: that sample has no signed force
+/// or power (null, as `force_1_n` of a static table), the others have
+/// theirs, and the run's maxima are infinite rather than the largest of
+/// the other samples; a killed run resumes to the same tables.
+#[test]
+fn a_singular_sample_makes_the_maxima_unbounded() {
+    let d = tmpdir("singular");
+    let study = singular_study(&d);
+    // The first pose is singular, a later one regular (the library's own
+    // statics, as a precondition of the test).
+    let design = crate::common::table1();
+    let inputs = stewart::statics::StaticsInputs {
+        load: Some(stewart::statics::Load {
+            mass_kg: 5.0,
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let z0 = base_plane_height();
+    let status = |z: f64| {
+        let pose = stewart::PoseDeg::from_array([0.0, 0.0, z, 0.0, 0.0, 0.0]).to_pose();
+        stewart::statics::pose_figures(&design, &pose, &inputs).status
+    };
+    assert_eq!(status(z0), stewart::statics::PoseStatus::Singular);
+    assert_eq!(status(z0 + 30.0), stewart::statics::PoseStatus::Regular);
+
+    let full = d.join("full");
+    let run = run_cli(&study, &full, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let samples = read_parquet(&full.join("track_samples.parquet"));
+    let runs: Vec<u64> = samples
+        .column("run_id")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    let t = floats(&samples, "t");
+    let speed = floats(&samples, "speed");
+    // The samples at the singular height: trajectory time up to 0.02 s.
+    let singular: Vec<bool> = (0..t.len())
+        .map(|i| speed[i] * t[i] <= 0.02 + 1e-12)
+        .collect();
+    assert_eq!(singular.iter().filter(|s| **s).count(), 2 + 4, "{t:?}");
+    for name in ["force_1_n", "force_6_n", "power_3_w", "power_total_w"] {
+        let col = samples.column(name).unwrap().f64().unwrap();
+        for (i, v) in col.iter().enumerate() {
+            assert_eq!(
+                v.is_none(),
+                singular[i],
+                "{name} at run {} t = {}",
+                runs[i],
+                t[i]
+            );
+            assert!(v.is_none_or(f64::is_finite), "{name}: {v:?}");
+        }
+    }
+    let summary = read_parquet(&full.join("track_summary.parquet"));
+    assert_eq!(summary.height(), 2);
+    for name in ["force_dynamic_max_n", "power_max_w", "power_total_max_w"] {
+        assert!(
+            floats(&summary, name).iter().all(|v| *v == f64::INFINITY),
+            "{name}: {:?}",
+            floats(&summary, name)
+        );
+    }
+    // Killed after the first run: the resumed tables are the same.
+    let killed = d.join("killed");
+    std::fs::create_dir_all(&killed).unwrap();
+    let journal = std::fs::read_to_string(full.join("journal.jsonl")).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    assert_eq!(lines.len(), 3);
+    std::fs::write(killed.join("journal.jsonl"), lines[..2].join("\n") + "\n").unwrap();
+    let run = run_cli(&study, &killed, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let dynamic = |dir: &std::path::Path, table: &str, cols: &[&str]| {
+        read_parquet(&dir.join(format!("{table}.parquet")))
+            .select(cols.iter().copied())
+            .unwrap()
+    };
+    let sample_cols = [
+        "run_id",
+        "t",
+        "force_1_n",
+        "force_4_n",
+        "power_2_w",
+        "power_total_w",
+    ];
+    let summary_cols = [
+        "run_id",
+        "force_dynamic_max_n",
+        "power_max_w",
+        "power_total_max_w",
+    ];
+    for (table, cols) in [
+        ("track_samples", &sample_cols[..]),
+        ("track_summary", &summary_cols[..]),
+    ] {
+        let (a, b) = (dynamic(&full, table, cols), dynamic(&killed, table, cols));
+        assert!(a.equals_missing(&b), "{table}:\n{a}\n{b}");
+    }
+}

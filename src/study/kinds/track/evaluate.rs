@@ -131,8 +131,8 @@ pub fn trajectory(name: &str, base_dir: &std::path::Path) -> Result<Trajectory> 
     }
 }
 
-/// The dynamic actuator forces and powers of one sample (see
-/// [`crate::statics::dynamics`]): `None` at a singular pose.
+/// The dynamic actuator forces and powers of one sample at a regular pose
+/// (see [`crate::statics::dynamics`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct SampleDynamics {
     /// Actuator forces, N, tension positive.
@@ -144,29 +144,47 @@ pub(crate) struct SampleDynamics {
 }
 
 /// The dynamics of a run along its true poses, one entry per sample.
+///
+/// At a singular pose (`J` not invertible, [`crate::statics::PoseLines::is_regular`])
+/// the signed forces and powers are undetermined (the sample has none, as
+/// `force_1_n` of a static table) and unbounded: the run's maxima are
+/// infinite. At a pose where the struts cannot be assembled there is no
+/// platform to load, and the sample is left out of the maxima.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub(crate) struct RunDynamics {
     /// Per sample (`None`: singular or unassembled pose).
     pub samples: Vec<Option<SampleDynamics>>,
+    /// How many of them are at a singular pose.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub singular: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl RunDynamics {
-    /// The largest `|force|` of any actuator at any sample, N.
+    /// The largest `|force|` of any actuator at any sample, N (∞ with a
+    /// singular sample).
     pub(crate) fn force_max_n(&self) -> Option<f64> {
         self.largest(|d| d.force_n.iter().map(|f| f.abs()).fold(0.0, f64::max))
     }
 
-    /// The largest `|power|` of any actuator at any sample, W.
+    /// The largest `|power|` of any actuator at any sample, W (∞ with a
+    /// singular sample).
     pub(crate) fn power_max_w(&self) -> Option<f64> {
         self.largest(|d| d.power_w.iter().map(|p| p.abs()).fold(0.0, f64::max))
     }
 
-    /// The largest `|Σ power|` at any sample, W.
+    /// The largest `|Σ power|` at any sample, W (∞ with a singular sample).
     pub(crate) fn power_total_max_w(&self) -> Option<f64> {
         self.largest(|d| d.power_total_w.abs())
     }
 
     fn largest(&self, f: impl Fn(&SampleDynamics) -> f64) -> Option<f64> {
+        if self.singular > 0 {
+            return Some(f64::INFINITY);
+        }
         self.samples.iter().flatten().map(f).reduce(f64::max)
     }
 }
@@ -180,6 +198,7 @@ fn run_dynamics(
     samples: &[TrackSample],
 ) -> RunDynamics {
     let metres = unit.metres();
+    let mut singular = 0;
     let samples = samples
         .iter()
         .map(|s| {
@@ -187,15 +206,16 @@ fn run_dynamics(
                 .trajectory
                 .motion_at(cfg.speed, s.t, cfg.period_s, metres);
             let lines = crate::statics::PoseLines::at(design, &pose, unit)?;
-            let d = lines.dynamic_forces(load, &motion)?;
-            Some(SampleDynamics {
+            let d = lines.dynamic_forces(load, &motion);
+            singular += u64::from(d.is_none());
+            d.map(|d| SampleDynamics {
                 force_n: d.actuator_n,
                 power_w: d.power_w,
                 power_total_w: d.power_total_w,
             })
         })
         .collect();
-    RunDynamics { samples }
+    RunDynamics { samples, singular }
 }
 
 /// One tracking run: what was run and what came of it.

@@ -76,7 +76,10 @@ fn bench_statics(c: &mut Criterion) {
         grid_step: 3.0,
         ..Default::default()
     };
-    let plan = StaticsPlan::new(&file.design, &file.inputs, None);
+    // As `stewart workspace --statics` runs: the per-level worsts only.
+    let plan = StaticsPlan::new(&file.design, &file.inputs, None).keep_node_values(false);
+    // With `--points` or `--color-by`: every node's own worst too.
+    let nodes = plan.clone().keep_node_values(true);
     g.bench_function("table1_step3_plain", |b| {
         b.iter(|| volume(black_box(&file.design), black_box(&s)).unwrap())
     });
@@ -86,6 +89,18 @@ fn bench_statics(c: &mut Criterion) {
                 black_box(&file.design),
                 black_box(&s),
                 &plan,
+                |_, _| Ok(()),
+                |_, _| {},
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("table1_step3_statics_nodes", |b| {
+        b.iter(|| {
+            evaluate_statics(
+                black_box(&file.design),
+                black_box(&s),
+                &nodes,
                 |_, _| Ok(()),
                 |_, _| {},
             )

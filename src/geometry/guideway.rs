@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use super::{
-    all_collinear, check_finite, check_joint_load, check_joints, in_range, on_circle, positive,
+    all_collinear, check_finite, check_joint_load, check_joints, check_param, on_circle,
     resolve_axes, same_joint, JointAxes, JointAxis, Joints,
 };
 use crate::error::{Error, Result};
@@ -133,26 +133,20 @@ pub struct GuidewayDesign {
 impl GuidewayDesign {
     /// Builds the design from the paper's parameters (layout above).
     pub fn from_params(p: &GuidewayParams, root: RootRule, joint_axis: JointAxis) -> Result<Self> {
-        positive("d", p.d)?;
-        positive("r11", p.r11)?;
-        positive("r12", p.r12)?;
-        positive("r2", p.r2)?;
-        positive("l", p.l)?;
         // θ = 0° or 120°: platform joints shared in pairs (a 6-3 layout).
-        in_range("theta_deg", p.theta_deg, 0.0, 120.0, false)?;
-        in_range("psi_deg", p.psi_deg, 0.0, 180.0, false)?;
-        in_range(
-            "platform_offset_deg",
-            p.platform_offset_deg,
-            -180.0,
-            180.0,
-            false,
-        )?;
-        if !p.h.is_finite() {
-            return Err(Error::invalid("h", p.h, "a finite number"));
-        }
-        if !p.l_tool.is_finite() {
-            return Err(Error::invalid("l_tool", p.l_tool, "a finite number"));
+        for (name, v) in [
+            ("d", p.d),
+            ("r11", p.r11),
+            ("r12", p.r12),
+            ("r2", p.r2),
+            ("l", p.l),
+            ("theta_deg", p.theta_deg),
+            ("psi_deg", p.psi_deg),
+            ("platform_offset_deg", p.platform_offset_deg),
+            ("h", p.h),
+            ("l_tool", p.l_tool),
+        ] {
+            check_param(name, v)?;
         }
         let half = p.d / 2.0;
         for (name, r) in [("r11", p.r11), ("r12", p.r12)] {
@@ -217,9 +211,9 @@ impl GuidewayDesign {
                 "guideways not all on one line (the sliders would stay on it and the platform could turn about it)",
             ));
         }
-        positive("l", l)?;
+        check_param("l", l)?;
         if let Some(psi) = psi_deg {
-            in_range("psi_deg", psi, 0.0, 180.0, false)?;
+            check_param("psi_deg", psi)?;
         }
         for i in 0..6 {
             if (bk[i] - bp[i]).norm() < 1e-9 {

@@ -349,28 +349,60 @@ pub(crate) fn on_circle(r: f64, deg: f64, z: f64) -> Vector3<f64> {
     Vector3::new(r * a.cos(), r * a.sin(), z)
 }
 
-/// Checks a finite strictly positive number.
-pub(crate) fn positive(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid(field, v, "a finite number > 0"))
+/// The range a design parameter may take on its own (relations between
+/// parameters, such as `lmin ≤ lmax`, are checked when the design is
+/// built).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ParamRange {
+    /// A finite number > 0.
+    Positive,
+    /// A finite number in `[lo, hi]`.
+    Closed(f64, f64),
+    /// Any finite number.
+    Finite,
+}
+
+impl ParamRange {
+    /// The range of the paper's parameter `name` (both models), if it is
+    /// one: lengths positive, φ and θ in [0°, 120°] (the ends are the
+    /// shared-joint layouts), ψ in [0°, 180°], the platform offset in
+    /// [−180°, 180°], `h` and `l_tool` any finite number.
+    pub(crate) fn of(name: &str) -> Option<Self> {
+        Some(match name {
+            "r1" | "r2" | "lmin" | "lmax" | "d" | "r11" | "r12" | "l" => Self::Positive,
+            "phi_deg" | "theta_deg" => Self::Closed(0.0, 120.0),
+            "psi_deg" => Self::Closed(0.0, 180.0),
+            "platform_offset_deg" => Self::Closed(-180.0, 180.0),
+            "h" | "l_tool" => Self::Finite,
+            _ => return None,
+        })
+    }
+
+    /// Whether `v` is in the range.
+    pub(crate) fn contains(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Self::Positive => v > 0.0,
+                Self::Closed(lo, hi) => (lo..=hi).contains(&v),
+                Self::Finite => true,
+            }
+    }
+
+    /// The range as a message says it.
+    pub(crate) fn text(self) -> String {
+        match self {
+            Self::Positive => "a finite number > 0".into(),
+            Self::Closed(lo, hi) => format!("[{lo}, {hi}]"),
+            Self::Finite => "a finite number".into(),
+        }
     }
 }
 
-/// Checks a finite number within `[lo, hi]` or the open `(lo, hi)`.
-pub(crate) fn in_range(field: &str, v: f64, lo: f64, hi: f64, open: bool) -> Result<()> {
-    let ok = v.is_finite()
-        && if open {
-            v > lo && v < hi
-        } else {
-            v >= lo && v <= hi
-        };
-    if ok {
-        Ok(())
-    } else if open {
-        Err(Error::invalid(field, v, format!("({lo}, {hi})")))
-    } else {
-        Err(Error::invalid(field, v, format!("[{lo}, {hi}]")))
+/// Checks the paper's parameter `name` against its [`ParamRange`].
+pub(crate) fn check_param(name: &str, v: f64) -> Result<()> {
+    match ParamRange::of(name) {
+        Some(r) if !r.contains(v) => Err(Error::invalid(name, v, r.text())),
+        _ => Ok(()),
     }
 }
+

@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_joint_load, check_joints, check_struts_distinct, in_range, on_circle, positive,
-    resolve_axes, JointAxes, JointAxis, Joints,
+    check_joint_load, check_joints, check_param, check_struts_distinct, on_circle, resolve_axes,
+    JointAxes, JointAxis, Joints,
 };
 use crate::error::{Error, Result};
 use crate::pose::Pose;
@@ -111,16 +111,18 @@ pub struct StewartDesign {
 impl StewartDesign {
     /// Builds the design from the paper's parameters (see the layout table above).
     pub fn from_params(p: &StewartParams, joint_axis: JointAxis) -> Result<Self> {
-        positive("r1", p.r1)?;
-        positive("r2", p.r2)?;
-        // The closed ends are shared-joint layouts: φ = 0 pairs the base
-        // joints (3-6), θ = 0 and θ = 120° pair the platform joints (6-3),
-        // φ = 120° pairs base joints of neighbouring pairs.
-        in_range("phi_deg", p.phi_deg, 0.0, 120.0, false)?;
-        in_range("theta_deg", p.theta_deg, 0.0, 120.0, false)?;
-        in_range("psi_deg", p.psi_deg, 0.0, 180.0, false)?;
-        if !p.l_tool.is_finite() {
-            return Err(Error::invalid("l_tool", p.l_tool, "a finite number"));
+        // The closed ends of φ and θ are shared-joint layouts: φ = 0 pairs
+        // the base joints (3-6), θ = 0 and θ = 120° pair the platform joints
+        // (6-3), φ = 120° pairs base joints of neighbouring pairs.
+        for (name, v) in [
+            ("r1", p.r1),
+            ("r2", p.r2),
+            ("phi_deg", p.phi_deg),
+            ("theta_deg", p.theta_deg),
+            ("psi_deg", p.psi_deg),
+            ("l_tool", p.l_tool),
+        ] {
+            check_param(name, v)?;
         }
         // φ = 0° with θ = 120° (or φ = 120° with θ = 0°) puts both struts of
         // a pair on the same two joints: one strut twice.
@@ -157,8 +159,8 @@ impl StewartDesign {
         check_joint_load("base_joints", &base)?;
         check_joint_load("platform_joints", &platform)?;
         check_struts_distinct(("base_joints", &base), ("platform_joints", &platform))?;
-        positive("lmin", lmin)?;
-        positive("lmax", lmax)?;
+        check_param("lmin", lmin)?;
+        check_param("lmax", lmax)?;
         if lmin > lmax {
             return Err(Error::invalid(
                 "lmin",
@@ -167,7 +169,7 @@ impl StewartDesign {
             ));
         }
         if let Some(psi) = psi_deg {
-            in_range("psi_deg", psi, 0.0, 180.0, false)?;
+            check_param("psi_deg", psi)?;
         }
         let mut d = Self {
             base,

@@ -263,6 +263,12 @@ output: {pictures: false}
 fn bad_optimisation_sections_name_the_field_and_line() {
     for (from, to, expect) in [
         ("lmax: [60, 130]", "lmax: [130, 60]", "line 10: invalid value for `search.lmax`: [130, 60]"),
+        // Search values the parameter cannot take on its own.
+        ("r2: [10, 40]", "r2: [-40, -10]", "line 6: invalid value for `search.r2`: [-40, -10] (allowed: values within r2's own range, a finite number > 0)"),
+        ("r2: [10, 40]", "r2: [0, 40]", "`search.r2`: [0, 40]"),
+        ("theta_deg: [10, 60]", "theta_deg: [0, 360]", "line 8: invalid value for `search.theta_deg`: [0, 360] (allowed: values within theta_deg's own range, [0, 120])"),
+        ("theta_deg: [10, 60]", "theta_deg: {choices: [30, 130]}", "`search.theta_deg`: [30.0, 130.0] (allowed: values within theta_deg's own range, [0, 120])"),
+        ("r2: [10, 40]", "r2: [10, 40]\n  psi_deg: [0, 1000]", "`search.psi_deg`: [0, 1000] (allowed: values within psi_deg's own range, [0, 180])"),
         ("minimize: lmax", "minimize: reach", "line 12: invalid value for `objectives[0].minimize`: reach"),
         ("minimize: lmax", "minimize: r1", "r1 is fixed by the design"),
         ("stroke_ratio <= 2", "stroke_ratio <= 0.5", "line 15: invalid value for `constraints[1]`: stroke_ratio <= 0.5 (allowed: a bound that can hold"),

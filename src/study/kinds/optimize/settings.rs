@@ -704,6 +704,20 @@ impl OptimizePlan {
                     Domain::Choices(choices)
                 }
             };
+            // Every value of the search must be one the parameter may take
+            // on its own, or every candidate beyond it is an error.
+            if let Some(range) = crate::geometry::ParamRange::of(name) {
+                let (ends, shown) = match &domain {
+                    Domain::Range(lo, hi) => (vec![*lo, *hi], format!("[{lo}, {hi}]")),
+                    Domain::Choices(c) => (c.clone(), format!("{c:?}")),
+                };
+                if !ends.iter().all(|&v| range.contains(v)) {
+                    return Err(bad(
+                        shown,
+                        format!("values within {name}'s own range, {}", range.text()),
+                    ));
+                }
+            }
             vars.push(Var { name, domain });
         }
         if vars.is_empty() {

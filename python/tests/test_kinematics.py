@@ -149,3 +149,17 @@ def test_lengths_into_a_given_array(table1):
         stewart.lengths(table1, poses, out=np.empty((1000, 6), dtype=np.float32))
     with pytest.raises(ValueError, match="C-contiguous"):
         stewart.lengths(table1, poses, out=np.empty((6, 1000)).T)
+
+
+def test_converged_is_the_clis_definition(table1, cli_json):
+    """A solve whose objective is within tol but whose lengths are off by
+    3e-2 is not converged, in Python as in `stewart fk --lengths`."""
+    lengths = [68.26780494066118, 75.22296569970833, 76.74908092417917,
+               74.65433397998447, 68.29098734736895, 72.99993694530342]
+    solver = dict(formulation="f2", method="steepest", tol=1e-6)
+    r = stewart.fk(table1, np.array([lengths]), **solver)
+    ref = cli_json("fk", "--preset", "table1", "--lengths", ",".join(map(repr, lengths)),
+                   "--formulation", "f2", "--method", "steepest", "--tol", "1e-6")
+    assert ref["converged"] is False
+    assert bool(r.converged[0]) is False
+    assert r.max_length_error[0] == ref["max_length_error"] > 1e-3

@@ -405,4 +405,3 @@ pub(crate) fn check_param(name: &str, v: f64) -> Result<()> {
         _ => Ok(()),
     }
 }
-

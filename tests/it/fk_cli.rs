@@ -344,3 +344,54 @@ fn all_assembly_modes_from_the_cli() {
             "value 3 is -1 (allowed: a length in (0, 1e9])",
         ));
 }
+
+/// One definition of `converged` (the lengths of the solved pose within
+/// the residual), whether the lengths come from `--lengths` or a lengths
+/// file: here a steepest-descent solve whose objective is within `--tol`
+/// while its lengths are off by 3e-2 is not converged in either.
+#[test]
+fn converged_means_the_same_for_one_pose_and_a_lengths_file() {
+    let lengths = "68.26780494066118,75.22296569970833,76.74908092417917,74.65433397998447,68.29098734736895,72.99993694530342";
+    let solver = [
+        "--formulation",
+        "f2",
+        "--method",
+        "steepest",
+        "--tol",
+        "1e-6",
+    ];
+    let one = json_output(
+        stewart()
+            .args(["fk", "--preset", "table1", "--lengths", lengths, "--json"])
+            .args(solver),
+    );
+    let dir = crate::common::tmpdir("converged");
+    let file = write(
+        "converged_lengths.csv",
+        &format!("l1,l2,l3,l4,l5,l6\n{lengths}\n"),
+    );
+    let out = dir.join("poses.csv");
+    let run = stewart()
+        .args(["fk", "--preset", "table1", "--lengths-file"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(solver)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    let residual: f64 = at("max_length_error").parse().unwrap();
+    assert!(residual > 1e-3, "{residual}");
+    assert_eq!(one["converged"], serde_json::json!(false));
+    assert_eq!(at("converged"), "false");
+    assert_eq!(one["max_length_error"].as_f64().unwrap(), residual);
+}

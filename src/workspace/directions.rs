@@ -50,7 +50,7 @@ pub(crate) const MAX_LEVELS: usize = 127;
 /// `theta_step_deg` (the vertical, the rings at multiples of the step up
 /// to ϑmax, and ϑmax itself when it is not one), without building them.
 pub(crate) fn level_count(theta_max_deg: f64, theta_step_deg: f64) -> f64 {
-    if !(theta_max_deg > 0.0) {
+    if theta_max_deg.is_nan() || theta_max_deg <= 0.0 {
         return 1.0;
     }
     let n = (theta_max_deg / theta_step_deg + 1e-9).floor();

@@ -572,7 +572,8 @@ fn an_edited_journal_row_is_refused_with_its_field() {
         v["rows"][0].clone()
     };
     let first = row0(&lines[2]);
-    let edits: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: Vec<(&str, Edit)> = vec![
         (
             "`metrics` has 1 entries",
             Box::new(|r| r["metrics"] = serde_json::json!([1.0])),

@@ -214,6 +214,51 @@ impl Error {
     }
 }
 
+/// At most this many characters of a user's text (a CSV field, a column
+/// name, a row of a data file) appear in a message; see [`quoted`].
+pub const QUOTED_CHARS: usize = 40;
+
+/// User text as a message shows it: whole when it has at most
+/// [`QUOTED_CHARS`] characters, else its first [`QUOTED_CHARS`] characters,
+/// an ellipsis and its length (`aaaa… (10000000 characters)`), so that a
+/// huge field in a file gives a short message. Unquoted, for a name in
+/// backticks; [`quoted`] adds quotes and escapes.
+pub fn clipped(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some((cut, _)) => std::borrow::Cow::Owned(format!(
+            "{}… ({} characters)",
+            &text[..cut],
+            text.chars().count()
+        )),
+    }
+}
+
+/// User text in double quotes with Rust's escapes (as `{:?}` shows it),
+/// cut as [`clipped`] cuts it: `"aaaa"… (10000000 characters)`. Every
+/// message that quotes a value read from a file uses it.
+pub fn quoted(text: &str) -> String {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => format!("{text:?}"),
+        Some((cut, _)) => format!("{:?}… ({} characters)", &text[..cut], text.chars().count()),
+    }
+}
+
+/// A message from a library (the table reader, the YAML parser) that
+/// may quote the user's text whole: kept when it has at most
+/// 8 × [`QUOTED_CHARS`] characters, else its first and last
+/// 4 × [`QUOTED_CHARS`] characters around an ellipsis and its length.
+pub fn clipped_message(message: &str) -> std::borrow::Cow<'_, str> {
+    let keep = 4 * QUOTED_CHARS;
+    let n = message.chars().count();
+    if n <= 2 * keep {
+        return std::borrow::Cow::Borrowed(message);
+    }
+    let head: String = message.chars().take(keep).collect();
+    let tail: String = message.chars().skip(n - keep).collect();
+    std::borrow::Cow::Owned(format!("{head}… ({n} characters) …{tail}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,5 +280,30 @@ mod tests {
         let io = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
         let e = Error::io("write", Path::new("out/designs.csv"), io).to_string();
         assert_eq!(e, "cannot write out/designs.csv: permission denied");
+    }
+
+    #[test]
+    fn quoted_text_is_cut_to_a_few_dozen_characters() {
+        assert_eq!(quoted("a,b"), "\"a,b\"");
+        assert_eq!(clipped("x"), "x");
+        let long = "é".repeat(10_000);
+        let q = quoted(&long);
+        // 40 two-byte characters, then the count of all of them.
+        assert_eq!(q, format!("\"{}\"… (10000 characters)", "é".repeat(40)));
+        assert_eq!(
+            clipped(&long),
+            format!("{}… (10000 characters)", "é".repeat(40))
+        );
+        let m = format!(
+            "could not parse `{}` as f64 in column `z`",
+            "7".repeat(1_000_000)
+        );
+        let c = clipped_message(&m);
+        assert!(c.len() < 500, "{c}");
+        assert!(c.starts_with("could not parse `777") && c.ends_with("777` as f64 in column `z`"));
+        assert!(c.contains(&format!("({} characters)", m.len())));
+        assert_eq!(clipped_message("short"), "short");
+        let exact = "b".repeat(QUOTED_CHARS);
+        assert_eq!(quoted(&exact), format!("{exact:?}"));
     }
 }

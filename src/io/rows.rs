@@ -54,7 +54,10 @@ impl TableFormat {
 fn table_error(path: &Path, e: PolarsError) -> Error {
     Error::Input {
         path: path.to_path_buf(),
-        reason: format!("cannot read it as a table: {e}"),
+        reason: format!(
+            "cannot read it as a table: {}",
+            crate::error::clipped_message(&e.to_string())
+        ),
     }
 }
 
@@ -118,7 +121,10 @@ impl RowReader {
                 }) {
                     return Err(Error::Input {
                         path: path.to_path_buf(),
-                        reason: format!("line 1: column `{dup}` appears twice in the header"),
+                        reason: format!(
+                            "line 1: column `{}` appears twice in the header",
+                            crate::error::clipped(&dup)
+                        ),
                     });
                 }
                 let (df, lines) = drop_blank_lines(path, df)?;
@@ -286,16 +292,17 @@ impl RowReader {
     /// and the `needed` ones.
     fn column_of(&self, chunk: &Chunk, name: &str, needed: &[String; 6]) -> Result<Column> {
         chunk.frame.column(name).cloned().map_err(|_| {
-            let have: Vec<&str> = chunk
+            let have: Vec<_> = chunk
                 .frame
                 .get_column_names()
                 .iter()
-                .map(|s| s.as_str())
+                .map(|s| crate::error::clipped(s.as_str()))
                 .collect();
             Error::Input {
                 path: self.path.clone(),
                 reason: format!(
-                    "no column `{name}` (the file has {}; it needs {})",
+                    "no column `{}` (the file has {}; it needs {})",
+                    crate::error::clipped(name),
                     have.join(", "),
                     needed.join(", ")
                 ),
@@ -320,8 +327,8 @@ impl RowReader {
                     .map(|v| match v {
                         None => Err(("(missing)".to_string(), "a number")),
                         Some(s) => match s.trim().parse::<f64>() {
-                            Ok(x) => finite(x, &|| format!("{s:?}")),
-                            Err(_) => Err((format!("{s:?}"), "a number")),
+                            Ok(x) => finite(x, &|| crate::error::quoted(s)),
+                            Err(_) => Err((crate::error::quoted(s), "a number")),
                         },
                     })
                     .collect()

@@ -406,7 +406,10 @@ fn header_order(header_line: usize, header: &str) -> Result<[usize; 7], TrackErr
             return Err(csv(
                 header_line,
                 c + 1,
-                format!("unknown column {name:?} in the header (expected t,x,y,z,roll,pitch,yaw)"),
+                format!(
+                    "unknown column {} in the header (expected t,x,y,z,roll,pitch,yaw)",
+                    crate::error::quoted(name)
+                ),
             ));
         };
         if seen[k] {
@@ -444,7 +447,10 @@ fn csv_row(line: usize, row: &str, order: &[usize; 7]) -> Result<[f64; 7], Track
             return Err(csv(
                 line,
                 c + 1,
-                format!("extra field {:?}: the header has 7 columns", field.trim()),
+                format!(
+                    "extra field {}: the header has 7 columns",
+                    crate::error::quoted(field.trim())
+                ),
             ));
         }
         let name = FIELDS[order[c]];
@@ -452,7 +458,10 @@ fn csv_row(line: usize, row: &str, order: &[usize; 7]) -> Result<[f64; 7], Track
             csv(
                 line,
                 c + 1,
-                format!("{name}: {:?} is not a number", field.trim()),
+                format!(
+                    "{name}: {} is not a number",
+                    crate::error::quoted(field.trim())
+                ),
             )
         })?;
         if !value.is_finite() {

@@ -418,7 +418,7 @@ pub(crate) fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>
             continue;
         }
         let bad = |why: String| Error::Invalid {
-            field: format!("{what}: row {:?}", line),
+            field: format!("{what}: row {}", crate::error::quoted(line)),
             value: why,
             allowed: "three finite numbers x,y,z per row".into(),
             line: Some(n + 1),
@@ -432,7 +432,12 @@ pub(crate) fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(format!("{cell:?} is not a finite number")))?;
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{} is not a finite number",
+                        crate::error::quoted(cell)
+                    ))
+                })?;
         }
         pts.push(Vector3::from(p));
         if pts.len() > MAX_REQUIRED_POINTS {

@@ -475,3 +475,83 @@ fn more_cone_levels_than_a_node_can_hold_are_refused() {
         "levels shrink with ϑ"
     );
 }
+
+/// Runs `stewart ARGS` in `dir` expecting exit 2 within `seconds`, and
+/// returns standard error.
+fn refused_in(dir: &std::path::Path, args: &[&str], seconds: f64) -> String {
+    let t0 = std::time::Instant::now();
+    let out = stewart().current_dir(dir).args(args).output().unwrap();
+    let took = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {}",
+        &err[..err.len().min(2000)]
+    );
+    assert!(took < seconds, "{args:?} took {took:.1} s");
+    err
+}
+
+#[test]
+fn a_huge_field_is_quoted_in_a_few_dozen_characters() {
+    let d = tmpdir("huge-field");
+    let field = "a".repeat(10_000_000);
+    let count = "(10000000 characters)";
+    // A data file's cell, and a header name.
+    std::fs::write(
+        d.join("poses.csv"),
+        format!("x,y,z,roll,pitch,yaw\n0,0,{field},0,0,0\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("header.csv"),
+        format!("x,y,{field},roll,pitch,yaw\n0,0,70,0,0,0\n"),
+    )
+    .unwrap();
+    // A required-workspace points file, and a trajectory.
+    std::fs::write(d.join("points.csv"), format!("x,y,z\n0,0,{field}\n")).unwrap();
+    std::fs::write(
+        d.join("path.csv"),
+        format!("t,x,y,z,roll,pitch,yaw\n0,0,0,70,0,0,0\n1,0,0,{field},0,0,0\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("points.yaml"),
+        "schema: 1\nname: p\nkind: optimize\ndesign: {preset: table1}\nsearch: {lmax: [60, 130]}\nobjectives: [{minimize: lmax}]\nconstraints: [required_coverage >= 1]\nrequired_workspace: {shape: points, file: points.csv, theta_max_deg: 15}\noptimizer: {evaluations: 10, population: 5, seed: 1}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("track.yaml"),
+        "schema: 1\nname: t\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [path.csv]\n  speeds: [1]\n  predictors: [none]\n  formulations: [f3]\n  methods: [nr]\n  period_s: 0.01\n",
+    )
+    .unwrap();
+    let ik = |file: &str| -> Vec<String> {
+        [
+            "ik", "--preset", "table1", "--poses", file, "--out", "out.csv",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    for args in [
+        ik("poses.csv"),
+        ik("header.csv"),
+        vec!["validate".into(), "points.yaml".into()],
+        vec![
+            "run".into(),
+            "track.yaml".into(),
+            "--out".into(),
+            "track-out".into(),
+        ],
+    ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let e = refused_in(&d, &args, 20.0);
+        assert!(e.len() < 1000, "{args:?}: {} bytes of message", e.len());
+        assert!(e.contains(count), "{args:?}: {e}");
+        assert!(
+            e.contains(&format!("aaaa{}", '…')) || e.contains("aaaa\"…"),
+            "{args:?}: {e}"
+        );
+    }
+}

@@ -210,7 +210,7 @@ pub(crate) fn yaml_error(e: &serde_yaml::Error, src: &str) -> Error {
         message.truncate(pos);
     }
     let alternatives = message.contains("untagged enum");
-    let message = in_user_words(&message);
+    let message = crate::error::clipped_message(&in_user_words(&message)).into_owned();
     // The parser places some errors at the start of the enclosing mapping:
     // a duplicated key is reported where its second occurrence is, an
     // invalid value where its key is.
@@ -325,6 +325,7 @@ numeric_parameters! {
 impl DesignSpec {
     /// Parses a design file's text. Errors carry the line.
     pub fn from_yaml(src: &str) -> Result<Self> {
+        super::source::check_nesting(src)?;
         serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))
     }
 
@@ -682,10 +683,7 @@ impl DesignSpec {
     /// [`DesignSpec::build_with_inputs`]). Errors name the file (and the
     /// line).
     pub fn load_file_with_inputs(path: &std::path::Path) -> Result<DesignFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            message: format!("cannot read design file {}: {e}", path.display()),
-            line: None,
-        })?;
+        let text = super::source::read_source_file(path, "design")?;
         let spec = Self::from_yaml(&text).map_err(|e| Error::input(path, e))?;
         let (design, inputs) = spec
             .build_with_inputs(Some(&text))

@@ -18,6 +18,7 @@ pub mod progress;
 pub mod reproduce;
 pub(crate) mod run_meta;
 pub mod runner;
+pub mod source;
 
 use serde::{Deserialize, Serialize};
 
@@ -574,16 +575,14 @@ fn expand(
 impl Study {
     /// Reads and validates a study file (errors name the file and the line).
     pub fn load_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            message: format!("cannot read study file {}: {e}", path.display()),
-            line: None,
-        })?;
+        let text = source::read_source_file(path, "study")?;
         Self::from_yaml(&text).map_err(|e| Error::input(path, e))
     }
 
     /// Parses and validates a study file's text: schema, keys, sweep, every
     /// expanded design and the evaluation settings, before any work starts.
     pub fn from_yaml(src: &str) -> Result<Self> {
+        source::check_nesting(src)?;
         let raw: StudyFileSchema = serde_yaml::from_str(src).map_err(|e| yaml_error(&e, src))?;
         check_header(&raw, src)?;
         check_sections(&raw, src)?;

@@ -555,3 +555,103 @@ fn a_huge_field_is_quoted_in_a_few_dozen_characters() {
         );
     }
 }
+
+#[test]
+fn endless_and_oversized_design_and_study_files_are_refused() {
+    let d = tmpdir("oversized");
+    // A sparse file of 1 GiB (no disk used): refused after reading 16 MiB.
+    let big = d.join("big.yaml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "big.yaml", "--pose", "0,0,70,0,0,0"],
+        10.0,
+    );
+    assert!(
+        e.contains("big.yaml") && e.contains("larger than 16 MiB") && e.contains("16777216"),
+        "{e}"
+    );
+    let e = refused_in(&d, &["validate", "big.yaml"], 10.0);
+    assert!(
+        e.contains("big.yaml") && e.contains("the study file is larger than 16 MiB"),
+        "{e}"
+    );
+    // A device that never ends.
+    #[cfg(unix)]
+    {
+        let e = refused_in(
+            &d,
+            &["ik", "--design", "/dev/zero", "--pose", "0,0,70,0,0,0"],
+            10.0,
+        );
+        assert!(
+            e.contains("/dev/zero") && e.contains("larger than 16 MiB"),
+            "{e}"
+        );
+    }
+    // Exactly at the limit is read (and judged as YAML: a comment).
+    let at = d.join("at.yaml");
+    let mut text = "preset: table1\n".to_string();
+    text.push_str(&format!("#{}\n", "x".repeat((16 << 20) - text.len() - 2)));
+    assert_eq!(text.len(), 16 << 20);
+    std::fs::write(&at, &text).unwrap();
+    let out = stewart()
+        .current_dir(&d)
+        .args(["ik", "--design", "at.yaml", "--pose", "0,0,70,0,0,0"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn deep_nesting_is_refused_quickly_naming_the_line() {
+    let d = tmpdir("deep");
+    let deep = "[".repeat(100_000);
+    std::fs::write(
+        d.join("design.yaml"),
+        format!("preset: table1\nbase_joints: {deep}\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("study.yaml"),
+        format!("{SWEEP}notes: x\nextra: {{a: {deep}\n"),
+    )
+    .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "design.yaml", "--pose", "0,0,70,0,0,0"],
+        5.0,
+    );
+    assert!(
+        e.contains("design.yaml: line 2: lists or mappings nested more than 64 deep"),
+        "{e}"
+    );
+    let e = refused_in(&d, &["validate", "study.yaml"], 5.0);
+    let line = SWEEP.lines().count() + 2;
+    assert!(
+        e.contains(&format!(
+            "study.yaml: line {line}: lists or mappings nested more than 64 deep"
+        )),
+        "{e}"
+    );
+    // 64 levels pass the scan and reach the design's own checks.
+    let ok = format!("{}1{}", "[".repeat(64), "]".repeat(64));
+    std::fs::write(
+        d.join("d64.yaml"),
+        format!("preset: table1\nbase_joints: {ok}\n"),
+    )
+    .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "d64.yaml", "--pose", "0,0,70,0,0,0"],
+        5.0,
+    );
+    assert!(!e.contains("nested more than"), "{e}");
+}

@@ -11,7 +11,10 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
@@ -41,8 +44,43 @@ fn value_error(msg: impl Into<String>) -> PyErr {
 
 /// A Python value (dict, list, tuple, number, string, bool, None, or a
 /// NumPy array or scalar through `tolist()`) as JSON; `at` names it in
-/// messages (`lmin`, `base_joints[2]`). A NaN or infinite number is refused.
+/// messages (`lmin`, `base_joints[2]`). A NaN or infinite number is
+/// refused, and so are a list or dict that contains itself and nesting
+/// deeper than a design or study file may have
+/// ([`stewart::study::source::MAX_FLOW_DEPTH`]).
 fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
+    to_json_within(obj, at, &mut Vec::new())
+}
+
+/// [`to_json`] inside the containers `open` (their addresses, outermost
+/// first).
+fn to_json_within(obj: &Bound<'_, PyAny>, at: &str, open: &mut Vec<usize>) -> PyResult<Value> {
+    let container = obj.is_instance_of::<PyDict>()
+        || obj.is_instance_of::<PyList>()
+        || obj.is_instance_of::<PyTuple>();
+    if container {
+        let shown = if at.is_empty() { "(the dict)" } else { at };
+        if open.contains(&(obj.as_ptr() as usize)) {
+            return Err(value_error(format!(
+                "invalid value for `{shown}`: a list or dict that contains itself (allowed: numbers, strings, lists and dicts, each inside none of its own items)"
+            )));
+        }
+        let max = stewart::study::source::MAX_FLOW_DEPTH;
+        if open.len() >= max {
+            return Err(value_error(format!(
+                "invalid value for `{shown}`: lists or dicts nested more than {max} deep (allowed: at most {max} levels)"
+            )));
+        }
+        open.push(obj.as_ptr() as usize);
+        let v = to_json_items(obj, at, open);
+        open.pop();
+        return v;
+    }
+    to_json_items(obj, at, open)
+}
+
+/// The conversion of [`to_json_within`], one level.
+fn to_json_items(obj: &Bound<'_, PyAny>, at: &str, open: &mut Vec<usize>) -> PyResult<Value> {
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -63,13 +101,13 @@ fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
             } else {
                 format!("{at}.{key}")
             };
-            m.insert(key, to_json(&v, &here)?);
+            m.insert(key, to_json_within(&v, &here, open)?);
         }
         return Ok(Value::Object(m));
     }
-    let items = |it: &mut dyn Iterator<Item = Bound<'_, PyAny>>| -> PyResult<Value> {
+    let mut items = |it: &mut dyn Iterator<Item = Bound<'_, PyAny>>| -> PyResult<Value> {
         it.enumerate()
-            .map(|(i, v)| to_json(&v, &format!("{at}[{i}]")))
+            .map(|(i, v)| to_json_within(&v, &format!("{at}[{i}]"), open))
             .collect::<PyResult<_>>()
             .map(Value::Array)
     };
@@ -95,7 +133,7 @@ fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
             });
     }
     if obj.hasattr("tolist")? {
-        return to_json(&obj.call_method0("tolist")?, at);
+        return to_json_within(&obj.call_method0("tolist")?, at, open);
     }
     Err(PyTypeError::new_err(format!(
         "`{at}`: cannot use a value of type {} here (numbers, strings, lists, dicts or NumPy arrays)",
@@ -346,9 +384,32 @@ fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [[f64
     Ok(rows)
 }
 
+/// A new zeroed C-contiguous array of shape `dims`, or NumPy's
+/// `MemoryError` when it cannot be allocated (`PyArray::zeros` would panic
+/// instead).
+fn zeros<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    dims: D,
+) -> PyResult<Bound<'py, numpy::PyArray<T, D>>> {
+    let mut dims = dims;
+    let ndim = dims.ndim() as std::os::raw::c_int;
+    // SAFETY: as in `PyArray::zeros`, which calls the same function; the
+    // pointer is checked here rather than unwrapped.
+    unsafe {
+        let ptr = numpy::npyffi::PY_ARRAY_API.PyArray_Zeros(
+            py,
+            ndim,
+            dims.slice_mut().as_mut_ptr() as *mut numpy::npyffi::npy_intp,
+            T::get_dtype(py).into_dtype_ptr(),
+            0,
+        );
+        Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
+    }
+}
+
 /// A new zeroed `(n, 6)` float64 array and its rows, to be filled (zeroed
 /// memory costs nothing more: the pages are faulted in on the first write
-/// either way).
+/// either way); `MemoryError` when NumPy cannot allocate it.
 ///
 /// # Safety
 /// The rows are the array's own memory: the caller keeps the array alive
@@ -356,12 +417,12 @@ fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [[f64
 unsafe fn new_rows6<'py>(
     py: Python<'py>,
     n: usize,
-) -> (Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]]) {
-    let arr = PyArray2::<f64>::zeros(py, [n, 6], false);
+) -> PyResult<(Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]])> {
+    let arr = zeros::<f64, _>(py, numpy::ndarray::Ix2(n, 6))?;
     // SAFETY: the array is new, C-contiguous, initialised and not shared
     // yet; the caller keeps it alive (see above).
     let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n * 6) };
-    (arr, s.as_chunks_mut::<6>().0)
+    Ok((arr, s.as_chunks_mut::<6>().0))
 }
 
 /// A new zeroed length-`n` array and its elements, to be filled.
@@ -371,11 +432,11 @@ unsafe fn new_rows6<'py>(
 unsafe fn new_vec<'py, T: numpy::Element + Copy>(
     py: Python<'py>,
     n: usize,
-) -> (Bound<'py, PyArray1<T>>, &'py mut [T]) {
-    let arr = PyArray1::<T>::zeros(py, [n], false);
+) -> PyResult<(Bound<'py, PyArray1<T>>, &'py mut [T])> {
+    let arr = zeros::<T, _>(py, numpy::ndarray::Ix1(n))?;
     // SAFETY: as for `new_rows6`.
     let s = unsafe { std::slice::from_raw_parts_mut(arr.data(), n) };
-    (arr, s)
+    Ok((arr, s))
 }
 
 /// Checks the angle and coordinate ranges of poses (the CLI's limits).
@@ -431,7 +492,7 @@ fn lengths<'py>(
                 .0
         }
         None => {
-            let (a, o) = unsafe { new_rows6(py, p.len()) };
+            let (a, o) = unsafe { new_rows6(py, p.len())? };
             arr = a;
             o
         }
@@ -473,10 +534,10 @@ fn ik<'py>(
     .map_err(py_err)?;
     let solver = BatchIk::new(&design.design, &settings).map_err(py_err)?;
     let n = p.len();
-    let (values, v) = unsafe { new_rows6(py, n) };
-    let (reach, r) = unsafe { new_vec::<bool>(py, n) };
-    let (codes, c) = unsafe { new_vec::<u8>(py, n) };
-    let (conds, k) = unsafe { new_vec::<f64>(py, n) };
+    let (values, v) = unsafe { new_rows6(py, n)? };
+    let (reach, r) = unsafe { new_vec::<bool>(py, n)? };
+    let (codes, c) = unsafe { new_vec::<u8>(py, n)? };
+    let (conds, k) = unsafe { new_vec::<f64>(py, n)? };
     py.detach(|| -> PyResult<()> {
         check_poses(p)?;
         v.par_chunks_mut(CHUNK)
@@ -533,10 +594,10 @@ fn fk<'py>(
     };
     let (s, start) = request.plan(d).map_err(py_err)?;
     let n = rows.len();
-    let (poses, po) = unsafe { new_rows6(py, n) };
-    let (conv, co) = unsafe { new_vec::<bool>(py, n) };
-    let (iters, it) = unsafe { new_vec::<u32>(py, n) };
-    let (errs, er) = unsafe { new_vec::<f64>(py, n) };
+    let (poses, po) = unsafe { new_rows6(py, n)? };
+    let (conv, co) = unsafe { new_vec::<bool>(py, n)? };
+    let (iters, it) = unsafe { new_vec::<u32>(py, n)? };
+    let (errs, er) = unsafe { new_vec::<f64>(py, n)? };
     py.detach(|| -> PyResult<()> {
         for (i, r) in rows.iter().enumerate() {
             stewart::batch::check_row(d, r)
@@ -585,10 +646,10 @@ fn fk_all<'py>(
         .map_err(py_err)?;
     let sols = &all.modes;
     let m = sols.len();
-    let (poses, po) = unsafe { new_rows6(py, m) };
-    let (cond, co) = unsafe { new_vec::<f64>(py, m) };
-    let (dist, di) = unsafe { new_vec::<f64>(py, m) };
-    let (errs, er) = unsafe { new_vec::<f64>(py, m) };
+    let (poses, po) = unsafe { new_rows6(py, m)? };
+    let (cond, co) = unsafe { new_vec::<f64>(py, m)? };
+    let (dist, di) = unsafe { new_vec::<f64>(py, m)? };
+    let (errs, er) = unsafe { new_vec::<f64>(py, m)? };
     for (i, s) in sols.iter().enumerate() {
         po[i] = s.pose.to_deg().to_array();
         co[i] = s.condition;
@@ -735,12 +796,12 @@ fn workspace<'py>(
         let g = summary.grid;
         let n: usize = slabs.iter().map(|s| s.levels.len()).sum();
         let with_cond = slabs.iter().any(|s| !s.condition.is_empty());
-        let (xa, x) = unsafe { new_vec::<f64>(py, n) };
-        let (ya, y) = unsafe { new_vec::<f64>(py, n) };
-        let (za, z) = unsafe { new_vec::<f64>(py, n) };
-        let (la, l) = unsafe { new_vec::<i8>(py, n) };
-        let (fa, f) = unsafe { new_vec::<u8>(py, n) };
-        let (ca, c) = unsafe { new_vec::<f32>(py, if with_cond { n } else { 0 }) };
+        let (xa, x) = unsafe { new_vec::<f64>(py, n)? };
+        let (ya, y) = unsafe { new_vec::<f64>(py, n)? };
+        let (za, z) = unsafe { new_vec::<f64>(py, n)? };
+        let (la, l) = unsafe { new_vec::<i8>(py, n)? };
+        let (fa, f) = unsafe { new_vec::<u8>(py, n)? };
+        let (ca, c) = unsafe { new_vec::<f32>(py, if with_cond { n } else { 0 })? };
         let mut i = 0;
         for s in &slabs {
             for (idx, p) in g.slab_positions(s.ix).enumerate() {
@@ -920,28 +981,41 @@ fn statics<'py>(
     let table = stewart::tasks::statics::table(design.inputs, &options).map_err(py_err)?;
     let names = table.columns();
     let n = p.len();
-    let (columns, reachable) = py.detach(|| -> PyResult<(Vec<Vec<f64>>, Vec<bool>)> {
+    // The output arrays first (NumPy's MemoryError when they do not fit),
+    // then the figures a chunk of poses at a time.
+    let mut arrays = Vec::with_capacity(names.len());
+    let mut columns = Vec::with_capacity(names.len());
+    for _ in &names {
+        let (a, c) = unsafe { new_vec::<f64>(py, n)? };
+        arrays.push(a);
+        columns.push(c);
+    }
+    let (reachable, r) = unsafe { new_vec::<bool>(py, n)? };
+    py.detach(|| -> PyResult<()> {
         check_poses(p)?;
         let mut figures = Vec::new();
-        table.many(&design.design, p, &mut figures);
-        let mut columns = vec![Vec::with_capacity(n); names.len()];
         let mut row = Vec::with_capacity(names.len());
-        for f in &figures {
-            table.row(f, &mut row);
-            for (c, v) in columns.iter_mut().zip(&row) {
-                c.push(v.unwrap_or(f64::NAN));
+        for (k, chunk) in p.chunks(16 * CHUNK).enumerate() {
+            table.many(&design.design, chunk, &mut figures);
+            for (j, f) in figures.iter().enumerate() {
+                table.row(f, &mut row);
+                for (c, v) in columns.iter_mut().zip(&row) {
+                    c[k * 16 * CHUNK + j] = v.unwrap_or(f64::NAN);
+                }
             }
         }
         // Every constraint, as `ik` and `ik --poses` check them.
         let check = BatchIk::new(&design.design, &BatchIkSettings::default()).map_err(py_err)?;
-        let reachable = p.par_iter().map(|q| check.row(q).reachable()).collect();
-        Ok((columns, reachable))
+        r.par_iter_mut()
+            .zip(p.par_iter())
+            .for_each(|(r, q)| *r = check.row(q).reachable());
+        Ok(())
     })?;
     let out = PyDict::new(py);
-    for (name, c) in names.iter().zip(columns) {
-        out.set_item(name, PyArray1::from_vec(py, c))?;
+    for (name, a) in names.iter().zip(arrays) {
+        out.set_item(name, a)?;
     }
-    out.set_item("reachable", PyArray1::from_vec(py, reachable))?;
+    out.set_item("reachable", reachable)?;
     Ok(out)
 }
 

@@ -407,6 +407,9 @@ fn zeros<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
     }
 }
 
+/// A new `(n, 6)` array and its rows (see [`new_rows6`]).
+type NewRows6<'py> = (Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]]);
+
 /// A new zeroed `(n, 6)` float64 array and its rows, to be filled (zeroed
 /// memory costs nothing more: the pages are faulted in on the first write
 /// either way); `MemoryError` when NumPy cannot allocate it.
@@ -414,10 +417,7 @@ fn zeros<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
 /// # Safety
 /// The rows are the array's own memory: the caller keeps the array alive
 /// while it uses them and hands the array to Python only once it is done.
-unsafe fn new_rows6<'py>(
-    py: Python<'py>,
-    n: usize,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, &'py mut [[f64; 6]])> {
+unsafe fn new_rows6<'py>(py: Python<'py>, n: usize) -> PyResult<NewRows6<'py>> {
     let arr = zeros::<f64, _>(py, numpy::ndarray::Ix2(n, 6))?;
     // SAFETY: the array is new, C-contiguous, initialised and not shared
     // yet; the caller keeps it alive (see above).

@@ -475,3 +475,183 @@ fn more_cone_levels_than_a_node_can_hold_are_refused() {
         "levels shrink with ϑ"
     );
 }
+
+/// Runs `stewart ARGS` in `dir` expecting exit 2 within `seconds`, and
+/// returns standard error.
+fn refused_in(dir: &std::path::Path, args: &[&str], seconds: f64) -> String {
+    let t0 = std::time::Instant::now();
+    let out = stewart().current_dir(dir).args(args).output().unwrap();
+    let took = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {}",
+        &err[..err.len().min(2000)]
+    );
+    assert!(took < seconds, "{args:?} took {took:.1} s");
+    err
+}
+
+#[test]
+fn a_huge_field_is_quoted_in_a_few_dozen_characters() {
+    let d = tmpdir("huge-field");
+    let field = "a".repeat(10_000_000);
+    let count = "(10000000 characters)";
+    // A data file's cell, and a header name.
+    std::fs::write(
+        d.join("poses.csv"),
+        format!("x,y,z,roll,pitch,yaw\n0,0,{field},0,0,0\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("header.csv"),
+        format!("x,y,{field},roll,pitch,yaw\n0,0,70,0,0,0\n"),
+    )
+    .unwrap();
+    // A required-workspace points file, and a trajectory.
+    std::fs::write(d.join("points.csv"), format!("x,y,z\n0,0,{field}\n")).unwrap();
+    std::fs::write(
+        d.join("path.csv"),
+        format!("t,x,y,z,roll,pitch,yaw\n0,0,0,70,0,0,0\n1,0,0,{field},0,0,0\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("points.yaml"),
+        "schema: 1\nname: p\nkind: optimize\ndesign: {preset: table1}\nsearch: {lmax: [60, 130]}\nobjectives: [{minimize: lmax}]\nconstraints: [required_coverage >= 1]\nrequired_workspace: {shape: points, file: points.csv, theta_max_deg: 15}\noptimizer: {evaluations: 10, population: 5, seed: 1}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("track.yaml"),
+        "schema: 1\nname: t\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [path.csv]\n  speeds: [1]\n  predictors: [none]\n  formulations: [f3]\n  methods: [nr]\n  period_s: 0.01\n",
+    )
+    .unwrap();
+    let ik = |file: &str| -> Vec<String> {
+        [
+            "ik", "--preset", "table1", "--poses", file, "--out", "out.csv",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    for args in [
+        ik("poses.csv"),
+        ik("header.csv"),
+        vec!["validate".into(), "points.yaml".into()],
+        vec![
+            "run".into(),
+            "track.yaml".into(),
+            "--out".into(),
+            "track-out".into(),
+        ],
+    ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let e = refused_in(&d, &args, 20.0);
+        assert!(e.len() < 1000, "{args:?}: {} bytes of message", e.len());
+        assert!(e.contains(count), "{args:?}: {e}");
+        assert!(
+            e.contains(&format!("aaaa{}", '…')) || e.contains("aaaa\"…"),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+#[test]
+fn endless_and_oversized_design_and_study_files_are_refused() {
+    let d = tmpdir("oversized");
+    // A sparse file of 1 GiB (no disk used): refused after reading 16 MiB.
+    let big = d.join("big.yaml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "big.yaml", "--pose", "0,0,70,0,0,0"],
+        10.0,
+    );
+    assert!(
+        e.contains("big.yaml") && e.contains("larger than 16 MiB") && e.contains("16777216"),
+        "{e}"
+    );
+    let e = refused_in(&d, &["validate", "big.yaml"], 10.0);
+    assert!(
+        e.contains("big.yaml") && e.contains("the study file is larger than 16 MiB"),
+        "{e}"
+    );
+    // A device that never ends.
+    #[cfg(unix)]
+    {
+        let e = refused_in(
+            &d,
+            &["ik", "--design", "/dev/zero", "--pose", "0,0,70,0,0,0"],
+            10.0,
+        );
+        assert!(
+            e.contains("/dev/zero") && e.contains("larger than 16 MiB"),
+            "{e}"
+        );
+    }
+    // Exactly at the limit is read (and judged as YAML: a comment).
+    let at = d.join("at.yaml");
+    let mut text = "preset: table1\n".to_string();
+    text.push_str(&format!("#{}\n", "x".repeat((16 << 20) - text.len() - 2)));
+    assert_eq!(text.len(), 16 << 20);
+    std::fs::write(&at, &text).unwrap();
+    let out = stewart()
+        .current_dir(&d)
+        .args(["ik", "--design", "at.yaml", "--pose", "0,0,70,0,0,0"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn deep_nesting_is_refused_quickly_naming_the_line() {
+    let d = tmpdir("deep");
+    let deep = "[".repeat(100_000);
+    std::fs::write(
+        d.join("design.yaml"),
+        format!("preset: table1\nbase_joints: {deep}\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("study.yaml"),
+        format!("{SWEEP}notes: x\nextra: {{a: {deep}\n"),
+    )
+    .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "design.yaml", "--pose", "0,0,70,0,0,0"],
+        5.0,
+    );
+    assert!(
+        e.contains("design.yaml: line 2: lists or mappings nested more than 64 deep"),
+        "{e}"
+    );
+    let e = refused_in(&d, &["validate", "study.yaml"], 5.0);
+    let line = SWEEP.lines().count() + 2;
+    assert!(
+        e.contains(&format!(
+            "study.yaml: line {line}: lists or mappings nested more than 64 deep"
+        )),
+        "{e}"
+    );
+    // 64 levels pass the scan and reach the design's own checks.
+    let ok = format!("{}1{}", "[".repeat(64), "]".repeat(64));
+    std::fs::write(
+        d.join("d64.yaml"),
+        format!("preset: table1\nbase_joints: {ok}\n"),
+    )
+    .unwrap();
+    let e = refused_in(
+        &d,
+        &["ik", "--design", "d64.yaml", "--pose", "0,0,70,0,0,0"],
+        5.0,
+    );
+    assert!(!e.contains("nested more than"), "{e}");
+}

@@ -23,7 +23,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub(crate) const TMP_SUFFIX: &str = ".tmp";
 
 /// The temporary path for an atomic write of `path`: hidden, in the same
-/// directory, unique per process and call.
+/// directory, unique per process and call. The temporaries of `path` that
+/// killed processes left behind are removed first
+/// ([`remove_dead_temporaries_of`]), so a later write of the same output
+/// cleans up after an interrupted one.
 pub(crate) fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
@@ -32,8 +35,58 @@ pub(crate) fn tmp_path(path: &Path) -> std::io::Result<PathBuf> {
             "the path has no file name",
         )
     })?;
+    remove_dead_temporaries_of(path);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     Ok(parent_dir(path).join(format!(".{name}.{}.{n}{TMP_SUFFIX}", std::process::id())))
+}
+
+/// The process id of a temporary file name of an atomic write of the
+/// file named `name` (`.NAME.PID.N.tmp`), or `None` for any other name.
+fn temporary_pid(tmp_name: &str, name: &str) -> Option<u32> {
+    let rest = tmp_name
+        .strip_prefix('.')?
+        .strip_prefix(name)?
+        .strip_prefix('.')?
+        .strip_suffix(TMP_SUFFIX)?;
+    let (pid, n) = rest.split_once('.')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(pid) && digits(n)).then(|| pid.parse().ok())?
+}
+
+/// Whether process `pid` is running, if this system can tell (Linux's
+/// `/proc`); `None` where it cannot, so that nothing is removed there.
+fn process_alive(pid: u32) -> Option<bool> {
+    let proc = Path::new("/proc");
+    proc.join("self")
+        .exists()
+        .then(|| proc.join(pid.to_string()).exists())
+}
+
+/// Removes the temporary files of atomic writes of `path`
+/// (`.NAME.PID.N.tmp` beside it) whose process is no longer running: what
+/// a write killed before its rename (`kill -9`, a power cut) left behind.
+/// Temporaries of running processes (another write of the same file in
+/// progress, this process's own) and of other names are kept. Best effort:
+/// a file that cannot be removed is left. Returns how many were removed.
+pub(crate) fn remove_dead_temporaries_of(path: &Path) -> usize {
+    let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+        return 0;
+    };
+    let Ok(entries) = std::fs::read_dir(parent_dir(path)) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let file_name = e.file_name();
+        let Some(pid) = file_name.to_str().and_then(|t| temporary_pid(t, name)) else {
+            continue;
+        };
+        let is_file = e.file_type().is_ok_and(|t| t.is_file());
+        if is_file && process_alive(pid) == Some(false) && std::fs::remove_file(e.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// The directory a file goes into (`.` for a bare name).
@@ -49,8 +102,8 @@ pub(crate) fn parent_dir(path: &Path) -> &Path {
 /// the one atomic write of the crate: tables, pictures, solids and
 /// `run.json` all go through it.
 ///
-/// A symlink is written through: its target is replaced (the link stays).
-/// Anything that is not a regular file or a new path (a directory, a
+/// A symlink is written through: its target is replaced (the link stays);
+/// a link that leads nowhere is refused ([`output_target`]). Anything that is not a regular file or a new path (a directory, a
 /// device such as `/dev/full`, a pipe) is refused with `InvalidInput`, so
 /// the rename never replaces it.
 pub(crate) fn write_atomic_with(
@@ -76,8 +129,12 @@ pub(crate) fn write_atomic_with(
 }
 
 /// The file an atomic write of `path` replaces: `path` itself, or for a
-/// symlink the file it points to. Refuses an existing path that is not a
-/// regular file and a parent that exists but is not a directory.
+/// symlink the file it points to. This is the one check of every output
+/// file (tables, `--out`, `--points`, `--boxes`, pictures): it refuses an
+/// existing path that is not a regular file, a symlink that leads nowhere
+/// (its target missing: a write would create it, and its directories,
+/// somewhere the link only names), and a parent that cannot be created
+/// ([`check_output_dir`]: under a regular file or a dangling link).
 pub(crate) fn output_target(path: &Path) -> std::io::Result<PathBuf> {
     let refuse = |why: &str| std::io::Error::new(std::io::ErrorKind::InvalidInput, why.to_string());
     // What the path finally is (links followed): a pipe behind
@@ -93,12 +150,14 @@ pub(crate) fn output_target(path: &Path) -> std::io::Result<PathBuf> {
         }
     }
     let mut target = path.to_path_buf();
+    let mut followed = false;
     // Follow a chain of links (at most 40, as the kernel does).
     for _ in 0..40 {
         match std::fs::symlink_metadata(&target) {
             Ok(m) if m.file_type().is_symlink() => {
                 let link = std::fs::read_link(&target)?;
                 target = parent_dir(&target).join(link);
+                followed = true;
             }
             Ok(m) if m.is_file() => return Ok(target),
             Ok(m) if m.is_dir() => return Err(refuse("is a directory, not a file")),
@@ -113,28 +172,87 @@ pub(crate) fn output_target(path: &Path) -> std::io::Result<PathBuf> {
                     std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
                 ) =>
             {
-                // A new file: every existing ancestor must be a directory.
-                let mut dir = parent_dir(&target);
-                loop {
-                    match std::fs::metadata(dir) {
-                        Ok(m) if m.is_dir() => return Ok(target),
-                        Ok(_) => {
-                            return Err(refuse(&format!(
-                                "cannot be created: {} is not a directory",
-                                dir.display()
-                            )))
-                        }
-                        Err(_) => match dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-                            Some(p) => dir = p,
-                            None => return Ok(target),
-                        },
-                    }
+                if followed {
+                    return Err(refuse(&format!(
+                        "is a symbolic link that leads nowhere ({} does not exist); a dangling link is refused: remove it or create its target",
+                        target.display()
+                    )));
                 }
+                // A new file: its directory must exist or be creatable.
+                return match check_output_dir(parent_dir(&target)) {
+                    Ok(()) => Ok(target),
+                    Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => {
+                        let why = e.to_string();
+                        let why = why.strip_prefix("exists and ").unwrap_or(&why);
+                        Err(refuse(&match why.strip_prefix("cannot be created: ") {
+                            Some(why) => format!("cannot be created: {why}"),
+                            // The parent itself exists and is not a directory.
+                            None => format!(
+                                "cannot be created: {} {why}",
+                                parent_dir(&target).display()
+                            ),
+                        }))
+                    }
+                    Err(e) => Err(e),
+                };
             }
             Err(e) => return Err(e),
         }
     }
     Err(refuse("is a chain of more than 40 symbolic links"))
+}
+
+/// Where the file an atomic write of `path` replaces finally is: its
+/// [`output_target`] with the existing part of the path resolved
+/// (`std::fs::canonicalize`), so that two spellings of one file (`a.csv`,
+/// `./d/../a.csv`, a link to it) give the same path.
+pub(crate) fn resolved_output(path: &Path) -> std::io::Result<PathBuf> {
+    resolved_path(&output_target(path)?)
+}
+
+/// `path` made absolute with its longest existing part resolved
+/// (`std::fs::canonicalize`: links and `..`), the rest appended as written.
+pub(crate) fn resolved_path(path: &Path) -> std::io::Result<PathBuf> {
+    let target = std::path::absolute(path)?;
+    let mut existing = target.as_path();
+    let mut rest = Vec::new();
+    loop {
+        if let Ok(c) = std::fs::canonicalize(existing) {
+            return Ok(rest.iter().rev().fold(c, |p: PathBuf, n| p.join(n)));
+        }
+        match (existing.parent(), existing.file_name()) {
+            (Some(p), Some(n)) => {
+                rest.push(n.to_os_string());
+                existing = p;
+            }
+            _ => return Ok(target),
+        }
+    }
+}
+
+/// Refuses, before any work, two outputs of one command that are one file
+/// (after links and `..`): the later write would silently replace the
+/// earlier. `outputs` are (field, path) pairs; the error names both fields.
+pub(crate) fn check_distinct_outputs(outputs: &[(&str, &Path)]) -> crate::error::Result<()> {
+    let mut seen: Vec<(&str, &Path, PathBuf)> = Vec::new();
+    for &(field, path) in outputs {
+        let Ok(r) = resolved_output(path) else {
+            continue; // refused by the output's own check
+        };
+        if let Some((other, other_path, _)) = seen.iter().find(|(_, _, q)| *q == r) {
+            return Err(crate::error::Error::invalid(
+                field,
+                path.display(),
+                format!(
+                    "a file other than that of `{other}` ({}): both would be written to {}, the later replacing the earlier",
+                    other_path.display(),
+                    r.display()
+                ),
+            ));
+        }
+        seen.push((field, path, r));
+    }
+    Ok(())
 }
 
 /// Checks a directory for outputs before any work: it exists as a
@@ -245,6 +363,50 @@ mod tests {
             .unwrap()
             .file_type()
             .is_symlink());
+        // A link that leads nowhere is refused, and nothing is created.
+        std::os::unix::fs::symlink("gone/deep/x.csv", dir.join("dangling.csv")).unwrap();
+        assert_eq!(
+            kind(&dir.join("dangling.csv")),
+            std::io::ErrorKind::InvalidInput
+        );
+        assert!(!dir.join("gone").exists());
+        std::os::unix::fs::symlink("gone", dir.join("dlink")).unwrap();
+        assert_eq!(
+            kind(&dir.join("dlink/x.csv")),
+            std::io::ErrorKind::InvalidInput
+        );
+        assert!(!dir.join("gone").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn temporary_names_give_their_process() {
+        assert_eq!(temporary_pid(".a.csv.123.0.tmp", "a.csv"), Some(123));
+        assert_eq!(temporary_pid(".a.b.c.9.12.tmp", "a.b.c"), Some(9));
+        for (t, name) in [
+            (".a.csv.123.0.tmp", "csv"),
+            (".a.csv.123.0.tmp", "b.csv"),
+            (".a.csv.x.0.tmp", "a.csv"),
+            (".a.csv.123.tmp", "a.csv"),
+            (".a.csv.123..tmp", "a.csv"),
+            ("a.csv.123.0.tmp", "a.csv"),
+            (".a.csv.123.0.tmpx", "a.csv"),
+        ] {
+            assert_eq!(temporary_pid(t, name), None, "{t} of {name}");
+        }
+    }
+
+    #[test]
+    fn one_file_spelled_two_ways_is_refused() {
+        let dir = std::env::temp_dir().join(format!("stewart-distinct-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let (a, b) = (dir.join("a.csv"), dir.join("sub/../a.csv"));
+        let e = check_distinct_outputs(&[("points", &a), ("boxes", &b)]).unwrap_err();
+        assert_eq!(e.field(), Some("boxes"));
+        assert!(e.to_string().contains("`points`"), "{e}");
+        let c = dir.join("sub/a.csv");
+        assert!(check_distinct_outputs(&[("points", &a), ("boxes", &c)]).is_ok());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

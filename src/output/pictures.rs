@@ -25,6 +25,16 @@ use crate::workspace::{Grid, Section, SectionBuilder, Slab, WorkspaceSummary};
 /// PLY solids (2 bytes a node); larger grids get the sections only.
 pub(crate) const MAX_SOLID_NODES: u64 = 40_000_000;
 
+/// Whether a file named `name` in a pictures folder may be one the
+/// pictures write there (`section_*`, `failures_*`, `certified_*`, the
+/// solids), so that another output there would be replaced by them.
+pub(crate) fn is_picture_name(name: &str) -> bool {
+    ["section_", "failures_", "certified_"]
+        .iter()
+        .any(|p| name.starts_with(p))
+        || matches!(name, "workspace.vtk" | "workspace.ply" | "hexapod.vtk")
+}
+
 /// Writes one picture as `<stem>.png` and `<stem>.svg` in `dir`, each by
 /// `write` (given the path and the format); returns both paths.
 pub(crate) fn write_png_and_svg<T>(

@@ -67,6 +67,10 @@ pub fn in_cli_words(e: Error) -> Error {
             for name in NAMED_IN_RANGES {
                 allowed = allowed.replace(name, &cli_field(name));
             }
+            // Another output named in a refusal: `points` → `--points`.
+            for name in OUTPUT_FIELDS {
+                allowed = allowed.replace(&format!("`{name}`"), &format!("`{}`", cli_field(name)));
+            }
             Error::Invalid {
                 field: cli_field(&field),
                 value,

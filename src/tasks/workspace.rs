@@ -211,6 +211,7 @@ impl WorkspaceRequest<'_> {
         if let Some(p) = &self.outputs.boxes {
             crate::output::output_target(p).map_err(|e| Error::input(p, format!("boxes: {e}")))?;
         }
+        self.check_distinct_outputs()?;
         if let Some(st) = &self.statics {
             st.check()?;
             if let (Some(f), None) = (st.color_by, &self.outputs.pictures) {
@@ -218,6 +219,45 @@ impl WorkspaceRequest<'_> {
                     "color_by",
                     f.column(),
                     "a figure only with pictures (a folder): the coloured section is drawn beside the section pictures",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses `points` and `boxes` that are one file, and either of them
+    /// where the pictures write one of theirs (`section_x0.parquet` in the
+    /// pictures folder): the later write would replace the earlier.
+    fn check_distinct_outputs(&self) -> Result<()> {
+        let files: Vec<(&str, &std::path::Path)> = [
+            ("points", &self.outputs.points),
+            ("boxes", &self.outputs.boxes),
+        ]
+        .into_iter()
+        .filter_map(|(f, p)| Some((f, p.as_deref()?)))
+        .collect();
+        crate::output::check_distinct_outputs(&files)?;
+        let Some(dir) = &self.outputs.pictures else {
+            return Ok(());
+        };
+        let Ok(pictures) = crate::output::resolved_path(dir) else {
+            return Ok(());
+        };
+        for (field, p) in files {
+            let Ok(r) = crate::output::resolved_output(p) else {
+                continue;
+            };
+            let name = r.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            if r.parent() == Some(pictures.as_path())
+                && crate::output::pictures::is_picture_name(name)
+            {
+                return Err(Error::invalid(
+                    field,
+                    p.display(),
+                    format!(
+                        "a file the pictures of `pictures` ({}) do not write: they write section_*, failures_*, certified_*, workspace.vtk/.ply and hexapod.vtk there",
+                        dir.display()
+                    ),
                 ));
             }
         }

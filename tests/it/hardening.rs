@@ -179,8 +179,9 @@ fn outputs_refuse_devices_and_directories_and_write_through_links() {
             String::from_utf8_lossy(&out.stdout)
         );
     }
-    // A symlink: the file it points to is written, the link stays.
+    // A symlink: the file it points to is replaced, the link stays.
     let target = d.join("real.parquet");
+    std::fs::write(&target, b"old").unwrap();
     std::os::unix::fs::symlink(&target, d.join("link.parquet")).unwrap();
     let out = ws(&d.join("link.parquet"));
     assert!(
@@ -189,6 +190,7 @@ fn outputs_refuse_devices_and_directories_and_write_through_links() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(target.is_file());
+    assert_ne!(std::fs::read(&target).unwrap(), b"old");
     assert!(std::fs::symlink_metadata(d.join("link.parquet"))
         .unwrap()
         .file_type()
@@ -474,4 +476,263 @@ fn more_cone_levels_than_a_node_can_hold_are_refused() {
         fine.windows(2).all(|w| w[1] <= w[0]),
         "levels shrink with ϑ"
     );
+}
+
+/// A link that leads nowhere, given as any output file of `ik`, `fk` or
+/// `workspace`, is refused before any work (exit 2, naming the flag and
+/// the path), and nothing is created where it points; so is a dangling
+/// link among the output's directories.
+#[test]
+fn dangling_links_are_refused_for_every_output() {
+    let d = tmpdir("dangling");
+    std::fs::write(d.join("poses.csv"), "x,y,z,roll,pitch,yaw\n0,0,70,0,0,0\n").unwrap();
+    std::fs::write(
+        d.join("lengths.csv"),
+        "l1,l2,l3,l4,l5,l6\n80.81,80.81,80.81,80.81,80.81,80.81\n",
+    )
+    .unwrap();
+    let (poses, lengths) = (d.join("poses.csv"), d.join("lengths.csv"));
+    let p = |s: &str| d.join(s).to_string_lossy().to_string();
+    let cases: Vec<(&str, Vec<String>, &str)> = vec![
+        (
+            "--out",
+            vec![
+                "ik".into(),
+                "--preset".into(),
+                "table1".into(),
+                "--poses".into(),
+                p("poses.csv"),
+            ],
+            "out.csv",
+        ),
+        (
+            "--out",
+            vec![
+                "fk".into(),
+                "--preset".into(),
+                "table1".into(),
+                "--lengths-file".into(),
+                p("lengths.csv"),
+            ],
+            "out.parquet",
+        ),
+        (
+            "--points",
+            vec![
+                "workspace".into(),
+                "--preset".into(),
+                "table1".into(),
+                "--grid-step".into(),
+                "5".into(),
+            ],
+            "points.parquet",
+        ),
+        (
+            "--boxes",
+            vec![
+                "workspace".into(),
+                "--preset".into(),
+                "table1".into(),
+                "--grid-step".into(),
+                "5".into(),
+            ],
+            "boxes.parquet",
+        ),
+    ];
+    assert!(poses.is_file() && lengths.is_file());
+    for (i, (flag, args, file)) in cases.iter().enumerate() {
+        // The link names a file in directories that do not exist, and a
+        // file in one that does; the third case is a dangling link as a
+        // directory of the output.
+        std::fs::create_dir_all(d.join("there")).unwrap();
+        let links = [
+            (format!("link{i}-{file}"), format!("missing{i}/deep/{file}")),
+            (format!("near{i}-{file}"), format!("there/{i}-{file}")),
+            (format!("dir{i}"), format!("gone{i}")),
+        ];
+        for (k, (link, target)) in links.iter().enumerate() {
+            std::os::unix::fs::symlink(target, d.join(link)).unwrap();
+            let given = if k == 2 {
+                d.join(link).join(file)
+            } else {
+                d.join(link)
+            };
+            let out = stewart().args(args).arg(flag).arg(&given).output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{flag} {}: {err}",
+                given.display()
+            );
+            assert!(err.contains(&format!("{flag}: ")), "{err}");
+            assert!(err.contains(&given.display().to_string()), "{err}");
+            assert!(err.contains("leads nowhere"), "{err}");
+            assert!(
+                out.stdout.is_empty(),
+                "work was done: {}",
+                String::from_utf8_lossy(&out.stdout)
+            );
+        }
+        assert!(
+            !d.join(format!("missing{i}")).exists(),
+            "{flag}: its directories were created"
+        );
+        assert!(
+            !d.join(format!("there/{i}-{file}")).exists(),
+            "{flag}: written through"
+        );
+        assert!(
+            !d.join(format!("gone{i}")).exists(),
+            "{flag}: a directory was created"
+        );
+    }
+}
+
+/// Two outputs of one command that are one file (the same path, another
+/// spelling of it, a link to it, or a file the pictures write) are refused
+/// before any work, naming both flags; nothing is written.
+#[test]
+fn two_outputs_in_one_file_are_refused() {
+    let d = tmpdir("same-file");
+    std::fs::create_dir_all(d.join("sub")).unwrap();
+    std::fs::write(d.join("real.parquet"), b"keep").unwrap();
+    std::os::unix::fs::symlink("real.parquet", d.join("link.parquet")).unwrap();
+    let ws = |extra: &[&std::ffi::OsStr]| {
+        stewart()
+            .args(["workspace", "--preset", "table1", "--grid-step", "5"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let s = |p: &std::path::Path| p.as_os_str().to_owned();
+    let cases = [
+        (d.join("same.parquet"), d.join("same.parquet"), "--points"),
+        (
+            d.join("same.parquet"),
+            d.join("sub/../same.parquet"),
+            "--points",
+        ),
+        (d.join("real.parquet"), d.join("link.parquet"), "--points"),
+    ];
+    for (points, boxes, other) in &cases {
+        let out = ws(&[
+            "--points".as_ref(),
+            &s(points),
+            "--boxes".as_ref(),
+            &s(boxes),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("`--boxes`") && err.contains(&format!("`{other}`")),
+            "{err}"
+        );
+        assert!(out.stdout.is_empty(), "work was done");
+    }
+    assert!(!d.join("same.parquet").exists());
+    assert_eq!(std::fs::read(d.join("real.parquet")).unwrap(), b"keep");
+    // The section table the pictures write in their folder.
+    let pics = d.join("pics");
+    let out = ws(&[
+        "--pictures".as_ref(),
+        &s(&pics),
+        "--points".as_ref(),
+        &s(&pics.join("section_x0.parquet")),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("`--points`") && err.contains("`--pictures`"),
+        "{err}"
+    );
+    assert!(!pics.exists());
+    // Distinct files, the pictures' folder among them, are fine.
+    let out = ws(&[
+        "--pictures".as_ref(),
+        &s(&pics),
+        "--points".as_ref(),
+        &s(&pics.join("points.parquet")),
+        "--boxes".as_ref(),
+        &s(&d.join("boxes.parquet")),
+        "--gap".as_ref(),
+        "0.3".as_ref(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "pics/points.parquet",
+        "boxes.parquet",
+        "pics/section_x0.parquet",
+    ] {
+        assert!(d.join(f).is_file(), "{f}");
+    }
+}
+
+/// The hidden temporary a killed write leaves (`.NAME.PID.N.tmp`) is
+/// removed by the next write of the same output when its process is gone;
+/// a temporary of a running process (this test's) and those of other
+/// names are kept.
+#[test]
+fn temporaries_of_killed_writes_are_removed_by_the_next_write() {
+    let d = tmpdir("stale-tmp");
+    std::fs::write(d.join("poses.csv"), "x,y,z,roll,pitch,yaw\n0,0,70,0,0,0\n").unwrap();
+    // Above any Linux pid_max (2^22): no such process.
+    let dead = 99_999_999u32;
+    let live = std::process::id();
+    for out_name in ["out.csv", "out.parquet"] {
+        let stale = d.join(format!(".{out_name}.{dead}.0.tmp"));
+        let running = d.join(format!(".{out_name}.{live}.7.tmp"));
+        let other = d.join(format!(".other.{out_name}.{dead}.0.tmp"));
+        for f in [&stale, &running, &other] {
+            std::fs::write(f, vec![0u8; 4096]).unwrap();
+        }
+        let out = stewart()
+            .args(["ik", "--preset", "table1", "--poses"])
+            .arg(d.join("poses.csv"))
+            .arg("--out")
+            .arg(d.join(out_name))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(d.join(out_name).is_file());
+        assert!(
+            !stale.exists(),
+            "{}: the dead run's temporary is left",
+            stale.display()
+        );
+        assert!(
+            running.exists(),
+            "a running process's temporary was removed"
+        );
+        assert!(other.exists(), "another output's temporary was removed");
+    }
+    // The same for `workspace --points` (the streamed Parquet writer).
+    let stale = d.join(format!(".points.parquet.{dead}.3.tmp"));
+    std::fs::write(&stale, b"torn").unwrap();
+    let out = stewart()
+        .args([
+            "workspace",
+            "--preset",
+            "table1",
+            "--grid-step",
+            "5",
+            "--points",
+        ])
+        .arg(d.join("points.parquet"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!stale.exists());
 }

@@ -243,8 +243,14 @@ pub trait KindEvaluation: Sync {
     /// Pictures that need evaluating more once every unit is done (the
     /// workspace of an optimisation's best design), drawn into `dir` after
     /// the report's pictures when the study draws pictures. Returns the
-    /// files written.
-    fn final_pictures(&self, _rows: &[Self::Row], _dir: &Path) -> Result<Vec<PathBuf>> {
+    /// files written; a picture it skips is said in `notes` (kept in
+    /// `run.json` and the report).
+    fn final_pictures(
+        &self,
+        _rows: &[Self::Row],
+        _dir: &Path,
+        _notes: &mut Vec<String>,
+    ) -> Result<Vec<PathBuf>> {
         Ok(Vec::new())
     }
 }
@@ -482,9 +488,16 @@ where
         study,
         &rows,
         &dir,
-        &meta,
+        &mut meta,
         opts.shard.is_some(),
-        || kind.final_pictures(&rows, &dir.join("pictures")),
+        || {
+            let mut skipped = Vec::new();
+            let files = kind.final_pictures(&rows, &dir.join("pictures"), &mut skipped)?;
+            for n in &skipped {
+                ctx.note(n.clone());
+            }
+            Ok((files, skipped))
+        },
     )?;
     let run_report = RunReport {
         dir,
@@ -567,15 +580,16 @@ fn evaluate_units<E: KindEvaluation>(
 }
 
 /// Writes the tables (in the study's formats), the extra files, the
-/// report's pictures, then those of `final_pictures`, and `run.json`.
+/// report's pictures, then those of `final_pictures` (files written, notes
+/// added to `meta`), and `run.json`.
 fn write_outputs<R: KindReport>(
     report: &R,
     study: &Study,
     rows: &[R::Row],
     dir: &Path,
-    meta: &RunMeta,
+    meta: &mut RunMeta,
     partial: bool,
-    final_pictures: impl FnOnce() -> Result<Vec<PathBuf>>,
+    final_pictures: impl FnOnce() -> Result<(Vec<PathBuf>, Vec<String>)>,
 ) -> Result<Vec<PathBuf>> {
     let tables = report.tables(rows);
     let pairs = meta.pairs();
@@ -591,7 +605,9 @@ fn write_outputs<R: KindReport>(
     files.extend(report.extra_files(rows, dir)?);
     if study.file.output.pictures {
         files.extend(report.pictures(&tables, dir, partial)?);
-        files.extend(final_pictures()?);
+        let (pictures, notes) = final_pictures()?;
+        files.extend(pictures);
+        meta.notes.extend(notes);
     }
     let run_json = dir.join(RUN_FILE);
     let text = serde_json::to_string_pretty(meta).map_err(|e| Error::Internal(e.to_string()))?;
@@ -833,8 +849,8 @@ fn merge_kind<R: KindReport>(
     let rows: Vec<R::Row> = all.into_values().flatten().collect();
     let mut meta = RunMeta::new(study, kind, None, units);
     meta.shard = if complete { "merged" } else { "partial" }.into();
-    let files = write_outputs(report, study, &rows, out, &meta, !complete, || {
-        Ok(Vec::new())
+    let files = write_outputs(report, study, &rows, out, &mut meta, !complete, || {
+        Ok((Vec::new(), Vec::new()))
     })?;
     Ok(MergeReport {
         dir: out.to_path_buf(),

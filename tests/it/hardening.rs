@@ -736,3 +736,66 @@ fn temporaries_of_killed_writes_are_removed_by_the_next_write() {
     );
     assert!(!stale.exists());
 }
+
+/// An optimisation whose best design is too large for the workspace grid
+/// of its pictures finishes: the tables and `run.json` are written, the
+/// picture is skipped with a note (in `run.json` too), exit 0, and a rerun
+/// does the same.
+#[test]
+fn a_best_design_too_large_for_the_pictures_is_skipped_with_a_note() {
+    let d = tmpdir("huge-best");
+    let study = write_study(
+        &d,
+        "schema: 1
+name: huge_best
+kind: optimize
+design: {preset: table1}
+search:
+  lmax: [2000, 3000]
+objectives:
+  - maximize: lmax
+optimizer: {evaluations: 8, population: 4, seed: 1}
+workspace: {grid_step: 2, theta_max_deg: 20}
+output: {formats: [csv], pictures: true}
+",
+    );
+    let out_dir = d.join("out");
+    for attempt in 0..2 {
+        let out = run_cli(&study, &out_dir, &[]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "run {attempt}: {err}");
+        assert!(err.contains("pictures of the best design"), "{err}");
+        assert!(err.contains("max_points"), "{err}");
+        let run: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out_dir.join("run.json")).unwrap()).unwrap();
+        let notes = run["notes"].as_array().expect("notes in run.json");
+        assert!(
+            notes
+                .iter()
+                .any(|n| n.as_str().is_some_and(|n| n.contains("skipped"))),
+            "{notes:?}"
+        );
+        assert!(out_dir.join("evaluations.csv").is_file());
+        assert!(out_dir.join("best.yaml").is_file());
+        assert!(out_dir.join("pictures/convergence.png").is_file());
+        assert!(!out_dir.join("pictures/best").exists());
+        // The best design is indeed beyond the grid: its own workspace run
+        // at the study's grid step is refused the same way.
+        let ws = stewart()
+            .args(["workspace", "--grid-step", "2", "--design"])
+            .arg(out_dir.join("best.yaml"))
+            .output()
+            .unwrap();
+        assert_eq!(ws.status.code(), Some(2));
+        let ws_err = String::from_utf8_lossy(&ws.stderr);
+        let nodes = ws_err
+            .split_once("the grid would have ")
+            .and_then(|(_, r)| r.split_once(" nodes"))
+            .map(|(n, _)| n)
+            .unwrap_or_else(|| panic!("{ws_err}"));
+        assert!(
+            err.contains(&format!("the grid would have {nodes} nodes")),
+            "{err}"
+        );
+    }
+}

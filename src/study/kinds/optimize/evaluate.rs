@@ -503,7 +503,17 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         row.status != "ok"
     }
 
-    fn final_pictures(&self, rows: &[EvalRow], pdir: &Path) -> Result<Vec<PathBuf>> {
+    /// The workspace pictures of the best design (`pictures/best`). A best
+    /// design whose workspace the pictures cannot take (a grid beyond
+    /// `max_points`: the search allows designs far larger than the
+    /// workspace settings' grid) is skipped with a note, so that the
+    /// finished run still writes `run.json`.
+    fn final_pictures(
+        &self,
+        rows: &[EvalRow],
+        pdir: &Path,
+        notes: &mut Vec<String>,
+    ) -> Result<Vec<PathBuf>> {
         let front = self.scoring.front(rows);
         let Some(b) = self.scoring.best(rows, &front) else {
             return Ok(Vec::new());
@@ -525,6 +535,16 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
             },
             statics: None,
         };
+        if let Err(e) = request.check() {
+            if e.exit_code() != 2 {
+                return Err(e);
+            }
+            notes.push(format!(
+                "the workspace pictures of the best design ({}) were skipped: {e}",
+                pdir.join("best").display()
+            ));
+            return Ok(Vec::new());
+        }
         Ok(request.run(&crate::tasks::workspace::Quiet)?.picture_files)
     }
 }

@@ -146,7 +146,9 @@ impl Beyond {
 /// from above, hence the stiffness from below.
 fn smallest_stiffness(c: &Matrix3<f64>, beyond: f64) -> f64 {
     let row = |i: usize| c[(i, 0)].abs() + c[(i, 1)].abs() + c[(i, 2)].abs();
-    let lambda_upper = row(0).max(row(1)).max(row(2)).min(c.trace());
+    // With a margin for the rounding of `lambda_max_sym3` (exact bounds for
+    // a diagonal block).
+    let lambda_upper = row(0).max(row(1)).max(row(2)).min(c.trace()) * (1.0 + 1e-12);
     if 1.0 / lambda_upper / PER_UM >= beyond {
         return f64::NAN;
     }
@@ -210,7 +212,7 @@ pub(crate) fn deflection(stiffness: &Stiffness, load: &Load, payload: &Vector6<f
 /// `F ‖A‖_F + M ‖B‖_F` (at least `F σmax(A) + M σmax(B)`, which bounds the
 /// worst case) is not above `beyond`.
 fn process_worst(a: &Matrix3<f64>, b: &Matrix3<f64>, f: f64, m: f64, beyond: f64) -> f64 {
-    if (f * a.norm() + m * b.norm()) * PER_UM <= beyond {
+    if (f * a.norm() + m * b.norm()) * PER_UM * (1.0 + 1e-12) <= beyond {
         return f64::NAN;
     }
     worst_deflection(a, b, f, m) * PER_UM

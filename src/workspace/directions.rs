@@ -55,7 +55,7 @@ pub(crate) fn level_count(theta_max_deg: f64, theta_step_deg: f64) -> f64 {
     }
     let n = (theta_max_deg / theta_step_deg + 1e-9).floor();
     let last = n * theta_step_deg;
-    let extra = if n < 1.0 || (last - theta_max_deg).abs() > 1e-9 {
+    let extra = if (last - theta_max_deg).abs() > 1e-9 {
         1.0
     } else {
         0.0

@@ -432,6 +432,7 @@ impl Evaluator {
         };
         let spin = !s.spin_search_deg.iter().all(|&v| v == 0.0);
         if with_grid {
+            s.check_grid_levels()?;
             check_grid_size(design, s)?;
         }
         let grid = grid_box(design, s);

@@ -157,6 +157,32 @@ impl WorkspaceSettings {
         "color_by",
     ];
 
+    /// Refuses a cone with more ϑ levels than a grid node can hold
+    /// ([`directions::MAX_LEVELS`]), naming `theta_step_deg` and the
+    /// smallest step that fits. Only a grid (and its certification) stores
+    /// levels; a required workspace, checked at its points, has no such
+    /// limit.
+    pub fn check_grid_levels(&self) -> Result<()> {
+        let s = self;
+        let levels = directions::level_count(s.theta_max_deg, s.theta_step_deg);
+        if levels > directions::MAX_LEVELS as f64 {
+            // n + 2 levels at most for ⌊ϑ/Δϑ⌋ = n: n ≤ MAX − 2.
+            let step = s.theta_max_deg / (directions::MAX_LEVELS - 2) as f64;
+            return Err(Error::invalid(
+                "theta_step_deg",
+                crate::numbers::number(s.theta_step_deg),
+                format!(
+                    "at least {} here: ϑmax = {}° would give {} cone levels (at most {})",
+                    crate::numbers::number_up(step, 4),
+                    crate::numbers::number(s.theta_max_deg),
+                    levels,
+                    directions::MAX_LEVELS
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks every value against its allowed range.
     pub fn validate(&self) -> Result<()> {
         let s = self;
@@ -208,22 +234,6 @@ impl WorkspaceSettings {
         }
         if s.max_points == 0 {
             return Err(Error::invalid("max_points", 0, "1 or more grid nodes"));
-        }
-        let levels = directions::level_count(s.theta_max_deg, s.theta_step_deg);
-        if levels > directions::MAX_LEVELS as f64 {
-            // n + 2 levels at most for ⌊ϑ/Δϑ⌋ = n: n ≤ MAX − 2.
-            let step = s.theta_max_deg / (directions::MAX_LEVELS - 2) as f64;
-            return Err(Error::invalid(
-                "theta_step_deg",
-                crate::numbers::number(s.theta_step_deg),
-                format!(
-                    "at least {} here: ϑmax = {}° would give {} cone levels (at most {})",
-                    crate::numbers::number_up(step, 4),
-                    crate::numbers::number(s.theta_max_deg),
-                    levels,
-                    directions::MAX_LEVELS
-                ),
-            ));
         }
         // Rotations of the cone: the vertical and every ring's azimuths, each
         // with its spins (a last ring at ϑmax counted when it is not a multiple).
@@ -616,6 +626,7 @@ pub(crate) fn evaluate_keeping(
 /// the smallest step allowed). Returns the node count.
 pub fn check_work(design: &crate::geometry::Design, settings: &WorkspaceSettings) -> Result<u64> {
     settings.validate()?;
+    settings.check_grid_levels()?;
     check_grid_size(design, settings)?;
     Ok(grid_box(design, settings).len())
 }

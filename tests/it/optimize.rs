@@ -267,7 +267,7 @@ fn bad_optimisation_sections_name_the_field_and_line() {
         ("r2: [10, 40]", "r2: [-40, -10]", "line 6: invalid value for `search.r2`: [-40, -10] (allowed: values within r2's own range, a finite number > 0)"),
         ("r2: [10, 40]", "r2: [0, 40]", "`search.r2`: [0, 40]"),
         ("theta_deg: [10, 60]", "theta_deg: [0, 360]", "line 8: invalid value for `search.theta_deg`: [0, 360] (allowed: values within theta_deg's own range, [0, 120])"),
-        ("theta_deg: [10, 60]", "theta_deg: {choices: [30, 130]}", "`search.theta_deg`: [30.0, 130.0] (allowed: values within theta_deg's own range, [0, 120])"),
+        ("theta_deg: [10, 60]", "theta_deg: {choices: [30, 130]}", "`search.theta_deg`: {choices: [30, 130]} (allowed: values within theta_deg's own range, [0, 120])"),
         ("r2: [10, 40]", "r2: [10, 40]\n  psi_deg: [0, 1000]", "`search.psi_deg`: [0, 1000] (allowed: values within psi_deg's own range, [0, 180])"),
         ("minimize: lmax", "minimize: reach", "line 12: invalid value for `objectives[0].minimize`: reach"),
         ("minimize: lmax", "minimize: r1", "r1 is fixed by the design"),
@@ -677,5 +677,41 @@ fn max_points_applies_only_to_a_volume_grid() {
     assert!(
         rows.iter().filter(|e| grid(e)).count() > rows.len() / 2,
         "{rows:?}"
+    );
+}
+
+/// The 127-level limit of a grid node does not apply to a required
+/// workspace, which is checked at its points: a fine ring step there is
+/// evaluated (every required pose and direction), while with a volume
+/// metric the same step is refused before any work, naming the key.
+#[test]
+fn a_fine_ring_step_is_refused_only_for_a_grid() {
+    let fine = SHORT.replace(
+        "output: {",
+        "workspace: {theta_max_deg: 15, theta_step_deg: 0.1}\noutput: {",
+    );
+    let out = tmpdir("fine-rings");
+    let r = run(&fine, &out, None);
+    assert!(r.evaluated > 0);
+    let df = read(&out.join("evaluations.parquet"));
+    let errors = df.column("error").unwrap().str().unwrap();
+    assert!(
+        (0..errors.len()).all(|i| !errors.get(i).unwrap_or("").contains("theta_step_deg")),
+        "{errors:?}"
+    );
+    let volume = fine.replace(
+        "  - minimize: lmax\n",
+        "  - minimize: lmax\n  - maximize: volume\n",
+    );
+    let s = Study::from_yaml(&volume).unwrap();
+    let opts = RunOptions {
+        out: Some(tmpdir("fine-rings-volume")),
+        ..RunOptions::default()
+    };
+    let e = run_study(&s, &opts, &NoProgress).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert!(
+        e.to_string().contains("theta_step_deg") && e.to_string().contains("cone levels"),
+        "{e}"
     );
 }

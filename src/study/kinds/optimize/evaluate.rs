@@ -125,6 +125,9 @@ impl<'a> OptimizeEvaluation<'a> {
         let plan = &settings.plan;
         let workspace = &settings.workspace;
         workspace.validate()?;
+        if plan.uses(Metric::Volume) || plan.uses(Metric::VolumeInner) {
+            workspace.check_grid_levels()?;
+        }
         if workspace.certify || workspace.certify_boxes {
             let key = if workspace.certify {
                 "certify"

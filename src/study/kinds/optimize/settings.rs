@@ -709,7 +709,16 @@ impl OptimizePlan {
             if let Some(range) = crate::geometry::ParamRange::of(name) {
                 let (ends, shown) = match &domain {
                     Domain::Range(lo, hi) => (vec![*lo, *hi], format!("[{lo}, {hi}]")),
-                    Domain::Choices(c) => (c.clone(), format!("{c:?}")),
+                    Domain::Choices(c) => (
+                        c.clone(),
+                        format!(
+                            "{{choices: [{}]}}",
+                            c.iter()
+                                .map(|v| v.to_string())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ),
                 };
                 if !ends.iter().all(|&v| range.contains(v)) {
                     return Err(bad(

@@ -299,6 +299,7 @@ impl<'a> WorkspaceEvaluation<'a> {
             RequiredTask::load(settings.required.as_ref(), &settings.workspace, base_dir)?;
         let settings = &settings.workspace;
         settings.validate()?;
+        settings.check_grid_levels()?;
         // The work of every design, estimated before any work starts.
         for d in &study.designs {
             let Ok(design) = d.spec.build(None) else {

@@ -573,13 +573,26 @@ fn fk<'py>(
     formulation: Option<&str>,
     method: &str,
     tol: Option<f64>,
-    max_iter: Option<i64>,
+    max_iter: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<u32>>,
     Bound<'py, PyArray1<f64>>,
 )> {
+    // Any integer (a huge one too) is checked against the request's range
+    // by the request layer's own message, not refused by the conversion.
+    let max_iter = max_iter
+        .map(|v| {
+            v.extract::<i64>().map_err(|_| {
+                py_err(stewart::Error::invalid(
+                    "max_iter",
+                    v.str().map(|s| s.to_string()).unwrap_or_default(),
+                    format!("1 to {}", stewart::tasks::fk::MAX_ITER_MAX),
+                ))
+            })
+        })
+        .transpose()?;
     let d = &design.design;
     let rows = rows6(&lengths, "lengths")?;
     let request = stewart::tasks::fk::ReplayOptions {

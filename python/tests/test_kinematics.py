@@ -163,3 +163,12 @@ def test_converged_is_the_clis_definition(table1, cli_json):
     assert ref["converged"] is False
     assert bool(r.converged[0]) is False
     assert r.max_length_error[0] == ref["max_length_error"] > 1e-3
+
+
+def test_a_huge_max_iter_is_a_value_error_with_the_range(table1):
+    """An integer beyond 64 bits is refused with the range, like 0 is, not
+    with the conversion's OverflowError."""
+    with pytest.raises(ValueError, match=r"invalid value for `max_iter`: 1180591620717411303424 \(allowed: 1 to 1000000\)"):
+        stewart.fk(table1, [67.5] * 6, max_iter=2**70)
+    with pytest.raises(ValueError, match=r"`max_iter`: -1180591620717411303424"):
+        stewart.fk(table1, [67.5] * 6, max_iter=-(2**70))

@@ -404,9 +404,11 @@ fn each_point(
 }
 
 /// Parses a points file: one `x,y,z` row per line, an optional header
-/// `x,y,z`, `#` comments and blank lines ignored. Errors name `what` (the
-/// file) and the line.
+/// `x,y,z`, `#` comments and blank lines ignored, and a leading UTF-8 byte
+/// order mark (spreadsheets write one) skipped, as the data files of
+/// `ik --poses` skip it. Errors name `what` (the file) and the line.
 pub(crate) fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut pts = Vec::new();
     for (n, raw) in text.lines().enumerate() {
         let line = raw.trim();
@@ -763,6 +765,13 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("nan"), "{e}");
+        // A byte order mark before the header (or the first row) is
+        // skipped; one further in is a bad value.
+        let bom = points_from_csv("\u{feff}x,y,z\n0,0,70\n", "f.csv").unwrap();
+        assert_eq!(bom, vec![Vector3::new(0.0, 0.0, 70.0)]);
+        let bom = points_from_csv("\u{feff}1,2,3\n", "f.csv").unwrap();
+        assert_eq!(bom, vec![Vector3::new(1.0, 2.0, 3.0)]);
+        assert!(points_from_csv("0,0,70\n\u{feff}1,2,3\n", "f.csv").is_err());
     }
 
     #[test]

@@ -382,24 +382,19 @@ fn certified_section_picture() {
     assert!(face.cuts.iter().flatten().all(|(inner, _)| inner.len() < 3));
     // the command line
     let pics = d.join("pics");
-    let out = stewart()
-        .args([
-            "workspace",
-            "--preset",
-            "table1",
-            "--grid-step",
-            "3",
-            "--theta-max",
-            "5",
-        ])
-        .args(["--certify", "--gap", "0.2", "--pictures"])
-        .arg(&pics)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::common::succeeds(
+        stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--grid-step",
+                "3",
+                "--theta-max",
+                "5",
+            ])
+            .args(["--certify", "--gap", "0.2", "--pictures"])
+            .arg(&pics),
     );
     for f in ["certified_x0.png", "certified_x0.svg", "section_x0.png"] {
         assert!(pics.join(f).is_file(), "no {f}");

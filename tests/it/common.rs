@@ -18,16 +18,22 @@ pub fn stewart() -> Command {
     Command::cargo_bin("stewart").expect("binary built")
 }
 
-/// Runs `cmd`, checks that it succeeds (showing its standard error if
-/// not) and parses its standard output as JSON.
-pub fn json_output(cmd: &mut Command) -> serde_json::Value {
+/// Runs `cmd` and checks that it succeeds, showing its standard error if
+/// not.
+pub fn succeeds(cmd: &mut Command) -> std::process::Output {
     let out = cmd.output().unwrap();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).unwrap()
+    out
+}
+
+/// Runs `cmd`, checks that it succeeds (showing its standard error if
+/// not) and parses its standard output as JSON.
+pub fn json_output(cmd: &mut Command) -> serde_json::Value {
+    serde_json::from_slice(&succeeds(cmd).stdout).unwrap()
 }
 
 /// The calling area's scratch folder: `<CARGO_TARGET_TMPDIR>/<area>`, the

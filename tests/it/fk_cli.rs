@@ -371,18 +371,13 @@ fn converged_means_the_same_for_one_pose_and_a_lengths_file() {
         &format!("l1,l2,l3,l4,l5,l6\n{lengths}\n"),
     );
     let out = dir.join("poses.csv");
-    let run = stewart()
-        .args(["fk", "--preset", "table1", "--lengths-file"])
-        .arg(&file)
-        .arg("--out")
-        .arg(&out)
-        .args(solver)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    crate::common::succeeds(
+        stewart()
+            .args(["fk", "--preset", "table1", "--lengths-file"])
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .args(solver),
     );
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();

@@ -690,17 +690,12 @@ fn temporaries_of_killed_writes_are_removed_by_the_next_write() {
         for f in [&stale, &running, &other] {
             std::fs::write(f, vec![0u8; 4096]).unwrap();
         }
-        let out = stewart()
-            .args(["ik", "--preset", "table1", "--poses"])
-            .arg(d.join("poses.csv"))
-            .arg("--out")
-            .arg(d.join(out_name))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        crate::common::succeeds(
+            stewart()
+                .args(["ik", "--preset", "table1", "--poses"])
+                .arg(d.join("poses.csv"))
+                .arg("--out")
+                .arg(d.join(out_name)),
         );
         assert!(d.join(out_name).is_file());
         assert!(
@@ -717,22 +712,17 @@ fn temporaries_of_killed_writes_are_removed_by_the_next_write() {
     // The same for `workspace --points` (the streamed Parquet writer).
     let stale = d.join(format!(".points.parquet.{dead}.3.tmp"));
     std::fs::write(&stale, b"torn").unwrap();
-    let out = stewart()
-        .args([
-            "workspace",
-            "--preset",
-            "table1",
-            "--grid-step",
-            "5",
-            "--points",
-        ])
-        .arg(d.join("points.parquet"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::common::succeeds(
+        stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--grid-step",
+                "5",
+                "--points",
+            ])
+            .arg(d.join("points.parquet")),
     );
     assert!(!stale.exists());
 }
@@ -922,16 +912,13 @@ fn endless_and_oversized_design_and_study_files_are_refused() {
     text.push_str(&format!("#{}\n", "x".repeat((16 << 20) - text.len() - 2)));
     assert_eq!(text.len(), 16 << 20);
     std::fs::write(&at, &text).unwrap();
-    let out = stewart()
-        .current_dir(&d)
-        .args(["ik", "--design", "at.yaml", "--pose", "0,0,70,0,0,0"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::common::succeeds(stewart().current_dir(&d).args([
+        "ik",
+        "--design",
+        "at.yaml",
+        "--pose",
+        "0,0,70,0,0,0",
+    ]));
 }
 
 #[test]

@@ -184,26 +184,11 @@ fn the_optimiser_beats_the_same_budget_grid_and_writes_a_design_file() {
     );
     // best.yaml is a design file: show and workspace accept it.
     let design = d.join("cmaes/best.yaml");
-    let out = stewart()
-        .arg("show")
-        .arg("--design")
-        .arg(&design)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let out = stewart()
-        .args(["workspace", "--grid-step", "5", "--design"])
-        .arg(&design)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::common::succeeds(stewart().arg("show").arg("--design").arg(&design));
+    crate::common::succeeds(
+        stewart()
+            .args(["workspace", "--grid-step", "5", "--design"])
+            .arg(&design),
     );
     let text = std::fs::read_to_string(&design).unwrap();
     assert!(text.contains(&format!("lmax: {opt}")), "{text}");

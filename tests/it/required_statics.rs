@@ -300,21 +300,16 @@ fn workspace_study_writes_where_each_required_figure_is_worst() {
             text.push('\n');
         }
         std::fs::write(&mine_csv, text).unwrap();
-        let status = crate::common::stewart()
-            .args(["ik", "--design"])
-            .arg(&file)
-            .arg("--poses")
-            .arg(&mine_csv)
-            .arg("--out")
-            .arg(&check)
-            .arg("--statics")
-            .args(twist_flags)
-            .output()
-            .unwrap();
-        assert!(
-            status.status.success(),
-            "{}",
-            String::from_utf8_lossy(&status.stderr)
+        crate::common::succeeds(
+            crate::common::stewart()
+                .args(["ik", "--design"])
+                .arg(&file)
+                .arg("--poses")
+                .arg(&mine_csv)
+                .arg("--out")
+                .arg(&check)
+                .arg("--statics")
+                .args(twist_flags),
         );
         let ik = read_parquet(&check);
         assert_eq!(ik.height(), figures.len());

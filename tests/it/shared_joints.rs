@@ -252,17 +252,11 @@ fn explicit_shared_joints_are_accepted_and_shown() {
     assert_eq!(v["layout"], "3-6");
     assert_eq!(v["shared_joints"].as_array().unwrap().len(), 3);
     assert_eq!(v["shared_joints"][0]["end"], "base");
-    let out = stewart()
-        .args(["ik", "--design"])
-        .arg(&f)
-        .args(["--pose", "1,2,70,3,-2,5", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::common::succeeds(stewart().args(["ik", "--design"]).arg(&f).args([
+        "--pose",
+        "1,2,70,3,-2,5",
+        "--json",
+    ]));
 }
 
 /// Only what is truly degenerate is refused, saying why (exit 2).
@@ -320,24 +314,19 @@ fn degenerate_layouts_are_refused_with_the_reason() {
 fn pictures_of_a_6_3_design() {
     let dir = common::tmpdir("pictures63");
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/hexapod_6-3.yaml");
-    let out = stewart()
-        .args([
-            "workspace",
-            "--design",
-            file,
-            "--grid-step",
-            "4",
-            "--strut-diameter",
-            "2",
-            "--pictures",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::common::succeeds(
+        stewart()
+            .args([
+                "workspace",
+                "--design",
+                file,
+                "--grid-step",
+                "4",
+                "--strut-diameter",
+                "2",
+                "--pictures",
+            ])
+            .arg(&dir),
     );
     for f in [
         "section_x0.svg",

@@ -145,18 +145,13 @@ fn per_point_worst_is_no_better_than_at_the_vertical() {
     let dir = tmpdir("per_point");
     let run = |theta: f64, name: &str| {
         let p = dir.join(name);
-        let out = stewart()
-            .args(["workspace", "--design"])
-            .arg(payload())
-            .args(["--grid-step", "6", "--azimuths", "6", "--statics"])
-            .args(["--theta-max", &theta.to_string(), "--points"])
-            .arg(&p)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        crate::common::succeeds(
+            stewart()
+                .args(["workspace", "--design"])
+                .arg(payload())
+                .args(["--grid-step", "6", "--azimuths", "6", "--statics"])
+                .args(["--theta-max", &theta.to_string(), "--points"])
+                .arg(&p),
         );
         read_parquet(&p)
     };
@@ -283,23 +278,18 @@ fn the_cli_prints_the_per_level_table_and_json() {
 #[test]
 fn the_coloured_section_is_drawn_with_its_colour_bar() {
     let dir = tmpdir("colour");
-    let out = stewart()
-        .args(["workspace", "--design"])
-        .arg(payload())
-        .args([
-            "--grid-step",
-            "4",
-            "--color-by",
-            "force_worst_max",
-            "--pictures",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::common::succeeds(
+        stewart()
+            .args(["workspace", "--design"])
+            .arg(payload())
+            .args([
+                "--grid-step",
+                "4",
+                "--color-by",
+                "force_worst_max",
+                "--pictures",
+            ])
+            .arg(&dir),
     );
     for ext in ["png", "svg"] {
         let p = dir.join(format!("section_x0_force_worst_max_n.{ext}"));

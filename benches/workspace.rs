@@ -6,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use stewart::geometry::{Design, GuidewayDesign, StewartDesign};
-use stewart::workspace::certify::{certify, KeepBoxes};
+use stewart::workspace::certify::{certify, KeepBoxes, Unwatched};
 use stewart::workspace::{volume, Evaluator, WorkspaceSettings};
 
 fn bench(c: &mut Criterion) {
@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
         ),
     ] {
         g.bench_function(name, |b| {
-            b.iter(|| certify(black_box(&d), black_box(&s1), KeepBoxes::None, |_, _| {}).unwrap())
+            b.iter(|| certify(black_box(&d), black_box(&s1), KeepBoxes::None, &Unwatched).unwrap())
         });
     }
     g.finish();

@@ -22,6 +22,18 @@ pub(crate) fn number_up(v: f64, digits: i32) -> String {
     format!("{up:.prec$e}", prec = (digits - 1) as usize)
 }
 
+/// A count for a progress line: `950`, `12.3 k`, `4.56 M`.
+pub fn count(n: u64) -> String {
+    let v = n as f64;
+    if v >= 1e6 {
+        format!("{:.2} M", v / 1e6)
+    } else if v >= 1e4 {
+        format!("{:.1} k", v / 1e3)
+    } else {
+        n.to_string()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

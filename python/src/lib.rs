@@ -803,6 +803,8 @@ fn workspace<'py>(
         out.set_item("gap", PyArray1::from_vec(py, gap))?;
         out.set_item("gap_reached", c.gap_reached)?;
         out.set_item("certify_stopped", c.stopped.clone())?;
+        out.set_item("certify_budget_reached", c.budget_reached)?;
+        out.set_item("certify_boxes_classified", c.boxes_classified)?;
         out.set_item("certify_boxes", c.boxes)?;
     }
     if points {

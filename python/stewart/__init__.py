@@ -207,12 +207,17 @@ def workspace(design: Design, *, points: bool = False, **settings: Any) -> dict:
     ``settings`` are the keys of a study's ``workspace:`` section
     (``grid_step``, ``theta_max_deg``, ``theta_step_deg``, ``azimuths``,
     ``strut_diameter``, ``spin_search_deg``, ``tilt``, ``condition``,
-    ``max_condition``, ``max_points``, ``certify``, ``certify_gap``, ...).
+    ``max_condition``, ``max_points``, ``certify``, ``certify_gap``,
+    ``certify_max_boxes``, ...).
 
     Lengths in the design's unit (``grid_step``), angles in degrees, volumes
     in units³. Returns a dict: ``theta_deg`` and ``volume`` per level, ``volume_top``
     (V at theta_max), ``grid_points``, ``failure_counts``, ``seconds``, with
-    ``certify=True`` also ``volume_inner``, ``volume_outer`` and ``gap``;
+    ``certify=True`` also ``volume_inner``, ``volume_outer`` and ``gap``
+    (with ``gap_reached``, ``certify_stopped``; ``certify_budget_reached``
+    when the refinement stopped at ``certify_max_boxes``: the bounds proven
+    so far); Ctrl-C during the grid or the certification raises
+    KeyboardInterrupt;
     with ``points=True`` a ``points`` dict of per-node arrays ``x``, ``y``,
     ``z``, ``level`` (int8: the largest level fully reachable, -1 none) and
     ``failure`` (uint8 codes, ``FAILURE_NAMES``); with ``statics=True`` (a

@@ -289,6 +289,11 @@ pub struct WorkspaceArgs {
     /// fraction of the inner volume [default: 0.01].
     #[arg(long, allow_negative_numbers = true)]
     pub gap: Option<f64>,
+    /// With --certify: the most boxes the certification may classify; it
+    /// stops there with the bounds proven so far and exit status 2 (raise
+    /// it to allow more).
+    #[arg(long, default_value_t = stewart::workspace::certify::DEFAULT_MAX_BOXES as i64, allow_negative_numbers = true)]
+    pub certify_max_boxes: i64,
     /// Write every classified box, one row per box and level (xmin … zmax,
     /// theta_deg, class), to this Parquet (or .csv) file; implies --certify.
     #[arg(long, value_name = "FILE.parquet")]

@@ -8,6 +8,7 @@ use stewart::tasks::in_cli_words;
 use stewart::tasks::workspace::{
     WorkspaceAnswer, WorkspaceObserver, WorkspaceOutputs, WorkspaceRequest, WorkspaceStatics,
 };
+use stewart::workspace::certify::CertifyProgress;
 use stewart::workspace::statics_levels::{level_column, LevelFigures};
 use stewart::workspace::{DistanceSolver, Tilt, WorkspaceSettings, WorkspaceSummary};
 use stewart::{Error, Result};
@@ -42,6 +43,8 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         max_points: super::whole("max-points", a.max_points, 1, i64::MAX)? as u64,
         certify: a.certify,
         certify_gap: a.gap.unwrap_or(0.01),
+        certify_max_boxes: super::whole("certify-max-boxes", a.certify_max_boxes, 1, i64::MAX)?
+            as u64,
         certify_boxes: false,
         statics: false,
         statics_twist: None,
@@ -165,19 +168,40 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
         if let Some(l) = &answer.statics {
             add_statics_json(&mut v, l, request.statics.as_ref());
         }
-        return print_json(&v);
+        print_json(&v)?;
+    } else {
+        print_summary(
+            &name,
+            &design,
+            &request.settings,
+            &answer.summary,
+            answer.grid_seconds,
+        );
+        if let Some(l) = &answer.statics {
+            print_statics(l);
+        }
     }
-    print_summary(
-        &name,
-        &design,
-        &request.settings,
-        &answer.summary,
-        answer.grid_seconds,
-    );
-    if let Some(l) = &answer.statics {
-        print_statics(l);
-    }
-    Ok(())
+    budget_refusal(&answer.summary, &request.settings)
+}
+
+/// A certification stopped at its box budget: everything computed is
+/// printed (and written), then the run ends with exit status 2 naming
+/// the flag to raise.
+fn budget_refusal(s: &WorkspaceSummary, settings: &WorkspaceSettings) -> Result<()> {
+    let Some(c) = s.certificate.as_ref().filter(|c| c.budget_reached) else {
+        return Ok(());
+    };
+    let worst = c.levels.iter().map(|l| l.gap).fold(0.0, f64::max);
+    Err(Error::invalid(
+        "--certify-max-boxes",
+        settings.certify_max_boxes,
+        format!(
+            "more boxes for a gap of {} % here: the budget was reached after {} boxes with a gap of {} at the worst level (the bounds above are proven; raise --certify-max-boxes, or ask for a larger --gap)",
+            stewart::numbers::number(100.0 * settings.certify_gap),
+            c.boxes_classified,
+            if worst.is_finite() { format!("{:.2} %", 100.0 * worst) } else { "∞ (no inner volume yet)".into() }
+        ),
+    ))
 }
 
 /// The statics figures in the JSON: each level gains its figures, and
@@ -275,13 +299,10 @@ impl WorkspaceObserver for Terminal<'_> {
             eprintln!("{} picture files in {}", picture_files.len(), dir.display());
         }
     }
-    fn certify(&self, round: u32, worst: f64) {
+    fn certify(&self, p: &CertifyProgress) {
         self.spinner
             .get_or_init(super::TermBar::spinner)
-            .note(format!(
-                "certifying: round {round}, undecided {:.2} % of the inner volume",
-                100.0 * worst
-            ));
+            .note(p.line());
     }
     fn note(&self, message: &str) {
         eprintln!("note: {message}");
@@ -336,6 +357,8 @@ fn summary_json(name: &str, s: &WorkspaceSummary, secs: f64) -> serde_json::Valu
             "gap_target": c.gap_target,
             "gap_reached": c.gap_reached,
             "stopped": c.stopped,
+            "budget_reached": c.budget_reached,
+            "boxes_classified": c.boxes_classified,
             "boxes": c.boxes,
             "rounds": c.rounds,
             "seconds": c.seconds,

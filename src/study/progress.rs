@@ -186,10 +186,13 @@ impl Progress for LogProgress {
         eprintln!("note: {message}");
     }
 
+    /// Kept for the next line; a status set during long work (a
+    /// certification) also writes the line when its interval is up.
     fn status(&self, message: &str) {
         if let Ok(mut s) = self.status.lock() {
             *s = message.to_string();
         }
+        self.maybe_line();
     }
 
     fn finish(&self) {

@@ -173,6 +173,13 @@ impl UnitContext<'_> {
         self.progress.work(n);
     }
 
+    /// Whether the run is asked to stop ([`Progress::cancelled`]): long
+    /// work inside a unit (a certification) checks it and ends with
+    /// [`Error::Interrupted`]; the unit is then not journaled.
+    pub(crate) fn cancelled(&self) -> bool {
+        self.progress.cancelled()
+    }
+
     /// Shows a short line on the state of the run (not kept in the report).
     pub(crate) fn status(&self, message: &str) {
         self.progress.status(message);

@@ -47,7 +47,12 @@ pub fn cli_field(field: &str) -> String {
 }
 
 /// Settings that an allowed range may name, and that the CLI spells as flags.
-const NAMED_IN_RANGES: [&str; 2] = ["max_points", "max_condition"];
+const NAMED_IN_RANGES: [&str; 4] = [
+    "max_points",
+    "max_condition",
+    "certify_max_boxes",
+    "certify_gap",
+];
 
 /// Output paths of the requests, named at the start of a refusal's reason.
 const OUTPUT_FIELDS: [&str; 3] = ["points", "pictures", "boxes"];

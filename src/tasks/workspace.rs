@@ -22,7 +22,7 @@ use crate::geometry::Design;
 use crate::output::pictures::WorkspacePictures;
 use crate::output::points::PointsWriter;
 use crate::statics::{Figure, StaticsInputs, ToolTwist};
-use crate::workspace::certify::KeepBoxes;
+use crate::workspace::certify::{CertifyProgress, CertifyWatch, KeepBoxes};
 use crate::workspace::statics_levels::{LevelFigures, SlabStatics, StaticsPlan};
 use crate::workspace::{Slab, WorkspaceSettings, WorkspaceSummary};
 
@@ -106,16 +106,18 @@ impl Default for WorkspaceOutputs {
 pub trait WorkspaceObserver: Sync {
     /// `done` of `total` grid nodes are evaluated.
     fn grid(&self, _done: u64, _total: u64) {}
-    /// The certification's refinement `round`, with `worst` the largest
-    /// undecided share of a level's inner volume.
-    fn certify(&self, _round: u32, _worst: f64) {}
+    /// The certification's progress: its round, the largest undecided
+    /// share of a level's inner volume, the boxes classified of the budget
+    /// (after every round and about every half second within one).
+    fn certify(&self, _progress: &CertifyProgress) {}
     /// The grid is evaluated and its pictures (if any) written; the
     /// certification, if any, follows.
     fn grid_done(&self, _picture_files: &[PathBuf]) {}
     /// Something the user should know (skipped solids).
     fn note(&self, _message: &str) {}
-    /// Whether to stop: checked after each slab batch; the run then ends
-    /// with [`Error::Interrupted`].
+    /// Whether to stop: checked after each slab batch and every few
+    /// hundred certified boxes; the run then ends with
+    /// [`Error::Interrupted`].
     fn cancelled(&self) -> bool {
         false
     }
@@ -124,6 +126,18 @@ pub trait WorkspaceObserver: Sync {
 /// The observer that shows nothing.
 pub(crate) struct Quiet;
 impl WorkspaceObserver for Quiet {}
+
+/// A workspace observer as the certification's watch.
+struct Watch<'a>(&'a dyn WorkspaceObserver);
+
+impl CertifyWatch for Watch<'_> {
+    fn progress(&self, p: &CertifyProgress) {
+        self.0.certify(p)
+    }
+    fn cancelled(&self) -> bool {
+        self.0.cancelled()
+    }
+}
 
 /// One design's workspace request.
 #[derive(Debug, Clone)]
@@ -432,10 +446,12 @@ impl WorkspaceRequest<'_> {
         } else {
             KeepBoxes::None
         };
-        let cert =
-            crate::workspace::certify::certify(self.design, &self.settings, keep, |r, w| {
-                observer.certify(r, w)
-            })?;
+        let cert = crate::workspace::certify::certify(
+            self.design,
+            &self.settings,
+            keep,
+            &Watch(observer),
+        )?;
         if let Some(dir) = &o.pictures {
             answer.certified_files = crate::output::pictures::certified_pictures(
                 dir, &cert, &grid, axis, value, self.name,

@@ -18,12 +18,23 @@
 //! is at most `gap` × the inner volume, or a box-size floor or the box
 //! limit is reached (reported).
 //!
+//! The work is bounded: every classification of a box counts against
+//! `certify_max_boxes` ([`WorkspaceSettings::certify_max_boxes`]); a
+//! certification whose starting boxes alone exceed it is refused before
+//! any work ([`check_budget`]), one that reaches it stops with the bounds
+//! proven so far ([`Certificate::budget_reached`]), and a gap below
+//! [`MIN_GAP`] is refused. A [`CertifyWatch`] sees the progress (boxes
+//! classified, the worst undecided share) and can stop the run
+//! ([`Error::Interrupted`]).
+//!
 //! Then `volume_inner[k]` (the inside boxes and the proven parts of the
 //! undecided ones) ≤ V(ϑ_k) ≤ `volume_outer[k]` (plus the parts of the
 //! undecided boxes that can be inside), where V(ϑ_k) is the volume of the
 //! continuous set of tool positions that pass every direction of the
 //! rings up to ϑ_k. The direction set is finite, exactly as in the grid
 //! count and the paper: nothing is claimed between the directions.
+
+use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -185,6 +196,12 @@ pub struct Certificate {
     pub gap_reached: bool,
     /// Why the refinement stopped short, when it did.
     pub stopped: Option<String>,
+    /// The refinement stopped at the box budget (`certify_max_boxes`); the
+    /// bounds are those proven so far (still sound, not within the gap).
+    pub budget_reached: bool,
+    /// Boxes classified in all (every halving's two halves, every pass):
+    /// the work counted against `certify_max_boxes`.
+    pub boxes_classified: u64,
     /// Boxes classified in the end (decided and undecided).
     pub boxes: u64,
     /// Refinement rounds.
@@ -216,6 +233,98 @@ pub struct CutSection {
     /// Polygon of the part that can be inside.
     pub outer: Vec<[f64; 3]>,
 }
+
+/// The smallest `certify_gap` accepted. Every bound keeps a margin of
+/// 10⁻⁶ of its constraint's scale against rounding, which leaves a sliver
+/// of that relative thickness undecided along the whole boundary: gaps
+/// near 10⁻⁶ can never be reached (Table 1 at 10⁻³ classifies about
+/// 4·10⁵ boxes, and the count grows about as 1/gap).
+pub const MIN_GAP: f64 = 1e-4;
+
+/// Default [`WorkspaceSettings::certify_max_boxes`]: 5·10⁶ box
+/// classifications, 2 to 4 minutes on 2 cores (measured: 25 000–55 000
+/// boxes/s; Table 1 at a 1 % gap classifies about 3·10⁴, at 0.1 % about
+/// 4·10⁵).
+pub const DEFAULT_MAX_BOXES: u64 = 5_000_000;
+
+/// The state of a running certification, as a [`CertifyWatch`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifyProgress {
+    /// Refinement rounds so far.
+    pub round: u32,
+    /// The largest undecided share of a level's inner volume at the last
+    /// measurement (∞ before any inner volume is proven).
+    pub worst: f64,
+    /// Boxes classified so far.
+    pub boxes: u64,
+    /// The budget, `certify_max_boxes`.
+    pub max_boxes: u64,
+}
+
+impl CertifyProgress {
+    /// The progress line: `certifying: round 12, 1.20 M of 20.00 M boxes,
+    /// undecided 3.10 % of the inner volume`.
+    pub fn line(&self) -> String {
+        let undecided = if self.worst.is_finite() {
+            format!("undecided {:.2} % of the inner volume", 100.0 * self.worst)
+        } else {
+            "no inner volume proven yet".to_string()
+        };
+        format!(
+            "certifying: round {}, {} of {} boxes, {undecided}",
+            self.round,
+            crate::numbers::count(self.boxes),
+            crate::numbers::count(self.max_boxes)
+        )
+    }
+}
+
+/// Watches a certification from its worker threads: its progress (after
+/// every round, and about every half second within a long one) and
+/// whether to stop (checked every few hundred boxes; the run then ends
+/// with [`Error::Interrupted`]).
+pub trait CertifyWatch: Sync {
+    /// The certification's state.
+    fn progress(&self, _p: &CertifyProgress) {}
+    /// Whether to stop.
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// The watch that shows nothing and never stops.
+pub struct Unwatched;
+impl CertifyWatch for Unwatched {}
+
+/// How many starting boxes a certification of `grid` classifies (cubes of
+/// about 8 grid steps, at most 64 per axis).
+fn start_cells(grid: &crate::workspace::Grid) -> [usize; 3] {
+    let step = grid.step;
+    let span = |r: (i64, i64)| (r.1 - r.0) as f64 * step;
+    [grid.ix, grid.iy, grid.iz].map(|r| ((span(r) / (8.0 * step)).ceil() as usize).clamp(1, 64))
+}
+
+/// Refuses, before any work, a certification whose starting boxes (known
+/// from the grid box) already exceed `certify_max_boxes`, naming the
+/// setting, the count and what to raise.
+pub(crate) fn check_budget(grid: &crate::workspace::Grid, s: &WorkspaceSettings) -> Result<()> {
+    let start: u64 = start_cells(grid).iter().map(|&c| c as u64).product();
+    if start > s.certify_max_boxes {
+        return Err(Error::invalid(
+            "certify_max_boxes",
+            s.certify_max_boxes,
+            format!(
+                "at least {start} here: the certification starts from {start} boxes before any halving (raise certify_max_boxes)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Why a refinement stops early.
+const RUNNING: u8 = 0;
+const BUDGET: u8 = 1;
+const CANCELLED: u8 = 2;
 
 /// The breadth-first stage stops at this many undecided boxes (about
 /// 300 bytes each with their cut volumes and split hint: 120 MB); the
@@ -351,7 +460,8 @@ fn worst_boxes(
 }
 
 /// Refines one box depth first, at most `depth` halvings deep, halving only
-/// boxes undecided at a level in `need`; the leaves go to `acc`.
+/// boxes undecided at a level in `need`, and none once `halted`; the
+/// leaves go to `acc`.
 #[allow(clippy::too_many_arguments)]
 fn refine(
     b: CertBox,
@@ -361,16 +471,17 @@ fn refine(
     floor: f64,
     classify: &(impl Fn(&mut CertBox) -> Option<Vector3<f64>> + Sync),
     wanted: &impl Fn(&CertBox, &[bool]) -> bool,
+    halted: &impl Fn() -> bool,
     acc: &mut Acc,
 ) {
-    if depth == 0 || b.decided() || !wanted(&b, need) {
+    if depth == 0 || b.decided() || !wanted(&b, need) || halted() {
         acc.add(&b);
         return;
     }
     match halve(&b, hint, floor, classify) {
         Some(((a, ha), (c, hc))) => {
-            refine(a, ha, depth - 1, need, floor, classify, wanted, acc);
-            refine(c, hc, depth - 1, need, floor, classify, wanted, acc);
+            refine(a, ha, depth - 1, need, floor, classify, wanted, halted, acc);
+            refine(c, hc, depth - 1, need, floor, classify, wanted, halted, acc);
         }
         None => {
             acc.floored = true;
@@ -381,13 +492,15 @@ fn refine(
 
 /// Certifies the workspace volumes of `design` for `settings`, with the
 /// gap `settings.certify_gap`; `keep_boxes` says which final boxes go in
-/// [`Certificate::box_list`]. `progress` gets the undecided volume
-/// fraction after each round.
+/// [`Certificate::box_list`]. `watch` sees the progress and may stop
+/// the run ([`Error::Interrupted`]); at the box budget
+/// (`certify_max_boxes`) the bounds proven so far are returned with
+/// [`Certificate::budget_reached`].
 pub fn certify(
     design: &crate::geometry::Design,
     settings: &WorkspaceSettings,
     keep_boxes: KeepBoxes,
-    progress: impl Fn(u32, f64),
+    watch: &dyn CertifyWatch,
 ) -> Result<Certificate> {
     let t0 = std::time::Instant::now();
     let s = WorkspaceSettings {
@@ -402,23 +515,50 @@ pub fn certify(
         ));
     }
     let ev = Evaluator::new(design, &s)?;
+    check_budget(&ev.grid(), settings)?;
     let r = Refinement {
         ev: &ev,
         keep: keep_boxes,
         gap: settings.certify_gap,
         levels: ev.cone().rings_deg.len(),
         floor: ev.grid().step / 4096.0,
+        watch,
+        max_boxes: settings.certify_max_boxes,
+        classified: AtomicU64::new(0),
+        halt: AtomicU8::new(RUNNING),
+        t0,
+        last_report_ms: AtomicU64::new(0),
+        round: AtomicU64::new(0),
+        worst_bits: AtomicU64::new(f64::INFINITY.to_bits()),
     };
     let mut done = Settled::new(r.levels);
     let active = done.take(r.start_boxes(), keep_boxes);
-    let stage1 = r.breadth_first(active, &mut done, &progress);
-    let end = r.depth_first(&stage1, &done, &progress);
-    let mut stopped = end.floored.then(|| {
+    let stage1 = r.breadth_first(active, &mut done);
+    let end = match r.halted() {
+        RUNNING => r.depth_first(&stage1, &done),
+        _ => r.frontier_end(&stage1),
+    };
+    if r.halted() == CANCELLED {
+        return Err(Error::Interrupted(
+            "the certification was stopped before its bounds were proven".into(),
+        ));
+    }
+    let classified = r.classified.load(Ordering::Relaxed);
+    // At the budget with every level within the gap, nothing was cut short.
+    let budget_reached =
+        r.halted() == BUDGET && r.needs(&end.inner, &end.undecided).iter().any(|&n| n);
+    let mut stopped = budget_reached.then(|| {
         format!(
-            "boxes reached the size floor ({} in every direction)",
-            crate::numbers::number(r.floor)
+            "the box budget was reached: {classified} boxes classified, certify_max_boxes = {} (raise certify_max_boxes to allow more, or ask for a larger certify_gap)",
+            r.max_boxes
         )
     });
+    if stopped.is_none() && end.floored {
+        stopped = Some(format!(
+            "boxes reached the size floor ({} in every direction)",
+            crate::numbers::number(r.floor)
+        ));
+    }
     if stopped.is_none() && r.needs(&end.inner, &end.undecided).iter().any(|&n| n) {
         stopped = Some(format!(
             "the refinement depth limit ({} halvings) was reached",
@@ -459,6 +599,8 @@ pub fn certify(
         gap_target: r.gap,
         gap_reached,
         stopped,
+        budget_reached,
+        boxes_classified: classified,
         boxes: done.boxes + end.leaf_count,
         rounds: end.rounds,
         seconds: t0.elapsed().as_secs_f64(),
@@ -475,6 +617,19 @@ struct Refinement<'a> {
     levels: usize,
     /// No box is halved below this width.
     floor: f64,
+    watch: &'a dyn CertifyWatch,
+    /// `certify_max_boxes`.
+    max_boxes: u64,
+    /// Boxes classified so far.
+    classified: AtomicU64,
+    /// [`RUNNING`], or why the refinement stops ([`BUDGET`], [`CANCELLED`]).
+    halt: AtomicU8,
+    t0: std::time::Instant,
+    /// When the watch last saw the progress, ms after `t0`.
+    last_report_ms: AtomicU64,
+    /// The rounds so far and the last worst ratio, for the watch.
+    round: AtomicU64,
+    worst_bits: AtomicU64,
 }
 
 /// The boxes decided at every level: they leave the active list at once.
@@ -552,6 +707,71 @@ fn worst_ratio(inner: &[f64], und: &[f64]) -> f64 {
 }
 
 impl Refinement<'_> {
+    /// Counts one classification against the budget; every 256, asks the
+    /// watch whether to stop and, at most twice a second, shows it the
+    /// progress.
+    fn count_box(&self) {
+        let n = self.classified.fetch_add(1, Ordering::Relaxed) + 1;
+        if n >= self.max_boxes {
+            let _ =
+                self.halt
+                    .compare_exchange(RUNNING, BUDGET, Ordering::Relaxed, Ordering::Relaxed);
+        }
+        if n % 256 != 0 {
+            return;
+        }
+        if self.watch.cancelled() {
+            self.halt.store(CANCELLED, Ordering::Relaxed);
+        }
+        let ms = self.t0.elapsed().as_millis() as u64;
+        let last = self.last_report_ms.load(Ordering::Relaxed);
+        if ms >= last + 500
+            && self
+                .last_report_ms
+                .compare_exchange(last, ms, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+        {
+            self.report(n);
+        }
+    }
+
+    /// Shows the watch the progress with `boxes` classified.
+    fn report(&self, boxes: u64) {
+        self.watch.progress(&CertifyProgress {
+            round: self.round.load(Ordering::Relaxed) as u32,
+            worst: f64::from_bits(self.worst_bits.load(Ordering::Relaxed)),
+            boxes,
+            max_boxes: self.max_boxes,
+        });
+    }
+
+    /// A round is measured: shows it to the watch.
+    fn measured(&self, round: u32, worst: f64) {
+        self.round.store(u64::from(round), Ordering::Relaxed);
+        self.worst_bits.store(worst.to_bits(), Ordering::Relaxed);
+        self.report(self.classified.load(Ordering::Relaxed));
+    }
+
+    /// [`RUNNING`], or why the refinement stops.
+    fn halted(&self) -> u8 {
+        self.halt.load(Ordering::Relaxed)
+    }
+
+    /// The end of a certification stopped in stage 1: its frontier.
+    fn frontier_end(&self, f: &Frontier) -> Finish {
+        Finish {
+            inner: f.inner.clone(),
+            undecided: f.undecided.clone(),
+            rounds: f.rounds,
+            depth: 0,
+            floored: false,
+            leaves: None,
+            leaf_count: f.active.len() as u64,
+        }
+    }
+}
+
+impl Refinement<'_> {
     /// The starting boxes, classified: cubes of about 8 grid steps over the
     /// grid box (at most 64 per axis).
     fn start_boxes(&self) -> Vec<Hinted> {
@@ -559,9 +779,7 @@ impl Refinement<'_> {
         let step = grid.step;
         let lo = [grid.ix.0, grid.iy.0, grid.iz.0].map(|i| i as f64 * step);
         let hi = [grid.ix.1, grid.iy.1, grid.iz.1].map(|i| i as f64 * step);
-        let cells: [usize; 3] = std::array::from_fn(|k| {
-            (((hi[k] - lo[k]) / (8.0 * step)).ceil() as usize).clamp(1, 64)
-        });
+        let cells = start_cells(&grid);
         let corner = |c: usize, n: usize| {
             if n == cells[c] {
                 hi[c]
@@ -599,6 +817,7 @@ impl Refinement<'_> {
     /// levels and open list), with the cut volumes of its undecided
     /// levels; returns the gradient direction to split along.
     fn classify(&self, b: &mut CertBox) -> Option<Vector3<f64>> {
+        self.count_box();
         let pb = PoseBox::new(b.lo, b.hi);
         let (r, open) = self
             .ev
@@ -654,21 +873,17 @@ impl Refinement<'_> {
 
     /// Stage 1, breadth first: each round halves the worst boxes of the
     /// levels short of the gap, while the undecided boxes are few.
-    fn breadth_first(
-        &self,
-        mut active: Vec<Hinted>,
-        done: &mut Settled,
-        progress: &impl Fn(u32, f64),
-    ) -> Frontier {
+    fn breadth_first(&self, mut active: Vec<Hinted>, done: &mut Settled) -> Frontier {
         let mut rounds = 0u32;
         let mut history = Vec::new();
         loop {
             let (inner, undecided) = self.sums(&active, done);
             let worst = worst_ratio(&inner, &undecided);
-            progress(rounds, worst);
+            self.measured(rounds, worst);
             history.push((rounds, worst));
             let need = self.needs(&inner, &undecided);
-            if !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
+            let stop = self.halted() != RUNNING;
+            if stop || !need.iter().any(|&n| n) || active.len() > FRONTIER_BOXES {
                 return Frontier {
                     active,
                     inner,
@@ -696,9 +911,15 @@ impl Refinement<'_> {
             let classify = |b: &mut CertBox| self.classify(b);
             let children: Vec<Hinted> = split
                 .into_par_iter()
-                .flat_map_iter(|(b, hint)| match halve(&b, hint, self.floor, &classify) {
-                    Some((a, c)) => [Some(a), Some(c)],
-                    None => [Some((CertBox { floored: true, ..b }, hint)), None],
+                .flat_map_iter(|(b, hint)| {
+                    // Once halted, the rest of the round stays as it is.
+                    if self.halted() != RUNNING {
+                        return [Some((b, hint)), None];
+                    }
+                    match halve(&b, hint, self.floor, &classify) {
+                        Some((a, c)) => [Some(a), Some(c)],
+                        None => [Some((CertBox { floored: true, ..b }, hint)), None],
+                    }
                 })
                 .flatten()
                 .collect();
@@ -710,7 +931,9 @@ impl Refinement<'_> {
     /// Stage 2, depth first from the frontier of stage 1 (memory stays that
     /// of the frontier): each box is refined to a depth estimated from the
     /// gap still to close, deeper in each pass until the gap is met.
-    fn depth_first(&self, f: &Frontier, done: &Settled, progress: &impl Fn(u32, f64)) -> Finish {
+    /// A pass cut short by the budget or a stop is dropped: the previous
+    /// pass's leaves (or the frontier) are the result.
+    fn depth_first(&self, f: &Frontier, done: &Settled) -> Finish {
         let nl = self.levels;
         let mut end = Finish {
             inner: f.inner.clone(),
@@ -724,6 +947,7 @@ impl Refinement<'_> {
         let mut history = f.history.clone();
         let classify = |b: &mut CertBox| self.classify(b);
         let wanted = |b: &CertBox, need: &[bool]| self.wanted(b, need);
+        let halted = || self.halted() != RUNNING;
         // Levels refined in any pass stay refined in the later ones (each
         // pass starts again from the frontier).
         let mut need = vec![false; nl];
@@ -766,11 +990,14 @@ impl Refinement<'_> {
                 .map(|(b, hint)| {
                     let mut acc = Acc::new(nl, self.keep);
                     refine(
-                        *b, *hint, depth, &need, self.floor, &classify, &wanted, &mut acc,
+                        *b, *hint, depth, &need, self.floor, &classify, &wanted, &halted, &mut acc,
                     );
                     acc
                 })
                 .collect();
+            if halted() {
+                break;
+            }
             let acc = parts.into_iter().fold(Acc::new(nl, self.keep), Acc::merge);
             end.rounds = f.rounds + depth;
             end.inner = done
@@ -782,7 +1009,7 @@ impl Refinement<'_> {
             end.undecided = acc.undecided.clone();
             end.leaf_count = acc.leaves;
             let worst = worst_ratio(&end.inner, &end.undecided);
-            progress(end.rounds, worst);
+            self.measured(end.rounds, worst);
             history.push((end.rounds, worst));
             end.leaves = self.keep.any().then_some(acc.boxes);
             if acc.floored {

@@ -82,8 +82,12 @@ pub struct WorkspaceSettings {
     /// ([`certify::certify`]).
     pub certify: bool,
     /// The undecided volume allowed per level, as a fraction of the inner
-    /// volume (0.01: the bounds within 1 %).
+    /// volume (0.01: the bounds within 1 %), at least [`certify::MIN_GAP`].
     pub certify_gap: f64,
+    /// The most boxes the certification may classify: refused before any
+    /// work when its starting boxes alone exceed it, else the refinement
+    /// stops there with the bounds proven so far (raise it to allow more).
+    pub certify_max_boxes: u64,
     /// Keep every classified box (a study writes them to `boxes/`).
     pub certify_boxes: bool,
     /// Workspace studies: also the statics figures of the design's `load`
@@ -126,6 +130,7 @@ impl Default for WorkspaceSettings {
             max_points: DEFAULT_MAX_POINTS,
             certify: false,
             certify_gap: 0.01,
+            certify_max_boxes: certify::DEFAULT_MAX_BOXES,
             certify_boxes: false,
             statics: false,
             statics_twist: None,
@@ -137,7 +142,7 @@ impl Default for WorkspaceSettings {
 impl WorkspaceSettings {
     /// The keys of a study's `workspace:` section, in the file's order (a
     /// test checks them against the serde schema).
-    pub const KEYS: [&'static str; 17] = [
+    pub const KEYS: [&'static str; 18] = [
         "grid_step",
         "theta_max_deg",
         "theta_step_deg",
@@ -151,6 +156,7 @@ impl WorkspaceSettings {
         "max_points",
         "certify",
         "certify_gap",
+        "certify_max_boxes",
         "certify_boxes",
         "statics",
         "statics_twist",
@@ -218,11 +224,23 @@ impl WorkspaceSettings {
                 return Err(Error::invalid("max_condition", c, "a finite number ≥ 1"));
             }
         }
-        if !(s.certify_gap.is_finite() && s.certify_gap > 0.0 && s.certify_gap <= 1.0) {
+        if !(s.certify_gap.is_finite() && s.certify_gap >= certify::MIN_GAP && s.certify_gap <= 1.0)
+        {
             return Err(Error::invalid(
                 "certify_gap",
-                s.certify_gap,
-                "(0, 1]: the undecided volume as a fraction of the inner volume (0.01 for 1 %)",
+                crate::numbers::number(s.certify_gap),
+                format!(
+                    "[{}, 1]: the undecided volume as a fraction of the inner volume (0.01 for 1 %); below {} the rounding margins of the bounds leave more undecided than the gap allows",
+                    crate::numbers::number(certify::MIN_GAP),
+                    crate::numbers::number(certify::MIN_GAP)
+                ),
+            ));
+        }
+        if s.certify_max_boxes == 0 {
+            return Err(Error::invalid(
+                "certify_max_boxes",
+                0,
+                "1 or more boxes (the most box classifications a certification may make)",
             ));
         }
         if (s.certify || s.certify_boxes) && s.max_condition.is_some() {
@@ -616,19 +634,30 @@ pub(crate) fn evaluate_keeping(
     }
     summary.finish();
     if settings.certify || settings.certify_boxes {
-        summary.certificate = Some(certify::certify(design, settings, keep, |_, _| {})?);
+        summary.certificate = Some(certify::certify(
+            design,
+            settings,
+            keep,
+            &certify::Unwatched,
+        )?);
     }
     Ok(summary)
 }
 
 /// Checks a design's work before evaluating it: its grid has at most
 /// `max_points` nodes (else an error naming `grid_step`, the estimate and
-/// the smallest step allowed). Returns the node count.
+/// the smallest step allowed) and, when it certifies, its starting boxes
+/// fit `certify_max_boxes` ([`certify::check_budget`]). Returns the node
+/// count.
 pub fn check_work(design: &crate::geometry::Design, settings: &WorkspaceSettings) -> Result<u64> {
     settings.validate()?;
     settings.check_grid_levels()?;
     check_grid_size(design, settings)?;
-    Ok(grid_box(design, settings).len())
+    let grid = grid_box(design, settings);
+    if settings.certify || settings.certify_boxes {
+        certify::check_budget(&grid, settings)?;
+    }
+    Ok(grid.len())
 }
 
 /// [`evaluate`] without a sink or progress: just the summary.

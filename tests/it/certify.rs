@@ -5,7 +5,7 @@
 use crate::common::{self, json_output, stewart, tmpdir};
 use nalgebra::Vector3;
 use stewart::geometry::{Design, JointAxis, StewartDesign};
-use stewart::workspace::certify::{certify, BoxClass, Certificate, KeepBoxes};
+use stewart::workspace::certify::{certify, BoxClass, Certificate, KeepBoxes, Unwatched};
 use stewart::workspace::{evaluate, Grid, WorkspaceSettings};
 
 /// A coarse, quick setting: step 2, rings to 5°, the gap given.
@@ -41,7 +41,7 @@ fn grid_levels(design: &Design, s: &WorkspaceSettings) -> (Grid, Vec<i8>) {
 fn boxes_agree_with_the_grid() {
     for design in [common::table1(), common::table2()] {
         let s = quick(0.2);
-        let cert = certify(&design, &s, KeepBoxes::All, |_, _| {}).unwrap();
+        let cert = certify(&design, &s, KeepBoxes::All, &Unwatched).unwrap();
         let (grid, levels) = grid_levels(&design, &s);
         let step = grid.step;
         let (mut inside, mut outside) = (0u64, 0u64);
@@ -95,8 +95,8 @@ fn boxes_agree_with_the_grid() {
 #[test]
 fn bounds_hold_the_grid_count_and_tighten() {
     let design = common::table2();
-    let coarse = certify(&design, &quick(0.2), KeepBoxes::None, |_, _| {}).unwrap();
-    let fine = certify(&design, &quick(0.05), KeepBoxes::None, |_, _| {}).unwrap();
+    let coarse = certify(&design, &quick(0.2), KeepBoxes::None, &Unwatched).unwrap();
+    let fine = certify(&design, &quick(0.05), KeepBoxes::None, &Unwatched).unwrap();
     let grid = stewart::workspace::volume(&design, &quick(0.05)).unwrap();
     for (k, (c, f)) in coarse.levels.iter().zip(&fine.levels).enumerate() {
         assert!(c.gap <= 0.2 && f.gap <= 0.05, "level {k}: {c:?} {f:?}");
@@ -138,7 +138,7 @@ fn bounds_hold_a_closed_form_volume() {
         certify_gap: 0.001,
         ..Default::default()
     };
-    let cert: Certificate = certify(&Design::Stewart(d), &s, KeepBoxes::None, |_, _| {}).unwrap();
+    let cert: Certificate = certify(&Design::Stewart(d), &s, KeepBoxes::None, &Unwatched).unwrap();
     let l = cert.levels[0];
     assert!(
         l.volume_inner <= exact && exact <= l.volume_outer,
@@ -217,7 +217,7 @@ fn command_line_certify() {
     for (args, needle) in [
         (vec!["--gap", "0.1"], "--gap sets the certified bounds' gap"),
         (vec!["--certify", "--gap", "0"], "--gap"),
-        (vec!["--certify", "--gap", "1.5"], "(0, 1]"),
+        (vec!["--certify", "--gap", "1.5"], "[0.0001, 1]"),
         (
             vec!["--certify", "--max-condition", "100"],
             "--max-condition",
@@ -281,7 +281,7 @@ fn certified_section_picture() {
     let design = common::table1();
     let s = quick(0.2);
     let (grid, levels) = grid_levels(&design, &s);
-    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'x', 0.2), |_, _| {}).unwrap();
+    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'x', 0.2), &Unwatched).unwrap();
     let top = cert.levels.len() - 1;
     // the node plane nearest to x = 0.2, as the section picture takes it
     let sec = certified_section(&cert, &grid, 'x', 0.2, top).expect("boxes on the plane");
@@ -365,7 +365,7 @@ fn certified_section_picture() {
     }
     // a plane on the grid's upper face still has its boxes, tiling it
     let z_top = grid.iz.1 as f64 * grid.step;
-    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'z', z_top), |_, _| {}).unwrap();
+    let cert = certify(&design, &s, KeepBoxes::plane(&grid, 'z', z_top), &Unwatched).unwrap();
     let face = certified_section(&cert, &grid, 'z', z_top + 0.4 * grid.step, top)
         .expect("boxes on the upper face");
     let extent =
@@ -450,7 +450,7 @@ fn bounds_do_not_depend_on_the_threads() {
             .num_threads(n)
             .build()
             .unwrap();
-        pool.install(|| certify(&design, &quick(0.05), KeepBoxes::None, |_, _| {}).unwrap())
+        pool.install(|| certify(&design, &quick(0.05), KeepBoxes::None, &Unwatched).unwrap())
     };
     let (one, two) = (on(1), on(2));
     assert_eq!(one.levels, two.levels);

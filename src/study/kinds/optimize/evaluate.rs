@@ -202,9 +202,16 @@ impl<'a> OptimizeEvaluation<'a> {
         self.total.saturating_sub(g * pop).min(pop)
     }
 
-    /// Evaluates one candidate. Never fails: a design that cannot be built
-    /// or evaluated is a row with `status: error` and violation ∞.
-    fn evaluate_one(&self, eval_id: usize, generation: usize, u: &[f64]) -> EvalRow {
+    /// Evaluates one candidate. Fails only when the run is stopped
+    /// ([`Error::Interrupted`]): a design that cannot be built or evaluated
+    /// is a row with `status: error` and violation ∞.
+    fn evaluate_one(
+        &self,
+        eval_id: usize,
+        generation: usize,
+        u: &[f64],
+        ctx: &UnitContext,
+    ) -> Result<EvalRow> {
         let t0 = std::time::Instant::now();
         let mut row = EvalRow {
             eval_id,
@@ -225,17 +232,18 @@ impl<'a> OptimizeEvaluation<'a> {
             let filled = spec.resolved();
             row.params = param_values(&filled, self.scoring.plan.model);
             let design = spec.build(None)?;
-            self.measure(&design, &filled, &mut row)
+            self.measure(&design, &filled, &mut row, ctx)
         });
         match result {
             Ok(()) => self.judge(&mut row),
+            Err(e @ Error::Interrupted(_)) => return Err(e),
             Err(e) => {
                 row.status = "error".into();
                 row.error = Some(e.to_string());
             }
         }
         row.eval_seconds = t0.elapsed().as_secs_f64();
-        row
+        Ok(row)
     }
 
     /// The violations, their sum and feasibility of an evaluated row, from
@@ -346,7 +354,13 @@ impl<'a> OptimizeEvaluation<'a> {
     }
 
     /// Fills the metric columns of a built design.
-    fn measure(&self, design: &Design, spec: &DesignSpec, row: &mut EvalRow) -> Result<()> {
+    fn measure(
+        &self,
+        design: &Design,
+        spec: &DesignSpec,
+        row: &mut EvalRow,
+        ctx: &UnitContext,
+    ) -> Result<()> {
         let mut required = None;
         let mut figures = None;
         if let Some(task) = &self.required {
@@ -377,12 +391,20 @@ impl<'a> OptimizeEvaluation<'a> {
                     .unwrap_or(f64::NAN),
                 Metric::Volume => crate::workspace::volume(design, self.workspace)?.volume,
                 Metric::VolumeInner => {
+                    let watch = UnitWatch {
+                        ctx,
+                        eval_id: row.eval_id,
+                    };
                     let c = crate::workspace::certify::certify(
                         design,
                         self.workspace,
                         crate::workspace::certify::KeepBoxes::None,
-                        |_, _| {},
+                        &watch,
                     )?;
+                    if let Some(why) = c.stopped.as_deref().filter(|_| c.budget_reached) {
+                        // The inner bound stays a proven lower bound.
+                        ctx.note(format!("evaluation {}: {why}", row.eval_id));
+                    }
                     c.levels.last().map_or(f64::NAN, |l| l.volume_inner)
                 }
                 Metric::Required(f) => figures
@@ -393,6 +415,23 @@ impl<'a> OptimizeEvaluation<'a> {
             };
         }
         Ok(())
+    }
+}
+
+/// A certification inside an evaluation: its progress as the run's
+/// status line, stopped with the run.
+struct UnitWatch<'a, 'c> {
+    ctx: &'a UnitContext<'c>,
+    eval_id: usize,
+}
+
+impl crate::workspace::certify::CertifyWatch for UnitWatch<'_, '_> {
+    fn progress(&self, p: &crate::workspace::certify::CertifyProgress) {
+        self.ctx
+            .status(&format!("evaluation {}: {}", self.eval_id, p.line()));
+    }
+    fn cancelled(&self) -> bool {
+        self.ctx.cancelled()
     }
 }
 
@@ -488,11 +527,11 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
             .par_iter()
             .enumerate()
             .map(|(k, u)| {
-                let r = self.evaluate_one(first + k, unit, u);
+                let r = self.evaluate_one(first + k, unit, u, ctx)?;
                 ctx.work(1);
-                r
+                Ok(r)
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let fits: Vec<Fitness> = rows.iter().map(|r| self.scoring.fitness(r)).collect();
         st.optimizer.tell(&fits);
         st.absorb(fits);

@@ -201,16 +201,21 @@ impl DesignRow {
     }
 }
 
-/// Whether an error came from writing a file (the unit fails and a rerun
-/// retries it) rather than from the design (the row records it).
+/// Whether an error came from writing a file or from a stop (the unit
+/// fails and a rerun retries it) rather than from the design (the row
+/// records it).
 fn is_write_error(e: &Error) -> bool {
-    matches!(e, Error::Io { .. } | Error::Table { .. } | Error::Plot(_))
+    matches!(
+        e,
+        Error::Io { .. } | Error::Table { .. } | Error::Plot(_) | Error::Interrupted(_)
+    )
 }
 
 /// Passes a workspace request's progress to the unit's context as work
 /// done, and keeps its notes for the end of the unit.
 struct UnitObserver<'a, 'c> {
     ctx: &'a UnitContext<'c>,
+    design_id: usize,
     reported: AtomicU64,
     notes: Mutex<Vec<String>>,
 }
@@ -219,6 +224,15 @@ impl WorkspaceObserver for UnitObserver<'_, '_> {
     fn grid(&self, done: u64, _total: u64) {
         let before = self.reported.swap(done, Ordering::Relaxed);
         self.ctx.work(done.saturating_sub(before));
+    }
+
+    fn certify(&self, p: &crate::workspace::certify::CertifyProgress) {
+        self.ctx
+            .status(&format!("design {}: {}", self.design_id, p.line()));
+    }
+
+    fn cancelled(&self) -> bool {
+        self.ctx.cancelled()
     }
 
     fn note(&self, message: &str) {
@@ -305,20 +319,41 @@ impl<'a> WorkspaceEvaluation<'a> {
             let Ok(design) = d.spec.build(None) else {
                 continue; // an infeasible design is its row's result
             };
-            crate::workspace::check_grid_size(&design, settings).map_err(|e| match e {
-                Error::Invalid {
-                    field,
-                    value,
-                    allowed,
-                    ..
-                } => Error::Invalid {
-                    field: format!("workspace.{field} (design {})", d.design_id),
-                    value,
-                    allowed: allowed.replace("raise max_points", "raise workspace.max_points"),
-                    line: crate::study::find_key_line(&study.source, "grid_step"),
-                },
-                e => e,
-            })?;
+            let certifies = settings.certify || settings.certify_boxes;
+            crate::workspace::check_grid_size(&design, settings)
+                .and_then(|()| match certifies {
+                    true => crate::workspace::certify::check_budget(
+                        &crate::workspace::grid_box(&design, settings),
+                        settings,
+                    ),
+                    false => Ok(()),
+                })
+                .map_err(|e| match e {
+                    Error::Invalid {
+                        field,
+                        value,
+                        allowed,
+                        ..
+                    } => Error::Invalid {
+                        field: format!("workspace.{field} (design {})", d.design_id),
+                        value,
+                        line: crate::study::find_key_line(
+                            &study.source,
+                            if field == "certify_max_boxes" {
+                                "certify_max_boxes"
+                            } else {
+                                "grid_step"
+                            },
+                        ),
+                        allowed: allowed
+                            .replace("raise max_points", "raise workspace.max_points")
+                            .replace(
+                                "raise certify_max_boxes",
+                                "raise workspace.certify_max_boxes",
+                            ),
+                    },
+                    e => e,
+                })?;
         }
         if settings.statics {
             let inputs = study.statics_inputs()?;
@@ -392,6 +427,7 @@ impl<'a> WorkspaceEvaluation<'a> {
         };
         let observer = UnitObserver {
             ctx,
+            design_id: d.design_id,
             reported: AtomicU64::new(0),
             notes: Mutex::new(Vec::new()),
         };

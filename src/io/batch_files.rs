@@ -188,6 +188,9 @@ fn transform(
         let Some(mut chunk) = reader.next_chunk()? else {
             break;
         };
+        if writer.is_none() {
+            super::rows::check_csv_copy(input, output, &chunk.frame)?;
+        }
         let (rows, bad) = reader.numbers(&mut chunk, numeric, opts.skip_bad)?;
         report.renamed = rename_clashes(&reader, &mut chunk, new_columns)?;
         report.read_s += clock.elapsed().as_secs_f64();

@@ -5,7 +5,8 @@
 //!
 //! Parquet inputs are read in slices of [`CHUNK_ROWS`] rows (bounded memory
 //! for any length); CSV inputs are read whole (text has no row groups to
-//! seek to). Rows are numbered from 1 in messages; for CSV the line (the
+//! seek to), so a CSV file longer than [`super::MAX_CSV_BYTES`] is refused
+//! before it is read. Rows are numbered from 1 in messages; for CSV the line (the
 //! header is line 1) is given too.
 
 use std::fs::File;
@@ -111,6 +112,12 @@ impl RowReader {
                 (n, None)
             }
             TableFormat::Csv => {
+                super::check_file_size(
+                    path,
+                    "the CSV file",
+                    super::MAX_CSV_BYTES,
+                    "CSV is read whole: write a longer table as Parquet (.parquet), which is read a chunk of rows at a time",
+                )?;
                 let df = read_csv(path, numeric, DataType::Float64)
                     .or_else(|_| read_csv(path, numeric, DataType::String))
                     .map_err(|e| table_error(path, e))?;
@@ -513,6 +520,62 @@ enum Sink {
     },
 }
 
+/// Whether the CSV writer can write a column of type `dtype`: numbers,
+/// text, booleans, dates and times, categories and decimals. Nested types
+/// (lists, arrays, structs), durations, binary and object columns it
+/// cannot (a test tries every type against the writer).
+pub(crate) fn csv_writable(dtype: &DataType) -> bool {
+    use DataType as D;
+    matches!(
+        dtype,
+        D::Null
+            | D::Boolean
+            | D::Int8
+            | D::Int16
+            | D::Int32
+            | D::Int64
+            | D::Int128
+            | D::UInt8
+            | D::UInt16
+            | D::UInt32
+            | D::UInt64
+            | D::UInt128
+            | D::Float16
+            | D::Float32
+            | D::Float64
+            | D::String
+            | D::Date
+            | D::Time
+            | D::Datetime(..)
+            | D::Decimal(..)
+            | D::Categorical(..)
+            | D::Enum(..)
+    )
+}
+
+/// Refuses, before any work, an input whose columns (copied through to
+/// the output) a CSV output cannot hold: the error names the input, the
+/// column and its type, and what to do instead.
+pub(crate) fn check_csv_copy(input: &Path, output: &Path, frame: &DataFrame) -> Result<()> {
+    if TableFormat::of(output, "--out")? != TableFormat::Csv {
+        return Ok(());
+    }
+    for c in frame.columns() {
+        if !csv_writable(c.dtype()) {
+            return Err(Error::Input {
+                path: input.to_path_buf(),
+                reason: format!(
+                    "column `{}` has type {}, which a CSV output cannot hold (every input column is copied to --out {}): write a .parquet output, or drop the column from the input",
+                    crate::error::clipped(c.name()),
+                    c.dtype(),
+                    output.display()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// An output data file written a chunk at a time, renamed into place by
 /// [`RowWriter::finish`]; dropped unfinished, it leaves nothing behind.
 pub(crate) struct RowWriter {
@@ -602,5 +665,61 @@ impl Drop for RowWriter {
             Some(Sink::Parquet(p)) => p.abandon(),
             None => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-row column of each type, as the CSV writer is given them.
+    fn columns() -> Vec<Column> {
+        let int = Series::new("v".into(), &[1i64]);
+        let text = Series::new("v".into(), &["a"]);
+        let mut out: Vec<Series> = Vec::new();
+        for t in [
+            DataType::Boolean,
+            DataType::Int8,
+            DataType::Int32,
+            DataType::UInt64,
+            DataType::Float32,
+            DataType::Float64,
+            DataType::Date,
+            DataType::Datetime(TimeUnit::Milliseconds, None),
+            DataType::Duration(TimeUnit::Milliseconds),
+            DataType::Time,
+            DataType::List(Box::new(DataType::Int64)),
+        ] {
+            out.push(int.cast(&t).unwrap());
+        }
+        out.push(text.clone());
+        out.push(text.cast(&DataType::Binary).unwrap());
+        let list = int
+            .cast(&DataType::List(Box::new(DataType::Int64)))
+            .unwrap();
+        out.push(
+            list.cast(&DataType::Array(Box::new(DataType::Int64), 1))
+                .unwrap(),
+        );
+        out.push(
+            StructChunked::from_series("v".into(), 1, [int.clone()].iter())
+                .unwrap()
+                .into_series(),
+        );
+        out.into_iter().map(Column::from).collect()
+    }
+
+    #[test]
+    fn csv_writable_is_what_the_writer_writes() {
+        let mut refused = 0;
+        for c in columns() {
+            let mut df = DataFrame::new(1, vec![c.clone()]).unwrap();
+            let mut buf = Vec::new();
+            let written = CsvWriter::new(&mut buf).finish(&mut df).is_ok();
+            assert_eq!(csv_writable(c.dtype()), written, "{}", c.dtype());
+            refused += usize::from(!written);
+        }
+        // list, duration, binary, array and struct
+        assert_eq!(refused, 5);
     }
 }

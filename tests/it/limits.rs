@@ -1,10 +1,13 @@
-//! Limits on long work: the certification's box budget, minimum gap,
-//! progress and stopping.
+//! Limits on long or large work: the certification's box budget, minimum
+//! gap, progress and stopping; data files too large to read whole; input
+//! columns a CSV output cannot hold.
 
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use crate::common::{self, stewart, succeeds, tmpdir};
+use polars::prelude::*;
 use stewart::workspace::certify::{certify, CertifyProgress, CertifyWatch, KeepBoxes, Unwatched};
 use stewart::workspace::{Grid, WorkspaceSettings};
 
@@ -346,4 +349,180 @@ fn a_workspace_study_keeps_the_bounds_at_the_budget() {
     let col = head.split(',').position(|c| c == "volume_inner").unwrap();
     let v: f64 = row.split(',').nth(col).unwrap().parse().unwrap();
     assert!(v > 0.0, "the proven inner bound is kept: {table}");
+}
+
+/// A sparse file of `bytes` (no disk used).
+fn sparse(p: &Path, bytes: u64) {
+    std::fs::File::create(p).unwrap().set_len(bytes).unwrap();
+}
+
+#[test]
+fn a_huge_points_file_is_refused_by_its_size() {
+    let d = tmpdir("huge_points");
+    sparse(&d.join("points.csv"), 3 << 30);
+    std::fs::write(
+        d.join("s.yaml"),
+        "schema: 1\nname: huge\nkind: workspace\ndesign: {preset: table1}\nrequired_workspace: {shape: points, file: points.csv, theta_max_deg: 5}\n",
+    )
+    .unwrap();
+    let t0 = std::time::Instant::now();
+    let o = stewart()
+        .arg("validate")
+        .arg(d.join("s.yaml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(t0.elapsed().as_secs() < 10);
+    let e = stderr(&o);
+    assert!(e.contains("points.csv"), "{e}");
+    assert!(e.contains("3221225472 bytes"), "{e}");
+    assert!(
+        e.contains(&format!("{} bytes", stewart::io::MAX_POINTS_FILE_BYTES)),
+        "{e}"
+    );
+}
+
+#[test]
+fn huge_csv_data_files_are_refused_by_their_size() {
+    let d = tmpdir("huge_csv");
+    let poses = d.join("poses.csv");
+    sparse(&poses, 3 << 30);
+    let o = stewart()
+        .args(["ik", "--preset", "table1", "--poses"])
+        .arg(&poses)
+        .arg("--out")
+        .arg(d.join("out.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("poses.csv") && e.contains("3221225472 bytes"),
+        "{e}"
+    );
+    assert!(e.contains("Parquet"), "{e}");
+    let lengths = d.join("lengths.csv");
+    sparse(&lengths, 3 << 30);
+    let o = stewart()
+        .args(["fk", "--preset", "table1", "--lengths-file"])
+        .arg(&lengths)
+        .arg("--out")
+        .arg(d.join("out2.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("lengths.csv"));
+    // A track study's trajectory file.
+    sparse(&d.join("path.csv"), 3 << 30);
+    std::fs::write(
+        d.join("track.yaml"),
+        "schema: 1\nname: t\nkind: track\ndesign: {preset: track}\ntrack:\n  trajectories: [path.csv]\n  speeds: [1]\n  predictors: [none]\n  formulations: [f3]\n  methods: [nr]\n  period_s: 0.01\n",
+    )
+    .unwrap();
+    let o = stewart()
+        .arg("validate")
+        .arg(d.join("track.yaml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("path.csv") && e.contains("3221225472 bytes"),
+        "{e}"
+    );
+}
+
+/// A Parquet poses file with a list column `tags` and a duration column
+/// `dt` besides the pose.
+fn nested_poses(p: &Path) {
+    let n = 3;
+    let z = Series::new("z".into(), &[70.0, 72.0, 74.0]);
+    let zero = Series::new("".into(), &[0.0; 3]);
+    let mut cols: Vec<Column> = ["x", "y", "roll", "pitch", "yaw"]
+        .iter()
+        .map(|c| zero.clone().with_name((*c).into()).into())
+        .collect();
+    cols.push(z.into());
+    let ints = Series::new("tags".into(), &[1i64, 2, 3]);
+    cols.push(
+        ints.cast(&DataType::List(Box::new(DataType::Int64)))
+            .unwrap()
+            .into(),
+    );
+    cols.push(
+        Series::new("dt".into(), &[1i64, 2, 3])
+            .cast(&DataType::Duration(TimeUnit::Milliseconds))
+            .unwrap()
+            .into(),
+    );
+    let mut df = DataFrame::new(n, cols).unwrap();
+    ParquetWriter::new(std::fs::File::create(p).unwrap())
+        .finish(&mut df)
+        .unwrap();
+}
+
+#[test]
+fn nested_and_duration_columns_are_refused_for_csv_before_the_work() {
+    let d = tmpdir("nested");
+    let input = d.join("poses.parquet");
+    nested_poses(&input);
+    let out = d.join("out.csv");
+    let o = stewart()
+        .args(["ik", "--preset", "table1", "--poses"])
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("poses.parquet") && e.contains("column `tags`"),
+        "{e}"
+    );
+    assert!(
+        e.contains("list[i64]") && e.contains(".parquet output"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // Without the list column, the duration is named.
+    let mut df = ParquetReader::new(std::fs::File::open(&input).unwrap())
+        .finish()
+        .unwrap()
+        .drop("tags")
+        .unwrap();
+    let only_dt = d.join("dt.parquet");
+    ParquetWriter::new(std::fs::File::create(&only_dt).unwrap())
+        .finish(&mut df)
+        .unwrap();
+    let o = stewart()
+        .args(["ik", "--preset", "table1", "--poses"])
+        .arg(&only_dt)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("column `dt`") && e.contains("duration[ms]"),
+        "{e}"
+    );
+    // A Parquet output carries both through.
+    let pq = d.join("out.parquet");
+    succeeds(
+        stewart()
+            .args(["ik", "--preset", "table1", "--poses"])
+            .arg(&input)
+            .arg("--out")
+            .arg(&pq),
+    );
+    let back = ParquetReader::new(std::fs::File::open(&pq).unwrap())
+        .finish()
+        .unwrap();
+    assert_eq!(
+        back.column("tags").unwrap().dtype(),
+        &DataType::List(Box::new(DataType::Int64))
+    );
+    assert_eq!(back.height(), 3);
 }

@@ -9,7 +9,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geometry::Design;
 use crate::statics::Figure;
 use crate::statics::ToolTwist;
@@ -48,10 +48,15 @@ impl RequiredTask {
             Shape::Points => {
                 let name = req.file.as_deref().unwrap_or_default();
                 let path = base_dir.join(name);
-                let text = std::fs::read_to_string(&path).map_err(|e| Error::Input {
-                    path: path.clone(),
-                    reason: format!("cannot read the required_workspace.file: {e}"),
-                })?;
+                let text = crate::io::read_text_capped(
+                    &path,
+                    "the required_workspace.file",
+                    crate::io::MAX_POINTS_FILE_BYTES,
+                    &format!(
+                        "a required workspace has at most {} points",
+                        crate::workspace::required::MAX_REQUIRED_POINTS
+                    ),
+                )?;
                 digest = crate::study::run_meta::sha256_hex(&text);
                 points_from_csv(&text, &format!("required_workspace.file {name}"))?
             }

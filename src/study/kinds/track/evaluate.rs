@@ -117,6 +117,12 @@ pub fn trajectory(name: &str, base_dir: &std::path::Path) -> Result<Trajectory> 
         "B" | "b" => Ok(Trajectory::b()),
         path => {
             let p = base_dir.join(path);
+            crate::io::check_file_size(
+                &p,
+                "the trajectory file",
+                crate::io::MAX_CSV_BYTES,
+                "a timed-pose CSV is read whole",
+            )?;
             let text = std::fs::read_to_string(&p).map_err(|e| {
                 Error::invalid(
                     "trajectories",

@@ -717,7 +717,7 @@ impl Refinement<'_> {
                 self.halt
                     .compare_exchange(RUNNING, BUDGET, Ordering::Relaxed, Ordering::Relaxed);
         }
-        if n % 256 != 0 {
+        if !n.is_multiple_of(256) {
             return;
         }
         if self.watch.cancelled() {

@@ -56,8 +56,14 @@ impl Default for StrutIk {
 pub struct IkResult {
     /// Per strut.
     pub struts: [StrutIk; 6],
-    /// Every actuator inside its range (see [`StrutIk::in_range`]).
+    /// Every actuator inside its range (see [`StrutIk::in_range`]) and,
+    /// model 1, no platform joint below the base plane.
     pub reachable: bool,
+    /// Model 1: a platform joint lies below the base plane (the plane of
+    /// the lowest base joint): the platform would pass through its base, so
+    /// the pose is not reachable whatever the strut lengths (the mirror
+    /// image of a reachable pose below the base has the same lengths).
+    pub below_base: bool,
 }
 
 /// IK of either model.
@@ -207,12 +213,14 @@ pub fn ik_stewart(d: &StewartDesign, pose: &Pose) -> IkResult {
         reachable: true,
         ..Default::default()
     };
+    let base_z = d.base_plane_z();
     for i in 0..6 {
         let a = pose.apply(&d.platform[i]);
         let w = a - d.base[i];
         let len = w.norm();
         let in_range = len >= d.lmin && len <= d.lmax;
-        r.reachable &= in_range;
+        r.below_base |= a.z < base_z;
+        r.reachable &= in_range && a.z >= base_z;
         r.struts[i] = StrutIk {
             length: len,
             s: None,

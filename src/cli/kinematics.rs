@@ -56,6 +56,7 @@ fn ik_json(name: &str, design: &Design, p: &[f64; 6], r: &stewart::IkResult) -> 
         "model": design.model_name(),
         "pose": {"x": p[0], "y": p[1], "z": p[2], "roll": p[3], "pitch": p[4], "yaw": p[5]},
         "reachable": r.reachable,
+        "below_base_plane": r.below_base,
         "struts": struts,
     });
     print_json(&out)
@@ -125,7 +126,12 @@ fn ik_table(name: &str, design: &Design, p: &[f64; 6], r: &stewart::IkResult) {
             );
         }
     }
-    outln!("reachable: {}", if r.reachable { "yes" } else { "no" });
+    let why = if r.below_base {
+        " (a platform joint is below the base plane: the platform cannot pass through its base)"
+    } else {
+        ""
+    };
+    outln!("reachable: {}{why}", if r.reachable { "yes" } else { "no" });
 }
 
 pub fn show(src: &DesignSource, json_out: bool) -> Result<()> {

@@ -1,6 +1,7 @@
 //! The workspace constraints of paper §6: actuator limits (strut length or
-//! guideway parameter), spherical-joint cones, strut–strut distance and, for
-//! model 2, strut–base clearance.
+//! guideway parameter), spherical-joint cones, strut–strut distance, the
+//! base plane (platform joints above it) and, for model 2, strut–guideway
+//! clearance.
 
 pub mod distance;
 
@@ -21,7 +22,9 @@ pub enum Failure {
     JointCone = 3,
     /// Two struts closer than the strut diameter.
     StrutCollision = 4,
-    /// Model 2: a strut below the base plane or too close to another guideway.
+    /// A platform joint below the base plane plus half the strut diameter
+    /// (both models: the platform cannot pass through its base), or, model
+    /// 2, a strut too close to another guideway.
     BaseCollision = 5,
     /// The Jacobian condition number at the vertical tool direction exceeds
     /// the `max_condition` setting (too near a singularity).

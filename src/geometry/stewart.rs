@@ -109,6 +109,13 @@ pub struct StewartDesign {
 }
 
 impl StewartDesign {
+    /// The base plane: the height of the lowest base joint (0 for the
+    /// paper's layouts, whose base joints lie in z = 0). A platform joint
+    /// below it would have passed through the base.
+    pub fn base_plane_z(&self) -> f64 {
+        self.base.iter().map(|b| b.z).fold(f64::INFINITY, f64::min)
+    }
+
     /// Builds the design from the paper's parameters (see the layout table above).
     pub fn from_params(p: &StewartParams, joint_axis: JointAxis) -> Result<Self> {
         // The closed ends of φ and θ are shared-joint layouts: φ = 0 pairs

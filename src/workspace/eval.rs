@@ -139,6 +139,8 @@ enum PreparedModel {
         lmin2: f64,
         lmax2: f64,
         lmax: f64,
+        /// z of the base plane (lowest base joint).
+        z0: f64,
     },
     Guideway {
         bp: Joints,
@@ -409,6 +411,7 @@ impl Evaluator {
                 lmin2: d.lmin * d.lmin,
                 lmax2: d.lmax * d.lmax,
                 lmax: d.lmax,
+                z0: d.base_plane_z(),
             },
             Design::Guideway(d) => PreparedModel::Guideway {
                 bp: d.bp,
@@ -1010,6 +1013,18 @@ impl Evaluator {
                 };
                 if too_close {
                     return Failure::StrutCollision;
+                }
+            }
+        }
+        if let PreparedModel::Stewart { z0, .. } = &self.model {
+            let floor = z0 + 0.5 * self.diameter;
+            for i in 0..6 {
+                // The platform end of every strut stays above the base
+                // plane by half the strut diameter: the platform cannot
+                // pass through its base (the mirror image below the base
+                // has the same strut lengths).
+                if b[i].z + wz[i] < floor {
+                    return Failure::BaseCollision;
                 }
             }
         }

@@ -118,8 +118,9 @@ fn bounds_hold_the_grid_count_and_tighten() {
 /// A design whose six strut constraints are one spherical shell (the
 /// platform is the base shifted by q, so every `t + a_i − b_i = t − q`)
 /// and which has no joint limit: at the vertical direction the workspace is
-/// the shell `lmin ≤ |t − q| ≤ lmax`, of volume 4π/3·(lmax³ − lmin³), and
-/// the certified bounds hold it.
+/// the shell `lmin ≤ |t − q| ≤ lmax` cut by the base plane (every platform
+/// joint, at height `t_z − q_z`, above z = 0: the half `t_z ≥ q_z`), of
+/// volume 2π/3·(lmax³ − lmin³), and the certified bounds hold it.
 #[test]
 fn bounds_hold_a_closed_form_volume() {
     let q = Vector3::new(0.0, 0.0, -60.0);
@@ -131,7 +132,7 @@ fn bounds_hold_a_closed_form_volume() {
     let (lmin, lmax) = (40.0, 55.0);
     let d =
         StewartDesign::from_joints(base, platform, lmin, lmax, None, JointAxis::Vertical).unwrap();
-    let exact = 4.0 / 3.0 * std::f64::consts::PI * (lmax.powi(3) - lmin.powi(3));
+    let exact = 2.0 / 3.0 * std::f64::consts::PI * (lmax.powi(3) - lmin.powi(3));
     let s = WorkspaceSettings {
         grid_step: 2.0,
         theta_max_deg: 0.0,

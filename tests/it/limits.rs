@@ -526,3 +526,163 @@ fn nested_and_duration_columns_are_refused_for_csv_before_the_work() {
     );
     assert_eq!(back.height(), 3);
 }
+
+/// Table 1 without a joint-cone limit (ψ = 180°): nothing but the strut
+/// lengths and the base plane bounds its workspace.
+fn no_cone_limit() -> (stewart::geometry::StewartDesign, stewart::geometry::Design) {
+    let mut d = stewart::geometry::StewartDesign::table1();
+    d.psi_rad = None;
+    (d.clone(), stewart::geometry::Design::Stewart(d))
+}
+
+/// The vertical direction only, step 2.
+fn vertical() -> WorkspaceSettings {
+    WorkspaceSettings {
+        grid_step: 2.0,
+        theta_max_deg: 0.0,
+        ..Default::default()
+    }
+}
+
+/// Nodes of `grid` whose strut lengths at R = I are all in range, and of
+/// those the ones with every platform joint at or above the base plane
+/// z = 0: computed from the joints directly.
+fn length_counts(d: &stewart::geometry::StewartDesign, grid: &Grid) -> (u64, u64) {
+    let (mut lengths, mut above) = (0, 0);
+    for ix in grid.ix.0..=grid.ix.1 {
+        for iy in grid.iy.0..=grid.iy.1 {
+            for iz in grid.iz.0..=grid.iz.1 {
+                let t = nalgebra::Vector3::new(ix as f64, iy as f64, iz as f64) * grid.step;
+                let a: Vec<_> = d.platform.iter().map(|p| t + p).collect();
+                let ok = (0..6).all(|i| {
+                    let l2 = (a[i] - d.base[i]).norm_squared();
+                    d.lmin * d.lmin <= l2 && l2 <= d.lmax * d.lmax
+                });
+                if ok {
+                    lengths += 1;
+                    above += u64::from(a.iter().all(|p| p.z >= 0.0));
+                }
+            }
+        }
+    }
+    (lengths, above)
+}
+
+#[test]
+fn the_mirror_image_below_the_base_is_not_counted() {
+    let (d, design) = no_cone_limit();
+    assert!(d.base.iter().all(|b| b.z == 0.0));
+    let s = vertical();
+    let w = stewart::workspace::volume(&design, &s).unwrap();
+    let (lengths, above) = length_counts(&d, &w.grid);
+    // The strut lengths alone admit the mirror image: about twice the set.
+    assert!(lengths > above * 19 / 10, "{lengths} vs {above}");
+    assert_eq!(w.counts[0], above);
+    assert!(w.failure_counts[stewart::constraints::Failure::BaseCollision as usize] > 0);
+    assert!(w.lowest_point.unwrap()[2] + d.platform[0].z >= 0.0);
+    // Half a strut diameter above the plane with thick struts.
+    let thick = WorkspaceSettings {
+        strut_diameter: 4.0,
+        ..vertical()
+    };
+    let low = stewart::workspace::volume(&design, &thick)
+        .unwrap()
+        .lowest_point
+        .unwrap();
+    assert!(low[2] + d.platform[0].z >= 2.0, "{low:?}");
+    println!("mirror: {lengths} nodes by lengths, {above} above the base plane");
+}
+
+#[test]
+fn certified_bounds_respect_the_base_plane() {
+    let (d, design) = no_cone_limit();
+    let s = WorkspaceSettings {
+        certify_gap: 0.05,
+        ..vertical()
+    };
+    let c = certify(&design, &s, KeepBoxes::All, &Unwatched).unwrap();
+    // No box proven inside reaches below the plane: its lowest corner's
+    // platform joints (all at the same height at R = I) are above z = 0.
+    let pz = d.platform[0].z;
+    assert!(d.platform.iter().all(|p| p.z == pz));
+    let inside: Vec<_> = c
+        .box_list
+        .iter()
+        .filter(|b| b.class(0) == stewart::workspace::certify::BoxClass::Inside)
+        .collect();
+    assert!(!inside.is_empty());
+    assert!(inside.iter().all(|b| b.lo[2] + pz >= 0.0));
+    // The bounds hold the count above the plane, not the mirrored set.
+    let w = stewart::workspace::volume(&design, &s).unwrap();
+    let (lengths, above) = length_counts(&d, &w.grid);
+    let cube = 8.0;
+    let l = &c.levels[0];
+    assert!(
+        l.volume_outer < 0.6 * lengths as f64 * cube,
+        "{l:?} {lengths}"
+    );
+    assert!(l.volume_inner > 0.8 * above as f64 * cube, "{l:?} {above}");
+}
+
+#[test]
+fn ik_below_the_base_is_unreachable_and_says_why() {
+    let out = succeeds(stewart().args([
+        "ik",
+        "--preset",
+        "table1",
+        "--pose",
+        "0,0,-70,0,0,0",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // Every strut length is in range (the mirror of a reachable pose) ...
+    assert!(v["struts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|s| s["in_range"] == true));
+    // ... and the pose is not reachable, for the base plane.
+    assert_eq!(v["reachable"], false);
+    assert_eq!(v["below_base_plane"], true);
+    let out = succeeds(stewart().args(["ik", "--preset", "table1", "--pose", "0,0,-70,0,0,0"]));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("reachable: no (a platform joint is below the base plane"),
+        "{text}"
+    );
+    // Above the base, unchanged.
+    let out = succeeds(stewart().args([
+        "ik",
+        "--preset",
+        "table1",
+        "--pose",
+        "0,0,70,0,0,0",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["reachable"], true);
+    assert_eq!(v["below_base_plane"], false);
+    // A poses file names the constraint (on a design without joint cones,
+    // which would fail first).
+    let d = tmpdir("ik_below");
+    let design = d.join("no_cones.yaml");
+    std::fs::write(
+        &design,
+        "model: stewart\nr1: 50\nr2: 25\nphi_deg: 30\ntheta_deg: 30\nlmin: 50\nlmax: 90\npsi_deg: 180\nl_tool: 10\n",
+    )
+    .unwrap();
+    let f = d.join("p.csv");
+    std::fs::write(&f, "x,y,z,roll,pitch,yaw\n0,0,-70,0,0,0\n0,0,70,0,0,0\n").unwrap();
+    let o = d.join("o.csv");
+    succeeds(
+        stewart()
+            .args(["ik", "--design"])
+            .arg(&design)
+            .arg("--poses")
+            .arg(&f)
+            .arg("--out")
+            .arg(&o),
+    );
+    let text = std::fs::read_to_string(&o).unwrap();
+    assert!(text.contains("base_collision"), "{text}");
+}

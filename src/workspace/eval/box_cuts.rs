@@ -235,9 +235,19 @@ impl Evaluator {
         let platform_axis = |i: usize| Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i]);
         match &self.model {
             PreparedModel::Stewart {
-                base, lmin2, lmax2, ..
+                base,
+                lmin2,
+                lmax2,
+                lmax,
+                z0,
             } => {
+                let floor = z0 + 0.5 * self.diameter;
                 for i in 0..6 {
+                    let a_z = b.c.z + rot.ra[i].z;
+                    let zs = lmax + a_z.abs() + floor.abs();
+                    if !cuts.add(one(lin(a_z - floor, Vector3::z(), h, zs))) {
+                        return false;
+                    }
                     let wc = b.c + rot.ra[i] - base[i];
                     let w2 = wc.norm_squared();
                     let s = (wc.norm() + rho).powi(2) + lmax2;

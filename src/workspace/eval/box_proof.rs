@@ -27,7 +27,9 @@
 //!   struts (or a strut and a fixed guideway) at the box centre changes by at
 //!   most `δ_i + δ_j` (the distance between sets is 1-Lipschitz in the
 //!   largest point displacement).
-//! * **Base plane** (model 2): the platform joint's z is linear in t (exact).
+//! * **Base plane** (both models): the platform joint's z is linear in t
+//!   (exact): `z(t + R·a_i) ≥ z0 + d/2`, z0 the lowest base joint (model
+//!   1) or guideway end (model 2), d the strut diameter.
 //!
 //! **Rounding.** Every bound is computed in a few dozen floating-point
 //! operations on numbers no larger than the constraint's scale S (the
@@ -102,7 +104,7 @@ fn ge(g_lo: f64, g_hi: f64, s: f64) -> Proof {
 
 /// Constraint ids (bits of a mask): strut i's own constraints are
 /// `6i + j` (model 1: j = 0, 1 the length limits, 2, 3 the base and
-/// platform cones; model 2: 0 the base plane, 1, 2 the root's range, 3 its
+/// platform cones, 4 the base plane; model 2: 0 the base plane, 1, 2 the root's range, 3 its
 /// existence, 4, 5 the cones), strut pair p is `36 + p`, and strut i's
 /// distances to the other guideways are `51 + i`.
 pub(crate) const ALL_CONSTRAINTS: u64 = (1 << 57) - 1;
@@ -281,14 +283,19 @@ impl Evaluator {
         let mut centre_ok = true;
         match &self.model {
             PreparedModel::Stewart {
-                base, lmin2, lmax2, ..
+                base,
+                lmin2,
+                lmax2,
+                lmax,
+                z0,
             } => {
                 let want_ends = self.diameter > 0.0 && v.wants(PAIR_IDS);
+                let floor = z0 + 0.5 * self.diameter;
                 for i in 0..6 {
                     if want_ends {
                         ends[i] = (base[i], b.c + rot.ra[i]);
                     }
-                    if !v.wants(0b1111 << (6 * i)) {
+                    if !v.wants(0b1_1111 << (6 * i)) {
                         continue;
                     }
                     let id = 6 * i as u32;
@@ -313,6 +320,12 @@ impl Evaluator {
                                 done!();
                             }
                         }
+                    }
+                    // Base plane: the platform joint's z (linear).
+                    let zc = b.c.z + rot.ra[i].z - floor;
+                    let scale = lmax + zc.abs() + floor.abs();
+                    if v.add(id + 4, ge(zc - b.h.z, zc + b.h.z, scale), Vector3::z) {
+                        done!();
                     }
                 }
             }

@@ -259,9 +259,100 @@ pub fn clipped_message(message: &str) -> std::borrow::Cow<'_, str> {
     std::borrow::Cow::Owned(format!("{head}… ({n} characters) …{tail}"))
 }
 
+/// What the schema's types accept, in the words of a file: a parser's
+/// `expected u64` is `expected a whole number from 0 to 18446744073709551615`.
+const TYPE_WORDS: [(&str, &str); 9] = [
+    (
+        "struct DesignSpec",
+        "a design: a mapping of its keys (preset, model, r1, …)",
+    ),
+    (
+        "struct StudyFileSchema",
+        "a study: a mapping of schema, name, kind, design and its sections",
+    ),
+    (
+        "struct EvalRow",
+        "a row of the evaluations table (a mapping)",
+    ),
+    ("struct DesignRow", "a row of the designs table (a mapping)"),
+    ("u64", "a whole number from 0 to 18446744073709551615"),
+    ("usize", "a whole number from 0 to 18446744073709551615"),
+    ("u32", "a whole number from 0 to 4294967295"),
+    (
+        "i64",
+        "a whole number from -9223372036854775808 to 9223372036854775807",
+    ),
+    ("f64", "a number"),
+];
+
+/// A parser's message (YAML or JSON) with the Rust type names it may
+/// show put in the words of the file: `expected u64` → `expected a whole
+/// number from 0 to …`, `expected struct DesignSpec` → `expected a design:
+/// …`, any other `expected struct X` → `expected a mapping`, and
+/// `integer `N` as u128` (a number too large for any type) → `integer `N``.
+pub fn in_plain_words(message: &str) -> String {
+    let mut m = message.to_string();
+    for wide in [" as u128", " as i128"] {
+        if let Some(pos) = m.find(wide) {
+            m.replace_range(pos..pos + wide.len(), "");
+            m = m.replacen("invalid type: integer", "invalid value: integer", 1);
+        }
+    }
+    let Some(pos) = m.rfind("expected ") else {
+        return m;
+    };
+    let (head, tail) = m.split_at(pos + "expected ".len());
+    let ends_at = |n: usize| {
+        !tail[n..]
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_')
+    };
+    let known = TYPE_WORDS
+        .iter()
+        .find(|(t, _)| tail.starts_with(t) && ends_at(t.len()))
+        .map(|(t, w)| (t.len(), *w));
+    let other_struct = || {
+        let name = tail.strip_prefix("struct ")?;
+        let n = name
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(name.len());
+        (n > 0).then_some(("struct ".len() + n, "a mapping"))
+    };
+    match known.or_else(other_struct) {
+        Some((n, w)) => format!("{head}{w}{}", &tail[n..]),
+        None => m,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parser_type_names_are_put_in_the_words_of_a_file() {
+        assert_eq!(
+            in_plain_words("seed: invalid type: integer `1180591620717411303424` as u128, expected u64"),
+            "seed: invalid value: integer `1180591620717411303424`, expected a whole number from 0 to 18446744073709551615"
+        );
+        assert_eq!(
+            in_plain_words("invalid type: sequence, expected struct DesignSpec"),
+            "invalid type: sequence, expected a design: a mapping of its keys (preset, model, r1, …)"
+        );
+        assert_eq!(
+            in_plain_words("invalid type: string \"x\", expected struct EvalRow at line 1 column 3"),
+            "invalid type: string \"x\", expected a row of the evaluations table (a mapping) at line 1 column 3"
+        );
+        assert_eq!(
+            in_plain_words("invalid type: integer `3`, expected struct Foo"),
+            "invalid type: integer `3`, expected a mapping"
+        );
+        assert_eq!(in_plain_words("expected `,` or `]`"), "expected `,` or `]`");
+        assert_eq!(
+            in_plain_words("missing field `name`"),
+            "missing field `name`"
+        );
+    }
 
     #[test]
     fn exit_codes_follow_the_variant() {

@@ -12,6 +12,10 @@ fn main() -> ExitCode {
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
+            if let Some(ours) = cli::whole_too_large(&e) {
+                eprintln!("error: {ours}");
+                return ExitCode::from(ours.exit_code());
+            }
             let _ = e.print();
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }

@@ -173,6 +173,67 @@ pub fn load_design_file(src: &DesignSource) -> Result<DesignFile> {
     DesignSpec::load_file_with_inputs(path)
 }
 
+/// The allowed range of each whole-number flag checked in the CLI or in
+/// the request it feeds, by flag: `whole_flag` checks the first three, the FK
+/// request checks `max_iter` and `modes_every` (the same numbers).
+const WHOLE_FLAGS: [(&str, i64, i64); 5] = [
+    ("azimuths", 1, 3600),
+    ("max-points", 1, i64::MAX),
+    ("threads", 1, 4096),
+    ("max-iter", 1, stewart::tasks::fk::MAX_ITER_MAX),
+    ("modes-every", 1, stewart::tasks::fk::MODES_EVERY_MAX),
+];
+
+/// The range of a whole-number flag of [`WHOLE_FLAGS`] (`azimuths`).
+pub fn whole_range(flag: &str) -> (i64, i64) {
+    WHOLE_FLAGS
+        .iter()
+        .find(|f| f.0 == flag)
+        .map_or((i64::MIN, i64::MAX), |f| (f.1, f.2))
+}
+
+/// A whole-number flag of [`WHOLE_FLAGS`], checked against its range.
+pub fn whole_flag(flag: &str, v: i64) -> Result<usize> {
+    let (lo, hi) = whole_range(flag);
+    whole(flag, v, lo, hi)
+}
+
+/// The message of a command line that clap refuses because a whole number
+/// does not fit in 64 bits (`--max-iter 1180591620717411303424`), in the
+/// words of every other bad value: the flag, the value and its range.
+/// `None` for any other refusal (clap's own message stays).
+pub fn whole_too_large(e: &clap::Error) -> Option<Error> {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    use std::num::IntErrorKind;
+    if e.kind() != ErrorKind::ValueValidation {
+        return None;
+    }
+    let parse = std::error::Error::source(e)?.downcast_ref::<std::num::ParseIntError>()?;
+    if !matches!(
+        parse.kind(),
+        IntErrorKind::PosOverflow | IntErrorKind::NegOverflow
+    ) {
+        return None;
+    }
+    let text = |k| match e.get(k) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    let arg = text(ContextKind::InvalidArg)?;
+    let value = text(ContextKind::InvalidValue)?;
+    let flag = arg
+        .split([' ', '='])
+        .next()?
+        .trim_start_matches('-')
+        .to_string();
+    let (lo, hi) = whole_range(&flag);
+    Some(Error::invalid(
+        format!("--{flag}"),
+        value,
+        format!("a whole number from {lo} to {hi}"),
+    ))
+}
+
 /// A whole-number flag in `lo..=hi`, or an error naming it, its value and the range.
 pub fn whole(flag: &str, v: i64, lo: i64, hi: i64) -> Result<usize> {
     if (lo..=hi).contains(&v) {

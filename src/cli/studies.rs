@@ -51,7 +51,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     };
     let threads = a
         .threads
-        .map(|t| super::whole("threads", t, 1, 4096))
+        .map(|t| super::whole_flag("threads", t))
         .transpose()?;
     let opts = RunOptions {
         out: a.out.clone(),

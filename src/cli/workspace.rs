@@ -26,7 +26,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         grid_step: a.grid_step,
         theta_max_deg: a.theta_max,
         theta_step_deg: a.theta_step,
-        azimuths: super::whole("azimuths", a.azimuths, 1, 3600)?,
+        azimuths: super::whole_flag("azimuths", a.azimuths)?,
         strut_diameter: a.strut_diameter,
         distance_solver: match a.distance_solver {
             DistanceSolverArg::ClosedForm => DistanceSolver::ClosedForm,
@@ -39,7 +39,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         },
         condition: a.condition,
         max_condition: a.max_condition,
-        max_points: super::whole("max-points", a.max_points, 1, i64::MAX)? as u64,
+        max_points: super::whole_flag("max-points", a.max_points)? as u64,
         certify: a.certify,
         certify_gap: a.gap.unwrap_or(0.01),
         certify_boxes: false,
@@ -142,7 +142,7 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     request.check().map_err(in_cli_words)?;
     request.outputs.section = section(a)?;
     if let Some(n) = a.threads {
-        let n = super::whole("threads", n, 1, 4096)?;
+        let n = super::whole_flag("threads", n)?;
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()

@@ -231,14 +231,15 @@ pub(crate) fn check_joints(field: &str, pts: &Joints) -> Result<()> {
     Ok(())
 }
 
-/// Checks that six points have finite coordinates.
+/// Checks that six points have finite coordinates of magnitude at most
+/// [`MAX_LENGTH`].
 pub(crate) fn check_finite(field: &str, pts: &Joints) -> Result<()> {
     for (i, p) in pts.iter().enumerate() {
-        if !p.iter().all(|c| c.is_finite()) {
+        if !p.iter().all(|c| c.abs() <= MAX_LENGTH) {
             return Err(Error::invalid(
                 format!("{field}[{i}]"),
                 format!("{:?}", [p.x, p.y, p.z]),
-                "finite coordinates",
+                format!("finite coordinates from -{MAX_LENGTH:e} to {MAX_LENGTH:e}"),
             ));
         }
     }
@@ -349,16 +350,22 @@ pub(crate) fn on_circle(r: f64, deg: f64, z: f64) -> Vector3<f64> {
     Vector3::new(r * a.cos(), r * a.sin(), z)
 }
 
+/// The largest magnitude of a length or coordinate of a design, in its
+/// length unit: far beyond any machine (10⁹ mm is 1000 km), and small
+/// enough that the products of coordinates the geometry checks form stay
+/// finite (a radius of 1e300 would overflow them).
+pub(crate) const MAX_LENGTH: f64 = 1e9;
+
 /// The range a design parameter may take on its own (relations between
 /// parameters, such as `lmin ≤ lmax`, are checked when the design is
 /// built).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum ParamRange {
-    /// A finite number > 0.
+    /// A number in `(0, MAX_LENGTH]`.
     Positive,
     /// A finite number in `[lo, hi]`.
     Closed(f64, f64),
-    /// Any finite number.
+    /// A number in `[−MAX_LENGTH, MAX_LENGTH]`.
     Finite,
 }
 
@@ -382,18 +389,18 @@ impl ParamRange {
     pub(crate) fn contains(self, v: f64) -> bool {
         v.is_finite()
             && match self {
-                Self::Positive => v > 0.0,
+                Self::Positive => v > 0.0 && v <= MAX_LENGTH,
                 Self::Closed(lo, hi) => (lo..=hi).contains(&v),
-                Self::Finite => true,
+                Self::Finite => v.abs() <= MAX_LENGTH,
             }
     }
 
     /// The range as a message says it.
     pub(crate) fn text(self) -> String {
         match self {
-            Self::Positive => "a finite number > 0".into(),
+            Self::Positive => format!("a number > 0 and at most {MAX_LENGTH:e}"),
             Self::Closed(lo, hi) => format!("[{lo}, {hi}]"),
-            Self::Finite => "a finite number".into(),
+            Self::Finite => format!("a number from -{MAX_LENGTH:e} to {MAX_LENGTH:e}"),
         }
     }
 }
@@ -401,7 +408,7 @@ impl ParamRange {
 /// Checks the paper's parameter `name` against its [`ParamRange`].
 pub(crate) fn check_param(name: &str, v: f64) -> Result<()> {
     match ParamRange::of(name) {
-        Some(r) if !r.contains(v) => Err(Error::invalid(name, v, r.text())),
+        Some(r) if !r.contains(v) => Err(Error::invalid(name, crate::numbers::number(v), r.text())),
         _ => Ok(()),
     }
 }

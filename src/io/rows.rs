@@ -113,7 +113,18 @@ impl RowReader {
             TableFormat::Csv => {
                 let df = read_csv(path, numeric, DataType::Float64)
                     .or_else(|_| read_csv(path, numeric, DataType::String))
-                    .map_err(|e| table_error(path, e))?;
+                    .map_err(|e| {
+                        let ragged = std::fs::read(path).ok().and_then(|b| ragged_record(&b));
+                        match ragged {
+                            Some((line, fields, columns)) => Error::Input {
+                                path: path.to_path_buf(),
+                                reason: format!(
+                                    "line {line}: {fields} fields, but the header (line 1) names {columns} columns; every row needs one value per column"
+                                ),
+                            },
+                            None => table_error(path, e),
+                        }
+                    })?;
                 if let Some(dup) = df.get_column_names().iter().find_map(|n| {
                     n.as_str()
                         .split_once("_duplicated_")
@@ -409,6 +420,51 @@ fn csv_records(bytes: &[u8]) -> Vec<(usize, bool)> {
         out.push((start_line, blank));
     }
     out
+}
+
+/// The first record of a CSV file with more fields than its header has
+/// columns: its first line, its field count and the header's, or `None`.
+/// Commas inside quotes are part of a field.
+fn ragged_record(bytes: &[u8]) -> Option<(usize, usize, usize)> {
+    let (mut line, mut start_line) = (1usize, 1usize);
+    let (mut fields, mut quoted, mut blank) = (1usize, false, true);
+    let mut columns: Option<usize> = None;
+    let mut end_record = |fields: usize, blank: bool, start_line: usize| match columns {
+        None => {
+            columns = Some(fields);
+            None
+        }
+        Some(c) if !blank && fields > c => Some((start_line, fields, c)),
+        Some(_) => None,
+    };
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    for &b in bytes {
+        match b {
+            b'"' => {
+                quoted = !quoted;
+                blank = false;
+            }
+            b',' if !quoted => {
+                fields += 1;
+                blank = false;
+            }
+            b'\n' => {
+                line += 1;
+                if !quoted {
+                    if let Some(r) = end_record(fields, blank, start_line) {
+                        return Some(r);
+                    }
+                    (fields, blank, start_line) = (1, true, line);
+                }
+            }
+            c => {
+                if !c.is_ascii_whitespace() {
+                    blank = false;
+                }
+            }
+        }
+    }
+    end_record(fields, blank, start_line)
 }
 
 /// Drops the rows of blank lines from a CSV frame (pandas and DuckDB skip

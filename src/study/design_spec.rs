@@ -277,7 +277,7 @@ pub(crate) fn in_user_words(message: &str) -> String {
             return format!("{path}expected {words}");
         }
     }
-    in_section_words(message).unwrap_or_else(|| message.to_string())
+    crate::error::in_plain_words(&in_section_words(message).unwrap_or_else(|| message.to_string()))
 }
 
 fn joints(field: &str, v: &Option<Vec<[f64; 3]>>) -> Result<Option<Joints>> {

@@ -141,6 +141,7 @@ fn read_lines<R: DeserializeOwned>(
     let mut finished = BTreeMap::new();
     let mut valid_len = 0u64;
     let mut buf = Vec::new();
+    let plain = |e: &dyn std::fmt::Display| crate::error::in_plain_words(&e.to_string());
     let bad = |line: usize, reason: String| Error::Journal {
         path: path.to_path_buf(),
         line,
@@ -158,7 +159,7 @@ fn read_lines<R: DeserializeOwned>(
             std::str::from_utf8(&buf[..len - 1]).map_err(|_| bad(n, "not UTF-8 text".into()))?;
         if let Some(h) = &header {
             let line: Line = serde_json::from_str(text)
-                .map_err(|e| bad(n, format!("not a journal entry ({e})")))?;
+                .map_err(|e| bad(n, format!("not a journal entry ({})", plain(&e))))?;
             if line.unit >= h.units {
                 return Err(bad(
                     n,
@@ -180,13 +181,13 @@ fn read_lines<R: DeserializeOwned>(
                 ));
             }
             let rows: Vec<R> = decode_rows(line.rows)
-                .map_err(|e| bad(n, format!("rows of unit {}: {e}", line.unit)))?;
+                .map_err(|e| bad(n, format!("rows of unit {}: {}", line.unit, plain(&e))))?;
             if finished.insert(line.unit, rows).is_some() {
                 return Err(bad(n, format!("unit {} appears twice", line.unit)));
             }
         } else {
             let h: JournalHeader = serde_json::from_str(text)
-                .map_err(|e| bad(n, format!("not a journal header ({e})")))?;
+                .map_err(|e| bad(n, format!("not a journal header ({})", plain(&e))))?;
             match expect {
                 Some(e) if e != &h => {
                     let dir = path.parent().unwrap_or(path);
@@ -200,15 +201,7 @@ fn read_lines<R: DeserializeOwned>(
                             "holds a run of this study on other input files (a points or trajectory file changed since); use another --out or remove the directory",
                         ));
                     }
-                    return Err(Error::input(
-                        dir,
-                        format!(
-                            "holds another run (study sha256 {}…, kind {}, shard {}); use another --out or remove the directory",
-                            &h.study_sha256[..12.min(h.study_sha256.len())],
-                            h.kind,
-                            h.shard
-                        ),
-                    ));
+                    return Err(Error::input(dir, another_run(dir, &h, e)));
                 }
                 Some(_) => {}
                 None => {
@@ -220,6 +213,50 @@ fn read_lines<R: DeserializeOwned>(
         valid_len += len as u64;
     }
     Ok((header, finished, valid_len))
+}
+
+/// Why the journal of `dir`, whose header is `found`, is not of the run
+/// `expected`: what differs, with both values (a different study file by
+/// the studies' names, from `run.json` when it is there, and the first
+/// digits of both SHA-256; a different kind, shard or number of units).
+fn another_run(dir: &Path, found: &JournalHeader, expected: &JournalHeader) -> String {
+    let short = |h: &str| format!("{}…", &h[..12.min(h.len())]);
+    let mut diffs = Vec::new();
+    if found.study_sha256 != expected.study_sha256 {
+        let name = super::run_meta::RunMeta::read(dir)
+            .map(|m| format!("study \"{}\", ", m.study_name))
+            .unwrap_or_default();
+        diffs.push(format!(
+            "of a different study file ({name}sha256 {}; the study file run now has sha256 {})",
+            short(&found.study_sha256),
+            short(&expected.study_sha256)
+        ));
+    }
+    if found.kind != expected.kind {
+        diffs.push(format!(
+            "of kind {} (this study is kind {})",
+            found.kind, expected.kind
+        ));
+    }
+    if found.shard != expected.shard {
+        diffs.push(format!(
+            "of shard {} (this run is shard {})",
+            found.shard, expected.shard
+        ));
+    }
+    if found.units != expected.units && found.study_sha256 == expected.study_sha256 {
+        diffs.push(format!(
+            "of {} work units (this run has {})",
+            found.units, expected.units
+        ));
+    }
+    if diffs.is_empty() {
+        diffs.push("of another run".into());
+    }
+    format!(
+        "holds a run {}; use another --out or remove the directory",
+        diffs.join(", ")
+    )
 }
 
 fn encode_line<R: Serialize>(unit: usize, rows: &[R]) -> Result<String> {
@@ -473,6 +510,13 @@ mod tests {
         let mut other = header();
         other.study_sha256 = "cd".repeat(32);
         let e = Journal::open::<Row>(&dir, &other, &all).err().unwrap();
-        assert!(e.to_string().contains("another run"), "{e}");
+        assert!(
+            e.to_string().contains(&format!(
+                "holds a run of a different study file (sha256 {}…; the study file run now has sha256 {}…)",
+                "ab".repeat(6),
+                "cd".repeat(6)
+            )),
+            "{e}"
+        );
     }
 }

@@ -748,11 +748,20 @@ fn read_shards<Row: DeserializeOwned>(
             .map_err(|r| Error::input(d, r))?
             .ok_or_else(|| Error::Merge(format!("{} holds an unsharded run", d.display())))?;
         if h.study_sha256 != sha || h.units != total {
+            let short = |h: &str| format!("{}…", &h[..12.min(h.len())]);
+            let name = |dir: &Path| {
+                RunMeta::read(dir)
+                    .map(|m| format!("study \"{}\", ", m.study_name))
+                    .unwrap_or_default()
+            };
             return Err(Error::Merge(format!(
-                "{} holds another study (sha256 {}…) than {}",
+                "{} holds a run of a different study file ({}sha256 {}) than {} ({}sha256 {})",
                 d.display(),
-                &h.study_sha256[..12.min(h.study_sha256.len())],
-                dirs[0].display()
+                name(d),
+                short(&h.study_sha256),
+                dirs[0].display(),
+                name(&dirs[0]),
+                short(&sha)
             )));
         }
         if *s.inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {

@@ -27,6 +27,9 @@ pub use crate::geometry::joint_values::{
 /// size) a pose far from the lengths would be called converged.
 pub const TOL_MAX: f64 = 1e-6;
 
+/// The largest `modes_every` a user may ask for.
+pub const MODES_EVERY_MAX: i64 = 1_000_000_000;
+
 /// The largest `max_iter` a user may ask for.
 pub const MAX_ITER_MAX: i64 = 1_000_000;
 
@@ -167,7 +170,7 @@ impl ReplayOptions {
             None => Predictor::None,
         };
         let modes_every = match self.modes_every {
-            Some(n) => whole_in("modes_every", n, 1, 1_000_000_000)?,
+            Some(n) => whole_in("modes_every", n, 1, MODES_EVERY_MAX)?,
             None => 0,
         };
         if let Some(t) = self.margin_threshold {

@@ -443,7 +443,12 @@ pub(crate) fn points_from_csv(text: &str, what: &str) -> Result<Vec<Vector3<f64>
         }
         pts.push(Vector3::from(p));
         if pts.len() > MAX_REQUIRED_POINTS {
-            return Err(bad(format!("more than {MAX_REQUIRED_POINTS} points")));
+            return Err(Error::Invalid {
+                field: what.to_string(),
+                value: format!("more than {MAX_REQUIRED_POINTS} points"),
+                allowed: format!("at most {MAX_REQUIRED_POINTS} points"),
+                line: Some(n + 1),
+            });
         }
     }
     if pts.is_empty() {

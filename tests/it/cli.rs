@@ -146,7 +146,7 @@ fn negative_radius_and_wrong_joint_count_are_named() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(
-            "line 2: invalid value for `r1`: -5 (allowed: a finite number > 0)",
+            "line 2: invalid value for `r1`: -5 (allowed: a number > 0 and at most 1e9)",
         ));
     let q = write("count.yaml", "model: stewart\nbase_joints: [[1,0,0],[0,1,0]]\nplatform_joints: [[1,0,0]]\nlmin: 1\nlmax: 2\n");
     stewart()

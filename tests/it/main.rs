@@ -25,6 +25,7 @@ mod fk_recovery;
 mod fuzz_parsers;
 mod hardening;
 mod ik_properties;
+mod messages;
 mod optimize;
 mod pictures;
 mod required_statics;

@@ -249,7 +249,7 @@ fn bad_optimisation_sections_name_the_field_and_line() {
     for (from, to, expect) in [
         ("lmax: [60, 130]", "lmax: [130, 60]", "line 10: invalid value for `search.lmax`: [130, 60]"),
         // Search values the parameter cannot take on its own.
-        ("r2: [10, 40]", "r2: [-40, -10]", "line 6: invalid value for `search.r2`: [-40, -10] (allowed: values within r2's own range, a finite number > 0)"),
+        ("r2: [10, 40]", "r2: [-40, -10]", "line 6: invalid value for `search.r2`: [-40, -10] (allowed: values within r2's own range, a number > 0 and at most 1e9)"),
         ("r2: [10, 40]", "r2: [0, 40]", "`search.r2`: [0, 40]"),
         ("theta_deg: [10, 60]", "theta_deg: [0, 360]", "line 8: invalid value for `search.theta_deg`: [0, 360] (allowed: values within theta_deg's own range, [0, 120])"),
         ("theta_deg: [10, 60]", "theta_deg: {choices: [30, 130]}", "`search.theta_deg`: {choices: [30, 130]} (allowed: values within theta_deg's own range, [0, 120])"),

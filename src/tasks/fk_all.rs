@@ -70,6 +70,7 @@ impl AllModesRequest {
     /// and sorts the modes by their distance to the reference.
     pub fn solve(&self, design: &Design, values: &[f64; 6], field: &str) -> Result<AllModes> {
         check_joint_values(design, values).map_err(|b| b.in_list(field))?;
+        crate::conditioning::check_architecture(design)?;
         let method = match &self.method {
             Some(m) => method_named(m)?,
             None => Method::default(),

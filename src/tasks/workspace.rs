@@ -183,6 +183,7 @@ impl WorkspaceRequest<'_> {
             ..self.settings.clone()
         };
         crate::workspace::check_work(self.design, &s)?;
+        crate::conditioning::check_architecture(self.design)?;
         let (axis, value) = self.outputs.section;
         if !(matches!(axis, 'x' | 'y' | 'z') && value.is_finite()) {
             return Err(Error::invalid(

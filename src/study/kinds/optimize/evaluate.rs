@@ -225,6 +225,7 @@ impl<'a> OptimizeEvaluation<'a> {
             let filled = spec.resolved();
             row.params = param_values(&filled, self.scoring.plan.model);
             let design = spec.build(None)?;
+            crate::conditioning::check_architecture(&design)?;
             self.measure(&design, &filled, &mut row)
         });
         match result {

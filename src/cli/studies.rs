@@ -22,6 +22,9 @@ pub fn validate(a: &StudyArgs) -> Result<()> {
     let s = Study::load_file(&a.study)?;
     let units = runner::check(&s, &base_dir(&a.study)).map_err(|e| Error::input(&a.study, e))?;
     outln!("{}: ok ({})", a.study.display(), s.description(units));
+    if let Some(invalid) = s.invalid_summary(0..s.designs.len()) {
+        outln!("{invalid}");
+    }
     Ok(())
 }
 

@@ -183,9 +183,57 @@ pub(crate) struct StudyFileSchema {
     /// Study seed: every derived seed is a function of it and the design id.
     #[serde(default)]
     pub seed: u64,
+    /// What to do with a design of the sweep that cannot be built:
+    /// `record` (default) or `refuse` (see [`OnInvalidDesign`]).
+    #[serde(default)]
+    pub on_invalid_design: Option<String>,
     /// Where results go.
     #[serde(default)]
     pub output: OutputSpec,
+}
+
+/// What a study does with a design of its sweep whose combination of
+/// values cannot be built (`lmin > lmax`, joints on one line, …): the
+/// study file's `on_invalid_design`. A swept value outside its own range
+/// is refused either way, as is a sweep whose every design is invalid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OnInvalidDesign {
+    /// The valid designs run; each invalid one is a row with
+    /// `status: error` and the reason, and the run ends with a note.
+    #[default]
+    Record,
+    /// The study is refused before any work, naming the first invalid
+    /// design.
+    Refuse,
+}
+
+impl OnInvalidDesign {
+    /// The allowed values, as messages say them.
+    const ALLOWED: &'static str = "record (an invalid design of the sweep is a row with status: error) or refuse (an invalid design stops the study before any work)";
+
+    /// The setting of a study file (`None`: the default), checked.
+    fn parse(v: Option<&str>, src: &str) -> Result<Self> {
+        match v {
+            None | Some("record") => Ok(Self::Record),
+            Some("refuse") => Ok(Self::Refuse),
+            Some(other) => Err(Error::Invalid {
+                field: "on_invalid_design".into(),
+                value: crate::error::quoted(other),
+                allowed: Self::ALLOWED.into(),
+                line: find_key_line(src, "on_invalid_design"),
+            }),
+        }
+    }
+}
+
+/// Why a design of a sweep cannot be built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvalidDesign {
+    /// The field at fault (`lmin`), or `None` when the reason names no
+    /// field (an infeasible combination).
+    pub field: Option<String>,
+    /// The message, without a line (it is the design's, not the file's).
+    pub message: String,
 }
 
 impl StudyFileSchema {
@@ -220,6 +268,8 @@ pub struct StudyFile {
     pub settings: KindSettings,
     /// Study seed: every derived seed is a function of it and the design id.
     pub seed: u64,
+    /// What to do with a design of the sweep that cannot be built.
+    pub on_invalid_design: OnInvalidDesign,
     /// Where results go.
     pub output: OutputSpec,
 }
@@ -240,6 +290,9 @@ pub struct DesignPoint {
     pub values: Vec<(String, f64)>,
     /// The full design spec (base design with the swept values set).
     pub spec: DesignSpec,
+    /// Why the design cannot be built, when it cannot (with
+    /// `on_invalid_design: record` its row has `status: error`).
+    pub invalid: Option<InvalidDesign>,
 }
 
 impl DesignPoint {
@@ -356,6 +409,7 @@ fn check_header(file: &StudyFileSchema, src: &str) -> Result<()> {
             line: find_key_line(src, "name"),
         });
     }
+    OnInvalidDesign::parse(file.on_invalid_design.as_deref(), src)?;
     Ok(())
 }
 
@@ -454,14 +508,13 @@ fn sweep_values(file: &StudyFileSchema, src: &str) -> Result<(KeyValues, KeyValu
     }
     let mut pvals = Vec::new();
     for (k, v) in &product {
-        pvals.push((
-            k.clone(),
-            v.expand(&format!("sweep.product.{k}")).map_err(at)?,
-        ));
+        let field = format!("sweep.product.{k}");
+        pvals.push((k.clone(), in_range(&field, v.expand(&field)).map_err(at)?));
     }
     let mut zvals = Vec::new();
     for (k, v) in &zip {
-        zvals.push((k.clone(), v.expand(&format!("sweep.zip.{k}")).map_err(at)?));
+        let field = format!("sweep.zip.{k}");
+        zvals.push((k.clone(), in_range(&field, v.expand(&field)).map_err(at)?));
     }
     if let Some((k0, v0)) = zvals.first() {
         for (k, v) in &zvals[1..] {
@@ -502,6 +555,24 @@ fn sweep_values(file: &StudyFileSchema, src: &str) -> Result<(KeyValues, KeyValu
     Ok((pvals, zvals))
 }
 
+/// Swept values of the parameter `field` names (`sweep.product.phi_deg`),
+/// each in the parameter's own range: a value outside it is a mistake in
+/// the sweep, whatever the other values, and is refused.
+fn in_range(field: &str, values: Result<Vec<f64>>) -> Result<Vec<f64>> {
+    let values = values?;
+    let key = field.rsplit('.').next().unwrap_or(field);
+    if let Some(range) = crate::geometry::ParamRange::of(key) {
+        if let Some(v) = values.iter().find(|v| !range.contains(**v)) {
+            return Err(Error::invalid(
+                field,
+                crate::numbers::number(*v),
+                range.text(),
+            ));
+        }
+    }
+    Ok(values)
+}
+
 /// Every design of a study file's sweep, in expansion order, each checked.
 pub(crate) fn sweep_designs(file: &StudyFileSchema, src: &str) -> Result<Vec<DesignPoint>> {
     let (pvals, zvals) = sweep_values(file, src)?;
@@ -516,9 +587,18 @@ fn expand(
     zvals: &KeyValues,
 ) -> Result<Vec<DesignPoint>> {
     let at = |e| at_design_key_line(src, e);
+    let records = file.kind.records_invalid_designs();
+    let refuse = !records
+        || OnInvalidDesign::parse(file.on_invalid_design.as_deref(), src)?
+            == OnInvalidDesign::Refuse;
+    // Why an invalid design stops the study, when the file did not ask.
+    let record_why = (!records).then_some(
+        "a study of this kind cannot record an invalid design as a row (only kind: workspace can)",
+    );
     let total: usize =
         pvals.iter().map(|p| p.1.len()).product::<usize>() * zvals.first().map_or(1, |z| z.1.len());
     let mut designs = Vec::with_capacity(total);
+    let mut first_invalid: Option<usize> = None;
     for id in 0..total {
         let mut rem = id;
         let nz = zvals.first().map_or(1, |z| z.1.len());
@@ -536,40 +616,76 @@ fn expand(
         for (k, v) in &values {
             spec.set(k, *v)?;
         }
-        // Validate now: a design that cannot be built is an error before any work.
-        // An infeasible combination is the design's result, not a study error.
-        if let Err(e) = spec.build(None).map(|_| ()).or_else(|e| match e {
-            Error::Infeasible(_) => Ok(()),
-            e => Err(e),
-        }) {
-            let desc: Vec<String> = values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            let e = at(e);
-            return Err(match e {
-                Error::Invalid {
-                    field,
-                    value,
-                    allowed,
-                    line,
-                } => Error::Invalid {
-                    field: if desc.is_empty() {
-                        field
-                    } else {
-                        format!("{field} (design {id}: {})", desc.join(", "))
-                    },
-                    value,
-                    allowed,
-                    line,
-                },
-                e => e,
-            });
-        }
+        // Validate now: a design that cannot be built is known before any
+        // work. An infeasible combination is the design's result (found
+        // when it is evaluated); any other error is recorded (or refused).
+        let invalid = match spec.build(None) {
+            Ok(_) | Err(Error::Infeasible(_)) => None,
+            Err(e) => {
+                if refuse {
+                    return Err(in_design(at(e), id, &values, record_why));
+                }
+                first_invalid.get_or_insert(id);
+                Some(InvalidDesign {
+                    field: e.field().map(str::to_string),
+                    message: e.to_string(),
+                })
+            }
+        };
         designs.push(DesignPoint {
             design_id: id,
             values,
             spec,
+            invalid,
         });
     }
+    // A sweep none of whose designs can be built is a mistake in the
+    // file, not a result.
+    if let Some(d) = first_invalid
+        .filter(|_| designs.iter().all(|d| d.invalid.is_some()))
+        .map(|id| &designs[id])
+    {
+        if let Err(e) = d.spec.build(None) {
+            // A field the sweep does not set is the base design's mistake.
+            let swept = e
+                .field()
+                .is_some_and(|f| d.values.iter().any(|(k, _)| k == f));
+            if !swept {
+                return Err(at(e));
+            }
+            let why = "and at least one design of the sweep that can be built: none can";
+            return Err(in_design(at(e), d.design_id, &d.values, Some(why)));
+        }
+    }
     Ok(designs)
+}
+
+/// A design's error as the study file's: the field alone in backticks,
+/// the design (its id and swept values) after what is allowed, and `why`
+/// the study refuses it when that is not `on_invalid_design: refuse`.
+fn in_design(e: Error, id: usize, values: &[(String, f64)], why: Option<&str>) -> Error {
+    let desc: Vec<String> = values
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", crate::numbers::number(*v)))
+        .collect();
+    match e {
+        Error::Invalid {
+            field,
+            value,
+            allowed,
+            line,
+        } if !desc.is_empty() => Error::Invalid {
+            field,
+            value,
+            allowed: format!(
+                "{allowed}; in design {id} of the sweep: {}{}",
+                desc.join(", "),
+                why.map(|w| format!("; {w}")).unwrap_or_default()
+            ),
+            line,
+        },
+        e => e,
+    }
 }
 
 impl Study {
@@ -594,6 +710,7 @@ impl Study {
             sweep: raw.sweep,
             settings,
             seed: raw.seed,
+            on_invalid_design: OnInvalidDesign::parse(raw.on_invalid_design.as_deref(), src)?,
             output: raw.output,
         };
         Ok(Self {
@@ -617,6 +734,53 @@ impl Study {
     /// for every design: the sections are not swept).
     pub fn statics_inputs(&self) -> Result<crate::statics::StaticsInputs> {
         self.file.design.statics_inputs()
+    }
+
+    /// The designs among `ids` that cannot be built, grouped by reason (the
+    /// field at fault, else the message): `None` when there are none.
+    /// `stewart validate` and the end of a run say it.
+    pub fn invalid_summary(&self, ids: impl IntoIterator<Item = usize>) -> Option<String> {
+        use std::fmt::Write;
+        let mut groups: Vec<(String, Vec<usize>, Option<&str>)> = Vec::new();
+        let mut n = 0;
+        for id in ids {
+            let Some(inv) = self.designs.get(id).and_then(|d| d.invalid.as_ref()) else {
+                continue;
+            };
+            n += 1;
+            let key = inv
+                .field
+                .as_ref()
+                .map_or_else(|| inv.message.clone(), |f| format!("`{f}`"));
+            match groups.iter_mut().find(|g| g.0 == key) {
+                Some(g) => g.1.push(id),
+                None => groups.push((key, vec![id], inv.field.as_ref().map(|_| &*inv.message))),
+            }
+        }
+        if n == 0 {
+            return None;
+        }
+        let total = self.designs.len();
+        let mut s = format!(
+            "{n} of {total} designs cannot be built; their rows have status: error (on_invalid_design: refuse stops the study instead):"
+        );
+        for (key, ids, example) in groups {
+            let mut shown: Vec<String> = ids.iter().take(8).map(|i| i.to_string()).collect();
+            if ids.len() > 8 {
+                shown.push("…".into());
+            }
+            let _ = write!(
+                s,
+                "\n  {key}: {} design{} ({})",
+                ids.len(),
+                if ids.len() == 1 { "" } else { "s" },
+                shown.join(", "),
+            );
+            if let Some(example) = example {
+                let _ = write!(s, ", e.g. design {}: {example}", ids[0]);
+            }
+        }
+        Some(s)
     }
 
     /// Names of the swept parameters, in order.
@@ -671,12 +835,33 @@ mod tests {
     }
 
     #[test]
-    fn invalid_expanded_design_names_design_and_line() {
+    fn a_swept_value_out_of_its_range_is_refused_naming_the_key_and_line() {
         let src = format!("{BASE}sweep:\n  product:\n    phi_deg: [30, 150]\n");
         let e = Study::from_yaml(&src).unwrap_err().to_string();
-        assert!(
-            e.contains("phi_deg") && e.contains("150") && e.contains("design 1"),
-            "{e}"
+        assert_eq!(
+            e,
+            "line 8: invalid value for `sweep.product.phi_deg`: 150 (allowed: [0, 120])"
+        );
+    }
+
+    #[test]
+    fn an_invalid_combination_is_recorded_or_refused_naming_the_design() {
+        let sweep = "sweep:\n  zip:\n    lmin: [50, 95]\n    lmax: [90, 90]\n";
+        let s = Study::from_yaml(&format!("{BASE}{sweep}")).unwrap();
+        assert_eq!(s.designs.len(), 2);
+        assert_eq!(s.designs[0].invalid, None);
+        let inv = s.designs[1].invalid.as_ref().unwrap();
+        assert_eq!(inv.field.as_deref(), Some("lmin"));
+        assert_eq!(
+            inv.message,
+            "invalid value for `lmin`: 95 (allowed: lmin ≤ lmax = 90)"
+        );
+        let e = Study::from_yaml(&format!("{BASE}on_invalid_design: refuse\n{sweep}"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "line 9: invalid value for `lmin`: 95 (allowed: lmin ≤ lmax = 90; in design 1 of the sweep: lmin = 95, lmax = 90)"
         );
     }
 }

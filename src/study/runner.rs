@@ -289,6 +289,11 @@ pub trait KindReport {
     }
     /// A short text table of the results, for a terminal.
     fn summary(&self, rows: &[Self::Row]) -> String;
+    /// Notes on the rows of a run or a merge, said at its end and kept in
+    /// `run.json` (e.g. the designs of the sweep that could not be built).
+    fn closing_notes(&self, _rows: &[Self::Row]) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// How to run a study.
@@ -481,6 +486,9 @@ where
     let mut all: BTreeMap<usize, Vec<E::Row>> = finished;
     all.extend(evaluated);
     let rows: Vec<E::Row> = all.into_values().flatten().collect();
+    for n in report.closing_notes(&rows) {
+        ctx.note(n);
+    }
     let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
     meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
     let files = write_outputs(
@@ -858,6 +866,7 @@ fn merge_kind<R: KindReport>(
     let rows: Vec<R::Row> = all.into_values().flatten().collect();
     let mut meta = RunMeta::new(study, kind, None, units);
     meta.shard = if complete { "merged" } else { "partial" }.into();
+    meta.notes = report.closing_notes(&rows);
     let files = write_outputs(report, study, &rows, out, &mut meta, !complete, || {
         Ok((Vec::new(), Vec::new()))
     })?;

@@ -34,6 +34,7 @@ mod statics;
 mod statics_inputs;
 mod study;
 mod study_outputs;
+mod sweeps;
 mod track;
 mod track_dynamics;
 mod workspace;

@@ -52,6 +52,10 @@ pub(crate) trait StudyKindDef {
     const SECTIONS: &'static [&'static str];
     /// Why a study of this kind has no shards to merge (`None`: it has).
     const UNMERGEABLE: Option<&'static str> = None;
+    /// Whether a design of its sweep that cannot be built becomes a row
+    /// with `status: error` (`on_invalid_design: record`); a kind whose rows
+    /// cannot say so refuses such a study when it is loaded.
+    const RECORDS_INVALID_DESIGNS: bool = false;
     /// Its settings from a study file whose sections are checked (`src`:
     /// the file's text, for the lines of errors).
     fn settings(file: &StudyFileSchema, src: &str) -> Result<Self::Settings>;
@@ -168,6 +172,14 @@ macro_rules! study_kinds {
             pub(crate) fn sections(self) -> &'static [&'static str] {
                 match self {
                     $(StudyKind::$variant => <$def as StudyKindDef>::SECTIONS,)+
+                }
+            }
+
+            /// Whether an invalid design of the sweep can be a row of
+            /// this kind (see `StudyKindDef::RECORDS_INVALID_DESIGNS`).
+            pub(crate) fn records_invalid_designs(self) -> bool {
+                match self {
+                    $(StudyKind::$variant => <$def as StudyKindDef>::RECORDS_INVALID_DESIGNS,)+
                 }
             }
         }

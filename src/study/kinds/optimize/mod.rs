@@ -63,6 +63,7 @@ impl StudyKindDef for OptimizeStudy {
             design_id: 0,
             values: Vec::new(),
             spec: file.design.clone(),
+            invalid: None,
         }])
     }
 

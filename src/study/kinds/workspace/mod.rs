@@ -24,6 +24,7 @@ impl StudyKindDef for WorkspaceStudy {
     type Evaluation<'a> = evaluate::WorkspaceEvaluation<'a>;
     type Report<'a> = report::WorkspaceReport<'a>;
     const SECTIONS: &'static [&'static str] = settings::SECTIONS;
+    const RECORDS_INVALID_DESIGNS: bool = true;
 
     fn settings(file: &StudyFileSchema, _src: &str) -> Result<Self::Settings> {
         Ok(WorkspaceStudySettings::from_file(file))

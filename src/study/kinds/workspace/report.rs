@@ -86,6 +86,15 @@ impl<'a> WorkspaceReport<'a> {
 impl KindReport for WorkspaceReport<'_> {
     type Row = DesignRow;
 
+    /// The designs of the sweep that could not be built, by reason.
+    fn closing_notes(&self, rows: &[DesignRow]) -> Vec<String> {
+        let ids = rows
+            .iter()
+            .filter(|r| r.status != "ok")
+            .map(|r| r.design_id);
+        self.study.invalid_summary(ids).into_iter().collect()
+    }
+
     fn tables(&self, rows: &[DesignRow]) -> Vec<Table> {
         let required = self.settings.required.is_some();
         let w = &self.settings.workspace;

@@ -483,7 +483,11 @@ fn lengths<'py>(
             }
             guard = a
                 .try_readwrite()
-                .map_err(|_| value_error("out: an array no one else is borrowing"))?;
+                .map_err(|_| {
+                    value_error(
+                        "out: a read-only array or one in use by another call (allowed: a writeable C-contiguous (n, 6) float64 array)",
+                    )
+                })?;
             arr = a;
             guard
                 .as_slice_mut()

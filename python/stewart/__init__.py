@@ -51,9 +51,24 @@ __all__ = [
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+def _numbers(a: Any, what: str) -> np.ndarray:
+    """``a`` as a float64 array; a complex array (whose imaginary part a
+    conversion would drop) is a TypeError, and so is a bool array (whose
+    True and False would be read as 1 and 0), naming ``what`` and the dtype."""
+    arr = np.asarray(a)
+    if arr.dtype.kind == "c":
+        raise TypeError(
+            f"{what}: an array of dtype {arr.dtype} (allowed: real numbers; "
+            "pass its .real to drop the imaginary part)"
+        )
+    if arr.dtype.kind == "b":
+        raise TypeError(f"{what}: an array of dtype bool (allowed: numbers, not True/False)")
+    return np.asarray(arr, dtype=np.float64)
+
+
 def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
     """(n, 6) C-contiguous float64 rows, and whether the input was one row."""
-    arr = np.asarray(a, dtype=np.float64)
+    arr = _numbers(a, what)
     single = arr.ndim == 1
     if single:
         arr = arr[None, :]
@@ -66,7 +81,7 @@ def _pose6(p: Any, what: str) -> Optional[list]:
     """One pose [x, y, z, roll, pitch, yaw] as six floats (None stays None)."""
     if p is None:
         return None
-    arr = np.asarray(p, dtype=np.float64)
+    arr = _numbers(p, what)
     if arr.shape != (6,):
         raise ValueError(f"{what}: shape {arr.shape} (allowed: (6,), a pose x, y, z, roll, pitch, yaw)")
     return [float(v) for v in arr]
@@ -114,6 +129,8 @@ def lengths(design: Design, poses: Any, out: Optional[np.ndarray] = None) -> np.
     arr, single = _rows6(poses, "poses")
     if out is not None and (single or not isinstance(out, np.ndarray) or out.dtype != np.float64):
         raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
+    if out is not None and not out.flags.writeable:
+        raise ValueError("out: a read-only array (allowed: a writeable C-contiguous (n, 6) float64 array)")
     res = _stewart.lengths(design, arr, out)
     return res[0] if single else res
 
@@ -194,7 +211,7 @@ def fk_all(design: Design, lengths: Any, reference: Any = None, method: str = "l
     ``finite``, ``paths``, ``at_infinity``, ``failed``, ``generic_count``,
     ``design_count``, with ``layout``, ``deficient``, ``degenerate`` and
     ``notes``. ``method``: lengths (default), parameter or total-degree."""
-    q = np.asarray(lengths, dtype=np.float64)
+    q = _numbers(lengths, "lengths")
     if q.shape != (6,):
         raise ValueError(f"lengths: shape {q.shape} (allowed: (6,))")
     ref = _pose6(reference, "reference")

@@ -296,6 +296,11 @@ pub trait KindReport {
     }
     /// A short text table of the results, for a terminal.
     fn summary(&self, rows: &[Self::Row]) -> String;
+    /// Notes on the rows of a run or a merge, said at its end and kept in
+    /// `run.json` (e.g. the designs of the sweep that could not be built).
+    fn closing_notes(&self, _rows: &[Self::Row]) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// How to run a study.
@@ -488,6 +493,9 @@ where
     let mut all: BTreeMap<usize, Vec<E::Row>> = finished;
     all.extend(evaluated);
     let rows: Vec<E::Row> = all.into_values().flatten().collect();
+    for n in report.closing_notes(&rows) {
+        ctx.note(n);
+    }
     let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
     meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
     let files = write_outputs(
@@ -755,11 +763,20 @@ fn read_shards<Row: DeserializeOwned>(
             .map_err(|r| Error::input(d, r))?
             .ok_or_else(|| Error::Merge(format!("{} holds an unsharded run", d.display())))?;
         if h.study_sha256 != sha || h.units != total {
+            let short = |h: &str| format!("{}…", &h[..12.min(h.len())]);
+            let name = |dir: &Path| {
+                RunMeta::read(dir)
+                    .map(|m| format!("study \"{}\", ", m.study_name))
+                    .unwrap_or_default()
+            };
             return Err(Error::Merge(format!(
-                "{} holds another study (sha256 {}…) than {}",
+                "{} holds a run of a different study file ({}sha256 {}) than {} ({}sha256 {})",
                 d.display(),
-                &h.study_sha256[..12.min(h.study_sha256.len())],
-                dirs[0].display()
+                name(d),
+                short(&h.study_sha256),
+                dirs[0].display(),
+                name(&dirs[0]),
+                short(&sha)
             )));
         }
         if *s.inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {
@@ -856,6 +873,7 @@ fn merge_kind<R: KindReport>(
     let rows: Vec<R::Row> = all.into_values().flatten().collect();
     let mut meta = RunMeta::new(study, kind, None, units);
     meta.shard = if complete { "merged" } else { "partial" }.into();
+    meta.notes = report.closing_notes(&rows);
     let files = write_outputs(report, study, &rows, out, &mut meta, !complete, || {
         Ok((Vec::new(), Vec::new()))
     })?;

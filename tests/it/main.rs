@@ -26,6 +26,7 @@ mod fuzz_parsers;
 mod hardening;
 mod ik_properties;
 mod optimize;
+mod optimize_restarts;
 mod pictures;
 mod required_statics;
 mod shared_joints;

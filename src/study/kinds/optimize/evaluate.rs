@@ -14,7 +14,7 @@ use super::Scoring;
 use crate::error::{Error, Result};
 use crate::geometry::Design;
 use crate::optimize::pareto::pareto_set;
-use crate::optimize::{cmaes::CmaEs, grid, nsga2::Nsga2, Fitness, Optimizer};
+use crate::optimize::{cmaes::CmaEs, grid, nsga2::Nsga2, Batches, Fitness, Optimizer};
 use crate::statics::Figure;
 use crate::study::design_spec::param_values;
 use crate::study::kinds::required_task::{RequiredTask, WorstPose};
@@ -28,7 +28,9 @@ use crate::workspace::WorkspaceSettings;
 pub(crate) struct EvalRow {
     /// Evaluation number, from 0, in generation order.
     pub eval_id: usize,
-    /// Generation, from 0.
+    /// The optimiser's generation, from 0 (with CMA-ES restarts, counted
+    /// on across them; a generation larger than the population spans
+    /// several journal lines).
     pub generation: usize,
     /// The candidate on the optimiser's unit box (replayed on resume).
     pub u: Vec<f64>,
@@ -58,8 +60,10 @@ pub(crate) struct EvalRow {
 
 /// The optimiser and what the run has found so far.
 struct State {
-    optimizer: Box<dyn Optimizer>,
-    /// The next generation to ask for.
+    /// The optimiser's generations in batches of the population (the work
+    /// units).
+    optimizer: Batches,
+    /// The next unit to ask for.
     next: usize,
     /// The feasible non-dominated fitness values so far (for one
     /// objective, the best).
@@ -109,9 +113,10 @@ fn total(plan: &OptimizePlan) -> usize {
     }
 }
 
-/// The generations of a run (its work units).
+/// The work units of a run: batches of the population (the optimiser's
+/// generations, unless CMA-ES restarts with a larger population).
 pub(crate) fn generations(plan: &OptimizePlan) -> usize {
-    total(plan).div_ceil(plan.optimizer.population)
+    total(plan).div_ceil(plan.population)
 }
 
 impl<'a> OptimizeEvaluation<'a> {
@@ -171,15 +176,12 @@ impl<'a> OptimizeEvaluation<'a> {
         let optimizer: Box<dyn Optimizer> = match plan.optimizer.algorithm {
             Algorithm::Cmaes | Algorithm::Auto => Box::new(CmaEs::new(
                 n,
-                plan.optimizer.population,
+                plan.population,
                 plan.optimizer.sigma0,
+                plan.optimizer.restarts(),
                 plan.optimizer.seed,
             )),
-            Algorithm::Nsga2 => Box::new(Nsga2::new(
-                n,
-                plan.optimizer.population,
-                plan.optimizer.seed,
-            )),
+            Algorithm::Nsga2 => Box::new(Nsga2::new(n, plan.population, plan.optimizer.seed)),
             Algorithm::Grid => Box::new(grid(plan)),
         };
         Ok(Self {
@@ -189,17 +191,23 @@ impl<'a> OptimizeEvaluation<'a> {
             statics,
             total: total(plan),
             state: Mutex::new(State {
-                optimizer,
+                optimizer: Batches::new(optimizer),
                 next: 0,
                 front: Vec::new(),
             }),
         })
     }
 
-    /// Candidates in generation `g`.
+    /// Candidates in unit `g`.
     fn generation_size(&self, g: usize) -> usize {
-        let pop = self.scoring.plan.optimizer.population;
+        let pop = self.scoring.plan.population;
         self.total.saturating_sub(g * pop).min(pop)
+    }
+
+    /// The candidates of unit `g` and their generation.
+    fn ask(&self, st: &mut State, g: usize) -> (usize, Vec<Vec<f64>>) {
+        let left = self.total.saturating_sub(g * self.scoring.plan.population);
+        st.optimizer.ask(self.generation_size(g), left)
     }
 
     /// Evaluates one candidate. Never fails: a design that cannot be built
@@ -448,11 +456,11 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
                 st.next
             ));
         }
-        let asked = st.optimizer.ask(self.generation_size(unit));
+        let (generation, asked) = self.ask(&mut st, unit);
         let same = asked.len() == rows.len()
             && asked.iter().zip(rows).enumerate().all(|(k, (u, r))| {
-                r.eval_id == unit * self.scoring.plan.optimizer.population + k
-                    && r.generation == unit
+                r.eval_id == unit * self.scoring.plan.population + k
+                    && r.generation == generation
                     && u.len() == r.u.len()
                     && u.iter().zip(&r.u).all(|(a, b)| a.to_bits() == b.to_bits())
             });
@@ -482,13 +490,13 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
                 st.next
             )));
         }
-        let asked = st.optimizer.ask(self.generation_size(unit));
-        let first = unit * self.scoring.plan.optimizer.population;
+        let (generation, asked) = self.ask(&mut st, unit);
+        let first = unit * self.scoring.plan.population;
         let rows: Vec<EvalRow> = asked
             .par_iter()
             .enumerate()
             .map(|(k, u)| {
-                let r = self.evaluate_one(first + k, unit, u);
+                let r = self.evaluate_one(first + k, generation, u);
                 ctx.work(1);
                 r
             })

@@ -117,7 +117,7 @@ impl StudyKindDef for OptimizeStudy {
             plan.constraints.len(),
             plan.optimizer.algorithm.name(),
             plan.optimizer.evaluations,
-            plan.optimizer.population
+            plan.population
         );
         s
     }

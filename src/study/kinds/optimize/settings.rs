@@ -6,7 +6,7 @@
 //! search: {r2: [10, 40], lmax: [60, 130], psi_deg: {choices: [40, 45, 50]}}
 //! objectives: [{minimize: lmax}]          # two or more: a Pareto front
 //! constraints: ["required_coverage >= 1", "stroke_ratio <= 2"]
-//! optimizer: {algorithm: auto, evaluations: 600, population: 30, seed: 1}
+//! optimizer: {algorithm: auto, evaluations: 600, seed: 1}  # population: 4 + ⌊3 ln n⌋ for CMA-ES
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -368,12 +368,18 @@ pub struct OptimizerSpec {
     pub algorithm: Algorithm,
     /// Design evaluations (the budget).
     pub evaluations: usize,
-    /// Candidates per generation.
-    pub population: usize,
+    /// Candidates per generation (default: for CMA-ES `4 + ⌊3 ln n⌋` for
+    /// `n` searched parameters, the first run's; otherwise 30). The
+    /// evaluations are journaled in batches of this many.
+    pub population: Option<usize>,
     /// Seed of the optimiser's random generator.
     pub seed: u64,
     /// CMA-ES initial step, as a fraction of each search range.
     pub sigma0: f64,
+    /// CMA-ES: the most IPOP restarts (each from a random point with twice
+    /// the population), when a run converges within the budget (default 9;
+    /// 0: none). CMA-ES only.
+    pub restarts: Option<usize>,
     /// Hypervolume reference point, one value per objective in its own
     /// units (default: each objective's worst value over the search box,
     /// where that is known).
@@ -385,18 +391,44 @@ impl Default for OptimizerSpec {
         Self {
             algorithm: Algorithm::Auto,
             evaluations: 600,
-            population: 30,
+            population: None,
             seed: 1,
             sigma0: 0.3,
+            restarts: None,
             reference: None,
         }
     }
 }
 
+/// The most IPOP restarts a study may ask for (the population grows to
+/// 2²⁰ times the first).
+const MAX_RESTARTS: usize = 20;
+
+/// IPOP restarts when the study does not say (pycma's `restarts=9` of the
+/// IPOP-CMA-ES benchmarks).
+const DEFAULT_RESTARTS: usize = 9;
+
 impl OptimizerSpec {
+    /// The population of a run of `algorithm` over `searched` parameters:
+    /// the setting, else CMA-ES's default for the dimension, else 30.
+    pub(crate) fn population_for(&self, algorithm: Algorithm, searched: usize) -> usize {
+        match (self.population, algorithm) {
+            (Some(p), _) => p,
+            (None, Algorithm::Cmaes | Algorithm::Auto) => {
+                crate::optimize::cmaes::default_population(searched)
+            }
+            (None, _) => 30,
+        }
+    }
+
+    /// The IPOP restarts of a CMA-ES run (the setting, else 9).
+    pub(crate) fn restarts(&self) -> usize {
+        self.restarts.unwrap_or(DEFAULT_RESTARTS)
+    }
+
     /// Checks the settings for `objectives` objectives; returns the algorithm
     /// (`auto` resolved).
-    fn check(&self, objectives: usize, src: &str) -> Result<Algorithm> {
+    fn check(&self, objectives: usize, searched: usize, src: &str) -> Result<Algorithm> {
         let at = |k: &str, e: Error| e.at_line(find_key_line(src, k));
         let algorithm = match (self.algorithm, objectives) {
             (Algorithm::Auto, 1) => Algorithm::Cmaes,
@@ -413,21 +445,49 @@ impl OptimizerSpec {
             }
             (a, _) => a,
         };
-        if !(4..=100_000).contains(&self.population) {
-            return Err(at(
-                "population",
-                Error::invalid("optimizer.population", self.population, "4 to 100000"),
-            ));
+        if let Some(p) = self.population {
+            if !(4..=100_000).contains(&p) {
+                return Err(at(
+                    "population",
+                    Error::invalid("optimizer.population", p, "4 to 100000"),
+                ));
+            }
         }
-        if !(self.population..=10_000_000).contains(&self.evaluations) {
+        let population = self.population_for(algorithm, searched);
+        if !(population..=10_000_000).contains(&self.evaluations) {
+            let why = match self.population {
+                Some(_) => "the population",
+                None => "the default population",
+            };
             return Err(at(
                 "evaluations",
                 Error::invalid(
                     "optimizer.evaluations",
                     self.evaluations,
-                    format!("{} (the population) to 10000000", self.population),
+                    format!("{population} ({why}) to 10000000"),
                 ),
             ));
+        }
+        if let Some(r) = self.restarts {
+            if algorithm != Algorithm::Cmaes {
+                return Err(at(
+                    "restarts",
+                    Error::invalid(
+                        "optimizer.restarts",
+                        r,
+                        format!(
+                            "unset for algorithm {}: restarts are CMA-ES's",
+                            algorithm.name()
+                        ),
+                    ),
+                ));
+            }
+            if r > MAX_RESTARTS {
+                return Err(at(
+                    "restarts",
+                    Error::invalid("optimizer.restarts", r, format!("0 to {MAX_RESTARTS}")),
+                ));
+            }
         }
         if !(self.sigma0.is_finite() && self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
             return Err(at(
@@ -519,6 +579,9 @@ pub struct OptimizePlan {
     pub constraints: Vec<Constraint>,
     /// The checked `optimizer` section, its algorithm never `auto`.
     pub optimizer: OptimizerSpec,
+    /// Candidates per generation (of CMA-ES, the first run's), the
+    /// setting or its default: the size of a work unit.
+    pub population: usize,
     /// Hypervolume reference point in minimised form (maximised objectives
     /// negated); `None` for one objective.
     pub reference: Option<Vec<f64>>,
@@ -582,14 +645,16 @@ impl OptimizePlan {
             c.check_can_hold(range(c.metric), i, src)?;
         }
         let mut optimizer = file.optimizer.clone().unwrap_or_default();
-        optimizer.algorithm = optimizer.check(objectives.len(), src)?;
+        optimizer.algorithm = optimizer.check(objectives.len(), vars.len(), src)?;
         let reference = optimizer.reference_point(&objectives, range, src)?;
+        let population = optimizer.population_for(optimizer.algorithm, vars.len());
         Ok(Self {
             model,
             vars,
             objectives,
             constraints,
             optimizer,
+            population,
             reference,
         })
     }

@@ -18,6 +18,6 @@ constraints:
   - required_coverage >= 1
   - stroke_ratio <= 2
 required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, step: 2, theta_max_deg: 15}
-optimizer: {algorithm: auto, evaluations: 600, population: 30, seed: 1}
+optimizer: {algorithm: auto, evaluations: 600, seed: 1}   # CMA-ES, population 4 + ⌊3 ln 5⌋ = 8, IPOP restarts
 workspace: {grid_step: 2, theta_max_deg: 20}
 output: {dir: results/optimize_short_struts, formats: [parquet, csv]}

@@ -28,6 +28,7 @@ mod ik_properties;
 mod limits;
 mod messages;
 mod optimize;
+mod optimize_restarts;
 mod pictures;
 mod required_statics;
 mod shared_joints;

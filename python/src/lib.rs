@@ -663,17 +663,20 @@ fn fk_all<'py>(
     let (cond, co) = unsafe { new_vec::<f64>(py, m)? };
     let (dist, di) = unsafe { new_vec::<f64>(py, m)? };
     let (errs, er) = unsafe { new_vec::<f64>(py, m)? };
+    let (sing, si) = unsafe { new_vec::<bool>(py, m)? };
     for (i, s) in sols.iter().enumerate() {
         po[i] = s.pose.to_deg().to_array();
         co[i] = s.condition;
         di[i] = s.distance;
         er[i] = s.max_length_error;
+        si[i] = s.singular;
     }
     let out = PyDict::new(py);
     out.set_item("poses", poses)?;
     out.set_item("condition", cond)?;
     out.set_item("distance", dist)?;
     out.set_item("max_length_error", errs)?;
+    out.set_item("singular", sing)?;
     out.set_item("real", all.counts.real)?;
     out.set_item("finite", all.counts.finite)?;
     out.set_item("paths", all.counts.paths)?;
@@ -684,6 +687,8 @@ fn fk_all<'py>(
     out.set_item("layout", &all.layout)?;
     out.set_item("deficient", all.counts.deficient)?;
     out.set_item("degenerate", all.counts.degenerate)?;
+    out.set_item("complete", all.counts.complete)?;
+    out.set_item("complete_reason", all.counts.complete_reason.clone())?;
     out.set_item("notes", all.counts.notes.clone())?;
     Ok(out)
 }

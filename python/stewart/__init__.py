@@ -190,10 +190,14 @@ def fk_all(design: Design, lengths: Any, reference: Any = None, method: str = "l
 
     Returns a dict: ``poses`` (m, 6), ``condition`` (m,), ``distance`` (m,)
     to the reference (position difference + angle difference in radians ×
-    the platform radius, length units), ``max_length_error`` (m,), and the counts ``real``,
+    the platform radius, length units), ``max_length_error`` (m,),
+    ``singular`` (m,) (a double or near-double root), and the counts ``real``,
     ``finite``, ``paths``, ``at_infinity``, ``failed``, ``generic_count``,
-    ``design_count``, with ``layout``, ``deficient``, ``degenerate`` and
-    ``notes``. ``method``: lengths (default), parameter or total-degree."""
+    ``design_count``, with ``layout``, ``deficient``, ``degenerate``,
+    ``complete`` (every finite solution of the design accounted for; when
+    ``False`` a real mode may be missing and ``complete_reason`` says why,
+    else ``None``) and ``notes``. ``method``: lengths (default), parameter or
+    total-degree."""
     q = np.asarray(lengths, dtype=np.float64)
     if q.shape != (6,):
         raise ValueError(f"lengths: shape {q.shape} (allowed: (6,))")

@@ -133,8 +133,20 @@ def test_fk_all_equals_cli(table1, cli_json):
     np.testing.assert_allclose(a["poses"][0], [2, 1, 68, 5, -3, 4], atol=1e-9)
     assert a["poses"].shape == (a["real"], 6) and a["condition"].shape == (a["real"],)
     assert (np.diff(a["distance"]) >= 0).all()
+    assert a["complete"] is ref["complete"] is True and a["complete_reason"] is ref["complete_reason"] is None
+    assert a["singular"].shape == (a["real"],) and a["singular"].dtype == np.bool_
+    assert a["singular"].tolist() == [s["singular"] for s in ref["solutions"]]
     with pytest.raises(ValueError, match=r"\(6,\)"):
         stewart.fk_all(table1, [1, 2, 3])
+
+
+def test_fk_all_reports_a_double_root(table1):
+    # At this singular pose the source pose is a real double root.
+    q = stewart.lengths(table1, [0, 0, 70, 0, 0, -90])
+    a = stewart.fk_all(table1, q, reference=[0, 0, 70, 0, 0, -90])
+    assert a["real"] >= 1 and a["singular"][0]
+    np.testing.assert_allclose(a["poses"][0], [0, 0, 70, 0, 0, -90], atol=1e-4)
+    assert a["complete"] is True
 
 
 def test_lengths_into_a_given_array(table1):

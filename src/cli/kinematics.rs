@@ -404,6 +404,7 @@ fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result
                     "position_distance": s.position_distance,
                     "angle_distance_deg": s.angle_distance_deg,
                     "max_length_error": s.max_length_error,
+                    "singular": s.singular,
                 })
             })
             .collect();
@@ -420,6 +421,8 @@ fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result
             "layout": modes.layout,
             "deficient": all.deficient,
             "degenerate": all.degenerate,
+            "complete": all.complete,
+            "complete_reason": all.complete_reason,
             "notes": all.notes,
         });
         print_json(&out)?;
@@ -435,17 +438,16 @@ fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result
             all.real, all.finite, all.generic_count, all.paths, all.at_infinity, all.failed
         ),
     }
-    let complete = all.design_count == Some(all.finite);
     if all.degenerate {
         outln!("WARNING: the design has a positive-dimensional solution set (self-motion); its poses are not isolated and are not listed");
-    } else if all.deficient && !complete {
-        outln!("note: fewer finite solutions than the generic count: the design is special, or solutions were missed");
+    } else if let Some(why) = &all.complete_reason {
+        outln!("WARNING: not complete, a real mode may be missing: {why}");
     }
     for n in &all.notes {
         outln!("note: {n}");
     }
     outln!(
-        "{:>3} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10} {:>11} {:>10}",
+        "{:>3} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10} {:>11} {:>10} {:>8}",
         "#",
         "x",
         "y",
@@ -454,12 +456,13 @@ fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result
         "pitch°",
         "yaw°",
         "condition",
-        "distance"
+        "distance",
+        "singular"
     );
     for (i, s) in modes.modes.iter().enumerate() {
         let p = s.pose.to_deg();
         outln!(
-            "{:>3} {:>12.6} {:>12.6} {:>12.6} {:>10.4} {:>10.4} {:>10.4} {:>11.3e} {:>10.4}",
+            "{:>3} {:>12.6} {:>12.6} {:>12.6} {:>10.4} {:>10.4} {:>10.4} {:>11.3e} {:>10.4} {:>8}",
             i + 1,
             p.x,
             p.y,
@@ -468,7 +471,8 @@ fn fk_all(name: &str, modes: &tasks::fk_all::AllModes, json_out: bool) -> Result
             p.pitch,
             p.yaw,
             s.condition,
-            s.distance
+            s.distance,
+            if s.singular { "yes" } else { "" }
         );
     }
     Ok(())

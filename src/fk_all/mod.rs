@@ -137,7 +137,18 @@ pub struct Assembly {
     pub condition: f64,
     /// `max_i | |t + R p_i − b_i| − q_i |`, length units.
     pub max_length_error: f64,
+    /// A double (or near-double) root: the Jacobian of the six length
+    /// equations at the pose has `σ_min/σ_max ≤` [`SINGULAR_RCOND`]
+    /// (rotation columns divided by the design's characteristic length),
+    /// or the homotopy path ended there singular. Such a pose lies on (or
+    /// within about `1e-6` of) a singularity of the platform, and two
+    /// modes meet there.
+    pub singular: bool,
 }
+
+/// Relative conditioning below which a mode is flagged
+/// [`Assembly::singular`].
+pub const SINGULAR_RCOND: f64 = 1e-6;
 
 /// Result of [`solve_all`].
 #[derive(Debug, Clone, PartialEq)]
@@ -170,6 +181,16 @@ pub struct AllSolutions {
     pub runs: usize,
     /// Accepted predictor–corrector steps over all paths and runs.
     pub steps: usize,
+    /// Every finite solution of the design is accounted for: the finite
+    /// endpoints, counted with multiplicity (a double root is the end of
+    /// two paths) and with the partners of near-double roots, number the
+    /// design's own count ([`AllSolutions::design_count`]), no path failed,
+    /// and no near-real endpoint was lost in refinement or merged into
+    /// another mode. When `false`, [`AllSolutions::complete_reason`] says
+    /// why, and a real mode may be missing.
+    pub complete: bool,
+    /// Why the answer is not complete (`None` when it is).
+    pub complete_reason: Option<String>,
     /// Human-readable remarks.
     pub notes: Vec<String>,
 }
@@ -315,41 +336,57 @@ struct RunCounts {
     at_infinity: usize,
     failed: usize,
     collisions: usize,
+    /// Paths that ended at a regular finite root (two at one root count twice).
+    regular_paths: usize,
+    /// Paths that ended at a singular isolated root (a multiple root).
+    singular_paths: usize,
 }
 
 /// Isolated finite endpoints and singular-endpoint statistics over all runs.
 #[derive(Debug, Default)]
 struct Collected {
     isolated: Vec<Vec8>,
+    /// Per isolated endpoint: it was singular (a multiple root).
+    singular: Vec<bool>,
     multiple: usize,
     positive_dim: usize,
     unresolved: usize,
 }
+
+/// Endpoints closer than this (relative) are one root (see [`Collected::add`]).
+const SAME_ROOT: f64 = 1e-6;
 
 impl Collected {
     /// Adds the endpoints of one run.
     fn add(&mut self, sys: &QuadSystem, ends: &[Endpoint]) -> RunCounts {
         let mut rc = RunCounts::default();
         let mut this_run: Vec<Vec8> = Vec::new();
-        let same = |a: &Vec8, b: &Vec8| (a - b).norm() <= 1e-6 * (1.0 + b.norm());
+        let same = |a: &Vec8, b: &Vec8| (a - b).norm() <= SAME_ROOT * (1.0 + b.norm());
         for e in ends {
             match e {
                 Endpoint::Finite { z, rcond, reached } => {
                     if *reached && *rcond > 1e-8 {
+                        rc.regular_paths += 1;
                         if this_run.iter().any(|w| same(w, z)) {
                             rc.collisions += 1;
                         }
                         this_run.push(*z);
                         if !self.isolated.iter().any(|w| same(w, z)) {
                             self.isolated.push(*z);
+                            self.singular.push(false);
                         }
                         continue;
                     }
                     match local_dimension(sys, z) {
                         Local::Isolated => {
                             self.multiple += 1;
-                            if !self.isolated.iter().any(|w| same(w, z)) {
-                                self.isolated.push(*z);
+                            rc.singular_paths += 1;
+                            match self.isolated.iter().position(|w| same(w, z)) {
+                                Some(k) => self.singular[k] = true,
+                                None => {
+                                    self.isolated.push(*z);
+                                    self.singular.push(true);
+                                }
                             }
                         }
                         Local::PositiveDimensional => self.positive_dim += 1,
@@ -441,20 +478,29 @@ pub fn solve_all(
 ) -> Result<AllSolutions, FkAllError> {
     let norm = Normalized::new(base, platform)?;
     check_lengths(lengths)?;
+    let design = prepared::cached(base, platform)?;
     match opts.method {
-        Method::Lengths => prepared::cached(base, platform)?.solve(lengths, opts),
-        _ => solve_general(&norm, base, platform, lengths, opts, Vec::new()),
+        Method::Lengths => design.solve(lengths, opts),
+        _ => {
+            let count = design.start_solutions();
+            let general =
+                |q: &[f64; 6]| solve_general(&norm, base, platform, q, opts, count, Vec::new());
+            let all = general(lengths)?;
+            check_perturbed(all, &norm, base, platform, lengths, opts, general)
+        }
     }
 }
 
 /// The parameter or total-degree homotopy (`opts.method`; `Lengths` is
-/// read as `Parameter`), with retries.
+/// read as `Parameter`), with retries; `design_count` is the design's own
+/// solution count when known (for the completeness check).
 pub(crate) fn solve_general(
     norm: &Normalized,
     base: &[Vector3<f64>; 6],
     platform: &[Vector3<f64>; 6],
     lengths: &[f64; 6],
     opts: &HomotopyOptions,
+    design_count: Option<usize>,
     mut notes: Vec<String>,
 ) -> Result<AllSolutions, FkAllError> {
     let target = norm.target(lengths);
@@ -530,6 +576,7 @@ pub(crate) fn solve_general(
             paths,
             runs,
             steps,
+            design_count,
         },
         notes,
     ))
@@ -543,9 +590,159 @@ pub(crate) struct Run {
     paths: usize,
     runs: usize,
     steps: usize,
+    /// The design's own count of complex solutions, when known.
+    design_count: Option<usize>,
 }
 
-/// Realness test, pose refinement, deduplication and the certainty report.
+/// Refined real modes of one problem, with the start (endpoint pose) of each.
+struct Modes<'a> {
+    base: &'a [Vector3<f64>; 6],
+    platform: &'a [Vector3<f64>; 6],
+    lengths: &'a [f64; 6],
+    scale: f64,
+    /// Length tolerance, length units.
+    tol: f64,
+    list: Vec<Assembly>,
+    /// The scaled conditioning of each mode ([`refine::scaled_rcond`]).
+    rconds: Vec<f64>,
+    /// The accuracy of each mode ([`refine::newton_correction`]).
+    accs: Vec<f64>,
+}
+
+/// What became of a candidate mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Added {
+    /// A new mode.
+    New,
+    /// The same root as a listed mode.
+    Same,
+    /// Refinement did not meet the lengths.
+    Rejected,
+    /// Refinement left the start for a listed mode.
+    Merged,
+}
+
+/// Scaled conditioning below which the partner of a near-double root is
+/// looked for ([`refine::fold_partner`]).
+const PARTNER_RCOND: f64 = 1e-4;
+
+/// A polished pose that moved from its start by more than this (relative)
+/// left the start's root (see [`Modes::polish`]).
+const MOVED: f64 = 1e-6;
+
+impl Modes<'_> {
+    /// The root of `pose0` refined to the length tolerance: Newton, or when
+    /// that fails, does not meet the tolerance or leaves the start (which
+    /// the homotopy already put on a root), Gauss–Newton with a truncated
+    /// pseudo-inverse (see [`refine`]). `Err(left)` when neither works;
+    /// `left` says that Newton met the lengths at another root.
+    fn polish(&self, pose0: &Pose, singular: bool, near_real: bool) -> Result<Pose, bool> {
+        let ok = |p: &Pose| {
+            let e = max_length_error(self.base, self.platform, self.lengths, p);
+            e.is_finite() && e <= self.tol
+        };
+        let moved = if near_real {
+            10.0 * refine::SINGULAR_REAL_TOL
+        } else {
+            MOVED
+        };
+        let near = |p: &Pose| refine::pose_distance(p, pose0, self.scale) <= moved * self.scale;
+        let mut left = false;
+        if !singular {
+            if let Some(p) =
+                refine::refine_pose(self.base, self.platform, self.lengths, pose0, self.scale)
+            {
+                if ok(&p) && near(&p) {
+                    return Ok(p);
+                }
+                left = ok(&p);
+            }
+        }
+        let q = refine::refine_singular(self.base, self.platform, self.lengths, pose0, self.scale);
+        if ok(&q) && (singular || near(&q)) {
+            Ok(q)
+        } else {
+            Err(left)
+        }
+    }
+
+    /// The listed mode that is the same root as `pose` (scaled conditioning
+    /// `rcond`, Newton correction `acc`): closer than the accuracy either is
+    /// known to, the larger of four times the sum of their Newton
+    /// corrections ([`refine::newton_correction`]; at a double root, where
+    /// Newton halves the error, twice the distance of either point from
+    /// it) and `10 ε κ` (ε the machine epsilon, κ the larger of the two
+    /// condition numbers, capped at `1e-6`), and at least `1e-10`, relative
+    /// to the characteristic length.
+    fn same_as(&self, pose: &Pose, rcond: f64, acc: f64) -> Option<usize> {
+        let s = self.scale;
+        (0..self.list.len()).find(|&k| {
+            let kappa = 1.0 / rcond.min(self.rconds[k]).max(f64::MIN_POSITIVE);
+            let tol = (4.0 * (acc + self.accs[k]))
+                .max((10.0 * f64::EPSILON * kappa).min(1e-6) * s)
+                .max(1e-10 * s);
+            refine::pose_distance(&self.list[k].pose, pose, s) <= tol
+        })
+    }
+
+    /// Adds the refined root of `pose0` unless it is listed; `near_real`:
+    /// the start is real only to [`refine::SINGULAR_REAL_TOL`], so it may
+    /// be up to `1e-5` (relative) from its root.
+    fn add(&mut self, pose0: &Pose, singular: bool, near_real: bool) -> Added {
+        let pose = match self.polish(pose0, singular, near_real) {
+            Ok(p) => p,
+            Err(true) => return Added::Merged,
+            Err(false) => return Added::Rejected,
+        };
+        self.push(pose, singular)
+    }
+
+    /// Lists a refined `pose` unless it is the same root as a listed mode.
+    fn push(&mut self, pose: Pose, singular: bool) -> Added {
+        let rc = refine::scaled_rcond(self.base, self.platform, &pose, self.scale);
+        let acc =
+            refine::newton_correction(self.base, self.platform, self.lengths, &pose, self.scale);
+        if let Some(k) = self.same_as(&pose, rc, acc) {
+            self.list[k].singular |= singular;
+            return Added::Same;
+        }
+        self.list.push(Assembly {
+            pose,
+            condition: plucker_condition(self.base, self.platform, &pose, Moments::BaseOrigin),
+            max_length_error: max_length_error(self.base, self.platform, self.lengths, &pose),
+            singular: singular || rc <= SINGULAR_RCOND,
+        });
+        self.rconds.push(rc);
+        self.accs.push(acc);
+        Added::New
+    }
+
+    /// The partners of the near-double roots among the modes `range`
+    /// ([`refine::fold_partner`]) that are not listed yet; returns how many
+    /// were added.
+    fn add_partners(&mut self, range: std::ops::Range<usize>) -> usize {
+        let mut added = 0;
+        for k in range {
+            if self.rconds[k] > PARTNER_RCOND {
+                continue;
+            }
+            let pose = self.list[k].pose;
+            let Some(p) =
+                refine::fold_partner(self.base, self.platform, self.lengths, &pose, self.scale)
+            else {
+                continue;
+            };
+            let e = max_length_error(self.base, self.platform, self.lengths, &p);
+            if e.is_finite() && e <= self.tol && self.push(p, false) == Added::New {
+                added += 1;
+            }
+        }
+        added
+    }
+}
+
+/// Realness test, pose refinement, deduplication, the partners of
+/// near-double roots, and the certainty report.
 fn finish(
     norm: &Normalized,
     base: &[Vector3<f64>; 6],
@@ -561,42 +758,64 @@ fn finish(
         paths,
         runs,
         steps,
+        design_count,
     } = run;
     let (cb, cp, scale) = (norm.cb, norm.cp, norm.scale);
     let degenerate = acc.positive_dim > 0;
-    let mut solutions: Vec<Assembly> = Vec::new();
-    let tol = opts.length_tol * scale.max(1.0);
-    let mut rejected = 0;
-    for z in &acc.isolated {
-        let Some(w) = refine::real_study(z, opts.real_tol) else {
-            continue;
+    let mut modes = Modes {
+        base,
+        platform,
+        lengths,
+        scale,
+        tol: opts.length_tol * scale.max(1.0),
+        list: Vec::new(),
+        rconds: Vec::new(),
+        accs: Vec::new(),
+    };
+    let (mut rejected, mut merged) = (0, 0);
+    // Regular endpoints first: a singular one then only marks a listed mode.
+    let mut order: Vec<usize> = (0..acc.isolated.len()).collect();
+    order.sort_by_key(|&k| acc.singular[k]);
+    let mut regular_modes = 0;
+    for &k in &order {
+        let singular = acc.singular[k];
+        // Near-real: an ill-conditioned root is real only to about `ε κ`;
+        // treated as a singular endpoint (a candidate that must meet the
+        // lengths, not a lost mode when it does not).
+        let (w, near_real) = match refine::real_study(&acc.isolated[k], opts.real_tol) {
+            Some(w) => (w, singular),
+            None => match refine::real_study(
+                &acc.isolated[k],
+                opts.real_tol.max(refine::SINGULAR_REAL_TOL),
+            ) {
+                Some(w) => (w, true),
+                None => continue,
+            },
         };
         let pn = refine::pose_of(&w);
         let pose0 = Pose {
             t: pn.t * scale + cb - pn.r * cp,
             r: pn.r,
         };
-        let Some(pose) = refine::refine_pose(base, platform, lengths, &pose0, scale) else {
-            rejected += 1;
-            continue;
-        };
-        let err = max_length_error(base, platform, lengths, &pose);
-        if err.is_nan() || err > tol {
-            rejected += 1;
-            continue;
+        match modes.add(&pose0, singular, near_real) {
+            Added::New | Added::Same => {}
+            // A singular or near-real endpoint that is not real to the
+            // length tolerance is a complex pair near a real fold, not a
+            // lost mode.
+            Added::Rejected | Added::Merged if near_real => {}
+            Added::Rejected => rejected += 1,
+            Added::Merged => merged += 1,
         }
-        if solutions
-            .iter()
-            .any(|a| refine::pose_distance(&a.pose, &pose, scale) <= 1e-7 * scale)
-        {
-            continue;
+        if !singular {
+            regular_modes = modes.list.len();
         }
-        solutions.push(Assembly {
-            pose,
-            condition: plucker_condition(base, platform, &pose, Moments::BaseOrigin),
-            max_length_error: err,
-        });
     }
+    // Partners of near-double regular roots count as found solutions; those
+    // of singular endpoints are the endpoint's own multiplicity.
+    let listed = modes.list.len();
+    let partners = modes.add_partners(0..regular_modes);
+    let singular_partners = modes.add_partners(regular_modes..listed);
+    let solutions = modes.list;
     let multiple = acc.multiple;
     let finite = acc.isolated.len();
     let (at_inf, failed) = (last.at_infinity, last.failed);
@@ -619,17 +838,40 @@ fn finish(
             "{multiple} singular isolated endpoint(s) (multiple roots)"
         ));
     }
+    if partners + singular_partners > 0 {
+        notes.push(format!(
+            "{} real mode(s) found as the partner of a near-double root",
+            partners + singular_partners
+        ));
+    }
     if rejected > 0 {
         notes.push(format!(
             "{rejected} near-real endpoint(s) failed pose refinement to the length tolerance"
         ));
     }
+    if merged > 0 {
+        notes.push(format!(
+            "{merged} real endpoint(s) refined onto another mode"
+        ));
+    }
     let deficient = finite < GENERIC_COUNT;
-    if deficient {
+    if deficient && design_count.is_none() {
         notes.push(format!(
             "only {finite} of {GENERIC_COUNT} isolated finite solutions ({at_inf} paths at infinity, {failed} failed)"
         ));
     }
+    let regular_distinct = acc.singular.iter().filter(|s| !**s).count();
+    let counted = regular_distinct + last.singular_paths + partners;
+    let complete_reason = completeness(&Completeness {
+        degenerate,
+        unresolved: acc.unresolved,
+        failed,
+        rejected,
+        merged,
+        counted,
+        expected: design_count,
+        at_infinity: at_inf,
+    });
     AllSolutions {
         real: solutions.len(),
         solutions,
@@ -639,10 +881,141 @@ fn finish(
         failed,
         generic_count: GENERIC_COUNT,
         deficient,
-        design_count: None,
+        design_count,
         degenerate,
         runs,
         steps,
+        complete: complete_reason.is_none(),
+        complete_reason,
         notes,
     }
+}
+
+/// Relative size of the length perturbations of [`check_perturbed`].
+const CHECK_PERTURBATION: f64 = 1e-6;
+
+/// Perturbed problems [`check_perturbed`] solves.
+const CHECK_RUNS: usize = 2;
+
+/// The check of an answer that is not complete: the problem is solved
+/// again (by `solve`, without this check) at [`CHECK_RUNS`] sets of lengths
+/// perturbed by up to [`CHECK_PERTURBATION`] (relative, seeded), where the
+/// coincidence that lost endpoints is broken, and each real mode found
+/// there is polished back at the exact lengths (Newton, else Gauss–Newton
+/// with a truncated pseudo-inverse) and added when it is new. A complete
+/// answer is returned unchanged: the check costs nothing on ordinary poses.
+pub(crate) fn check_perturbed(
+    mut all: AllSolutions,
+    norm: &Normalized,
+    base: &[Vector3<f64>; 6],
+    platform: &[Vector3<f64>; 6],
+    lengths: &[f64; 6],
+    opts: &HomotopyOptions,
+    solve: impl Fn(&[f64; 6]) -> Result<AllSolutions, FkAllError>,
+) -> Result<AllSolutions, FkAllError> {
+    if all.complete || all.degenerate {
+        return Ok(all);
+    }
+    let scale = norm.scale;
+    let mut modes = Modes {
+        base,
+        platform,
+        lengths,
+        scale,
+        tol: opts.length_tol * scale.max(1.0),
+        rconds: all
+            .solutions
+            .iter()
+            .map(|a| refine::scaled_rcond(base, platform, &a.pose, scale))
+            .collect(),
+        accs: all
+            .solutions
+            .iter()
+            .map(|a| refine::newton_correction(base, platform, lengths, &a.pose, scale))
+            .collect(),
+        list: std::mem::take(&mut all.solutions),
+    };
+    let before = modes.list.len();
+    let mut rng = SplitMix64::new(opts.seed ^ 0xC4EC_0000_0001);
+    for _ in 0..CHECK_RUNS {
+        let q: [f64; 6] =
+            std::array::from_fn(|i| lengths[i] * (1.0 + CHECK_PERTURBATION * rng.range(-1.0, 1.0)));
+        let Ok(near) = solve(&q) else { continue };
+        for a in &near.solutions {
+            let ok = |p: &Pose| {
+                let e = max_length_error(base, platform, lengths, p);
+                e.is_finite() && e <= modes.tol
+            };
+            let p = refine::refine_pose(base, platform, lengths, &a.pose, scale)
+                .filter(|p| ok(p))
+                .or_else(|| {
+                    Some(refine::refine_singular(
+                        base, platform, lengths, &a.pose, scale,
+                    ))
+                    .filter(|p| ok(p))
+                });
+            if let Some(p) = p {
+                modes.push(p, false);
+            }
+        }
+    }
+    let found = modes.list.len() - before;
+    let partners = modes.add_partners(before..modes.list.len());
+    if found + partners > 0 {
+        all.notes.push(format!(
+            "{} further real mode(s) found by the completeness check (the lengths perturbed by {CHECK_PERTURBATION:e}, each mode polished back)",
+            found + partners
+        ));
+    }
+    all.solutions = modes.list;
+    all.real = all.solutions.len();
+    Ok(all)
+}
+
+/// What the completeness check of [`finish`] looks at.
+struct Completeness {
+    degenerate: bool,
+    unresolved: usize,
+    failed: usize,
+    rejected: usize,
+    merged: usize,
+    /// Finite endpoints with multiplicity, plus partners of near-double roots.
+    counted: usize,
+    /// The design's count, when known.
+    expected: Option<usize>,
+    at_infinity: usize,
+}
+
+/// `None` when the answer is complete, else the reasons, joined by `; `.
+fn completeness(c: &Completeness) -> Option<String> {
+    let mut why = Vec::new();
+    if c.degenerate {
+        why.push("a positive-dimensional solution set (self-motion)".to_string());
+    }
+    if c.unresolved > 0 {
+        why.push(format!("{} unresolved singular endpoint(s)", c.unresolved));
+    }
+    match c.expected {
+        None => why.push(
+            "the design's solution count is unknown (it is special at generic lengths)".into(),
+        ),
+        Some(n) if c.counted != n => why.push(format!(
+            "{} of the design's {n} finite solutions accounted for ({} paths at infinity, {} failed)",
+            c.counted, c.at_infinity, c.failed
+        )),
+        Some(_) => {}
+    }
+    if c.rejected > 0 {
+        why.push(format!(
+            "{} near-real endpoint(s) failed refinement",
+            c.rejected
+        ));
+    }
+    if c.merged > 0 {
+        why.push(format!(
+            "{} real endpoint(s) merged into another mode",
+            c.merged
+        ));
+    }
+    (!why.is_empty()).then(|| why.join("; "))
 }

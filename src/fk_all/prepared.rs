@@ -29,8 +29,8 @@ use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLegs, TaylorSetting
 use super::start::start_data;
 use super::tracker::track;
 use super::{
-    check_lengths, finish, settings, solve_general, AllSolutions, Collected, FkAllError,
-    HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
+    check_lengths, check_perturbed, finish, settings, solve_general, AllSolutions, Collected,
+    FkAllError, HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
 };
 use crate::rng::SplitMix64;
 
@@ -131,10 +131,21 @@ impl PreparedDesign {
         lengths: &[f64; 6],
         opts: &HomotopyOptions,
     ) -> Result<AllSolutions, FkAllError> {
-        self.solve_with(lengths, opts, &TaylorSettings::default())
+        let set = TaylorSettings::default();
+        let all = self.solve_with(lengths, opts, &set)?;
+        check_perturbed(
+            all,
+            &self.norm,
+            &self.base,
+            &self.platform,
+            lengths,
+            opts,
+            |q| self.solve_with(q, opts, &set),
+        )
     }
 
-    /// [`Self::solve`] with the given step control.
+    /// [`Self::solve`] with the given step control, without the check of
+    /// an incomplete answer at perturbed lengths.
     fn solve_with(
         &self,
         lengths: &[f64; 6],
@@ -153,6 +164,7 @@ impl PreparedDesign {
                 &self.platform,
                 lengths,
                 &opts,
+                self.start_solutions(),
                 vec![note],
             )
         };
@@ -197,7 +209,7 @@ impl PreparedDesign {
                 last.failed, last.collisions
             ));
         }
-        let mut all = finish(
+        Ok(finish(
             &self.norm,
             &self.base,
             &self.platform,
@@ -209,16 +221,10 @@ impl PreparedDesign {
                 paths: ends.len(),
                 runs: 1,
                 steps,
+                design_count: Some(count),
             },
             notes,
-        );
-        all.design_count = Some(count);
-        if all.finite == count {
-            // Every solution of the design's family was found: the count
-            // below the general 40 is the design's, said in the note above.
-            all.notes.retain(|n| !n.starts_with("only "));
-        }
-        Ok(all)
+        ))
     }
 }
 

@@ -35,6 +35,8 @@ pub struct Mode {
     pub angle_distance_deg: f64,
     /// The largest strut-length residual.
     pub max_length_error: f64,
+    /// A double or near-double root ([`crate::fk_all::Assembly::singular`]).
+    pub singular: bool,
 }
 
 /// The answer: the modes, nearest first, and the solver's counts and notes
@@ -100,6 +102,7 @@ impl AllModesRequest {
                     pose: s.pose,
                     condition: s.condition,
                     max_length_error: s.max_length_error,
+                    singular: s.singular,
                 }
             })
             .collect();

@@ -20,6 +20,7 @@ mod distance_agreement;
 mod docs;
 mod engine;
 mod fk_all;
+mod fk_all_complete;
 mod fk_cli;
 mod fk_recovery;
 mod fuzz_parsers;

@@ -162,11 +162,10 @@ pub(crate) fn refine_singular(
     for _ in 0..60 {
         let (res, j) = residuals(base, platform, lengths, &t, &r);
         let size = res.amax();
-        if !(size < best.0) {
-            if !size.is_finite() || size > 1e3 * best.0 {
-                break;
-            }
-        } else {
+        if !size.is_finite() || size > 1e3 * best.0 {
+            break;
+        }
+        if size < best.0 {
             best = (size, t, r);
         }
         if size <= 1e-15 * s2 {

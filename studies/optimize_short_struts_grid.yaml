@@ -20,6 +20,7 @@ objectives:
 constraints:
   - required_coverage >= 1
   - stroke_ratio <= 2
+  - condition_max_required <= 1000   # keep away from singular designs (below)
 required_workspace: {shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, step: 2, theta_max_deg: 15}
 optimizer: {algorithm: grid, evaluations: 600, population: 30, seed: 1}
 workspace: {grid_step: 2, theta_max_deg: 20}

@@ -41,7 +41,14 @@ ROOT = Path(__file__).resolve().parents[2]
 
 SEARCH = {"r2": (10.0, 40.0), "phi_deg": (10.0, 60.0), "theta_deg": (10.0, 60.0),
           "lmin": (30.0, 80.0), "lmax": (60.0, 130.0)}
-CONSTRAINTS = [("required_coverage", ">=", 1.0), ("stroke_ratio", "<=", 2.0)]
+CONSTRAINTS = [("required_coverage", ">=", 1.0), ("stroke_ratio", "<=", 2.0),
+               ("condition_max_required", "<=", 1000.0)]
+# The shipped Pareto study has no conditioning constraint.
+PARETO_CONSTRAINTS = CONSTRAINTS[:2]
+
+
+def constraints_of(problem: str) -> list:
+    return PARETO_CONSTRAINTS if problem == "pareto" else CONSTRAINTS
 SHORT_REQUIRED = ("{shape: cylinder, center: [0, 0, 70], radius: 10, height: 10, "
                   "step: 2, theta_max_deg: 15}")
 
@@ -79,7 +86,7 @@ def optimize_study(problem: str, seed: int, evaluations: int, algorithm: str,
     for o in p["objectives"]:
         lines.append(f"  - maximize: {o[1:]}\n" if o.startswith("-") else f"  - minimize: {o}\n")
     lines.append("constraints:\n")
-    lines += [f"  - {m} {op} {b:g}\n" for m, op, b in CONSTRAINTS]
+    lines += [f"  - {m} {op} {b:g}\n" for m, op, b in constraints_of(problem)]
     lines.append(f"required_workspace: {p['required']}\n")
     opt = f"algorithm: {algorithm}, evaluations: {evaluations}, seed: {seed}"
     if population:
@@ -115,9 +122,9 @@ def num(v: str) -> float:
         return math.nan
 
 
-def violation(metrics: dict) -> float:
+def violation(metrics: dict, constraints: list) -> float:
     total = 0.0
-    for m, op, b in CONSTRAINTS:
+    for m, op, b in constraints:
         v = metrics.get(m, math.nan)
         if math.isnan(v):
             return math.inf
@@ -154,10 +161,11 @@ class Evaluator:
             ok = r["status"] == "ok"
             m = {"required_coverage": num(r.get("required_coverage")) if ok else math.nan,
                  "stroke_ratio": d["lmax"] / d["lmin"],
+                 "condition_max_required": num(r.get("condition_max_required")) if ok else math.nan,
                  "lmax": d["lmax"],
                  "volume": num(r.get("volume")) if ok else math.nan}
             objs = [-m[o[1:]] if o.startswith("-") else m[o] for o in p["objectives"]]
-            viol = violation(m) if ok else math.inf
+            viol = violation(m, constraints_of(self.problem)) if ok else math.inf
             if any(math.isnan(o) for o in objs):
                 viol = math.inf
             result.append((objs, viol))

@@ -176,8 +176,13 @@ pub fn load_design_file(src: &DesignSource) -> Result<DesignFile> {
 /// The allowed range of each whole-number flag checked in the CLI or in
 /// the request it feeds, by flag: `whole_flag` checks the first three, the FK
 /// request checks `max_iter` and `modes_every` (the same numbers).
-const WHOLE_FLAGS: [(&str, i64, i64); 5] = [
+const WHOLE_FLAGS: [(&str, i64, i64); 6] = [
     ("azimuths", 1, 3600),
+    (
+        "certify-max-boxes",
+        1,
+        stewart::workspace::certify::MAX_BOXES_MAX as i64,
+    ),
     ("max-points", 1, i64::MAX),
     ("threads", 1, 4096),
     ("max-iter", 1, stewart::tasks::fk::MAX_ITER_MAX),

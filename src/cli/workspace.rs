@@ -43,8 +43,7 @@ fn settings(a: &WorkspaceArgs) -> Result<WorkspaceSettings> {
         max_points: super::whole_flag("max-points", a.max_points)? as u64,
         certify: a.certify,
         certify_gap: a.gap.unwrap_or(0.01),
-        certify_max_boxes: super::whole("certify-max-boxes", a.certify_max_boxes, 1, i64::MAX)?
-            as u64,
+        certify_max_boxes: super::whole_flag("certify-max-boxes", a.certify_max_boxes)? as u64,
         certify_boxes: false,
         statics: false,
         statics_twist: None,

@@ -14,12 +14,14 @@
 //! `[0, 1]`, with `w` = [`BOUND_PLATEAU`]. The genotype–phenotype map is
 //! continuous and the identity inside the box, as pycma's `BoundTransform`
 //! (N. Hansen, pycma, `cma.transformations.BoxConstraintsLinQuadTransformation`),
-//! whose quadratic transition zones of width about `w` are here flat: every
-//! genotype within `w` outside a bound is evaluated exactly on it, so a
+//! whose quadratic transition zones are here flat: every genotype within
+//! `2w` outside a bound (the `w` of the widened box and its mirror image)
+//! is evaluated exactly on it, so a
 //! design can sit exactly on a bound with positive probability. The update
 //! uses the genotype throughout (never a repaired point), so no repair
-//! distorts the distribution, and the fold makes the landscape beyond a
-//! plateau a mirror image, so the mean cannot drift away from the box.
+//! distorts the distribution, and the fold makes the landscape periodic
+//! (period `2 + 4w`): a mean that leaves the box sees mirror images of the
+//! box, never a flat region.
 //!
 //! Restarts (IPOP): when a run stops (TolX, TolFun, NoEffectAxis,
 //! NoEffectCoord or ConditionCov of the tutorial's Appendix B.3, with
@@ -42,9 +44,10 @@ const TOL_X: f64 = 1e-11;
 const TOL_FUN: f64 = 1e-11;
 /// A run stops when the condition number of C exceeds this.
 const MAX_CONDITION: f64 = 1e14;
-/// The width, as a fraction of the box, of the plateau beyond each bound
-/// whose genotypes are evaluated on the bound (pycma's transition zone at
-/// a lower bound of 0, `(1 + |lb|)/20`).
+/// The widening of the box, as a fraction of its width, before the fold
+/// (pycma's transition zone at a lower bound of 0, `(1 + |lb|)/20`); with
+/// its mirror image the plateau of genotypes evaluated on a bound is
+/// `2w` wide.
 const BOUND_PLATEAU: f64 = 0.05;
 
 /// The default population for `n` parameters, `4 + ⌊3 ln n⌋` (the tutorial's

@@ -11,8 +11,8 @@
 //!
 //! * [`cmaes`]: CMA-ES for one objective (Hansen's tutorial) with the
 //!   active covariance update and IPOP restarts, Deb's feasibility rules
-//!   for constraints and a repair onto the box with a penalty on the
-//!   repair distance;
+//!   for constraints and a periodic fold of the unbounded samples onto the
+//!   box (flat beyond each bound, so a bound can be reached exactly);
 //! * [`nsga2`]: NSGA-II for two or more objectives (Deb et al. 2002), with
 //!   constrained domination;
 //! * [`grid`]: the full-factorial grid search of a given budget

@@ -619,8 +619,15 @@ fn expand(
         // Validate now: a design that cannot be built is known before any
         // work. An infeasible combination is the design's result (found
         // when it is evaluated); any other error is recorded (or refused).
-        let invalid = match spec.build(None) {
-            Ok(_) | Err(Error::Infeasible(_)) => None,
+        // An architecturally singular layout is invalid too (every pose is
+        // singular), known from the design alone.
+        let built = match spec.build(None) {
+            Ok(d) => crate::conditioning::check_architecture(&d),
+            Err(Error::Infeasible(_)) => Ok(()),
+            Err(e) => Err(e),
+        };
+        let invalid = match built {
+            Ok(()) => None,
             Err(e) => {
                 if refuse {
                     return Err(in_design(at(e), id, &values, record_why));
@@ -684,6 +691,11 @@ fn in_design(e: Error, id: usize, values: &[(String, f64)], why: Option<&str>) -
             ),
             line,
         },
+        Error::Infeasible(m) if !desc.is_empty() => Error::Infeasible(format!(
+            "{m}; in design {id} of the sweep: {}{}",
+            desc.join(", "),
+            why.map(|w| format!("; {w}")).unwrap_or_default()
+        )),
         e => e,
     }
 }

@@ -247,6 +247,10 @@ pub const MIN_GAP: f64 = 1e-4;
 /// 4·10⁵).
 pub const DEFAULT_MAX_BOXES: u64 = 5_000_000;
 
+/// The largest `certify_max_boxes` accepted: 10¹² box classifications
+/// (months on one machine; a larger budget is no budget).
+pub const MAX_BOXES_MAX: u64 = 1_000_000_000_000;
+
 /// The state of a running certification, as a [`CertifyWatch`] sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CertifyProgress {
@@ -907,12 +911,12 @@ impl Refinement<'_> {
                     history,
                 };
             }
-            rounds += 1;
+            // Kept to restore the round's start if it is cut short.
+            let before = split.clone();
             let classify = |b: &mut CertBox| self.classify(b);
             let children: Vec<Hinted> = split
                 .into_par_iter()
                 .flat_map_iter(|(b, hint)| {
-                    // Once halted, the rest of the round stays as it is.
                     if self.halted() != RUNNING {
                         return [Some((b, hint)), None];
                     }
@@ -923,6 +927,19 @@ impl Refinement<'_> {
                 })
                 .flatten()
                 .collect();
+            if self.halted() != RUNNING {
+                // A round cut short by the budget or a stop is dropped
+                // whole: which of its boxes were halved before the halt
+                // depends on the threads, the round's start does not.
+                return Frontier {
+                    active: stay.into_iter().chain(before).collect(),
+                    inner,
+                    undecided,
+                    rounds,
+                    history,
+                };
+            }
+            rounds += 1;
             let settled = done.take(children, self.keep);
             active = stay.into_iter().chain(settled).collect();
         }

@@ -686,3 +686,62 @@ fn ik_below_the_base_is_unreachable_and_says_why() {
     let text = std::fs::read_to_string(&o).unwrap();
     assert!(text.contains("base_collision"), "{text}");
 }
+
+#[test]
+fn bounds_at_the_budget_do_not_depend_on_the_threads() {
+    // A round cut short by the budget is dropped whole, so the bounds are
+    // those of the last whole round, whatever the threads did.
+    let run = |threads: &str| {
+        // The budget is reached: the bounds are printed, then exit 2.
+        let o = stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--grid-step",
+                "2",
+                "--certify",
+                "--certify-max-boxes",
+                "3000",
+                "--json",
+                "--threads",
+                threads,
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (
+            v["volume_inner"].clone(),
+            v["volume_outer"].clone(),
+            v["levels"].clone(),
+        )
+    };
+    let one = run("1");
+    for t in ["2", "3", "2"] {
+        assert_eq!(run(t), one, "threads {t}");
+    }
+}
+
+#[test]
+fn a_budget_beyond_its_range_is_refused_with_the_range() {
+    for v in ["10000000000000000000", "1000000000001"] {
+        let o = stewart()
+            .args([
+                "workspace",
+                "--preset",
+                "table1",
+                "--certify",
+                "--certify-max-boxes",
+                v,
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{v}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            e.contains("--certify-max-boxes") && e.contains("1000000000000"),
+            "{v}: {e}"
+        );
+    }
+}

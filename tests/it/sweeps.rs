@@ -329,3 +329,30 @@ fn architecturally_singular_designs_of_a_sweep_are_error_rows() {
     let e = texts(&df, "error")[1].clone().unwrap();
     assert!(e.contains("architecturally singular"), "{e}");
 }
+
+#[test]
+fn refuse_stops_a_sweep_with_an_architecturally_singular_design_before_any_work() {
+    let text = MIXED
+        .replace(
+            "    lmin: [50, 95]\n    lmax: [90, 85]\n",
+            "    phi_deg: [30, 60]\n    theta_deg: [60]\n",
+        )
+        .replace(
+            "kind: workspace\n",
+            "kind: workspace\non_invalid_design: refuse\n",
+        );
+    let e = validate_error(&text);
+    assert!(e.contains("architecturally singular"), "{e}");
+    assert!(e.contains("design 1"), "{e}");
+    // Recorded instead: validate counts it among the invalid designs.
+    let d = tmpdir("singular-validate");
+    let s = write_study(&d, &text.replace("on_invalid_design: refuse\n", ""));
+    let o = succeeds(stewart().arg("validate").arg(&s));
+    let all = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(all.contains("1 of 2 designs"), "{all}");
+    assert!(all.contains("architecturally singular"), "{all}");
+}

@@ -466,7 +466,7 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
     }
 
     fn labels(&self) -> (&'static str, &'static str) {
-        ("generations", "evaluations")
+        ("batches", "evaluations")
     }
 
     fn parallel_units(&self) -> bool {

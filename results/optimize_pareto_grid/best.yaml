@@ -1,4 +1,4 @@
-# The best design of optimisation study optimize_pareto_grid (evaluation 31, generation 1): lmax = 95, volume = 61072.
+# The best design of optimisation study optimize_pareto_grid (evaluation 31, generation 0): lmax = 95, volume = 61072.
 # A design file: stewart ik|fk|workspace|show --design best.yaml
 model: stewart
 name: optimize_pareto_grid best

@@ -1,13 +1,13 @@
-# The best design of optimisation study optimize_payload (evaluation 556, generation 18): lmax = 82.37476847445663.
+# The best design of optimisation study optimize_payload (evaluation 588, generation 19): lmax = 81.2439517112804.
 # A design file: stewart ik|fk|workspace|show --design best.yaml
 model: stewart
 name: optimize_payload best
 r1: 50.0
-r2: 23.073255531719454
-phi_deg: 21.257068183436758
-theta_deg: 44.058149430468745
-lmin: 50.09284643744441
-lmax: 82.37476847445663
+r2: 26.766357792499246
+phi_deg: 60.0
+theta_deg: 12.993369831385975
+lmin: 44.104081330540716
+lmax: 81.2439517112804
 psi_deg: 45.0
 l_tool: 10.0
 units:

@@ -1019,3 +1019,50 @@ fn completeness(c: &Completeness) -> Option<String> {
     }
     (!why.is_empty()).then(|| why.join("; "))
 }
+
+#[cfg(test)]
+mod completeness_check_tests {
+    use super::*;
+    use crate::pose::{rot_rpy, Pose};
+
+    /// The completeness check, given an answer with one real mode taken
+    /// out and marked incomplete, finds that mode again (from perturbed
+    /// lengths, polished back) and leaves the others as they were; a
+    /// complete answer is returned unchanged.
+    #[test]
+    fn the_check_finds_a_mode_missing_from_an_incomplete_answer() {
+        let mut rng = SplitMix64::new(2024);
+        let mut pt =
+            |r: f64| Vector3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-0.3, 0.3) * r);
+        let b: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(1.0));
+        let p: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(0.6));
+        let pose = Pose {
+            t: Vector3::new(0.1, -0.05, 1.2),
+            r: rot_rpy(0.1, 0.2, -0.3),
+        };
+        let q: [f64; 6] = std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm());
+        let opts = HomotopyOptions::default();
+        let full = solve_all(&b, &p, &q, &opts).unwrap();
+        assert!(full.complete && full.solutions.len() >= 2, "{full:?}");
+        let norm = Normalized::new(&b, &p).unwrap();
+        let solve = |l: &[f64; 6]| solve_all(&b, &p, l, &opts);
+        let same = check_perturbed(full.clone(), &norm, &b, &p, &q, &opts, solve).unwrap();
+        assert_eq!(same, full);
+        for k in [0, full.solutions.len() - 1] {
+            let mut cut = full.clone();
+            let gone = cut.solutions.remove(k);
+            cut.complete = false;
+            let back = check_perturbed(cut, &norm, &b, &p, &q, &opts, solve).unwrap();
+            assert_eq!(back.solutions.len(), full.solutions.len(), "{back:?}");
+            let close = |a: &Assembly| {
+                (a.pose.t - gone.pose.t).norm() < 1e-7 && (a.pose.r - gone.pose.r).norm() < 1e-7
+            };
+            assert_eq!(back.solutions.iter().filter(|a| close(a)).count(), 1);
+            assert!(
+                back.notes.iter().any(|n| n.contains("completeness check")),
+                "{:?}",
+                back.notes
+            );
+        }
+    }
+}

@@ -1020,10 +1020,27 @@ fn completeness(c: &Completeness) -> Option<String> {
     (!why.is_empty()).then(|| why.join("; "))
 }
 
+/// A random general 6-6 design (base joints in a cube of half-width 1,
+/// platform joints of 0.6, both flattened to ±0.3 of that in z) and the
+/// lengths of one ordinary pose, for the solver's unit tests.
+#[cfg(test)]
+pub(crate) fn random_problem(seed: u64) -> ([Vector3<f64>; 6], [Vector3<f64>; 6], [f64; 6]) {
+    let mut rng = SplitMix64::new(seed);
+    let mut pt =
+        |r: f64| Vector3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-0.3, 0.3) * r);
+    let b: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(1.0));
+    let p: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(0.6));
+    let pose = Pose {
+        t: Vector3::new(0.1, -0.05, 1.2),
+        r: crate::pose::rot_rpy(0.1, 0.2, -0.3),
+    };
+    let q: [f64; 6] = std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm());
+    (b, p, q)
+}
+
 #[cfg(test)]
 mod completeness_check_tests {
     use super::*;
-    use crate::pose::{rot_rpy, Pose};
 
     /// The completeness check, given an answer with one real mode taken
     /// out and marked incomplete, finds that mode again (from perturbed
@@ -1031,16 +1048,7 @@ mod completeness_check_tests {
     /// complete answer is returned unchanged.
     #[test]
     fn the_check_finds_a_mode_missing_from_an_incomplete_answer() {
-        let mut rng = SplitMix64::new(2024);
-        let mut pt =
-            |r: f64| Vector3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-0.3, 0.3) * r);
-        let b: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(1.0));
-        let p: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(0.6));
-        let pose = Pose {
-            t: Vector3::new(0.1, -0.05, 1.2),
-            r: rot_rpy(0.1, 0.2, -0.3),
-        };
-        let q: [f64; 6] = std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm());
+        let (b, p, q) = random_problem(2024);
         let opts = HomotopyOptions::default();
         let full = solve_all(&b, &p, &q, &opts).unwrap();
         assert!(full.complete && full.solutions.len() >= 2, "{full:?}");

@@ -276,22 +276,12 @@ pub(crate) fn cached(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::{rot_rpy, Pose};
 
     /// When the length homotopy fails (here: a step budget of one try per
     /// path), the problem is solved again by the parameter homotopy.
     #[test]
     fn failed_length_homotopy_falls_back_to_the_parameter_homotopy() {
-        let mut rng = SplitMix64::new(77);
-        let mut pt =
-            |r: f64| Vector3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-0.3, 0.3) * r);
-        let b: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(1.0));
-        let p: [Vector3<f64>; 6] = std::array::from_fn(|_| pt(0.6));
-        let pose = Pose {
-            t: Vector3::new(0.1, -0.05, 1.2),
-            r: rot_rpy(0.1, 0.2, -0.3),
-        };
-        let q: [f64; 6] = std::array::from_fn(|i| (pose.apply(&p[i]) - b[i]).norm());
+        let (b, p, q) = crate::fk_all::random_problem(77);
         let design = PreparedDesign::new(&b, &p).unwrap();
         let opts = HomotopyOptions::default();
         let starved = TaylorSettings {

@@ -952,15 +952,7 @@ impl Refinement<'_> {
     /// pass's leaves (or the frontier) are the result.
     fn depth_first(&self, f: &Frontier, done: &Settled) -> Finish {
         let nl = self.levels;
-        let mut end = Finish {
-            inner: f.inner.clone(),
-            undecided: f.undecided.clone(),
-            rounds: f.rounds,
-            depth: 0,
-            floored: false,
-            leaves: None,
-            leaf_count: f.active.len() as u64,
-        };
+        let mut end = self.frontier_end(f);
         let mut history = f.history.clone();
         let classify = |b: &mut CertBox| self.classify(b);
         let wanted = |b: &CertBox, need: &[bool]| self.wanted(b, need);

@@ -1,13 +1,13 @@
-# The best design of optimisation study optimize_payload (evaluation 588, generation 19): lmax = 81.2439517112804.
+# The best design of optimisation study optimize_payload (evaluation 562, generation 18): lmax = 80.24013451690864.
 # A design file: stewart ik|fk|workspace|show --design best.yaml
 model: stewart
 name: optimize_payload best
 r1: 50.0
-r2: 26.766357792499246
-phi_deg: 60.0
-theta_deg: 12.993369831385975
-lmin: 44.104081330540716
-lmax: 81.2439517112804
+r2: 31.60849913235069
+phi_deg: 29.890500575191442
+theta_deg: 52.905434223245734
+lmin: 42.72669677525492
+lmax: 80.24013451690864
 psi_deg: 45.0
 l_tool: 10.0
 units:

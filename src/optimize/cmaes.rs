@@ -1,8 +1,11 @@
 //! CMA-ES, the covariance matrix adaptation evolution strategy with
 //! weighted recombination, cumulative step-size adaptation and rank-one +
-//! rank-μ covariance updates, with the active (negative-weight) update and
-//! the default parameters of N. Hansen, "The CMA Evolution Strategy: A
-//! Tutorial", arXiv:1604.00772 (2016), Table 1 (eq. 49–58) and Fig. 7, and
+//! rank-μ covariance updates, with the active (negative-weight) update, of
+//! N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772
+//! (2016), Table 1 (eq. 49–58) and Fig. 7, with the constants of Hansen's
+//! pycma 4 where they differ (the step-size constants, the learning rates,
+//! a change of log σ clipped to ±1, no coordinate's standard deviation
+//! beyond a third of the box), and
 //! IPOP restarts (A. Auger, N. Hansen, "A restart CMA evolution strategy
 //! with increasing population size", CEC 2005).
 //!
@@ -50,6 +53,10 @@ const MAX_CONDITION: f64 = 1e14;
 /// `2w` wide.
 const BOUND_PLATEAU: f64 = 0.05;
 
+/// The largest standard deviation of a coordinate, a fraction of the box
+/// width (pycma's `maxstd_boundrange`).
+const MAX_STD: f64 = 1.0 / 3.0;
+
 /// The default population for `n` parameters, `4 + ⌊3 ln n⌋` (the tutorial's
 /// Table 1).
 pub(crate) fn default_population(n: usize) -> usize {
@@ -57,7 +64,10 @@ pub(crate) fn default_population(n: usize) -> usize {
 }
 
 /// The strategy parameters of one population size (the tutorial's
-/// Table 1, eq. 49–58, with `α_cov = 2`).
+/// Table 1, eq. 49–58, with `α_cov = 2`), with pycma 4's step-size
+/// constants and learning rates where they differ (noted below): on the
+/// optimiser benchmark (`benches/optimizers/`) they lowered the median best
+/// over 30 seeds on each problem.
 #[derive(Debug, Clone)]
 struct Params {
     lambda: usize,
@@ -93,12 +103,21 @@ impl Params {
         } else {
             0.0
         };
-        let c_sigma = (mu_eff + 2.0) / (nf + mu_eff + 5.0);
-        let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
+        // pycma 4's step-size constants: c_σ = min(1/2, (μ_eff + 2) /
+        // (n + μ_eff + 3)) and d_σ with its small-dimension factor
+        // (`cma.sigma_adaptation.CMAAdaptSigmaCSA.compute_cs`/`compute_damps`,
+        // where the tutorial has `n + μ_eff + 5` and no factor).
+        let c_sigma = ((mu_eff + 2.0) / (nf + mu_eff + 3.0)).min(0.5);
+        let damp_factor = (3.0 * (1.0 - 0.5f64.powf(nf / 9.0))).max(1.0);
+        let d_sigma = 1.0
+            + 2.0 * (damp_factor * ((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0)
+            + c_sigma;
         let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
-        let c_1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
-        let c_mu =
-            (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
+        // pycma's learning rates: c₁ scaled by min(1, λ/6), and c_μ with
+        // its rank-μ offset 1/4 (`cma.options_parameters.CMAParameters`).
+        let c_1 = (lambda as f64 / 6.0).min(1.0) * 2.0 / ((nf + 1.3).powi(2) + mu_eff);
+        let c_mu = (1.0 - c_1)
+            .min(2.0 * (0.25 + mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
         // eq. 50–52: the negative weights' total.
         let alpha_mu = 1.0 + c_1 / c_mu;
         let alpha_mu_eff = 1.0 + 2.0 * mu_eff_neg / (mu_eff + 2.0);
@@ -341,9 +360,10 @@ impl Optimizer for CmaEs {
         self.c = (1.0 + p.c_1 * delta - p.c_1 - p.c_mu * w_sum) * &self.c
             + p.c_1 * &self.p_c * self.p_c.transpose()
             + p.c_mu * rank_mu;
-        self.sigma *= ((cs / p.d_sigma) * (ps_norm / p.chi_n - 1.0)).exp();
-        // The box has width 1: a larger step only folds back into it.
-        self.sigma = self.sigma.min(1.0);
+        // The change of log σ is clipped to ±1, as pycma does.
+        self.sigma *= ((cs / p.d_sigma) * (ps_norm / p.chi_n - 1.0))
+            .clamp(-1.0, 1.0)
+            .exp();
         // Keep C symmetric, then refresh B and D.
         self.c = 0.5 * (&self.c + self.c.transpose());
         let eig = nalgebra::SymmetricEigen::new(self.c.clone());
@@ -352,6 +372,14 @@ impl Optimizer for CmaEs {
         if eig.eigenvalues.min() <= 0.0 {
             // Rounding in a run near ConditionCov: C from its clamped spectrum.
             self.c = &self.b * DMatrix::from_diagonal(&self.d.map(|v| v * v)) * self.b.transpose();
+        }
+        // No coordinate's standard deviation beyond a third of the box
+        // (pycma's `maxstd_boundrange`): a wider step only folds back into it.
+        let widest = (0..self.n)
+            .map(|i| self.c[(i, i)].sqrt())
+            .fold(0.0f64, f64::max);
+        if self.sigma * widest > MAX_STD {
+            self.sigma = MAX_STD / widest;
         }
         if fitness.iter().all(Fitness::feasible) {
             let best = fitness
@@ -443,6 +471,26 @@ mod tests {
             assert!((phenotype(x) - p).abs() < 1e-12, "{x}: {}", phenotype(x));
         }
         assert_eq!(phenotype(f64::NAN), 0.5);
+    }
+
+    #[test]
+    fn the_parameters_are_pycma_4s() {
+        // pycma 4.6's `CMAEvolutionStrategy([0.5] * 5, 0.3)`: `es.sp` and
+        // `es.adapt_sigma` for n = 5, λ = 8.
+        let p = Params::new(5, 8);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(p.mu_eff, 2.60017882611318), "{}", p.mu_eff);
+        assert!(close(p.c_sigma, 0.43397181326609285), "{}", p.c_sigma);
+        assert!(close(p.d_sigma, 1.4339718132660928), "{}", p.d_sigma);
+        assert!(close(p.c_c, 0.45019955799280803), "{}", p.c_c);
+        assert!(close(p.c_1, 0.047292304159400896), "{}", p.c_1);
+        assert!(close(p.c_mu, 0.04785904960298248), "{}", p.c_mu);
+        let pycma = [
+            0.5299, 0.2857, 0.1429, 0.0415, -0.1485, -0.4056, -0.6229, -0.8111,
+        ];
+        for (w, r) in p.weights.iter().zip(pycma) {
+            assert!((w - r).abs() < 5e-5, "{:?}", p.weights);
+        }
     }
 
     #[test]

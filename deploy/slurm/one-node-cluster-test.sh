@@ -1,13 +1,17 @@
 #!/bin/bash
 # Starts a one-node Slurm cluster on loopback (Debian's slurm-wlm and munge),
 # submits a study as a real job array, waits for it, merges the shards and
-# compares them with an unsharded run. Needs root. Usage (from the repository):
+# compares them with an unsharded run; given an optimisation study too, runs
+# it with deploy/slurm/optimize.sh (a job array per generation) and compares
+# its tables with the run on one machine. Needs root. Usage (from the
+# repository):
 #
-#   deploy/slurm/one-node-cluster-test.sh target/release/stewart studies/sweep_h_d.yaml 3
+#   deploy/slurm/one-node-cluster-test.sh target/release/stewart studies/sweep_h_d.yaml 3 [tests/data/optimize_cluster.yaml]
 set -euo pipefail
 STEWART=$(readlink -f "${1:?stewart binary}")
 STUDY=$(readlink -f "${2:?study file}")
 N=${3:-3}
+OPT_STUDY=${4:+$(readlink -f "$4")}
 export DEBIAN_FRONTEND=noninteractive
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   apt-get update -qq >/dev/null
@@ -77,4 +81,21 @@ if diff <(strip "$WORK/merged/designs.csv") <(strip "$WORK/all/designs.csv"); th
 else
   echo "MISMATCH between the Slurm array run and the unsharded run" >&2
   exit 1
+fi
+if [ -n "$OPT_STUDY" ]; then
+  T0=$(date +%s)
+  STEWART="$STEWART" "$OLDPWD/deploy/slurm/optimize.sh" "$OPT_STUDY" "$WORK/opt-cluster" "$N"
+  "$STEWART" run "$OPT_STUDY" --out "$WORK/opt-one" --progress none >/dev/null
+  for t in evaluations.csv pareto.csv best.yaml; do
+    if [ "$t" = best.yaml ]; then
+      same=$(cmp -s "$WORK/opt-cluster/$t" "$WORK/opt-one/$t" && echo yes || echo no)
+    else
+      same=$(diff -q <(strip "$WORK/opt-cluster/$t") <(strip "$WORK/opt-one/$t") >/dev/null && echo yes || echo no)
+    fi
+    if [ "$same" != yes ]; then
+      echo "MISMATCH in $t between the optimisation over Slurm arrays and the run on one machine" >&2
+      exit 1
+    fi
+  done
+  echo "ok: the optimisation over $N-task Slurm arrays equals the run on one machine ($(( $(date +%s) - T0 )) s)"
 fi

@@ -591,7 +591,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<i64>,
-    /// Run only shard K of N ("K/N", 0 ≤ K < N). Defaults from
+    /// Run only shard K of N ("K/N", 0 ≤ K < N); for an optimisation, its
+    /// share of the next generation. Defaults from
     /// SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT, or from
     /// JOB_COMPLETION_INDEX with STEWART_SHARD_COUNT (Kubernetes Indexed Jobs).
     #[arg(long, value_name = "K/N")]

@@ -70,6 +70,16 @@ pub fn run(a: &RunArgs) -> Result<()> {
         }
     }
     out!("{}", report.summary);
+    if report.share {
+        if report.units == 0 {
+            return Ok(());
+        }
+        eprintln!(
+            "{} of 1 share evaluated now ({} failed) in {:.2} s; merge the shards next",
+            report.evaluated, report.failed, report.elapsed_s
+        );
+        return Ok(());
+    }
     eprintln!(
         "{} {} ({} evaluated now, {} failed) in {:.2} s; tables in {}",
         report.units,
@@ -84,6 +94,26 @@ pub fn run(a: &RunArgs) -> Result<()> {
 
 pub fn merge(a: &MergeArgs) -> Result<()> {
     let r = runner::merge(&a.dirs, &a.out, a.partial)?;
+    if r.shares {
+        let next = if r.units < r.study_units {
+            "run the shards again for the next".to_string()
+        } else {
+            format!(
+                "every unit is in: `stewart run STUDY --out {}` writes the tables",
+                r.dir.display()
+            )
+        };
+        outln!(
+            "merged unit {} of {} ({} rows, {} study) from {} shards into {}; {next}",
+            r.units,
+            r.study_units,
+            r.rows,
+            r.kind,
+            a.dirs.len(),
+            r.dir.join("journal.jsonl").display()
+        );
+        return Ok(());
+    }
     outln!(
         "merged {} of {} units ({} rows, {} study) from {} directories into {}",
         r.units,

@@ -78,7 +78,7 @@ impl Journal {
     ) -> Result<(Self, Finished<R>)> {
         let path = dir.join(JOURNAL_FILE);
         let (finished, valid_len) = if path.exists() {
-            let (_, finished, valid_len) = read_lines(&path, Some(header), in_shard)?;
+            let (_, finished, valid_len) = read_lines(&path, Some(header), in_shard, false)?;
             (finished, valid_len)
         } else {
             (BTreeMap::new(), 0)
@@ -121,9 +121,30 @@ impl Journal {
 pub(crate) fn read_journal<R: DeserializeOwned>(
     path: &Path,
 ) -> Result<(JournalHeader, Finished<R>)> {
-    let (header, finished, _) = read_lines(path, None, &|_| true)?;
+    let (header, finished, _) = read_lines(path, None, &|_| true, false)?;
     let header = header.ok_or_else(|| Error::input(path, "the journal has no header line"))?;
     Ok((header, finished))
+}
+
+/// Reads a shard's journal of shares ([`crate::study::runner::Sharding::Shares`]:
+/// a line per unit, any unit id) with the checks of [`read_journal`].
+pub(crate) fn read_share_journal<R: DeserializeOwned>(
+    path: &Path,
+) -> Result<(JournalHeader, Finished<R>)> {
+    let (header, finished, _) = read_lines(path, None, &|_| true, true)?;
+    let header = header.ok_or_else(|| Error::input(path, "the journal has no header line"))?;
+    Ok((header, finished))
+}
+
+/// Reads a journal written for the run `expected` (e.g. the merged batches
+/// of an optimisation, read by each of its shards) with the same checks as
+/// [`Journal::open`], without opening it for writing.
+pub(crate) fn read_journal_of<R: DeserializeOwned>(
+    path: &Path,
+    expected: &JournalHeader,
+) -> Result<Finished<R>> {
+    let (_, finished, _) = read_lines(path, Some(expected), &|_| true, false)?;
+    Ok(finished)
 }
 
 /// Reads and checks every line against `expect` (or, without it, against
@@ -133,6 +154,7 @@ fn read_lines<R: DeserializeOwned>(
     path: &Path,
     expect: Option<&JournalHeader>,
     in_shard: &dyn Fn(usize) -> bool,
+    shares: bool,
 ) -> Result<(Option<JournalHeader>, Finished<R>, u64)> {
     let file = File::open(path).map_err(|e| Error::io("read", path, e))?;
     let mut reader = BufReader::new(file);
@@ -205,7 +227,9 @@ fn read_lines<R: DeserializeOwned>(
                 }
                 Some(_) => {}
                 None => {
-                    shard = Some(Shard::parse_label(&h.shard).map_err(|r| bad(n, r))?);
+                    let label = Shard::parse_label(&h.shard).map_err(|r| bad(n, r))?;
+                    // A share of each unit holds any unit id.
+                    shard = Some(label.filter(|_| !shares));
                 }
             }
             header = Some(h);

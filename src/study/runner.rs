@@ -122,6 +122,21 @@ impl Shard {
     }
 }
 
+/// How a kind's work is split over the shards of a cluster job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sharding {
+    /// Shard `K` of `N` runs the units whose id is `K` modulo `N`, all of
+    /// them; a merge joins the shards' tables.
+    Units,
+    /// Each unit needs the ones before (an optimisation's generations):
+    /// shard `K` of `N` replays the units merged so far (the journal of
+    /// the shards' parent directory), evaluates its share of the next one
+    /// and stops; a merge adds that unit to the parent's journal, and the
+    /// next job array goes on from there. `stewart run` without a shard
+    /// then writes the tables, the same as a run on one machine.
+    Shares,
+}
+
 /// Watches a run: the engine calls it from worker threads. Every method
 /// has an empty default, so an observer implements only what it shows.
 /// The plain log lines are [`super::progress::LogProgress`]; the `stewart`
@@ -213,10 +228,30 @@ pub trait KindEvaluation: Sync {
     fn parallel_units(&self) -> bool {
         true
     }
-    /// Whether the units may be split into shards (not when each unit
-    /// depends on the ones before, as an optimisation's generations do).
-    fn shardable(&self) -> bool {
-        true
+    /// How the work is split over shards: by unit, or (when each unit
+    /// depends on the ones before, as an optimisation's generations do)
+    /// one unit at a time, in shares.
+    fn sharding(&self) -> Sharding {
+        Sharding::Units
+    }
+    /// With [`Sharding::Shares`]: the rows of `shard`'s share of `unit`,
+    /// the units before it replayed. The rows of all the shares of a unit,
+    /// interleaved (share `K` of `N` holds the unit's rows `K`, `K + N`,
+    /// …), are the unit's rows.
+    fn evaluate_share(
+        &self,
+        _unit: usize,
+        _shard: Shard,
+        _ctx: &UnitContext,
+    ) -> Result<Vec<Self::Row>> {
+        Err(Error::Internal(format!(
+            "a {} study is not evaluated in shares",
+            self.name()
+        )))
+    }
+    /// With [`Sharding::Shares`]: the work of `shard`'s share of `unit`.
+    fn share_work(&self, _unit: usize, _shard: Shard) -> u64 {
+        0
     }
     /// The total work of the run, when progress should count work rather
     /// than units (see [`Progress::work_total`]).
@@ -344,6 +379,9 @@ pub struct RunReport {
     pub notes: Vec<String>,
     /// The kind's text summary of the results.
     pub summary: String,
+    /// The run evaluated a shard's share of one unit and wrote no tables
+    /// ([`Sharding::Shares`]).
+    pub share: bool,
 }
 
 /// The output directory of a run (see the module documentation).
@@ -448,11 +486,8 @@ where
 {
     let t0 = Instant::now();
     let kind = evaluation;
-    if opts.shard.is_some() && !kind.shardable() {
-        return Err(Error::Unsupported(format!(
-            "a {} study runs as one job: each unit needs the one before, so it cannot be sharded (drop --shard and any scheduler array)",
-            kind.name()
-        )));
+    if let Some(shard) = opts.shard.filter(|_| kind.sharding() == Sharding::Shares) {
+        return run_share(kind, study, opts, shard, progress);
     }
     let dir = output_dir(study, opts.out.as_deref(), opts.shard);
     let (_lock, stale) = open_output_dir(&dir)?;
@@ -470,13 +505,7 @@ where
         ));
     }
     let in_shard = |u: usize| opts.shard.is_none_or(|s| s.contains(u));
-    let header = JournalHeader {
-        study_sha256: crate::study::run_meta::sha256_hex(&study.source),
-        kind: kind.name().into(),
-        shard: Shard::label(opts.shard),
-        units: kind.unit_count(),
-        inputs_sha256: kind.inputs_sha256(),
-    };
+    let header = journal_header(kind, study, opts.shard);
     let (journal, finished): (Journal, Finished<E::Row>) = Journal::open(&dir, &header, &in_shard)?;
     let units: Vec<usize> = (0..kind.unit_count()).filter(|&u| in_shard(u)).collect();
     let (unit_label, _) = kind.labels();
@@ -527,8 +556,154 @@ where
         files,
         notes: notes.into_inner().unwrap_or_default(),
         summary: report.summary(&rows),
+        share: false,
     };
     Ok((run_report, rows))
+}
+
+/// The journal header of a run of `kind` over `shard`.
+fn journal_header<E: KindEvaluation>(
+    kind: &E,
+    study: &Study,
+    shard: Option<Shard>,
+) -> JournalHeader {
+    JournalHeader {
+        study_sha256: crate::study::run_meta::sha256_hex(&study.source),
+        kind: kind.name().into(),
+        shard: Shard::label(shard),
+        units: kind.unit_count(),
+        inputs_sha256: kind.inputs_sha256(),
+    }
+}
+
+/// Replays `merged` (units `0..n` in order, from the journal at `path`)
+/// into `kind`.
+fn replay_in_order<E: KindEvaluation>(
+    kind: &E,
+    merged: &Finished<E::Row>,
+    path: &Path,
+) -> Result<()> {
+    for (n, (u, rows)) in merged.iter().enumerate() {
+        // Unit n is on line n + 2 (after the header).
+        let line = n + 2;
+        if *u != n {
+            return Err(Error::Journal {
+                path: path.to_path_buf(),
+                line,
+                reason: format!("unit {u} follows a missing unit {n}"),
+            });
+        }
+        kind.replay(*u, rows).map_err(|reason| Error::Journal {
+            path: path.to_path_buf(),
+            line,
+            reason,
+        })?;
+    }
+    Ok(())
+}
+
+/// A shard's share of the next unit of a kind with [`Sharding::Shares`]:
+/// the units merged so far (`OUT/journal.jsonl`) replayed, the share
+/// evaluated into `OUT/shard-K-of-N/journal.jsonl` (a rerun finds it
+/// there), and `run.json` beside it for the merge. No tables.
+fn run_share<E: KindEvaluation>(
+    kind: &E,
+    study: &Study,
+    opts: &RunOptions,
+    shard: Shard,
+    progress: &dyn Progress,
+) -> Result<(RunReport, Vec<E::Row>)> {
+    let t0 = Instant::now();
+    let parent = output_dir(study, opts.out.as_deref(), None);
+    let dir = parent.join(shard.dir_name());
+    let (_lock, stale) = open_output_dir(&dir)?;
+    let notes = Mutex::new(Vec::new());
+    let ctx = UnitContext {
+        pictures_dir: None,
+        out_dir: &dir,
+        progress,
+        notes: &notes,
+    };
+    if stale > 0 {
+        ctx.note(format!(
+            "removed {stale} temporary files of an interrupted run"
+        ));
+    }
+    let merged_path = parent.join(JOURNAL_FILE);
+    let merged: Finished<E::Row> = if merged_path.exists() {
+        super::journal::read_journal_of(&merged_path, &journal_header(kind, study, None))?
+    } else {
+        BTreeMap::new()
+    };
+    replay_in_order(kind, &merged, &merged_path)?;
+    let next = merged.len();
+    let total = kind.unit_count();
+    let (journal, mut done): (Journal, Finished<E::Row>) =
+        Journal::open(&dir, &journal_header(kind, study, Some(shard)), &|_| true)?;
+    let (unit_label, work_label) = kind.labels();
+    let label = Shard::label(Some(shard));
+    let mut evaluated = 0;
+    let rows: Vec<E::Row> = if next >= total {
+        ctx.note(format!(
+            "all {total} {unit_label} are merged into {}; `stewart run` without a shard writes the tables",
+            parent.display()
+        ));
+        Vec::new()
+    } else if let Some(rows) = done.remove(&next) {
+        ctx.note(format!(
+            "shard {label} has already evaluated its share of unit {} of {total}; merge the shards",
+            next + 1
+        ));
+        rows
+    } else {
+        progress.start(unit_label, work_label, 1, 0);
+        progress.work_total(kind.share_work(next, shard), 0);
+        if progress.cancelled() {
+            return Err(Error::Interrupted(format!(
+                "the run was stopped before shard {label} evaluated its share of unit {}",
+                next + 1
+            )));
+        }
+        let rows = with_threads(opts.threads, || kind.evaluate_share(next, shard, &ctx))??;
+        let mut journal = journal;
+        journal.append(next, &rows)?;
+        progress.unit_done();
+        progress.finish();
+        evaluated = 1;
+        rows
+    };
+    let mut meta = RunMeta::new(study, kind.name(), Some(shard), 1);
+    meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
+    let run_json = dir.join(RUN_FILE);
+    let text = serde_json::to_string_pretty(&meta).map_err(|e| Error::Internal(e.to_string()))?;
+    crate::output::write_atomic(&run_json, text.as_bytes())
+        .map_err(|e| Error::io("write", &run_json, e))?;
+    let summary = if next < total {
+        format!(
+            "shard {label}: {} rows of unit {} of {total} in {}\n",
+            rows.len(),
+            next + 1,
+            dir.join(JOURNAL_FILE).display()
+        )
+    } else {
+        String::new()
+    };
+    let report = RunReport {
+        dir: dir.clone(),
+        kind: kind.name(),
+        unit_label,
+        units: usize::from(next < total),
+        skipped: usize::from(next < total) - evaluated,
+        evaluated,
+        failed: rows.iter().filter(|r| kind.failed(r)).count(),
+        rows: rows.len(),
+        elapsed_s: t0.elapsed().as_secs_f64(),
+        files: vec![dir.join(JOURNAL_FILE), run_json],
+        notes: notes.into_inner().unwrap_or_default(),
+        summary,
+        share: true,
+    };
+    Ok((report, rows))
 }
 
 /// Replays the journaled units into the kind, then evaluates the units of
@@ -698,6 +873,9 @@ pub struct MergeReport {
     pub rows: usize,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// The merge added one unit to the journal of `dir` (a study with
+    /// [`Sharding::Shares`]), and wrote no tables.
+    pub shares: bool,
 }
 
 /// Merges shard directories (`stewart run --shard K/N` outputs) of one study
@@ -713,6 +891,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport>
                 return Err(Error::Merge(why.into()));
             }
             let units = K::units(study, settings);
+            if K::MERGES_SHARES {
+                if self.2 {
+                    return Err(Error::Merge(format!(
+                        "--partial does not apply to a {} study: each unit needs every shard's share",
+                        study.file.kind().name()
+                    )));
+                }
+                return merge_shares::<K::Row>(study, units, self.0, self.1);
+            }
             merge_kind(
                 &K::report(study, settings),
                 study,
@@ -730,6 +917,138 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport>
     let study = Study::from_yaml(&meta.study_yaml)
         .map_err(|e| Error::input(&first.join(RUN_FILE), format!("its study: {e}")))?;
     kinds::dispatch(&study, Merge(dirs, out, partial))
+}
+
+/// Merges the shares of the next unit of a study with
+/// [`Sharding::Shares`] (`total` units): every shard of one count must
+/// have evaluated its share of it; their rows, interleaved, are appended
+/// to the journal in `out` (the shards' parent directory) as that unit.
+fn merge_shares<Row: Serialize + DeserializeOwned>(
+    study: &Study,
+    total: usize,
+    dirs: &[PathBuf],
+    out: &Path,
+) -> Result<MergeReport> {
+    let kind = study.file.kind().name();
+    let sha = crate::study::run_meta::sha256_hex(&study.source);
+    let mut shares: BTreeMap<usize, (PathBuf, Finished<Row>)> = BTreeMap::new();
+    let mut count = None;
+    let mut inputs = None;
+    for d in dirs {
+        if !d.join(JOURNAL_FILE).is_file() {
+            return Err(Error::input(
+                d,
+                format!(
+                    "has no {JOURNAL_FILE}: not a shard's output directory, or its task has not run yet"
+                ),
+            ));
+        }
+        let (h, finished) = super::journal::read_share_journal::<Row>(&d.join(JOURNAL_FILE))?;
+        let shard = Shard::parse_label(&h.shard)
+            .map_err(|r| Error::input(d, r))?
+            .ok_or_else(|| Error::Merge(format!("{} holds an unsharded run", d.display())))?;
+        if h.study_sha256 != sha || h.units != total || h.kind != kind {
+            return Err(Error::Merge(format!(
+                "{} holds a run of a different study file than {}",
+                d.display(),
+                dirs[0].display()
+            )));
+        }
+        if *inputs.get_or_insert_with(|| h.inputs_sha256.clone()) != h.inputs_sha256 {
+            return Err(Error::Merge(format!(
+                "{} ran on other input files (a points file) than {}",
+                d.display(),
+                dirs[0].display()
+            )));
+        }
+        if *count.get_or_insert(shard.count) != shard.count {
+            return Err(Error::Merge(format!(
+                "{} is shard {} but {} was cut into {} shards",
+                d.display(),
+                h.shard,
+                dirs[0].display(),
+                count.unwrap_or(0)
+            )));
+        }
+        if let Some((other, _)) = shares.insert(shard.index, (d.clone(), finished)) {
+            return Err(Error::Merge(format!(
+                "shard {} is given twice: {} and {}",
+                h.shard,
+                other.display(),
+                d.display()
+            )));
+        }
+    }
+    let n = count.ok_or_else(|| Error::Merge("no directories to merge".into()))?;
+    let missing: Vec<String> = (0..n)
+        .filter(|k| !shares.contains_key(k))
+        .map(|k| format!("{k}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Merge(format!(
+            "shard{} {} missing: a {kind} study merges every shard of each unit",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", ")
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io("create", out, e))?;
+    let _lock = DirLock::acquire(out)?;
+    let header = JournalHeader {
+        study_sha256: sha,
+        kind: kind.into(),
+        shard: Shard::label(None),
+        units: total,
+        inputs_sha256: inputs.unwrap_or_default(),
+    };
+    let (mut journal, merged): (Journal, Finished<Row>) = Journal::open(out, &header, &|_| true)?;
+    let next = merged.len();
+    if merged.keys().enumerate().any(|(i, u)| i != *u) {
+        return Err(Error::Journal {
+            path: out.join(JOURNAL_FILE),
+            line: 0,
+            reason: "its units are not 0, 1, 2, … in order".into(),
+        });
+    }
+    if next >= total {
+        return Err(Error::Merge(format!(
+            "all {total} units are already merged into {}; `stewart run` without a shard writes the tables",
+            out.display()
+        )));
+    }
+    let mut parts = Vec::with_capacity(n);
+    for (k, (d, mut finished)) in shares {
+        let rows = finished.remove(&next).ok_or_else(|| {
+            Error::Merge(format!(
+                "shard {k}/{n} in {} has not evaluated its share of unit {} of {total} (its task failed or has not run); run it again, then merge",
+                d.display(),
+                next + 1
+            ))
+        })?;
+        parts.push(rows.into_iter());
+    }
+    // Share K holds rows K, K + N, …: deal them back in order.
+    let size: usize = parts.iter().map(|p| p.len()).sum();
+    let mut rows = Vec::with_capacity(size);
+    for i in 0..size {
+        let row = parts[i % n].next().ok_or_else(|| {
+            Error::Merge(format!(
+                "the shares of unit {} do not add up: shard {}/{n} has too few rows",
+                next + 1,
+                i % n
+            ))
+        })?;
+        rows.push(row);
+    }
+    journal.append(next, &rows)?;
+    Ok(MergeReport {
+        dir: out.to_path_buf(),
+        kind,
+        units: next + 1,
+        study_units: total,
+        rows: size,
+        files: vec![out.join(JOURNAL_FILE)],
+        shares: true,
+    })
 }
 
 /// The shards read for a merge: where each is, by index, and every
@@ -884,6 +1203,7 @@ fn merge_kind<R: KindReport>(
         study_units: total,
         rows: rows.len(),
         files,
+        shares: false,
     })
 }
 

@@ -29,6 +29,7 @@ mod ik_properties;
 mod limits;
 mod messages;
 mod optimize;
+mod optimize_cluster;
 mod optimize_restarts;
 mod pictures;
 mod required_statics;

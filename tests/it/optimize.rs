@@ -333,15 +333,6 @@ fn overlapping_ranges_validate_and_their_bad_combinations_are_rows() {
 }
 
 #[test]
-fn an_optimisation_cannot_be_sharded_or_merged() {
-    let d = tmpdir("shard");
-    let s = write_study(&d, SHORT);
-    let out = run_cli(&s, &d.join("out"), &["--shard", "0/2"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot be sharded"));
-}
-
-#[test]
 fn the_plots_are_redrawn_from_the_tables() {
     let d = tmpdir("redraw");
     let out = d.join("out");

@@ -52,6 +52,10 @@ pub(crate) trait StudyKindDef {
     const SECTIONS: &'static [&'static str];
     /// Why a study of this kind has no shards to merge (`None`: it has).
     const UNMERGEABLE: Option<&'static str> = None;
+    /// Whether its shards share one unit at a time
+    /// ([`crate::study::runner::Sharding::Shares`]), so that a merge adds
+    /// that unit to the journal of the shards' parent directory.
+    const MERGES_SHARES: bool = false;
     /// Whether a design of its sweep that cannot be built becomes a row
     /// with `status: error` (`on_invalid_design: record`); a kind whose rows
     /// cannot say so refuses such a study when it is loaded.

@@ -1,7 +1,9 @@
 //! The evaluation of an optimisation study: one work unit per generation,
 //! its candidates asked of the optimiser, evaluated in parallel into one
 //! row each, and told back (replayed from the journal on resume); once
-//! every generation is done, the best design's workspace pictures.
+//! every generation is done, the best design's workspace pictures. Over a
+//! cluster, each shard evaluates its share of the next generation
+//! ([`Sharding::Shares`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -18,7 +20,7 @@ use crate::optimize::{cmaes::CmaEs, grid, nsga2::Nsga2, Batches, Fitness, Optimi
 use crate::statics::Figure;
 use crate::study::design_spec::param_values;
 use crate::study::kinds::required_task::{RequiredTask, WorstPose};
-use crate::study::runner::{KindEvaluation, UnitContext};
+use crate::study::runner::{KindEvaluation, Shard, Sharding, UnitContext};
 use crate::study::{DesignSpec, Study};
 use crate::workspace::required_statics::RequiredStatics;
 use crate::workspace::WorkspaceSettings;
@@ -473,8 +475,8 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         false
     }
 
-    fn shardable(&self) -> bool {
-        false
+    fn sharding(&self) -> Sharding {
+        Sharding::Shares
     }
 
     fn work_total(&self) -> Option<u64> {
@@ -547,6 +549,40 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         st.next += 1;
         ctx.status(&self.scoring.status_text(&st.front));
         Ok(rows)
+    }
+
+    fn evaluate_share(&self, unit: usize, shard: Shard, ctx: &UnitContext) -> Result<Vec<EvalRow>> {
+        let mut st = self
+            .state
+            .lock()
+            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
+        if unit != st.next {
+            return Err(Error::Internal(format!(
+                "generation {unit} asked for before generation {}",
+                st.next
+            )));
+        }
+        // The whole batch is asked (the optimiser's state and random
+        // stream move as in a run on one machine); this shard evaluates
+        // its candidates, those whose index in the batch is K modulo N.
+        let (generation, asked) = self.ask(&mut st, unit);
+        let first = unit * self.scoring.plan.population;
+        asked
+            .par_iter()
+            .enumerate()
+            .filter(|(k, _)| shard.contains(*k))
+            .map(|(k, u)| {
+                let r = self.evaluate_one(first + k, generation, u, ctx)?;
+                ctx.work(1);
+                Ok(r)
+            })
+            .collect()
+    }
+
+    fn share_work(&self, unit: usize, shard: Shard) -> u64 {
+        (0..self.generation_size(unit))
+            .filter(|k| shard.contains(*k))
+            .count() as u64
     }
 
     fn inputs_sha256(&self) -> String {

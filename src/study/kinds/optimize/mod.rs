@@ -45,9 +45,7 @@ impl StudyKindDef for OptimizeStudy {
     type Evaluation<'a> = evaluate::OptimizeEvaluation<'a>;
     type Report<'a> = report::OptimizeReport<'a>;
     const SECTIONS: &'static [&'static str] = settings::SECTIONS;
-    const UNMERGEABLE: Option<&'static str> = Some(
-        "an optimisation study runs as one job (each generation needs the one before), so it has no shards to merge",
-    );
+    const MERGES_SHARES: bool = true;
 
     fn settings(file: &StudyFileSchema, src: &str) -> Result<Self::Settings> {
         OptimizeSettings::from_file(file, src)

@@ -2,7 +2,7 @@
 apiVersion: batch/v1
 kind: Job
 metadata:
-  name: stewart-optimize-merge-GENERATION
+  name: stewart-@TAG@-merge-@UNIT@
 spec:
   backoffLimit: 0
   template:
@@ -12,7 +12,7 @@ spec:
         - name: stewart
           image: registry.example.org/stewart:latest
           workingDir: /data
-          command: ["sh", "-c", "stewart merge OUT/shard-*-of-SHARDS --out OUT"]
+          command: ["sh", "-c", "stewart merge @OUT@/shard-*-of-@SHARDS@ --out @OUT@"]
           volumeMounts:
             - name: data
               mountPath: /data

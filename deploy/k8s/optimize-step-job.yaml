@@ -1,9 +1,10 @@
-# One generation of an optimisation as a Kubernetes Indexed Job: pod K of N
-# evaluates its share of the next generation (the candidates whose index is
+# One journal unit of an optimisation as a Kubernetes Indexed Job: pod K of N
+# evaluates its share of the next unit (the candidates whose index is
 # K modulo N) into OUT/shard-K-of-N on the shared volume; then
 # optimize-merge-job.yaml merges the shares into OUT/journal.jsonl.
-# deploy/k8s/optimize.sh applies both for every generation (GENERATION,
-# STUDY, OUT and SHARDS are filled in by it), and at the end
+# deploy/k8s/optimize.sh applies both for every journal unit (a batch of
+# `population` candidates; @TAG@, @UNIT@, @STUDY@, @OUT@ and @SHARDS@ are
+# filled in by it), and at the end
 # optimize-tables-job.yaml, `stewart run` without a shard, writes the tables,
 # which equal the run on one machine.
 #
@@ -12,11 +13,11 @@
 apiVersion: batch/v1
 kind: Job
 metadata:
-  name: stewart-optimize-step-GENERATION
+  name: stewart-@TAG@-step-@UNIT@
 spec:
   completionMode: Indexed
-  completions: SHARDS
-  parallelism: SHARDS
+  completions: @SHARDS@
+  parallelism: @SHARDS@
   backoffLimit: 16          # a retried pod finds its share done, or evaluates it again
   template:
     spec:
@@ -25,10 +26,10 @@ spec:
         - name: stewart
           image: registry.example.org/stewart:latest   # an image with the stewart binary
           workingDir: /data
-          command: ["stewart", "run", "STUDY", "--out", "OUT", "--progress", "plain", "--threads", "2"]
+          command: ["stewart", "run", "@STUDY@", "--out", "@OUT@", "--progress", "plain", "--threads", "2"]
           env:
             - name: STEWART_SHARD_COUNT
-              value: "SHARDS"
+              value: "@SHARDS@"
           resources:
             requests: {cpu: "2", memory: 2Gi}
             limits: {cpu: "2", memory: 2Gi}

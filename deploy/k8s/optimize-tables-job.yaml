@@ -3,7 +3,7 @@
 apiVersion: batch/v1
 kind: Job
 metadata:
-  name: stewart-optimize-tables
+  name: stewart-@TAG@-tables
 spec:
   backoffLimit: 0
   template:
@@ -13,7 +13,7 @@ spec:
         - name: stewart
           image: registry.example.org/stewart:latest
           workingDir: /data
-          command: ["stewart", "run", "STUDY", "--out", "OUT", "--progress", "plain"]
+          command: ["stewart", "run", "@STUDY@", "--out", "@OUT@", "--progress", "plain"]
           volumeMounts:
             - name: data
               mountPath: /data

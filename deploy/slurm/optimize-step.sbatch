@@ -1,8 +1,9 @@
 #!/bin/bash
-# One generation of an optimisation as a Slurm job array: each task
-# evaluates its share of the next generation (the candidates whose index is
-# K modulo N) into OUT/shard-K-of-N. deploy/slurm/optimize.sh submits one
-# such array per generation and merges it; by hand:
+# One journal unit of an optimisation (a batch of `population` candidates)
+# as a Slurm job array: each task evaluates its share of the next unit (the
+# candidates whose index is K modulo N) into OUT/shard-K-of-N.
+# deploy/slurm/optimize.sh submits one such array per unit and merges it; by
+# hand:
 #
 #   sbatch --wait --array=0-7 deploy/slurm/optimize-step.sbatch studies/optimize_short_struts.yaml results/optimize_short_struts
 #   stewart merge results/optimize_short_struts/shard-*-of-8 --out results/optimize_short_struts

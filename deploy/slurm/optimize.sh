@@ -1,7 +1,8 @@
 #!/bin/bash
 # An optimisation over a Slurm cluster: one job array of N tasks per
-# generation (deploy/slurm/optimize-step.sbatch, each task evaluating its
-# share), `stewart merge` after each, and `stewart run` at the end to write
+# journal unit (a batch of `population` candidates: a generation, or part of
+# one after a CMA-ES restart; deploy/slurm/optimize-step.sbatch, each task
+# evaluating its share), `stewart merge` after each, and `stewart run` at the end to write
 # the tables, which equal the run on one machine for the same seed (all
 # columns but eval_seconds). Run it where sbatch works (a login node):
 #

@@ -3,9 +3,10 @@
 //! rank-μ covariance updates, with the active (negative-weight) update, of
 //! N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772
 //! (2016), Table 1 (eq. 49–58) and Fig. 7, with the constants of Hansen's
-//! pycma 4 where they differ (the step-size constants, the learning rates,
-//! a change of log σ clipped to ±1, no coordinate's standard deviation
-//! beyond a third of the box), and
+//! pycma 4 where they differ (the step-size constants and the learning
+//! rates, those of pycma for λ ≥ 6, below which pycma samples in mirrored
+//! pairs; a change of log σ clipped to ±1; no coordinate's standard
+//! deviation beyond a third of the box), and
 //! IPOP restarts (A. Auger, N. Hansen, "A restart CMA evolution strategy
 //! with increasing population size", CEC 2005).
 //!
@@ -54,7 +55,7 @@ const MAX_CONDITION: f64 = 1e14;
 const BOUND_PLATEAU: f64 = 0.05;
 
 /// The largest standard deviation of a coordinate, a fraction of the box
-/// width (pycma's `maxstd_boundrange`).
+/// width (pycma's `maxstd_boundrange`; see [`CmaEs::cap_deviations`]).
 const MAX_STD: f64 = 1.0 / 3.0;
 
 /// The default population for `n` parameters, `4 + ⌊3 ln n⌋` (the tutorial's
@@ -202,7 +203,7 @@ impl CmaEs {
     /// (a fraction of the box width; 0.3 suits most searches), restarting
     /// at most `restarts` times with a doubled population.
     pub(crate) fn new(n: usize, lambda: usize, sigma0: f64, restarts: usize, seed: u64) -> Self {
-        Self {
+        let mut o = Self {
             n,
             sigma0,
             restarts_left: restarts,
@@ -218,6 +219,37 @@ impl CmaEs {
             best_history: VecDeque::new(),
             rng: SplitMix64::new(seed),
             asked: Vec::new(),
+        };
+        o.cap_deviations();
+        o
+    }
+
+    /// No coordinate's standard deviation `σ·√C_ii` beyond [`MAX_STD`]: a
+    /// wider step only folds back into the box. pycma caps each coordinate
+    /// on its own (`_stds_into_limits`, through its `sigma_vec`); here σ is
+    /// lowered until the widest coordinate meets the cap, which did better
+    /// on the optimiser benchmark (median best over 30 seeds of
+    /// `sphere` 83.712 against 83.754 per coordinate, the other two
+    /// problems within 0.02).
+    fn cap_deviations(&mut self) {
+        let widest = (0..self.n)
+            .map(|i| self.c[(i, i)].sqrt())
+            .fold(0.0f64, f64::max);
+        if self.sigma * widest > MAX_STD {
+            self.sigma = MAX_STD / widest;
+        }
+    }
+
+    /// C made symmetric, then its eigenvectors B and the square roots D of
+    /// its eigenvalues.
+    fn refresh_eigen(&mut self) {
+        self.c = 0.5 * (&self.c + self.c.transpose());
+        let eig = nalgebra::SymmetricEigen::new(self.c.clone());
+        self.b = eig.eigenvectors;
+        self.d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
+        if eig.eigenvalues.min() <= 0.0 {
+            // Rounding in a run near ConditionCov: C from its clamped spectrum.
+            self.c = &self.b * DMatrix::from_diagonal(&self.d.map(|v| v * v)) * self.b.transpose();
         }
     }
 
@@ -288,6 +320,7 @@ impl CmaEs {
         self.d = DVector::from_element(self.n, 1.0);
         self.generation = 0;
         self.best_history.clear();
+        self.cap_deviations();
     }
 }
 
@@ -364,23 +397,8 @@ impl Optimizer for CmaEs {
         self.sigma *= ((cs / p.d_sigma) * (ps_norm / p.chi_n - 1.0))
             .clamp(-1.0, 1.0)
             .exp();
-        // Keep C symmetric, then refresh B and D.
-        self.c = 0.5 * (&self.c + self.c.transpose());
-        let eig = nalgebra::SymmetricEigen::new(self.c.clone());
-        self.b = eig.eigenvectors;
-        self.d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
-        if eig.eigenvalues.min() <= 0.0 {
-            // Rounding in a run near ConditionCov: C from its clamped spectrum.
-            self.c = &self.b * DMatrix::from_diagonal(&self.d.map(|v| v * v)) * self.b.transpose();
-        }
-        // No coordinate's standard deviation beyond a third of the box
-        // (pycma's `maxstd_boundrange`): a wider step only folds back into it.
-        let widest = (0..self.n)
-            .map(|i| self.c[(i, i)].sqrt())
-            .fold(0.0f64, f64::max);
-        if self.sigma * widest > MAX_STD {
-            self.sigma = MAX_STD / widest;
-        }
+        self.cap_deviations();
+        self.refresh_eigen();
         if fitness.iter().all(Fitness::feasible) {
             let best = fitness
                 .iter()
@@ -490,6 +508,70 @@ mod tests {
         ];
         for (w, r) in p.weights.iter().zip(pycma) {
             assert!((w - r).abs() < 5e-5, "{:?}", p.weights);
+        }
+        // (n, λ): μ_eff, c_σ, d_σ, c_c, c₁, c_μ of pycma 4.6 with `popsize: λ`.
+        for (n, lambda, want) in [
+            (
+                10,
+                20,
+                [
+                    5.938804235601242,
+                    0.4191819154388768,
+                    1.578371413591762,
+                    0.30247252836030597,
+                    0.014966833022570458,
+                    0.058119555148900964,
+                ],
+            ),
+            (
+                2,
+                6,
+                [
+                    2.0286114646100617,
+                    0.5,
+                    1.5,
+                    0.6245545390268264,
+                    0.1548153998964136,
+                    0.08559277942666424,
+                ],
+            ),
+            (
+                20,
+                16,
+                [
+                    4.840914500901174,
+                    0.24571443228561124,
+                    1.2618029592519182,
+                    0.1732572243365577,
+                    0.004361756070857179,
+                    0.01349104357749723,
+                ],
+            ),
+        ] {
+            let p = Params::new(n, lambda);
+            let got = [p.mu_eff, p.c_sigma, p.d_sigma, p.c_c, p.c_1, p.c_mu];
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() < 1e-12 * w, "n {n}, λ {lambda}: {got:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn no_coordinate_deviates_beyond_a_third_of_the_box() {
+        // A slope along x0 only: σ grows until the cap holds it, from the
+        // start (σ0 = 0.9) on.
+        let mut o = CmaEs::new(3, 8, 0.9, 0, 4);
+        let sd = |o: &CmaEs, i: usize| o.sigma * o.c[(i, i)].sqrt();
+        for i in 0..3 {
+            assert!(sd(&o, i) <= MAX_STD * (1.0 + 1e-12), "start: {}", sd(&o, i));
+        }
+        for _ in 0..60 {
+            let xs = o.ask(usize::MAX);
+            let f: Vec<Fitness> = xs.iter().map(|x| fit(-x[0], 0.0)).collect();
+            o.tell(&f);
+            for i in 0..3 {
+                assert!(sd(&o, i) <= MAX_STD * (1.0 + 1e-9), "{i}: {}", sd(&o, i));
+            }
         }
     }
 

@@ -237,13 +237,16 @@ pub trait KindEvaluation: Sync {
     /// With [`Sharding::Shares`]: the rows of `shard`'s share of `unit`,
     /// the units before it replayed. The rows of all the shares of a unit,
     /// interleaved (share `K` of `N` holds the unit's rows `K`, `K + N`,
-    /// …), are the unit's rows.
+    /// …), are the unit's rows. `earlier`: the share as this shard
+    /// journaled it before, returned (with `true`) if it is the share the
+    /// kind would evaluate now, else refused.
     fn evaluate_share(
         &self,
         _unit: usize,
         _shard: Shard,
+        _earlier: Option<Vec<Self::Row>>,
         _ctx: &UnitContext,
-    ) -> Result<Vec<Self::Row>> {
+    ) -> Result<(Vec<Self::Row>, bool)> {
         Err(Error::Internal(format!(
             "a {} study is not evaluated in shares",
             self.name()
@@ -649,7 +652,8 @@ fn run_share<E: KindEvaluation>(
             parent.display()
         ));
         Vec::new()
-    } else if let Some(rows) = done.remove(&next) {
+    } else if let Some(earlier) = done.remove(&next) {
+        let (rows, _) = kind.evaluate_share(next, shard, Some(earlier), &ctx)?;
         ctx.note(format!(
             "shard {label} has already evaluated its share of unit {} of {total}; merge the shards",
             next + 1
@@ -664,7 +668,9 @@ fn run_share<E: KindEvaluation>(
                 next + 1
             )));
         }
-        let rows = with_threads(opts.threads, || kind.evaluate_share(next, shard, &ctx))??;
+        let (rows, _) = with_threads(opts.threads, || {
+            kind.evaluate_share(next, shard, None, &ctx)
+        })??;
         let mut journal = journal;
         journal.append(next, &rows)?;
         progress.unit_done();
@@ -894,7 +900,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<MergeReport>
             if K::MERGES_SHARES {
                 if self.2 {
                     return Err(Error::Merge(format!(
-                        "--partial does not apply to a {} study: each unit needs every shard's share",
+                        "--partial does not apply to {} studies: each unit needs the share of every shard",
                         study.file.kind().name()
                     )));
                 }
@@ -986,12 +992,24 @@ fn merge_shares<Row: Serialize + DeserializeOwned>(
         .collect();
     if !missing.is_empty() {
         return Err(Error::Merge(format!(
-            "shard{} {} missing: a {kind} study merges every shard of each unit",
+            "shard{} {} missing: each unit needs the share of every shard",
             if missing.len() == 1 { "" } else { "s" },
             missing.join(", ")
         )));
     }
-    std::fs::create_dir_all(out).map_err(|e| Error::io("create", out, e))?;
+    // The shares are merged where the shards read the merged units from:
+    // their parent directory.
+    let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    for (d, _) in shares.values() {
+        let parent = d.parent().map(canonical);
+        if parent.as_deref() != Some(canonical(out).as_path()) {
+            return Err(Error::Merge(format!(
+                "the shares of {} are merged into its parent directory, where its shard reads the merged units from; --out {} is not it",
+                d.display(),
+                out.display()
+            )));
+        }
+    }
     let _lock = DirLock::acquire(out)?;
     let header = JournalHeader {
         study_sha256: sha,
@@ -1000,7 +1018,12 @@ fn merge_shares<Row: Serialize + DeserializeOwned>(
         units: total,
         inputs_sha256: inputs.unwrap_or_default(),
     };
-    let (mut journal, merged): (Journal, Finished<Row>) = Journal::open(out, &header, &|_| true)?;
+    let merged_path = out.join(JOURNAL_FILE);
+    let merged: Finished<Row> = if merged_path.exists() {
+        super::journal::read_journal_of(&merged_path, &header)?
+    } else {
+        BTreeMap::new()
+    };
     let next = merged.len();
     if merged.keys().enumerate().any(|(i, u)| i != *u) {
         return Err(Error::Journal {
@@ -1039,6 +1062,7 @@ fn merge_shares<Row: Serialize + DeserializeOwned>(
         })?;
         rows.push(row);
     }
+    let (mut journal, _): (Journal, Finished<Row>) = Journal::open(out, &header, &|_| true)?;
     journal.append(next, &rows)?;
     Ok(MergeReport {
         dir: out.to_path_buf(),

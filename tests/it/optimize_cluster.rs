@@ -251,3 +251,49 @@ fn a_rerun_share_is_not_evaluated_again_and_merges_refuse_what_is_not_there() {
     let merged = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
     assert_eq!(merged.lines().count(), 2);
 }
+
+#[test]
+fn a_stale_share_is_refused_and_shares_merge_only_into_their_parent() {
+    let d = tmpdir("stale");
+    let s = study(&d, CMAES);
+    let out = d.join("out");
+    for k in 0..2 {
+        assert!(run(&s, &out, &["--shard", &format!("{k}/2")])
+            .status
+            .success());
+    }
+    // Merged elsewhere than the shards' parent: refused, nothing written.
+    let elsewhere = d.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let mut c = stewart();
+    c.arg("merge")
+        .arg(out.join("shard-0-of-2"))
+        .arg(out.join("shard-1-of-2"))
+        .arg("--out")
+        .arg(&elsewhere);
+    let o = c.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("parent"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!elsewhere.join("journal.jsonl").exists());
+    // A share whose candidate differs from the one the optimiser draws
+    // (as one written by another version would): the rerun refuses it,
+    // naming its folder.
+    let journal = out.join("shard-0-of-2/journal.jsonl");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let at = text.rfind("\"u\":[").unwrap() + 5;
+    let end = at + text[at..].find(',').unwrap();
+    let tampered = format!("{}0.123{}", &text[..at], &text[end..]);
+    assert_ne!(tampered, text);
+    std::fs::write(&journal, tampered).unwrap();
+    let o = run(&s, &out, &["--shard", "0/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        err.contains("shard-0-of-2") && err.contains("not the ones"),
+        "{err}"
+    );
+}

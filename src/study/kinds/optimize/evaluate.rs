@@ -508,7 +508,7 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
             });
         if !same {
             return Err(format!(
-                "the candidates of generation {unit} are not the ones this optimiser draws from its seed (written by another version?); remove the journal to start again"
+                "the candidates of generation {unit} are not the ones this optimiser draws from its seed (written by another version?); remove the journal, and any shard-K-of-N folders beside it, to start again"
             ));
         }
         for (k, r) in rows.iter().enumerate() {
@@ -551,7 +551,13 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         Ok(rows)
     }
 
-    fn evaluate_share(&self, unit: usize, shard: Shard, ctx: &UnitContext) -> Result<Vec<EvalRow>> {
+    fn evaluate_share(
+        &self,
+        unit: usize,
+        shard: Shard,
+        earlier: Option<Vec<EvalRow>>,
+        ctx: &UnitContext,
+    ) -> Result<(Vec<EvalRow>, bool)> {
         let mut st = self
             .state
             .lock()
@@ -567,16 +573,42 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         // its candidates, those whose index in the batch is K modulo N.
         let (generation, asked) = self.ask(&mut st, unit);
         let first = unit * self.scoring.plan.population;
-        asked
-            .par_iter()
+        let mine: Vec<(usize, &Vec<f64>)> = asked
+            .iter()
             .enumerate()
             .filter(|(k, _)| shard.contains(*k))
-            .map(|(k, u)| {
+            .collect();
+        if let Some(rows) = earlier {
+            // A share journaled before must hold exactly these candidates.
+            let same = rows.len() == mine.len()
+                && rows.iter().zip(&mine).all(|(r, (k, u))| {
+                    r.eval_id == first + k
+                        && r.generation == generation
+                        && r.u.len() == u.len()
+                        && r.u
+                            .iter()
+                            .zip(u.iter())
+                            .all(|(a, b)| a.to_bits() == b.to_bits())
+                });
+            if !same {
+                return Err(Error::input(
+                    ctx.out_dir,
+                    format!(
+                        "holds a share of generation {unit} whose candidates are not the ones this optimiser draws from its seed (written by another version, or for other merged generations); remove the folder and run this shard again"
+                    ),
+                ));
+            }
+            return Ok((rows, true));
+        }
+        let rows = mine
+            .par_iter()
+            .map(|&(k, u)| {
                 let r = self.evaluate_one(first + k, generation, u, ctx)?;
                 ctx.work(1);
                 Ok(r)
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()?;
+        Ok((rows, false))
     }
 
     fn share_work(&self, unit: usize, shard: Shard) -> u64 {

@@ -44,6 +44,7 @@ pub mod numbers;
 pub(crate) mod optimize;
 pub mod output;
 pub mod pose;
+pub mod report;
 pub mod rng;
 pub mod statics;
 pub mod study;

@@ -927,6 +927,16 @@ impl Progress for Stoppable<'_> {
     }
 }
 
+/// Writes the report page of a results directory (`stewart report`): the
+/// page's path.
+#[pyfunction]
+#[pyo3(signature = (dir, out = None))]
+fn report(py: Python<'_>, dir: PathBuf, out: Option<PathBuf>) -> PyResult<PathBuf> {
+    py.detach(|| stewart::report::write_report(&dir, out.as_deref()))
+        .map(|(path, _)| path)
+        .map_err(py_err)
+}
+
 /// Runs (or resumes) a study file: the output directory and the run's
 /// report as a dict.
 #[pyfunction]
@@ -1053,6 +1063,7 @@ fn _stewart(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fk_all, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
     m.add_function(wrap_pyfunction!(run_study_file, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add("FAILURE_NAMES", PyTuple::new(m.py(), failure_names())?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

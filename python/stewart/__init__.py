@@ -44,6 +44,7 @@ __all__ = [
     "fk_all",
     "workspace",
     "run_study",
+    "report",
     "read_table",
     "__version__",
 ]
@@ -270,6 +271,17 @@ def run_study(
     report["dir"] = Path(report["dir"])
     report["files"] = [Path(f) for f in report["files"]]
     return Path(d), report
+
+
+def report(directory: PathLike, out: Optional[PathLike] = None) -> Path:
+    """Writes the report page of a results directory, as ``stewart report``:
+    one self-contained HTML file (default ``directory/report.html``) with the
+    answer, the tables, plots and a 3-D view, that opens with no network
+    (docs/report.md). Returns its path; a directory that is not a study's
+    results is a ValueError naming it."""
+    return Path(
+        _stewart.report(os.fspath(directory), None if out is None else os.fspath(out))
+    )
 
 
 _MAIN_TABLE = {

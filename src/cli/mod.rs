@@ -45,6 +45,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Merge(a) => studies::merge(&a),
         Command::Plot(a) => studies::plot(&a),
         Command::Reproduce(a) => studies::reproduce(&a),
+        Command::Report(a) => studies::report(&a),
     }
 }
 
@@ -296,6 +297,9 @@ pub enum Command {
     Plot(PlotArgs),
     /// Run the embedded paper studies and compare with the paper.
     Reproduce(ReproduceArgs),
+    /// Write a results directory's report: one self-contained HTML page
+    /// (answer, tables, plots, 3-D view) that opens from disk with no network.
+    Report(ReportArgs),
 }
 
 /// `stewart workspace`.
@@ -619,6 +623,16 @@ pub enum ProgressArg {
 pub struct PlotArgs {
     /// A results directory written by `stewart run` (or `reproduce`).
     pub dir: PathBuf,
+}
+
+/// `stewart report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A results directory written by `stewart run`, `merge` or `reproduce`.
+    pub dir: PathBuf,
+    /// The page to write (default DIR/report.html).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `stewart merge`.

@@ -1,4 +1,4 @@
-//! `stewart validate`, `expand`, `run`, `merge`, `plot` and `reproduce`:
+//! `stewart validate`, `expand`, `run`, `merge`, `plot`, `reproduce` and `report`:
 //! each turns its arguments into calls of the study engine and prints the
 //! result.
 
@@ -11,7 +11,7 @@ use stewart::study::Study;
 use stewart::{Error, Result};
 
 use super::progress::BarProgress;
-use super::{MergeArgs, PlotArgs, ProgressArg, ReproduceArgs, RunArgs, StudyArgs};
+use super::{MergeArgs, PlotArgs, ProgressArg, ReportArgs, ReproduceArgs, RunArgs, StudyArgs};
 
 /// The directory a study's relative paths are resolved against.
 fn base_dir(study: &Path) -> std::path::PathBuf {
@@ -124,6 +124,20 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
     outln!(
         "(Table 2: the text's reading gives 71830; only the β = 105° layout (preset table2-beta105), whose neighbouring struts meet at the home pose, reaches the figure; see docs/workspace.md and results/table2-readings.csv)"
     );
-    outln!("outputs, pictures and tables in {}", a.out.display());
+    outln!(
+        "outputs, pictures and tables in {}; the report page is {}",
+        a.out.display(),
+        a.out.join(stewart::report::REPORT_FILE).display()
+    );
+    Ok(())
+}
+
+pub fn report(a: &ReportArgs) -> Result<()> {
+    let (path, bytes) = stewart::report::write_report(&a.dir, a.out.as_deref())?;
+    outln!(
+        "wrote {} ({:.0} kB): open it in a browser, it needs no network",
+        path.display(),
+        bytes as f64 / 1000.0
+    );
     Ok(())
 }

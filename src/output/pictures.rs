@@ -543,6 +543,12 @@ pub(crate) fn redraw_section(path: &Path) -> Result<Vec<PathBuf>> {
     Ok(draw_sections(dir, &tag, &section, &rings, volume, &title)?)
 }
 
+/// A section saved by [`WorkspacePictures::finish`], with its rings (ϑ
+/// levels, degrees), volume and title (for the report page).
+pub(crate) fn read_saved_section(path: &Path) -> Result<(Section, Vec<f64>, f64, String)> {
+    read_section(path).map_err(table_error(path))
+}
+
 /// A section saved by [`WorkspacePictures::finish`], with its rings, volume
 /// and title.
 fn read_section(path: &Path) -> PolarsResult<(Section, Vec<f64>, f64, String)> {

@@ -42,6 +42,8 @@ pub struct OutputSpec {
     pub formats: Vec<Format>,
     /// Whether to draw pictures next to the tables.
     pub pictures: bool,
+    /// Whether to write the report page (`report.html`) after the tables.
+    pub report: bool,
     /// The workspace section plane: `x`, `y` or `z` (default `x`, as Fig. 10).
     pub section_axis: char,
     /// The section plane's coordinate (default 0).
@@ -54,6 +56,7 @@ impl Default for OutputSpec {
             dir: None,
             formats: vec![Format::Parquet, Format::Csv],
             pictures: true,
+            report: true,
             section_axis: 'x',
             section_value: 0.0,
         }

@@ -111,7 +111,26 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
         let (_, runs) = run_kind_of::<TrackStudy>(&study, settings, &opts, progress)?;
         lines.extend(runs.iter().filter_map(track_comparison));
     }
+    write_comparison(out, &lines)?;
     Ok(lines)
+}
+
+/// The comparison as the table `paper_vs_ours` in `out` (Parquet and CSV)
+/// and the page of `out` that shows it first and links each study's page.
+fn write_comparison(out: &Path, lines: &[Comparison]) -> Result<()> {
+    let mut t = crate::table::Table::new(crate::report::PAPER_VS_OURS_TABLE);
+    t.col("figure", lines.iter().map(|l| l.figure.as_str()));
+    t.col("paper", lines.iter().map(|l| l.paper.as_str()));
+    t.col("ours", lines.iter().map(|l| l.ours.as_str()));
+    t.col("verdict", lines.iter().map(|l| l.verdict.as_str()));
+    crate::output::tables::write_table(
+        out,
+        &t,
+        &[crate::output::Format::Parquet, crate::output::Format::Csv],
+        &[],
+    )?;
+    crate::report::write_report(out, None)?;
+    Ok(())
 }
 
 /// The paper's statement for a tracking run, and ours.

@@ -301,6 +301,14 @@ pub trait KindReport {
     fn closing_notes(&self, _rows: &[Self::Row]) -> Vec<String> {
         Vec::new()
     }
+    /// The report page of a results directory of this kind, built from the
+    /// directory alone (its tables, `run.json`, saved sections; see
+    /// [`crate::report`]): the answer, tables, plots and 3-D view it shows.
+    fn page(
+        &self,
+        study: &Study,
+        results: &crate::report::ResultsDir,
+    ) -> Result<crate::report::Page>;
 }
 
 /// How to run a study.
@@ -629,6 +637,10 @@ fn write_outputs<R: KindReport>(
     crate::output::write_atomic(&run_json, text.as_bytes())
         .map_err(|e| Error::io("write", &run_json, e))?;
     files.push(run_json);
+    if study.file.output.report {
+        // Built from the directory just written, as `stewart report` builds it.
+        files.push(crate::report::write_report(dir, None)?.0);
+    }
     Ok(files)
 }
 

@@ -31,6 +31,7 @@ mod messages;
 mod optimize;
 mod optimize_restarts;
 mod pictures;
+mod report;
 mod required_statics;
 mod shared_joints;
 mod statics;

@@ -4,6 +4,7 @@
 //! formulation × method × start (`fk_static_summary`, over all units).
 
 pub(crate) mod evaluate;
+pub(crate) mod page;
 pub(crate) mod report;
 pub(crate) mod settings;
 

@@ -12,6 +12,14 @@ use crate::table::Table;
 pub(crate) struct FkStaticReport;
 
 impl KindReport for FkStaticReport {
+    fn page(
+        &self,
+        study: &crate::study::Study,
+        results: &crate::report::ResultsDir,
+    ) -> crate::error::Result<crate::report::Page> {
+        super::page::page(study, results)
+    }
+
     type Row = FkStaticRow;
 
     fn tables(&self, rows: &[FkStaticRow]) -> Vec<Table> {

@@ -20,6 +20,7 @@
 //! section pictures.
 
 pub(crate) mod evaluate;
+pub(crate) mod page;
 pub(crate) mod report;
 pub mod settings;
 

@@ -108,6 +108,25 @@ impl<'a> OptimizeReport<'a> {
 }
 
 impl KindReport for OptimizeReport<'_> {
+    fn page(
+        &self,
+        study: &Study,
+        results: &crate::report::ResultsDir,
+    ) -> Result<crate::report::Page> {
+        let objectives: Vec<super::page::PageObjective> = self
+            .scoring
+            .plan
+            .objectives
+            .iter()
+            .map(|o| super::page::PageObjective {
+                name: o.metric.name().to_string(),
+                maximize: o.maximize,
+            })
+            .collect();
+        let vars: Vec<&str> = self.scoring.plan.vars.iter().map(|v| v.name).collect();
+        super::page::page(study, &objectives, &vars, results)
+    }
+
     type Row = EvalRow;
 
     fn tables(&self, rows: &[EvalRow]) -> Vec<Table> {

@@ -5,6 +5,7 @@
 //! `modes_every`, the assembly-mode margin.
 
 pub(crate) mod evaluate;
+pub(crate) mod page;
 pub(crate) mod report;
 pub(crate) mod settings;
 

@@ -53,6 +53,14 @@ impl<'a> TrackReport<'a> {
 }
 
 impl KindReport for TrackReport<'_> {
+    fn page(
+        &self,
+        study: &crate::study::Study,
+        results: &crate::report::ResultsDir,
+    ) -> Result<crate::report::Page> {
+        super::page::page(study, results)
+    }
+
     type Row = TrackRun;
 
     fn tables(&self, runs: &[TrackRun]) -> Vec<Table> {

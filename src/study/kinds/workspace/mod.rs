@@ -3,6 +3,7 @@
 //! with the section pictures of each design and the sweep plots.
 
 pub(crate) mod evaluate;
+pub(crate) mod page;
 pub(crate) mod report;
 pub(crate) mod settings;
 

@@ -86,6 +86,14 @@ impl<'a> WorkspaceReport<'a> {
 impl KindReport for WorkspaceReport<'_> {
     type Row = DesignRow;
 
+    fn page(
+        &self,
+        study: &Study,
+        results: &crate::report::ResultsDir,
+    ) -> Result<crate::report::Page> {
+        super::page::page(study, self.settings.workspace.theta_max_deg, results)
+    }
+
     /// The designs of the sweep that could not be built, by reason.
     fn closing_notes(&self, rows: &[DesignRow]) -> Vec<String> {
         let ids = rows

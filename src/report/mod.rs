@@ -1,0 +1,684 @@
+//! `stewart report`: one self-contained HTML page per results directory,
+//! built from that directory alone (its tables, `run.json` with the study
+//! file, `best.yaml` and the saved section tables), so it works on results
+//! written before the page existed.
+//!
+//! Each study kind decides its sections ([`crate::study::runner::KindReport::page`],
+//! in `study/kinds/<kind>/page.rs`): the answer first, then its tables,
+//! plots drawn from those tables, the workspace sections and the 3-D view
+//! of its designs at their home pose. This module holds what every kind
+//! shares: the [`Page`] model, reading a results directory
+//! ([`ResultsDir`]), a table as JSON columns ([`PageTable`]), a design's
+//! joints for the 3-D view ([`DesignGeometry`]) and the HTML (`html.rs`,
+//! with the vendored libraries embedded once per page).
+//!
+//! Data goes into the page as JSON: numbers as written by serde_json (the
+//! shortest text that reads back to the same `f64`), NaN and ±∞ as the
+//! strings `"NaN"`, `"inf"`, `"-inf"`, missing values as `null`.
+
+mod html;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::error::{Error, Result};
+use crate::geometry::Design;
+use crate::study::kinds::{self, KindVisitor, StudyKindDef};
+use crate::study::run_meta::{RunMeta, RUN_FILE};
+use crate::study::runner::KindReport;
+use crate::study::Study;
+use crate::table::{Table, Values};
+
+/// The page's file name in a results directory.
+pub const REPORT_FILE: &str = "report.html";
+
+/// The most rows of one table written into a page; a longer table is
+/// embedded every k-th row (the page says so and names the full table).
+pub const MAX_EMBEDDED_ROWS: usize = 2000;
+
+/// The most designs drawn in a page's 3-D view.
+pub const MAX_VIEW_DESIGNS: usize = 200;
+
+/// The table of `stewart reproduce`'s comparison (written next to the
+/// paper studies' directories).
+pub const PAPER_VS_OURS_TABLE: &str = "paper_vs_ours";
+
+/// A report page: what a kind puts on it.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Page {
+    /// The page's title (the study's name).
+    pub title: String,
+    /// The study kind.
+    pub kind: String,
+    /// The answer, first on the page.
+    pub answer: Answer,
+    /// Tables, in page order.
+    pub tables: Vec<PageTable>,
+    /// Plots drawn from the tables.
+    pub plots: Vec<Plot>,
+    /// Workspace sections (one per design that has one).
+    pub sections: Vec<SectionGrid>,
+    /// The 3-D view.
+    pub view: Option<View3d>,
+    /// Where each figure's table is: (figure, file).
+    pub sources: Vec<(String, String)>,
+    /// Notes said on the page (caps, what is missing).
+    pub notes: Vec<String>,
+    /// Links to other pages (for `reproduce`: each paper study's page).
+    pub links: Vec<(String, String)>,
+    /// The study file, verbatim.
+    #[serde(skip)]
+    pub study_yaml: String,
+    /// `run.json`, verbatim.
+    #[serde(skip)]
+    pub run_json: String,
+    /// The tool version that wrote the results.
+    #[serde(skip)]
+    pub results_version: String,
+}
+
+/// The answer at the top of a page.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Answer {
+    /// One sentence.
+    pub headline: String,
+    /// The figures behind it: (name with unit, value).
+    pub figures: Vec<(String, String)>,
+}
+
+/// A table as JSON columns.
+#[derive(Debug, Clone, Serialize)]
+pub struct PageTable {
+    /// Its id on the page (the file stem).
+    pub id: String,
+    /// Its heading.
+    pub title: String,
+    /// The file it comes from.
+    pub file: String,
+    /// Rows in the file.
+    pub rows_total: usize,
+    /// Every `stride`-th row is embedded (1: all).
+    pub stride: usize,
+    /// The column whose value names a design of the 3-D view.
+    pub key: Option<String>,
+    /// The columns.
+    pub columns: Vec<PageColumn>,
+}
+
+/// One column of a [`PageTable`].
+#[derive(Debug, Clone, Serialize)]
+pub struct PageColumn {
+    /// The column name.
+    pub name: String,
+    /// Its unit, from the name's suffix or the design's length unit.
+    pub unit: Option<String>,
+    /// Its values (see the module documentation for NaN, ∞ and missing).
+    pub values: Vec<Value>,
+}
+
+impl PageTable {
+    /// A table's JSON columns, every `stride`-th row where it has more than
+    /// [`MAX_EMBEDDED_ROWS`]; `length_unit` is the design's.
+    pub fn new(t: &Table, title: &str, file: &str, length_unit: &str) -> Self {
+        let n = t.height();
+        let stride = n.div_ceil(MAX_EMBEDDED_ROWS).max(1);
+        let columns = t
+            .columns
+            .iter()
+            .map(|(name, v)| PageColumn {
+                name: name.clone(),
+                unit: unit_of(name, length_unit),
+                values: json_values(v, stride),
+            })
+            .collect();
+        Self {
+            id: t.name.clone(),
+            title: title.into(),
+            file: file.into(),
+            rows_total: n,
+            stride,
+            key: None,
+            columns,
+        }
+    }
+
+    /// With `key` as the column naming the 3-D view's designs.
+    pub fn with_key(mut self, key: &str) -> Self {
+        self.key = Some(key.into());
+        self
+    }
+
+    /// Rows embedded.
+    pub fn rows_embedded(&self) -> usize {
+        self.columns.first().map_or(0, |c| c.values.len())
+    }
+}
+
+/// A number as page JSON: finite as a number, NaN and ±∞ as text.
+pub fn json_f64(x: f64) -> Value {
+    if x.is_nan() {
+        Value::from("NaN")
+    } else if x.is_infinite() {
+        Value::from(if x > 0.0 { "inf" } else { "-inf" })
+    } else {
+        Value::from(x)
+    }
+}
+
+fn json_values(v: &Values, stride: usize) -> Vec<Value> {
+    fn pick<T: Clone>(v: &[Option<T>], stride: usize, f: impl Fn(T) -> Value) -> Vec<Value> {
+        v.iter()
+            .step_by(stride)
+            .map(|x| x.clone().map_or(Value::Null, &f))
+            .collect()
+    }
+    match v {
+        Values::U64(v) => pick(v, stride, Value::from),
+        Values::U32(v) => pick(v, stride, Value::from),
+        Values::F64(v) => pick(v, stride, json_f64),
+        Values::Bool(v) => pick(v, stride, Value::from),
+        Values::Str(v) => pick(v, stride, Value::from),
+    }
+}
+
+/// Columns in the design's length unit (no suffix names them).
+const LENGTH_COLUMNS: &[&str] = &[
+    "r1",
+    "r2",
+    "r11",
+    "r12",
+    "h",
+    "d",
+    "l",
+    "lmin",
+    "lmax",
+    "l_tool",
+    "stroke",
+    "lowest_x",
+    "lowest_y",
+    "lowest_z",
+    "x",
+    "y",
+    "z",
+    "err_x",
+    "err_y",
+    "err_z",
+    "max_err_x",
+    "max_err_y",
+    "max_err_z",
+    "position_error",
+    "max_position_error",
+];
+
+/// The unit of a column from its name: its suffix (`_deg`, `_n`, `_mm_s`,
+/// …), else the design's length unit for a length, its cube for a volume.
+pub fn unit_of(name: &str, length_unit: &str) -> Option<String> {
+    if name.starts_with("volume") {
+        return Some(format!("{length_unit}³"));
+    }
+    if LENGTH_COLUMNS.contains(&name) {
+        return Some(length_unit.into());
+    }
+    if name == "t" || name.ends_with("_seconds") {
+        return Some("s".into());
+    }
+    const SUFFIXES: &[(&str, &str)] = &[
+        ("_n_m_per_urad", "N·m/µrad"),
+        ("_n_per_um", "N/µm"),
+        ("_mm_s", "mm/s"),
+        ("_deg_s", "°/s"),
+        ("_deg", "°"),
+        ("_urad", "µrad"),
+        ("_um", "µm"),
+        ("_kg", "kg"),
+        ("_ns", "ns"),
+        ("_us", "µs"),
+        ("_n", "N"),
+        ("_w", "W"),
+    ];
+    SUFFIXES
+        .iter()
+        .find(|(s, _)| name.ends_with(s))
+        .map(|(_, u)| (*u).to_string())
+}
+
+/// A plot drawn from the page's tables: layers of (x, y) from one table
+/// each, on shared axes, with a hover read-out.
+#[derive(Debug, Clone, Serialize)]
+pub struct Plot {
+    /// Its id on the page.
+    pub id: String,
+    /// Its heading.
+    pub title: String,
+    /// The x axis label (with unit).
+    pub x_label: String,
+    /// The y axis label (with unit).
+    pub y_label: String,
+    /// A logarithmic y axis (values ≤ 0 are left out).
+    pub log_y: bool,
+    /// The layers.
+    pub layers: Vec<Layer>,
+}
+
+/// One layer of a [`Plot`].
+#[derive(Debug, Clone, Serialize)]
+pub struct Layer {
+    /// The table (its id).
+    pub table: String,
+    /// The x column.
+    pub x: String,
+    /// The y column; several: the largest absolute value of them.
+    pub y: Vec<String>,
+    /// One series per value of this column.
+    pub group: Option<String>,
+    /// Only rows whose column has this value (`(column, value)`).
+    pub filter: Option<(String, Value)>,
+    /// The series' label (a group's value is appended).
+    pub label: String,
+    /// Points (scatter) rather than lines.
+    pub points: bool,
+    /// The running minimum (`"min"`) or maximum (`"max"`) of y in row order.
+    pub running: Option<String>,
+    /// Clicking a point shows the design of this column's value.
+    pub link: Option<String>,
+}
+
+impl Layer {
+    /// A line layer of `y` against `x` from `table`.
+    pub fn line(table: &str, x: &str, y: &str, label: &str) -> Self {
+        Self {
+            table: table.into(),
+            x: x.into(),
+            y: vec![y.into()],
+            group: None,
+            filter: None,
+            label: label.into(),
+            points: false,
+            running: None,
+            link: None,
+        }
+    }
+
+    /// A point layer.
+    pub fn points(table: &str, x: &str, y: &str, label: &str) -> Self {
+        Self {
+            points: true,
+            ..Self::line(table, x, y, label)
+        }
+    }
+}
+
+/// A workspace section as a grid of cells: `levels[i * v.len() + j]` is
+/// the node at `(u[i], v[j])`: the index of the largest ϑ level it holds
+/// (into `rings_deg`), −1 outside.
+#[derive(Debug, Clone, Serialize)]
+pub struct SectionGrid {
+    /// The design it belongs to (the 3-D view's key).
+    pub key: String,
+    /// Its heading.
+    pub title: String,
+    /// The file it comes from.
+    pub file: String,
+    /// The plane's normal axis (`x`, `y`, `z`).
+    pub axis: String,
+    /// The plane's coordinate.
+    pub value: f64,
+    /// The ϑ levels, degrees.
+    pub rings_deg: Vec<f64>,
+    /// The first in-plane coordinate of the cells' centres, ascending.
+    pub u: Vec<f64>,
+    /// The second, ascending.
+    pub v: Vec<f64>,
+    /// The cells' levels.
+    pub levels: Vec<i32>,
+}
+
+impl SectionGrid {
+    /// A section saved with a design's pictures
+    /// (`pictures/…/section_*.parquet`).
+    pub fn read(path: &Path, key: &str, title: &str, file: &str) -> Result<Self> {
+        let (s, rings_deg, _, _) = crate::output::pictures::read_saved_section(path)?;
+        Ok(Self {
+            key: key.into(),
+            title: title.into(),
+            file: file.into(),
+            axis: s.axis.to_string(),
+            value: s.value,
+            rings_deg,
+            u: s.u,
+            v: s.v,
+            levels: s.levels.iter().map(|&l| i32::from(l)).collect(),
+        })
+    }
+}
+
+/// The 3-D view: designs at their home pose, one shown at a time.
+#[derive(Debug, Clone, Serialize)]
+pub struct View3d {
+    /// The designs.
+    pub designs: Vec<DesignGeometry>,
+    /// The key of the design shown first.
+    pub selected: String,
+    /// The design length unit.
+    pub length_unit: String,
+}
+
+/// A design's joints at its home pose, in the base frame.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignGeometry {
+    /// Its key (a design or evaluation id, as text).
+    pub key: String,
+    /// Its label.
+    pub label: String,
+    /// Base joints (model 2: the sliders at the home pose).
+    pub base: Vec<[f64; 3]>,
+    /// Platform joints.
+    pub platform: Vec<[f64; 3]>,
+    /// Model 2: the guideways, from their lower end to their upper end.
+    pub guideways: Vec<[[f64; 3]; 2]>,
+    /// The tool point.
+    pub tool: [f64; 3],
+}
+
+impl DesignGeometry {
+    /// The design's joints at its home pose (inverse kinematics of the
+    /// pose, [`crate::ik::ik`]).
+    pub fn new(design: &Design, key: &str, label: &str) -> Self {
+        let pose = design.home_pose();
+        let ik = crate::ik::ik(design, &pose);
+        let p = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let guideways = match design {
+            Design::Guideway(g) => (0..6).map(|i| [p(&g.bp[i]), p(&g.bk[i])]).collect(),
+            Design::Stewart(_) => Vec::new(),
+        };
+        Self {
+            key: key.into(),
+            label: label.into(),
+            base: ik.struts.iter().map(|s| p(&s.base_joint)).collect(),
+            platform: ik.struts.iter().map(|s| p(&s.platform_joint)).collect(),
+            guideways,
+            tool: p(&pose.t),
+        }
+    }
+}
+
+/// A results directory as a kind's page reads it.
+pub struct ResultsDir {
+    /// The directory.
+    pub dir: PathBuf,
+    /// Its `run.json`.
+    pub(crate) meta: RunMeta,
+    /// `run.json`'s text.
+    pub run_json: String,
+}
+
+impl ResultsDir {
+    /// The table `NAME.parquet`, if the directory has it.
+    pub fn table(&self, name: &str) -> Result<Option<Table>> {
+        let path = self.dir.join(format!("{name}.parquet"));
+        if !path.exists() {
+            return Ok(None);
+        }
+        crate::output::tables::read_table(&path).map(Some)
+    }
+
+    /// A file's path relative to the directory, as the page names it.
+    pub fn file(&self, rel: &str) -> PathBuf {
+        self.dir.join(rel)
+    }
+}
+
+/// The design length unit of a study (`mm` unless its design says).
+pub fn length_unit(study: &Study) -> String {
+    study
+        .file
+        .design
+        .units
+        .as_ref()
+        .and_then(|u| u.length.clone())
+        .unwrap_or_else(|| "mm".into())
+}
+
+/// Builds the page of a results directory: a study's (by the kind in its
+/// `run.json`) or `stewart reproduce`'s (its `paper_vs_ours` table).
+pub fn build_page(dir: &Path) -> Result<Page> {
+    struct Build<'a>(&'a ResultsDir);
+    impl KindVisitor for Build<'_> {
+        type Output = Result<Page>;
+        fn visit<K: StudyKindDef>(self, study: &Study, settings: &K::Settings) -> Self::Output {
+            K::report(study, settings).page(study, self.0)
+        }
+    }
+    if !dir.is_dir() {
+        return Err(Error::input(
+            dir,
+            "not a results directory (give the directory a study run wrote, with its run.json)",
+        ));
+    }
+    let run_file = dir.join(RUN_FILE);
+    if !run_file.exists() {
+        if dir.join(format!("{PAPER_VS_OURS_TABLE}.parquet")).exists() {
+            return reproduce_page(dir);
+        }
+        return Err(Error::input(
+            dir,
+            "not a results directory: it has no run.json (give the directory a study run or stewart reproduce wrote)",
+        ));
+    }
+    let run_json =
+        std::fs::read_to_string(&run_file).map_err(|e| Error::io("read", &run_file, e))?;
+    let meta = RunMeta::read(dir)?;
+    let study = Study::from_yaml(&meta.study_yaml)
+        .map_err(|e| Error::input(&run_file, format!("its study: {e}")))?;
+    let results = ResultsDir {
+        dir: dir.to_path_buf(),
+        meta,
+        run_json,
+    };
+    let mut page = kinds::dispatch(&study, Build(&results))?;
+    page.title = study.file.name.clone();
+    page.kind = study.file.kind().name().into();
+    page.study_yaml = results.meta.study_yaml.clone();
+    page.run_json = results.run_json.clone();
+    page.results_version = results.meta.stewart_version.clone();
+    if !results.meta.notes.is_empty() {
+        page.notes.extend(results.meta.notes.iter().cloned());
+    }
+    Ok(page)
+}
+
+/// The page of `stewart reproduce`'s directory: the paper-vs-ours table
+/// first, then a link to each paper study's page.
+fn reproduce_page(dir: &Path) -> Result<Page> {
+    let path = dir.join(format!("{PAPER_VS_OURS_TABLE}.parquet"));
+    let t = crate::output::tables::read_table(&path)?;
+    let verdicts = t.texts("verdict").unwrap_or(&[]);
+    let agree = verdicts
+        .iter()
+        .filter(|v| v.as_deref().is_some_and(|v| v.starts_with("agrees")))
+        .count();
+    let mut page = Page {
+        title: "reproduce".into(),
+        kind: "reproduce".into(),
+        answer: Answer {
+            headline: format!(
+                "The paper's figures against ours: {} comparisons, {agree} of them agree outright (the others say how they differ)",
+                t.height()
+            ),
+            figures: Vec::new(),
+        },
+        results_version: env!("CARGO_PKG_VERSION").into(),
+        ..Page::default()
+    };
+    page.tables.push(PageTable::new(
+        &t,
+        "Paper vs ours",
+        &format!("{PAPER_VS_OURS_TABLE}.parquet"),
+        "mm",
+    ));
+    page.sources.push((
+        "Paper vs ours".into(),
+        format!("{PAPER_VS_OURS_TABLE}.parquet"),
+    ));
+    let mut subdirs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| Error::io("read", dir, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join(RUN_FILE).exists())
+        .collect();
+    subdirs.sort();
+    for s in subdirs {
+        let name = s
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        page.links
+            .push((name.clone(), format!("{name}/{REPORT_FILE}")));
+    }
+    Ok(page)
+}
+
+/// Writes the page of results directory `dir` into `out` (default
+/// `dir/report.html`), atomically; returns the file and its size in bytes.
+pub fn write_report(dir: &Path, out: Option<&Path>) -> Result<(PathBuf, usize)> {
+    let page = build_page(dir)?;
+    let html = html::render(&page)?;
+    let path = out.map_or_else(|| dir.join(REPORT_FILE), Path::to_path_buf);
+    if path.is_dir() {
+        return Err(Error::input(
+            &path,
+            "is a directory; give --out a file name ending in .html",
+        ));
+    }
+    crate::output::write_atomic(&path, html.as_bytes())
+        .map_err(|e| Error::io("write", &path, e))?;
+    Ok((path, html.len()))
+}
+
+/// A number for the answer: up to 6 significant digits, or an exponent.
+pub fn fmt_num(x: f64) -> String {
+    if !x.is_finite() {
+        return json_f64(x).as_str().unwrap_or("NaN").to_string();
+    }
+    let a = x.abs();
+    if a == 0.0 || (1e-3..1e9).contains(&a) {
+        let decimals = (5 - a.log10().floor().max(-3.0) as i32).clamp(0, 8) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// A name with its unit, `name (unit)`.
+pub fn with_unit(name: &str, length_unit: &str) -> String {
+    match unit_of(name, length_unit) {
+        Some(u) => format!("{name} ({u})"),
+        None => name.to_string(),
+    }
+}
+
+/// The geometry of design `design_id` of a study's sweep (`None` when it
+/// cannot be built: its row says why).
+pub fn study_design_geometry(
+    study: &Study,
+    design_id: usize,
+    label: &str,
+) -> Option<DesignGeometry> {
+    let d = study.designs.get(design_id)?;
+    let design = d.spec.build(None).ok()?;
+    Some(DesignGeometry::new(&design, &design_id.to_string(), label))
+}
+
+/// The first saved section table of a design's pictures folder
+/// (`section_*.parquet`, by name), if any.
+pub fn first_section(pictures: &Path) -> Option<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(pictures)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("section_") && n.ends_with(".parquet"))
+        })
+        .collect();
+    found.sort();
+    found.into_iter().next()
+}
+
+/// The value of a cell as text, for the answer.
+pub fn cell_text(t: &Table, column: &str, row: usize) -> Option<String> {
+    Some(match t.column(column)? {
+        Values::U64(v) => v.get(row)?.map(|x| x.to_string())?,
+        Values::U32(v) => v.get(row)?.map(|x| x.to_string())?,
+        Values::F64(v) => fmt_num((*v.get(row)?)?),
+        Values::Bool(v) => v.get(row)?.map(|x| x.to_string())?,
+        Values::Str(v) => v.get(row)?.clone()?,
+    })
+}
+
+/// The value of a numeric cell.
+pub fn cell_f64(t: &Table, column: &str, row: usize) -> Option<f64> {
+    match t.column(column)? {
+        Values::U64(v) => v.get(row)?.map(|x| x as f64),
+        Values::U32(v) => v.get(row)?.map(f64::from),
+        Values::F64(v) => *v.get(row)?,
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_go_into_the_page_exactly_and_non_finite_as_text() {
+        let x = 0.1 + 0.2;
+        let v = json_f64(x);
+        let back: f64 = serde_json::from_str(&v.to_string()).unwrap();
+        assert_eq!(back.to_bits(), x.to_bits());
+        assert_eq!(json_f64(f64::NAN), Value::from("NaN"));
+        assert_eq!(json_f64(f64::INFINITY), Value::from("inf"));
+        assert_eq!(json_f64(f64::NEG_INFINITY), Value::from("-inf"));
+    }
+
+    #[test]
+    fn units_come_from_the_column_names() {
+        assert_eq!(unit_of("psi_deg", "mm").as_deref(), Some("°"));
+        assert_eq!(unit_of("force_max_n", "mm").as_deref(), Some("N"));
+        assert_eq!(
+            unit_of("strut_speed_max_mm_s", "mm").as_deref(),
+            Some("mm/s")
+        );
+        assert_eq!(
+            unit_of("stiffness_min_n_per_um", "mm").as_deref(),
+            Some("N/µm")
+        );
+        assert_eq!(unit_of("volume_theta_5_deg", "in").as_deref(), Some("in³"));
+        assert_eq!(unit_of("lmax", "m").as_deref(), Some("m"));
+        assert_eq!(unit_of("status", "mm"), None);
+    }
+
+    #[test]
+    fn a_long_table_is_embedded_every_kth_row() {
+        let mut t = Table::new("t");
+        t.col("i", 0..(MAX_EMBEDDED_ROWS as u64 * 3 + 1));
+        let p = PageTable::new(&t, "t", "t.parquet", "mm");
+        assert_eq!(p.stride, 4);
+        assert_eq!(p.rows_embedded(), (3 * MAX_EMBEDDED_ROWS) / 4 + 1);
+        assert_eq!(p.columns[0].values[1], Value::from(4u64));
+    }
+
+    #[test]
+    fn answer_numbers() {
+        assert_eq!(fmt_num(73152.0), "73152");
+        assert_eq!(fmt_num(94.70461429243372), "94.7046");
+        assert_eq!(fmt_num(2.5e-13), "2.500e-13");
+        assert_eq!(fmt_num(0.0), "0");
+    }
+}

@@ -198,7 +198,9 @@
     const opts = {
       width: width, height: 340,
       scales: { x: { time: false }, y: p.log_y ? { distr: 3 } : {} },
-      axes: [{ label: p.x_label }, { label: p.y_label, size: 70 }],
+      axes: [{ label: p.x_label }, p.log_y
+        ? { label: p.y_label, size: 70, values: (u, splits) => splits.map((v) => (v === null ? "" : v.toExponential(0))) }
+        : { label: p.y_label, size: 70 }],
       cursor: { focus: { prox: 16 } },
       series: [{ label: p.x_label }].concat(series.map((se, k) => {
         const c = COLORS[k % COLORS.length];

@@ -13,7 +13,9 @@ timing columns (names ending in `_ns`, `_us`, `_ms`, `_seconds` or
 (`journal.jsonl`) must hold the same lines in any order (units run in
 parallel), timing fields aside; the directory lock is skipped. Other files
 (YAML, JSON, VTK, PLY, SVG, PNG) must be byte-identical, except the JSON
-timing fields. Prints one line per difference and exits 1 if there is any.
+timing fields. The report page (`report.html`) is skipped: it is drawn from
+the tables compared, timings included. Prints one line per difference and
+exits 1 if there is any.
 """
 import csv
 import json
@@ -130,7 +132,7 @@ def main(old, new):
         problems.append(f"{rel}: only in {old}")
     for rel in sorted(files_b - files_a):
         problems.append(f"{rel}: only in {new}")
-    same = sorted(files_a & files_b)
+    same = sorted(p for p in files_a & files_b if p.name != "report.html")
     for rel in same:
         compare_file(old / rel, new / rel, rel, problems)
     for p in problems:

@@ -3,17 +3,17 @@ driven by Playwright) with the network disabled and checks each one: no
 request leaves the page's own file, no console error, the answer, every
 table with the row counts of its Parquet file, every plot drawn, the 3-D
 canvas not blank, a click on a table header that reorders the rows, and a
-click on a row that shows its design. Saves a screenshot of each page (whole, as loaded) and of its 3-D view
-(after the row click).
+click on a row that shows its design. Saves a screenshot of each page
+(its top, as loaded) and of its 3-D view (after the row click).
 
 usage: check_reports.py STEWART_BIN SCREENSHOT_DIR RESULTS_DIR...
 (each RESULTS_DIR's page is written afresh with `stewart report` into
 SCREENSHOT_DIR, so a results directory from before the page existed is
-tested too). The first page is also doctored three ways (a request, a
-console error, a blank 3-D canvas) and each copy must be refused.
+tested too). The first page (a study with a 3-D view) is also doctored
+three ways (a request, a console error, a blank 3-D canvas) and each copy
+must be refused.
 """
 
-import json
 import math
 import os
 import subprocess
@@ -51,7 +51,7 @@ def check(page, html_path, results_dir, shots):
     page.goto(url)
     page.wait_for_selector("body[data-ready='1']", timeout=30000)
     fail = []
-    page.screenshot(path=os.path.join(shots, f"{name}.png"), full_page=True)
+    page.screenshot(path=os.path.join(shots, f"{name}.png"))
     data = page.evaluate("JSON.parse(document.getElementById('report-data').textContent)")
     headline = page.inner_text("#headline").strip()
     if len(headline) < 20:

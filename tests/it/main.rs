@@ -32,6 +32,7 @@ mod optimize;
 mod optimize_cluster;
 mod optimize_restarts;
 mod pictures;
+mod report;
 mod required_statics;
 mod shared_joints;
 mod statics;

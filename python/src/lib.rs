@@ -21,7 +21,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
 use rayon::prelude::*;
 use serde_json::Value;
 
-use stewart::batch::{BatchIk, BatchIkSettings, Replay};
+use stewart::batch::{BatchIk, BatchIkSettings, Replay, INLINE_MAX};
 use stewart::constraints::Failure;
 use stewart::geometry::Design;
 use stewart::study::runner::{run_study, NoProgress, Progress, RunOptions};
@@ -176,6 +176,10 @@ struct PyDesign {
     design: Design,
     /// The file's datasheet inputs (`units`, `load`, `actuators`).
     inputs: stewart::statics::StaticsInputs,
+    /// The design's solver of `lengths` and of `ik` without a strut
+    /// diameter or condition numbers, prepared once: a call of a few poses
+    /// would otherwise spend most of its time preparing it.
+    ik: BatchIk,
 }
 
 /// An error without the line of a text the caller never saw (the YAML
@@ -202,14 +206,25 @@ fn without_line(e: stewart::Error) -> stewart::Error {
 }
 
 impl PyDesign {
+    /// The design with its prepared solver.
+    fn new(
+        name: String,
+        design: Design,
+        inputs: stewart::statics::StaticsInputs,
+    ) -> PyResult<Self> {
+        let ik = BatchIk::new(&design, &BatchIkSettings::default()).map_err(py_err)?;
+        Ok(Self {
+            name,
+            design,
+            inputs,
+            ik,
+        })
+    }
+
     fn from_spec_text(text: &str) -> PyResult<Self> {
         let spec = DesignSpec::from_yaml(text).map_err(py_err)?;
         let (design, inputs) = spec.build_with_inputs(Some(text)).map_err(py_err)?;
-        Ok(Self {
-            name: spec.display_name(),
-            design,
-            inputs,
-        })
+        Self::new(spec.display_name(), design, inputs)
     }
 
     /// From fields given as Python values: as a design file of those keys,
@@ -220,11 +235,7 @@ impl PyDesign {
         let (design, inputs) = spec
             .build_with_inputs(None)
             .map_err(|e| py_err(without_line(e)))?;
-        Ok(Self {
-            name: spec.display_name(),
-            design,
-            inputs,
-        })
+        Self::new(spec.display_name(), design, inputs)
     }
 }
 
@@ -235,22 +246,14 @@ impl PyDesign {
     fn preset(name: &str) -> PyResult<Self> {
         let spec = DesignSpec::preset(name).map_err(|e| value_error(format!("preset: {e}")))?;
         let (design, inputs) = spec.build_with_inputs(None).map_err(py_err)?;
-        Ok(Self {
-            name: spec.display_name(),
-            design,
-            inputs,
-        })
+        Self::new(spec.display_name(), design, inputs)
     }
 
     /// A design file (`path`), read as `stewart --design` reads it.
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         let f = DesignSpec::load_file_with_inputs(&path).map_err(py_err)?;
-        Ok(Self {
-            name: f.name,
-            design: f.design,
-            inputs: f.inputs,
-        })
+        Self::new(f.name, f.design, f.inputs)
     }
 
     /// A design from YAML text (the design-file schema).
@@ -441,9 +444,12 @@ unsafe fn new_vec<'py, T: numpy::Element + Copy>(
 
 /// Checks the angle and coordinate ranges of poses (the CLI's limits).
 fn check_poses(poses: &[[f64; 6]]) -> PyResult<()> {
-    let bad = poses
-        .par_iter()
-        .position_first(|p| stewart::pose::check_pose_deg(p).is_err());
+    let bad_pose = |p: &[f64; 6]| stewart::pose::check_pose_deg(p).is_err();
+    let bad = if poses.len() <= INLINE_MAX {
+        poses.iter().position(bad_pose)
+    } else {
+        poses.par_iter().position_first(bad_pose)
+    };
     if let Some(i) = bad {
         let (name, v, allowed) = stewart::pose::check_pose_deg(&poses[i]).unwrap_err();
         return Err(value_error(format!(
@@ -454,6 +460,36 @@ fn check_poses(poses: &[[f64; 6]]) -> PyResult<()> {
 }
 
 const CHUNK: usize = 4096;
+
+/// Poses per span of a long `lengths` call (about 7 ms on 2 cores), of
+/// `ik` (10 to 30 ms) and rows per span of `fk` (about 2 ms with
+/// Newton–Raphson): see [`in_spans`].
+const LENGTHS_SPAN: usize = 1 << 20;
+const IK_SPAN: usize = 1 << 16;
+const FK_SPAN: usize = CHUNK;
+
+/// Runs `work` over `0..n` in consecutive spans of at most `span` items,
+/// each with the GIL released, and looks for signals between two spans:
+/// Ctrl-C raises KeyboardInterrupt there (the rows done so far stay in the
+/// output arrays, which the caller drops). A call of one span looks for no
+/// signal and starts no thread: a short call costs one release of the GIL.
+fn in_spans(
+    py: Python<'_>,
+    n: usize,
+    span: usize,
+    mut work: impl FnMut(std::ops::Range<usize>) -> PyResult<()> + Send,
+) -> PyResult<()> {
+    let mut start = 0;
+    loop {
+        let end = n.min(start + span);
+        py.detach(|| work(start..end))?;
+        if end == n {
+            return Ok(());
+        }
+        py.check_signals()?;
+        start = end;
+    }
+}
 
 /// Strut lengths (model 1) or slider parameters (model 2) of `(n, 6)`
 /// poses, nothing else; into `out` (a C-contiguous `(n, 6)` float64 array)
@@ -467,7 +503,7 @@ fn lengths<'py>(
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = rows6(&poses, "poses")?;
-    let solver = BatchIk::new(&design.design, &BatchIkSettings::default()).map_err(py_err)?;
+    let solver = &design.ik;
     let (arr, mut guard);
     let o: &mut [[f64; 6]] = match out {
         Some(a) => {
@@ -503,7 +539,11 @@ fn lengths<'py>(
     };
     // The kernel checks the limits as it goes; the first bad row is looked
     // for only when there is one.
-    let ok = py.detach(|| solver.values_into(p, o));
+    let mut ok = true;
+    in_spans(py, p.len(), LENGTHS_SPAN, |r| {
+        ok &= solver.values_into(&p[r.clone()], &mut o[r]);
+        Ok(())
+    })?;
     if !ok {
         check_poses(p)?;
     }
@@ -536,28 +576,46 @@ fn ik<'py>(
     }
     .settings()
     .map_err(py_err)?;
-    let solver = BatchIk::new(&design.design, &settings).map_err(py_err)?;
+    let own;
+    let solver = if settings == BatchIkSettings::default() {
+        &design.ik
+    } else {
+        own = BatchIk::new(&design.design, &settings).map_err(py_err)?;
+        &own
+    };
     let n = p.len();
     let (values, v) = unsafe { new_rows6(py, n)? };
     let (reach, r) = unsafe { new_vec::<bool>(py, n)? };
     let (codes, c) = unsafe { new_vec::<u8>(py, n)? };
     let (conds, k) = unsafe { new_vec::<f64>(py, n)? };
-    py.detach(|| -> PyResult<()> {
-        check_poses(p)?;
+    py.detach(|| check_poses(p))?;
+    let fill = |p: &[[f64; 6]], v: &mut [[f64; 6]], r: &mut [bool], c: &mut [u8], k: &mut [f64]| {
+        for i in 0..p.len() {
+            let row = solver.row(&p[i]);
+            v[i] = row.values;
+            r[i] = row.reachable();
+            c[i] = row.first_failure as u8;
+            k[i] = row.condition;
+        }
+    };
+    in_spans(py, n, IK_SPAN, |s| {
+        let (p, v, r, c, k) = (
+            &p[s.clone()],
+            &mut v[s.clone()],
+            &mut r[s.clone()],
+            &mut c[s.clone()],
+            &mut k[s],
+        );
+        if p.len() <= INLINE_MAX {
+            fill(p, v, r, c, k);
+            return Ok(());
+        }
         v.par_chunks_mut(CHUNK)
             .zip(r.par_chunks_mut(CHUNK))
             .zip(c.par_chunks_mut(CHUNK))
             .zip(k.par_chunks_mut(CHUNK))
             .zip(p.par_chunks(CHUNK))
-            .for_each(|((((v, r), c), k), p)| {
-                for i in 0..p.len() {
-                    let row = solver.row(&p[i]);
-                    v[i] = row.values;
-                    r[i] = row.reachable();
-                    c[i] = row.first_failure as u8;
-                    k[i] = row.condition;
-                }
-            });
+            .for_each(|((((v, r), c), k), p)| fill(p, v, r, c, k));
         Ok(())
     })?;
     Ok((values, reach, codes, conds))
@@ -615,27 +673,28 @@ fn fk<'py>(
     let (conv, co) = unsafe { new_vec::<bool>(py, n)? };
     let (iters, it) = unsafe { new_vec::<u32>(py, n)? };
     let (errs, er) = unsafe { new_vec::<f64>(py, n)? };
-    py.detach(|| -> PyResult<()> {
+    let mut replay = py.detach(|| -> PyResult<Replay> {
         for (i, r) in rows.iter().enumerate() {
             stewart::batch::check_row(d, r)
                 .map_err(|m| value_error(format!("lengths row {i}: {m}")))?;
         }
-        let mut replay = Replay::new(d, &start, &s).map_err(py_err)?;
-        let mut out = Vec::with_capacity(CHUNK);
-        let mut opt = Vec::with_capacity(CHUNK);
-        for (k, chunk) in rows.chunks(CHUNK).enumerate() {
-            opt.clear();
-            opt.extend(chunk.iter().copied().map(Some));
-            out.clear();
-            replay.push(&opt, &mut out, &|_, _| {}).map_err(py_err)?;
-            for (j, r) in out.iter().enumerate() {
-                let r = r.expect("every row is present");
-                let i = k * CHUNK + j;
-                po[i] = r.pose_deg;
-                co[i] = r.converged;
-                it[i] = r.iterations as u32;
-                er[i] = r.max_length_error;
-            }
+        Replay::new(d, &start, &s).map_err(py_err)
+    })?;
+    // Buffers of one span, no larger than the call (a small call allocates
+    // little).
+    let mut out = Vec::with_capacity(n.min(FK_SPAN));
+    let mut opt = Vec::with_capacity(n.min(FK_SPAN));
+    in_spans(py, n, FK_SPAN, |span| {
+        opt.clear();
+        opt.extend(rows[span.clone()].iter().copied().map(Some));
+        out.clear();
+        replay.push(&opt, &mut out, &|_, _| {}).map_err(py_err)?;
+        for (r, i) in out.iter().zip(span) {
+            let r = r.expect("every row is present");
+            po[i] = r.pose_deg;
+            co[i] = r.converged;
+            it[i] = r.iterations as u32;
+            er[i] = r.max_length_error;
         }
         Ok(())
     })?;
@@ -1029,7 +1088,7 @@ fn statics<'py>(
             }
         }
         // Every constraint, as `ik` and `ik --poses` check them.
-        let check = BatchIk::new(&design.design, &BatchIkSettings::default()).map_err(py_err)?;
+        let check = &design.ik;
         r.par_iter_mut()
             .zip(p.par_iter())
             .for_each(|(r, q)| *r = check.row(q).reachable());

@@ -51,6 +51,9 @@ __all__ = [
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _numbers(a: Any, what: str) -> np.ndarray:
     """``a`` as a float64 array; a complex array (whose imaginary part a
     conversion would drop) is a TypeError, and so is a bool array (whose
@@ -68,6 +71,13 @@ def _numbers(a: Any, what: str) -> np.ndarray:
 
 def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
     """(n, 6) C-contiguous float64 rows, and whether the input was one row."""
+    # A float64 array as the native half takes it goes through as it is:
+    # the checks below cost more than a call of a few poses.
+    if type(a) is np.ndarray and a.dtype is _F64 and (f := a.flags).c_contiguous and f.aligned:
+        if a.ndim == 2 and a.shape[1] == 6:
+            return a, False
+        if a.shape == (6,):
+            return a[None], True
     arr = _numbers(a, what)
     single = arr.ndim == 1
     if single:
@@ -81,6 +91,8 @@ def _pose6(p: Any, what: str) -> Optional[list]:
     """One pose [x, y, z, roll, pitch, yaw] as six floats (None stays None)."""
     if p is None:
         return None
+    if type(p) is np.ndarray and p.dtype is _F64 and p.shape == (6,):
+        return p.tolist()
     arr = _numbers(p, what)
     if arr.shape != (6,):
         raise ValueError(f"{what}: shape {arr.shape} (allowed: (6,), a pose x, y, z, roll, pitch, yaw)")
@@ -127,10 +139,11 @@ def lengths(design: Design, poses: Any, out: Optional[np.ndarray] = None) -> np.
     (n, 6) float64 array to write into (a loop that calls this often saves
     the allocation); it is returned."""
     arr, single = _rows6(poses, "poses")
-    if out is not None and (single or not isinstance(out, np.ndarray) or out.dtype != np.float64):
-        raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
-    if out is not None and not out.flags.writeable:
-        raise ValueError("out: a read-only array (allowed: a writeable C-contiguous (n, 6) float64 array)")
+    if out is not None:
+        if single or not isinstance(out, np.ndarray) or out.dtype != _F64:
+            raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
+        if not out.flags.writeable:
+            raise ValueError("out: a read-only array (allowed: a writeable C-contiguous (n, 6) float64 array)")
     res = _stewart.lengths(design, arr, out)
     return res[0] if single else res
 

@@ -73,6 +73,12 @@ pub struct BatchIk {
 /// Rows per parallel work unit.
 const CHUNK: usize = 4096;
 
+/// Rows up to which [`BatchIk::rows`] and [`BatchIk::values_into`] run on
+/// the calling thread: handing a batch this small to the thread pool (a
+/// wake-up and a wait, several microseconds) costs more than the work
+/// (4096 poses: 30 µs of lengths, about 0.3 ms of rows on one core).
+pub const INLINE_MAX: usize = CHUNK;
+
 impl BatchIk {
     /// Prepares the design's constraint checks (errors: an invalid strut
     /// diameter).
@@ -162,13 +168,17 @@ impl BatchIk {
                 condition: f64::NAN,
             },
         );
+        let rows = |o: &mut [IkRow], p: &[[f64; 6]]| {
+            for (o, p) in o.iter_mut().zip(p) {
+                *o = self.row(p);
+            }
+        };
+        if poses.len() <= INLINE_MAX {
+            return rows(out, poses);
+        }
         out.par_chunks_mut(CHUNK)
             .zip(poses.par_chunks(CHUNK))
-            .for_each(|(o, p)| {
-                for (o, p) in o.iter_mut().zip(p) {
-                    *o = self.row(p);
-                }
-            });
+            .for_each(|(o, p)| rows(o, p));
     }
 
     /// Strut lengths (or slider parameters) only, in parallel: `out[i]`
@@ -185,20 +195,28 @@ impl BatchIk {
         // pages, and two threads writing into the same one wait for each
         // other (1 M poses from Python: 15-20 ms with units of 4096 poses,
         // 10 ms so).
+        if poses.len() <= INLINE_MAX {
+            return self.values_here(poses, out);
+        }
         let unit = CHUNK.max(poses.len().div_ceil(4 * rayon::current_num_threads()));
         out.par_chunks_mut(unit)
             .zip(poses.par_chunks(unit))
-            .map(|(o, p)| match &self.design {
-                Design::Stewart(d) => crate::ik::stewart_lengths_many(d, p, o),
-                Design::Guideway(_) => {
-                    let mut ok = true;
-                    for (o, p) in o.iter_mut().zip(p) {
-                        ok &= crate::pose::check_pose_deg(p).is_ok();
-                        *o = self.values(&PoseDeg::from_array(*p).to_pose());
-                    }
-                    ok
-                }
-            })
+            .map(|(o, p)| self.values_here(p, o))
             .reduce(|| true, |a, b| a && b)
+    }
+
+    /// [`BatchIk::values_into`] on the calling thread.
+    fn values_here(&self, poses: &[[f64; 6]], out: &mut [[f64; 6]]) -> bool {
+        match &self.design {
+            Design::Stewart(d) => crate::ik::stewart_lengths_many(d, poses, out),
+            Design::Guideway(_) => {
+                let mut ok = true;
+                for (o, p) in out.iter_mut().zip(poses) {
+                    ok &= crate::pose::check_pose_deg(p).is_ok();
+                    *o = self.values(&PoseDeg::from_array(*p).to_pose());
+                }
+                ok
+            }
+        }
     }
 }

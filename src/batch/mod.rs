@@ -11,4 +11,4 @@ pub(crate) mod fk_replay;
 pub(crate) mod ik_rows;
 
 pub use fk_replay::{check_row, replay, Replay, ReplayRow, ReplaySettings, ReplaySummary};
-pub use ik_rows::{BatchIk, BatchIkSettings, IkRow};
+pub use ik_rows::{BatchIk, BatchIkSettings, IkRow, INLINE_MAX};

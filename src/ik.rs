@@ -195,14 +195,21 @@ fn lengths_block<const N: usize>(d: &StewartDesign, p: &[[f64; 6]], o: &mut [[f6
         r[7][j] = cb[j] * sa[j];
         r[8][j] = cb[j] * ca[j];
     }
+    let mut len = [[0.0; N]; 6];
     for i in 0..6 {
         let (q, b) = (d.platform[i], d.base[i]);
         for j in 0..N {
             let wx = x[j] + (r[0][j] * q.x + r[1][j] * q.y + r[2][j] * q.z) - b.x;
             let wy = y[j] + (r[3][j] * q.x + r[4][j] * q.y + r[5][j] * q.z) - b.y;
             let wz = z[j] + (r[6][j] * q.x + r[7][j] * q.y + r[8][j] * q.z) - b.z;
-            o[j][i] = (wx * wx + wy * wy + wz * wz).sqrt();
+            len[i][j] = (wx * wx + wy * wy + wz * wz).sqrt();
         }
+    }
+    // Back to rows, pose by pose: written straight into `o` strut by strut,
+    // the lengths went out through scatter instructions, about half of
+    // the kernel's time on AVX-512.
+    for (j, o) in o.iter_mut().enumerate() {
+        *o = std::array::from_fn(|i| len[i][j]);
     }
     ok
 }

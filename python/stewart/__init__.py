@@ -158,7 +158,7 @@ def ik(design: Design, poses: Any, *, strut_diameter: float = 0.0, condition: bo
     arr, single = _rows6(poses, "poses")
     r = IkResult(*_stewart.ik(design, arr, float(strut_diameter), bool(condition)))
     if single:
-        return IkResult(r.lengths[0], bool(r.reachable[0]), int(r.failure[0]), float(r.condition[0]))
+        return IkResult(r.lengths[0], r.reachable.item(0), r.failure.item(0), r.condition.item(0))
     return r
 
 
@@ -209,7 +209,7 @@ def fk(
     g = _pose6(guess, "guess")
     r = FkResult(*_stewart.fk(design, arr, g, formulation, method, tol, max_iter))
     if single:
-        return FkResult(r.poses[0], bool(r.converged[0]), int(r.iterations[0]), float(r.max_length_error[0]))
+        return FkResult(r.poses[0], r.converged.item(0), r.iterations.item(0), r.max_length_error.item(0))
     return r
 
 

@@ -462,17 +462,19 @@ fn check_poses(poses: &[[f64; 6]]) -> PyResult<()> {
 const CHUNK: usize = 4096;
 
 /// Poses per span of a long `lengths` call (about 7 ms on 2 cores), of
-/// `ik` (10 to 30 ms) and rows per span of `fk` (about 2 ms with
-/// Newton–Raphson): see [`in_spans`].
+/// `ik` (5 ms, to 100 ms with strut distances and condition numbers) and
+/// rows per span of `fk` (about 2 ms with Newton–Raphson): see
+/// [`in_spans`].
 const LENGTHS_SPAN: usize = 1 << 20;
 const IK_SPAN: usize = 1 << 16;
 const FK_SPAN: usize = CHUNK;
 
 /// Runs `work` over `0..n` in consecutive spans of at most `span` items,
 /// each with the GIL released, and looks for signals between two spans:
-/// Ctrl-C raises KeyboardInterrupt there (the rows done so far stay in the
-/// output arrays, which the caller drops). A call of one span looks for no
-/// signal and starts no thread: a short call costs one release of the GIL.
+/// Ctrl-C raises KeyboardInterrupt there (the rows done so far stay in
+/// the output arrays: new ones are dropped, an `out=` array keeps them).
+/// A call of one span looks for no signal and starts no thread: a short
+/// call costs one release of the GIL.
 fn in_spans(
     py: Python<'_>,
     n: usize,

@@ -14,10 +14,13 @@ tool point in the base frame and R = Rz(yaw) Ry(pitch) Rx(roll).
     >>> L.lengths.shape, L.reachable.tolist()
     ((2, 6), [True, True])
 
-Every call releases the GIL while it computes (batch calls also run on all
-cores), so calls from several Python threads run at the same time; an array
-passed in must not be changed by another thread while a call reads it. Bad
-input raises ``ValueError`` with the command line's message.
+Every call releases the GIL while it computes (batches of more than 4096
+poses also run on all cores, smaller ones on the calling thread), so calls
+from several Python threads run at the same time; an array passed in must
+not be changed by another thread while a call reads it. A long ``lengths``,
+``ik`` or ``fk`` stops on Ctrl-C (KeyboardInterrupt). Float64 NumPy arrays
+go through as they are; anything else is converted first. Bad input raises
+``ValueError`` with the command line's message.
 """
 
 from __future__ import annotations
@@ -84,7 +87,10 @@ def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 6:
         raise ValueError(f"{what}: shape {np.shape(a)} (allowed: (6,) or (n, 6))")
-    return np.require(arr, np.float64, ["C", "A"]), single
+    f = arr.flags
+    if not (f.c_contiguous and f.aligned):  # np.require(arr, None, "CA"), cheaper
+        arr = np.ascontiguousarray(arr)
+    return arr, single
 
 
 def _pose6(p: Any, what: str) -> Optional[list]:

@@ -180,6 +180,11 @@ struct PyDesign {
     /// diameter or condition numbers, prepared once: a call of a few poses
     /// would otherwise spend most of its time preparing it.
     ik: BatchIk,
+    /// The settings of `fk` with its default options and a replay
+    /// prepared with them, from which each such call starts (`None`: the
+    /// design refused them, and a call says why; a mutex, as a replay is
+    /// not shared between threads, held only while one is copied).
+    fk: Option<(stewart::batch::ReplaySettings, std::sync::Mutex<Replay>)>,
 }
 
 /// An error without the line of a text the caller never saw (the YAML
@@ -213,11 +218,19 @@ impl PyDesign {
         inputs: stewart::statics::StaticsInputs,
     ) -> PyResult<Self> {
         let ik = BatchIk::new(&design, &BatchIkSettings::default()).map_err(py_err)?;
+        let fk = stewart::tasks::fk::ReplayOptions::default()
+            .plan(&design)
+            .and_then(|(s, start)| {
+                let replay = Replay::new(&design, &start, &s)?;
+                Ok((s, std::sync::Mutex::new(replay)))
+            })
+            .ok();
         Ok(Self {
             name,
             design,
             inputs,
             ik,
+            fk,
         })
     }
 
@@ -680,7 +693,14 @@ fn fk<'py>(
             stewart::batch::check_row(d, r)
                 .map_err(|m| value_error(format!("lengths row {i}: {m}")))?;
         }
-        Replay::new(d, &start, &s).map_err(py_err)
+        match &design.fk {
+            Some((prepared, replay)) if *prepared == s => replay
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .restarted(&start),
+            _ => Replay::new(d, &start, &s),
+        }
+        .map_err(py_err)
     })?;
     // Buffers of one span, no larger than the call (a small call allocates
     // little).

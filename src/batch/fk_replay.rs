@@ -183,6 +183,26 @@ impl Replay {
         })
     }
 
+    /// A replay of the same design with the same settings from `start`,
+    /// as [`Replay::new`] makes it, without preparing the formulation or
+    /// the assembly modes again: a caller that replays many short logs
+    /// (one FK solve a call from Python) keeps one and starts each log
+    /// from it. Errors: a start pose that is not finite.
+    pub fn restarted(&self, start: &Pose) -> Result<Self> {
+        Ok(Self {
+            design: self.design.clone(),
+            settings: self.settings.clone(),
+            tracker: self.tracker.restarted(start)?,
+            modes: self.modes.clone(),
+            radius: self.radius,
+            summary: ReplaySummary {
+                margin_threshold: self.settings.threshold(&self.design),
+                ..ReplaySummary::default()
+            },
+            seen: 0,
+        })
+    }
+
     /// Solves the next rows (checked with [`check_row`] by the caller),
     /// appending one result per row to `out`; a `None` row (a bad row kept
     /// in the log) is skipped: `None` out, the next row starts from the
@@ -355,6 +375,62 @@ mod tests {
             assert_eq!(sum.modes_rows, 5);
             assert!(out[0].real_modes.is_some() && out[1].real_modes.is_none());
             assert!(sum.min_margin.is_some());
+        }
+    }
+
+    /// A replay restarted from a used one solves a log bit for bit as a new
+    /// replay from the same start, on both models.
+    #[test]
+    fn a_restarted_replay_is_a_new_one() {
+        for (design, z) in [
+            (Design::Stewart(StewartDesign::table1()), 70.0),
+            (
+                crate::study::DesignSpec::preset("table2")
+                    .unwrap()
+                    .build(None)
+                    .unwrap(),
+                60.0,
+            ),
+        ] {
+            let poses: Vec<Pose> = (0..60)
+                .map(|k| {
+                    let t = k as f64 * 0.05;
+                    crate::pose::PoseDeg::from_array([
+                        t.sin(),
+                        t.cos(),
+                        z + t,
+                        3.0 * t,
+                        -2.0 * t,
+                        t,
+                    ])
+                    .to_pose()
+                })
+                .collect();
+            let rows: Vec<Option<[f64; 6]>> = poses
+                .iter()
+                .map(|p| {
+                    Some(crate::ik::ik(&design, p).struts.map(|s| match &design {
+                        Design::Stewart(_) => s.length,
+                        Design::Guideway(_) => s.s.unwrap_or(0.5),
+                    }))
+                })
+                .collect();
+            let s = ReplaySettings::for_design(&design);
+            let mut used = Replay::new(&design, &design.home_pose(), &s).unwrap();
+            let mut out = Vec::new();
+            used.push(&rows[30..], &mut out, &|_, _| {}).unwrap();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            let mut fresh = Replay::new(&design, &poses[0], &s).unwrap();
+            fresh.push(&rows, &mut a, &|_, _| {}).unwrap();
+            let mut again = used.restarted(&poses[0]).unwrap();
+            again.push(&rows, &mut b, &|_, _| {}).unwrap();
+            assert_eq!(a, b);
+            assert_eq!(fresh.finish(), again.finish());
+            let nan = Pose {
+                t: nalgebra::Vector3::new(f64::NAN, 0.0, 0.0),
+                r: nalgebra::Matrix3::identity(),
+            };
+            assert!(used.restarted(&nan).is_err());
         }
     }
 

@@ -362,6 +362,24 @@ impl Tracker {
         })
     }
 
+    /// This tracker started again at `start`, as [`Tracker::new`] makes it
+    /// for the same joints and configuration, the prepared formulation
+    /// kept (preparing it is most of the cost of a new tracker).
+    pub(crate) fn restarted(&self, start: &Pose) -> Result<Self, TrackError> {
+        if !start.is_finite() {
+            return Err(TrackError::InvalidConfig {
+                field: "start",
+                reason: "the start pose is not finite".to_string(),
+            });
+        }
+        Ok(Self {
+            previous: *start,
+            history: History::new(start),
+            reported: std::cell::Cell::new(History::new(start).latest()),
+            ..self.clone()
+        })
+    }
+
     /// Moves the base joints (model 2: the sliders of this cycle), keeping
     /// the platform, the formulation and the history.
     pub(crate) fn set_base(&mut self, base: &[Vector3<f64>; 6]) -> Result<(), TrackError> {

@@ -14,10 +14,13 @@ tool point in the base frame and R = Rz(yaw) Ry(pitch) Rx(roll).
     >>> L.lengths.shape, L.reachable.tolist()
     ((2, 6), [True, True])
 
-Every call releases the GIL while it computes (batch calls also run on all
-cores), so calls from several Python threads run at the same time; an array
-passed in must not be changed by another thread while a call reads it. Bad
-input raises ``ValueError`` with the command line's message.
+Every call releases the GIL while it computes (batches of more than 4096
+poses also run on all cores, smaller ones on the calling thread), so calls
+from several Python threads run at the same time; an array passed in must
+not be changed by another thread while a call reads it. A long ``lengths``,
+``ik`` or ``fk`` stops on Ctrl-C (KeyboardInterrupt). Float64 NumPy arrays
+go through as they are; anything else is converted first. Bad input raises
+``ValueError`` with the command line's message.
 """
 
 from __future__ import annotations
@@ -52,6 +55,9 @@ __all__ = [
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _numbers(a: Any, what: str) -> np.ndarray:
     """``a`` as a float64 array; a complex array (whose imaginary part a
     conversion would drop) is a TypeError, and so is a bool array (whose
@@ -69,19 +75,31 @@ def _numbers(a: Any, what: str) -> np.ndarray:
 
 def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
     """(n, 6) C-contiguous float64 rows, and whether the input was one row."""
+    # A float64 array as the native half takes it goes through as it is:
+    # the checks below cost more than a call of a few poses.
+    if type(a) is np.ndarray and a.dtype is _F64 and (f := a.flags).c_contiguous and f.aligned:
+        if a.ndim == 2 and a.shape[1] == 6:
+            return a, False
+        if a.shape == (6,):
+            return a[None], True
     arr = _numbers(a, what)
     single = arr.ndim == 1
     if single:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 6:
         raise ValueError(f"{what}: shape {np.shape(a)} (allowed: (6,) or (n, 6))")
-    return np.require(arr, np.float64, ["C", "A"]), single
+    f = arr.flags
+    if not (f.c_contiguous and f.aligned):  # np.require(arr, None, "CA"), cheaper
+        arr = np.ascontiguousarray(arr)
+    return arr, single
 
 
 def _pose6(p: Any, what: str) -> Optional[list]:
     """One pose [x, y, z, roll, pitch, yaw] as six floats (None stays None)."""
     if p is None:
         return None
+    if type(p) is np.ndarray and p.dtype is _F64 and p.shape == (6,):
+        return p.tolist()
     arr = _numbers(p, what)
     if arr.shape != (6,):
         raise ValueError(f"{what}: shape {arr.shape} (allowed: (6,), a pose x, y, z, roll, pitch, yaw)")
@@ -128,10 +146,11 @@ def lengths(design: Design, poses: Any, out: Optional[np.ndarray] = None) -> np.
     (n, 6) float64 array to write into (a loop that calls this often saves
     the allocation); it is returned."""
     arr, single = _rows6(poses, "poses")
-    if out is not None and (single or not isinstance(out, np.ndarray) or out.dtype != np.float64):
-        raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
-    if out is not None and not out.flags.writeable:
-        raise ValueError("out: a read-only array (allowed: a writeable C-contiguous (n, 6) float64 array)")
+    if out is not None:
+        if single or not isinstance(out, np.ndarray) or out.dtype != _F64:
+            raise ValueError("out: a C-contiguous (n, 6) float64 array, for (n, 6) poses")
+        if not out.flags.writeable:
+            raise ValueError("out: a read-only array (allowed: a writeable C-contiguous (n, 6) float64 array)")
     res = _stewart.lengths(design, arr, out)
     return res[0] if single else res
 
@@ -146,7 +165,7 @@ def ik(design: Design, poses: Any, *, strut_diameter: float = 0.0, condition: bo
     arr, single = _rows6(poses, "poses")
     r = IkResult(*_stewart.ik(design, arr, float(strut_diameter), bool(condition)))
     if single:
-        return IkResult(r.lengths[0], bool(r.reachable[0]), int(r.failure[0]), float(r.condition[0]))
+        return IkResult(r.lengths[0], r.reachable.item(0), r.failure.item(0), r.condition.item(0))
     return r
 
 
@@ -197,7 +216,7 @@ def fk(
     g = _pose6(guess, "guess")
     r = FkResult(*_stewart.fk(design, arr, g, formulation, method, tol, max_iter))
     if single:
-        return FkResult(r.poses[0], bool(r.converged[0]), int(r.iterations[0]), float(r.max_length_error[0]))
+        return FkResult(r.poses[0], r.converged.item(0), r.iterations.item(0), r.max_length_error.item(0))
     return r
 
 

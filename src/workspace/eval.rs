@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 
 mod box_cuts;
 mod box_proof;
+mod exact_column;
 
 pub(crate) use box_cuts::PartVolumes;
 pub(crate) use box_proof::{OpenList, PoseBox};
@@ -202,6 +203,9 @@ pub struct Evaluator {
     pub(crate) prefilter: bool,
     /// Prove runs of column nodes (see [`Evaluator::column_nodes`]).
     runs: bool,
+    /// Model 1 with one rotation (ϑmax = 0 without a spin search): the
+    /// scale of the exact column sets ([`exact_column`]), `None` otherwise.
+    exact_scale: Option<f64>,
 }
 
 /// Separating axes between each strut and each guideway at the home pose
@@ -492,7 +496,19 @@ impl Evaluator {
             // With a strut diameter the proof's distances cost more than the
             // checks they save (measured: Table 1, 0.099 s without, 0.115 s with).
             runs: s.strut_diameter == 0.0,
-        })
+            exact_scale: None,
+        }
+        .with_exact_columns())
+    }
+
+    /// Turns the exact columns on where they apply: model 1 with a single
+    /// rotation (the constant-orientation workspace, ϑmax = 0 without a
+    /// spin search).
+    fn with_exact_columns(mut self) -> Self {
+        if matches!(self.model, PreparedModel::Stewart { .. }) && self.rots.len() == 1 {
+            self.exact_scale = Some(self.column_scale());
+        }
+        self
     }
 
     /// The grid box.
@@ -524,6 +540,16 @@ impl Evaluator {
         let mut nodes = Vec::new();
         for j in 0..ny {
             let y = (self.grid.iy.0 + j as i64) as f64 * s;
+            if let (Some(scale), true) = (self.exact_scale, self.prefilter) {
+                let col = j * nz..(j + 1) * nz;
+                let (lv, fl) = (&mut levels[col.clone()], &mut failures[col]);
+                if self.exact_column((x, y), &self.rots[0], scale, lv, fl) {
+                    if self.condition {
+                        self.column_condition(x, y, lv, fl, &mut condition[j * nz..(j + 1) * nz]);
+                    }
+                    continue;
+                }
+            }
             self.column_ranges(x, y, nz, &mut ranges);
             nodes.clear();
             for &(k0, k1) in &ranges {
@@ -548,6 +574,22 @@ impl Evaluator {
             levels,
             failures,
             condition,
+        }
+    }
+
+    /// The condition number of every node of a column whose level is ≥ 0
+    /// (and the `max_condition` constraint), as [`Evaluator::slab`] does.
+    fn column_condition(&self, x: f64, y: f64, lv: &mut [i8], fl: &mut [u8], cond: &mut [f32]) {
+        for k in 0..lv.len() {
+            if lv[k] < 0 {
+                continue;
+            }
+            let z = (self.grid.iz.0 + k as i64) as f64 * self.grid.step;
+            let c = self.condition_at(&Vector3::new(x, y, z));
+            cond[k] = c as f32;
+            if self.max_condition.is_some_and(|m| c.is_nan() || c > m) {
+                (lv[k], fl[k]) = (-1, Failure::Singularity as u8);
+            }
         }
     }
 

@@ -532,46 +532,81 @@ impl WorkspaceSummary {
         }
     }
 
-    /// Adds one slab's points.
+    /// Adds one slab's points, a column at a time (counts over each
+    /// column's bytes, which vectorise).
     pub(crate) fn add(&mut self, slab: &Slab) {
         let top = self.rings_deg.len() as i8 - 1;
         let (nx, ny, nz) = self.grid.dims();
-        let on_x_face = slab.ix == self.grid.ix.0 || slab.ix == self.grid.ix.1;
+        let on_x_face = slab.ix == self.grid.ix.0 || slab.ix == self.grid.ix.1 || nx == 1;
+        let s = self.grid.step;
+        self.grid_points += (ny * nz) as u64;
         for j in 0..ny {
-            for k in 0..nz {
-                let idx = j * nz + k;
-                let lev = slab.levels[idx];
-                self.grid_points += 1;
-                if lev >= 0 {
-                    for c in &mut self.counts[..=lev as usize] {
-                        *c += 1;
-                    }
-                    if let Some(&c) = slab.condition.get(idx) {
-                        self.conditions.push(c);
-                    }
-                    if on_x_face || j == 0 || j + 1 == ny || k == 0 || k + 1 == nz || nx == 1 {
-                        self.face_points += 1;
-                    }
+            let col = j * nz..(j + 1) * nz;
+            let (lv, fl) = (&slab.levels[col.clone()], &slab.failures[col]);
+            let inside = lv.iter().filter(|&&l| l >= 0).count();
+            if inside == 0 {
+                // Every node below level 0: only the failure counts.
+                self.add_failures(lv, fl, top);
+                continue;
+            }
+            if top <= 8 {
+                for (c, n) in self.counts.iter_mut().enumerate() {
+                    *n += lv.iter().filter(|&&l| l >= c as i8).count() as u64;
                 }
-                if lev < top {
-                    self.failure_counts[slab.failures[idx] as usize] += 1;
-                } else {
-                    self.failure_counts[Failure::None as usize] += 1;
-                    let s = self.grid.step;
-                    let p = [
-                        slab.ix as f64 * s,
-                        (self.grid.iy.0 + j as i64) as f64 * s,
-                        (self.grid.iz.0 + k as i64) as f64 * s,
-                    ];
-                    let lower = match self.lowest_point {
-                        None => true,
-                        Some(q) => (p[2], p[0], p[1]) < (q[2], q[0], q[1]),
-                    };
-                    if lower {
-                        self.lowest_point = Some(p);
+            } else {
+                for &l in lv {
+                    for c in &mut self.counts[..(l + 1).max(0) as usize] {
+                        *c += 1;
                     }
                 }
             }
+            if !slab.condition.is_empty() {
+                let cond = &slab.condition[j * nz..(j + 1) * nz];
+                self.conditions.extend(
+                    lv.iter()
+                        .zip(cond)
+                        .filter(|(&l, _)| l >= 0)
+                        .map(|(_, &c)| c),
+                );
+            }
+            self.face_points += if on_x_face || j == 0 || j + 1 == ny {
+                inside as u64
+            } else {
+                (lv[0] >= 0) as u64 + (nz > 1 && lv[nz - 1] >= 0) as u64
+            };
+            self.add_failures(lv, fl, top);
+            // The lowest full-level node of the column is its first.
+            if let Some(k) = lv.iter().position(|&l| l >= top) {
+                let p = [
+                    slab.ix as f64 * s,
+                    (self.grid.iy.0 + j as i64) as f64 * s,
+                    (self.grid.iz.0 + k as i64) as f64 * s,
+                ];
+                let lower = match self.lowest_point {
+                    None => true,
+                    Some(q) => (p[2], p[0], p[1]) < (q[2], q[0], q[1]),
+                };
+                if lower {
+                    self.lowest_point = Some(p);
+                }
+            }
+        }
+    }
+
+    /// The failure counts of one column: the first failure of each node
+    /// below the top level, `none` for the others.
+    fn add_failures(&mut self, lv: &[i8], fl: &[u8], top: i8) {
+        let full = lv.iter().filter(|&&l| l >= top).count() as u64;
+        self.failure_counts[Failure::None as usize] += full;
+        if full as usize == lv.len() {
+            return;
+        }
+        for (code, n) in self.failure_counts.iter_mut().enumerate() {
+            *n += lv
+                .iter()
+                .zip(fl)
+                .filter(|(&l, &f)| l < top && f == code as u8)
+                .count() as u64;
         }
     }
 

@@ -594,19 +594,29 @@ impl WorkspaceSummary {
     }
 
     /// The failure counts of one column: the first failure of each node
-    /// below the top level, `none` for the others.
+    /// below the top level, `none` for the others (four interleaved
+    /// histograms, so that equal codes in a row do not wait on each other).
     fn add_failures(&mut self, lv: &[i8], fl: &[u8], top: i8) {
-        let full = lv.iter().filter(|&&l| l >= top).count() as u64;
-        self.failure_counts[Failure::None as usize] += full;
-        if full as usize == lv.len() {
-            return;
+        let mut h = [[0u32; 8]; 4];
+        let key = |l: i8, f: u8| {
+            if l < top {
+                (f & 7) as usize
+            } else {
+                Failure::None as usize
+            }
+        };
+        let (l4, f4) = (lv.chunks_exact(4), fl.chunks_exact(4));
+        let (lr, fr) = (l4.remainder(), f4.remainder());
+        for (l, f) in l4.zip(f4) {
+            for q in 0..4 {
+                h[q][key(l[q], f[q])] += 1;
+            }
+        }
+        for (&l, &f) in lr.iter().zip(fr) {
+            h[0][key(l, f)] += 1;
         }
         for (code, n) in self.failure_counts.iter_mut().enumerate() {
-            *n += lv
-                .iter()
-                .zip(fl)
-                .filter(|(&l, &f)| l < top && f == code as u8)
-                .count() as u64;
+            *n += h.iter().map(|q| q[code] as u64).sum::<u64>();
         }
     }
 

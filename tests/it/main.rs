@@ -19,6 +19,7 @@ mod cli;
 mod distance_agreement;
 mod docs;
 mod engine;
+mod exact_columns;
 mod fk_all;
 mod fk_all_complete;
 mod fk_cli;

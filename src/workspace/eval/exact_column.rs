@@ -46,19 +46,22 @@ use nalgebra::Vector3;
 
 /// The most intervals a column's set may have; a column whose set would
 /// have more is evaluated node by node (never seen: a set has a few).
-const CAP: usize = 32;
+const CAP: usize = 8;
 
 /// A sorted union of disjoint closed intervals of z (ends may be
 /// infinite), on the stack.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct ZSet {
-    iv: [(f64, f64); CAP],
+pub(super) struct ZSet<const N: usize = CAP> {
+    iv: [(f64, f64); N],
     n: usize,
 }
 
-impl ZSet {
-    const EMPTY: ZSet = ZSet {
-        iv: [(0.0, 0.0); CAP],
+/// The set of one constraint (at most three intervals).
+type Few = ZSet<3>;
+
+impl<const N: usize> ZSet<N> {
+    const EMPTY: ZSet<N> = ZSet {
+        iv: [(0.0, 0.0); N],
         n: 0,
     };
 
@@ -95,15 +98,15 @@ impl ZSet {
     }
 
     /// The intersection, `None` past the capacity.
-    fn intersect(&self, o: &ZSet) -> Option<ZSet> {
-        let mut out = Self::EMPTY;
+    fn intersect<const M: usize, const K: usize>(&self, o: &ZSet<M>) -> Option<ZSet<K>> {
+        let mut out = ZSet::<K>::EMPTY;
         let (a, b) = (self.intervals(), o.intervals());
         let (mut i, mut j) = (0, 0);
         while i < a.len() && j < b.len() {
             let lo = a[i].0.max(b[j].0);
             let hi = a[i].1.min(b[j].1);
             if lo <= hi {
-                if out.n == CAP {
+                if out.n == K {
                     return None;
                 }
                 out.iv[out.n] = (lo, hi);
@@ -118,9 +121,37 @@ impl ZSet {
         Some(out)
     }
 
+    /// Intersects in place with `o`; `false` past the capacity (the set is
+    /// then unspecified).
+    fn intersect_in<const M: usize>(&mut self, o: &ZSet<M>) -> bool {
+        let mut tmp = [(0.0, 0.0); N];
+        let mut n = 0;
+        let (a, b) = (&self.iv[..self.n], o.intervals());
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            let lo = a[i].0.max(b[j].0);
+            let hi = a[i].1.min(b[j].1);
+            if lo <= hi {
+                if n == N {
+                    return false;
+                }
+                tmp[n] = (lo, hi);
+                n += 1;
+            }
+            if a[i].1 < b[j].1 {
+                i += 1;
+            } else {
+                j += 1;
+            }
+        }
+        self.iv[..n].copy_from_slice(&tmp[..n]);
+        self.n = n;
+        true
+    }
+
     /// The union, `None` past the capacity.
-    fn union(&self, o: &ZSet) -> Option<ZSet> {
-        let mut out = Self::EMPTY;
+    fn union<const M: usize, const K: usize>(&self, o: &ZSet<M>) -> Option<ZSet<K>> {
+        let mut out = ZSet::<K>::EMPTY;
         let (a, b) = (self.intervals(), o.intervals());
         let (mut i, mut j) = (0, 0);
         while i < a.len() || j < b.len() {
@@ -135,7 +166,7 @@ impl ZSet {
                 n if n > 0 && next.0 <= out.iv[n - 1].1 => {
                     out.iv[n - 1].1 = out.iv[n - 1].1.max(next.1);
                 }
-                n if n == CAP => return None,
+                n if n == K => return None,
                 n => {
                     out.iv[n] = next;
                     out.n += 1;
@@ -157,12 +188,12 @@ impl ZSet {
 /// A constraint's two sets: `inner` where it surely holds, `outer` outside
 /// which it surely fails (see the module documentation).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Bracket {
-    inner: ZSet,
-    outer: ZSet,
+pub(super) struct Bracket<const N: usize = CAP> {
+    inner: ZSet<N>,
+    outer: ZSet<N>,
 }
 
-impl Bracket {
+impl<const N: usize> Bracket<N> {
     fn all() -> Self {
         Bracket {
             inner: ZSet::all(),
@@ -170,21 +201,27 @@ impl Bracket {
         }
     }
 
-    fn and(&self, o: &Bracket) -> Option<Bracket> {
+    fn and<const M: usize, const K: usize>(&self, o: &Bracket<M>) -> Option<Bracket<K>> {
         Some(Bracket {
             inner: self.inner.intersect(&o.inner)?,
             outer: self.outer.intersect(&o.outer)?,
         })
     }
 
-    fn or(&self, o: &Bracket) -> Option<Bracket> {
+    /// Intersects in place with `o` shifted by `d`; `false` past the capacity.
+    fn and_in<const M: usize>(&mut self, o: &Bracket<M>, d: f64) -> bool {
+        let o = o.shifted(d);
+        self.inner.intersect_in(&o.inner) && self.outer.intersect_in(&o.outer)
+    }
+
+    fn or<const M: usize, const K: usize>(&self, o: &Bracket<M>) -> Option<Bracket<K>> {
         Some(Bracket {
             inner: self.inner.union(&o.inner)?,
             outer: self.outer.union(&o.outer)?,
         })
     }
 
-    fn shifted(&self, d: f64) -> Bracket {
+    fn shifted(&self, d: f64) -> Bracket<N> {
         Bracket {
             inner: self.inner.shifted(d),
             outer: self.outer.shifted(d),
@@ -194,7 +231,7 @@ impl Bracket {
 
 /// The two sets of `a·ω² + b·ω + c ≤ 0` (|a| ≤ 1, coefficients built from
 /// lengths up to `scale`) with the margin `tau` in the value.
-fn quadratic(a: f64, b: f64, c: f64, tau: f64, scale: f64) -> Bracket {
+fn quadratic(a: f64, b: f64, c: f64, tau: f64, scale: f64) -> Bracket<3> {
     Bracket {
         inner: le_zero(a, b, c + tau, -1.0, scale).unwrap_or(ZSet::EMPTY),
         outer: le_zero(a, b, c - tau, 1.0, scale).unwrap_or_else(ZSet::all),
@@ -204,7 +241,7 @@ fn quadratic(a: f64, b: f64, c: f64, tau: f64, scale: f64) -> Bracket {
 /// `{ω : a ω² + b ω + c ≤ 0}` with every root moved by
 /// `side·1e-9·(scale + |root|)` (side +1 widens the set, −1 narrows it);
 /// `None` when the discriminant is too near zero to decide its sign.
-fn le_zero(a: f64, b: f64, c: f64, side: f64, scale: f64) -> Option<ZSet> {
+fn le_zero(a: f64, b: f64, c: f64, side: f64, scale: f64) -> Option<Few> {
     let widen = |r: f64| side * 1e-9 * (scale + r.abs());
     if a == 0.0 {
         if b == 0.0 {
@@ -261,7 +298,7 @@ struct NodeRanges {
 }
 
 impl NodeRanges {
-    fn of(set: &ZSet, iz0: i64, step: f64, nz: usize) -> Self {
+    fn of<const N: usize>(set: &ZSet<N>, iz0: i64, step: f64, nz: usize) -> Self {
         let z = |k: usize| (iz0 + k as i64) as f64 * step;
         // The first node at or above `v`, the first node above `v`.
         let first = |v: f64, strict: bool| -> usize {
@@ -390,8 +427,8 @@ impl Evaluator {
         };
         let nz = levels.len();
         let (tau1, tau2) = (1e-9 * scale, 1e-9 * scale * scale);
-        let mut lengths = Bracket::all();
-        let mut cones = Bracket::all();
+        let mut lengths = Bracket::<CAP>::all();
+        let mut cones = Bracket::<CAP>::all();
         let c2 = self.cos_psi * self.cos_psi;
         let with_cones = self.cos_psi >= -1.0;
         for i in 0..6 {
@@ -400,17 +437,11 @@ impl Evaluator {
             let h2 = u * u + v * v;
             // ω = z + shift, so a set in ω is one in z shifted by −shift.
             let shift = rot.pz[i] - base[i].z;
-            let len = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale).and(&quadratic(
-                -1.0,
-                0.0,
-                lmin2 - h2,
-                tau2,
-                scale,
-            ));
-            let Some(l) = len.and_then(|b| lengths.and(&b.shifted(-shift))) else {
+            let len: Option<Bracket<3>> = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale)
+                .and(&quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale));
+            if !len.is_some_and(|b| lengths.and_in(&b, -shift)) {
                 return false;
-            };
-            lengths = l;
+            }
             if lengths.outer.is_empty() {
                 return true; // every node fails a strut length first
             }
@@ -422,26 +453,25 @@ impl Evaluator {
                 // w·n ≥ 0, and the squared form.
                 let lin = quadratic(0.0, -n.z, -alpha, tau1, scale);
                 let (qa, qb, qc) = (c2 - n.z * n.z, -2.0 * alpha * n.z, c2 * h2 - alpha * alpha);
-                let cone = if self.cos_psi >= 0.0 {
+                let cone: Option<Bracket<3>> = if self.cos_psi >= 0.0 {
                     lin.and(&quadratic(qa, qb, qc, tau2, scale))
                 } else {
                     lin.or(&quadratic(-qa, -qb, -qc, tau2, scale))
                 };
-                let Some(c) = cone.and_then(|b| cones.and(&b.shifted(-shift))) else {
+                if !cone.is_some_and(|b| cones.and_in(&b, -shift)) {
                     return false;
-                };
-                cones = c;
+                }
             }
         }
         let floor = (0..6)
             .map(|i| z0 + 0.5 * self.diameter - rot.pz[i])
             .fold(f64::NEG_INFINITY, f64::max);
-        let plane = Bracket {
+        let plane = Bracket::<CAP> {
             inner: ZSet::one(floor + tau1, f64::INFINITY),
             outer: ZSet::one(floor - tau1, f64::INFINITY),
         };
         let (iz0, step) = (self.grid.iz.0, self.grid.step);
-        let ranges = |b: &Bracket| {
+        let ranges = |b: &Bracket<CAP>| {
             (
                 NodeRanges::of(&b.inner, iz0, step, nz),
                 NodeRanges::of(&b.outer, iz0, step, nz),
@@ -839,18 +869,18 @@ mod tests {
 
     #[test]
     fn set_operations() {
-        let a = ZSet::two((0.0, 2.0), (5.0, 8.0));
-        let b = ZSet::one(1.0, 6.0);
-        assert_eq!(
-            a.intersect(&b).unwrap().intervals(),
-            &[(1.0, 2.0), (5.0, 6.0)]
-        );
-        assert_eq!(a.union(&b).unwrap().intervals(), &[(0.0, 8.0)]);
-        assert_eq!(
-            a.union(&ZSet::one(3.0, 4.0)).unwrap().intervals(),
-            &[(0.0, 2.0), (3.0, 4.0), (5.0, 8.0)]
-        );
-        assert!(a.intersect(&ZSet::EMPTY).unwrap().is_empty());
+        let a = Few::two((0.0, 2.0), (5.0, 8.0));
+        let b = Few::one(1.0, 6.0);
+        let i: ZSet = a.intersect(&b).unwrap();
+        assert_eq!(i.intervals(), &[(1.0, 2.0), (5.0, 6.0)]);
+        let u: ZSet = a.union(&b).unwrap();
+        assert_eq!(u.intervals(), &[(0.0, 8.0)]);
+        let u: Few = a.union(&Few::one(3.0, 4.0)).unwrap();
+        assert_eq!(u.intervals(), &[(0.0, 2.0), (3.0, 4.0), (5.0, 8.0)]);
+        // Past the capacity.
+        assert!(u.union::<3, 2>(&Few::EMPTY).is_none());
+        let e: Few = a.intersect(&Few::EMPTY).unwrap();
+        assert!(e.is_empty());
         // ω² − 4 ≤ 0 with no margin: [−2, 2] widened by 1e-9·(1 + 2).
         let s = le_zero(1.0, 0.0, -4.0, 1.0, 1.0).unwrap();
         let w = 3e-9;
@@ -866,9 +896,9 @@ mod tests {
     #[test]
     fn node_ranges_include_the_ends() {
         // Nodes at 0.5·k for k in −4..=5 (iz0 = −4, nz = 10).
-        let r = NodeRanges::of(&ZSet::two((-1.0, 0.5), (1.2, 9.0)), -4, 0.5, 10);
+        let r = NodeRanges::of(&Few::two((-1.0, 0.5), (1.2, 9.0)), -4, 0.5, 10);
         assert_eq!(&r.r[..r.n], &[(2, 6), (7, 10)]);
-        let r = NodeRanges::of(&ZSet::one(f64::NEG_INFINITY, -3.0), -4, 0.5, 10);
+        let r = NodeRanges::of(&Few::one(f64::NEG_INFINITY, -3.0), -4, 0.5, 10);
         assert_eq!(r.n, 0);
     }
 }

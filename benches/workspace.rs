@@ -110,5 +110,49 @@ fn bench_statics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_statics);
+/// The constant-orientation workspace (ϑmax = 0) on one thread: every
+/// grid node's full check ([`Evaluator::point`]) against the evaluator's
+/// slabs (model 1: the exact columns; model 2: the guideway column
+/// prefilter), the same grid and the same count:
+/// `cargo bench --bench workspace -- constant_orientation`.
+fn bench_constant_orientation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("constant_orientation");
+    g.sample_size(10);
+    let s = WorkspaceSettings {
+        theta_max_deg: 0.0,
+        ..Default::default()
+    };
+    for (name, design) in [
+        ("table1", Design::Stewart(StewartDesign::table1())),
+        ("table2", Design::Guideway(GuidewayDesign::table2())),
+    ] {
+        let ev = Evaluator::new(&design, &s).unwrap();
+        let grid = ev.grid();
+        let point_count = || {
+            let mut n = 0u64;
+            for ix in grid.ix.0..=grid.ix.1 {
+                for p in grid.slab_positions(ix) {
+                    n += (ev.point(&p.into()).0 >= 0) as u64;
+                }
+            }
+            n
+        };
+        let slab_count = || {
+            (grid.ix.0..=grid.ix.1)
+                .map(|ix| ev.slab(ix).levels.iter().filter(|&&l| l >= 0).count() as u64)
+                .sum::<u64>()
+        };
+        assert_eq!(point_count(), slab_count(), "{name}: the counts differ");
+        g.throughput(Throughput::Elements(grid.len()));
+        g.bench_function(format!("{name}_point_by_point"), |b| {
+            b.iter(|| black_box(point_count()))
+        });
+        g.bench_function(format!("{name}_columns"), |b| {
+            b.iter(|| black_box(slab_count()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_statics, bench_constant_orientation);
 criterion_main!(benches);

@@ -200,6 +200,21 @@ impl<'a> OptimizeEvaluation<'a> {
         })
     }
 
+    /// The optimiser's state, which must be about to ask for `unit`.
+    fn state_at(&self, unit: usize) -> Result<std::sync::MutexGuard<'_, State>> {
+        let st = self
+            .state
+            .lock()
+            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
+        if unit != st.next {
+            return Err(Error::Internal(format!(
+                "generation {unit} asked for before generation {}",
+                st.next
+            )));
+        }
+        Ok(st)
+    }
+
     /// Candidates in unit `g`.
     fn generation_size(&self, g: usize) -> usize {
         let pop = self.scoring.plan.population;
@@ -522,16 +537,7 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
     }
 
     fn evaluate(&self, unit: usize, ctx: &UnitContext) -> Result<Vec<EvalRow>> {
-        let mut st = self
-            .state
-            .lock()
-            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
-        if unit != st.next {
-            return Err(Error::Internal(format!(
-                "generation {unit} asked for before generation {}",
-                st.next
-            )));
-        }
+        let mut st = self.state_at(unit)?;
         let (generation, asked) = self.ask(&mut st, unit);
         let first = unit * self.scoring.plan.population;
         let rows: Vec<EvalRow> = asked
@@ -558,16 +564,7 @@ impl KindEvaluation for OptimizeEvaluation<'_> {
         earlier: Option<Vec<EvalRow>>,
         ctx: &UnitContext,
     ) -> Result<(Vec<EvalRow>, bool)> {
-        let mut st = self
-            .state
-            .lock()
-            .map_err(|_| Error::Internal("the optimiser lock is poisoned".into()))?;
-        if unit != st.next {
-            return Err(Error::Internal(format!(
-                "generation {unit} asked for before generation {}",
-                st.next
-            )));
-        }
+        let mut st = self.state_at(unit)?;
         // The whole batch is asked (the optimiser's state and random
         // stream move as in a run on one machine); this shard evaluates
         // its candidates, those whose index in the batch is K modulo N.

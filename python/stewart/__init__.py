@@ -89,8 +89,10 @@ def _rows6(a: Any, what: str) -> tuple[np.ndarray, bool]:
     if arr.ndim != 2 or arr.shape[1] != 6:
         raise ValueError(f"{what}: shape {np.shape(a)} (allowed: (6,) or (n, 6))")
     f = arr.flags
-    if not (f.c_contiguous and f.aligned):  # np.require(arr, None, "CA"), cheaper
+    if not f.c_contiguous:
         arr = np.ascontiguousarray(arr)
+    elif not f.aligned:  # contiguous but unaligned: ascontiguousarray keeps it as it is
+        arr = arr.copy()
     return arr, single
 
 

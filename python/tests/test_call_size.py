@@ -127,3 +127,14 @@ def test_ctrl_c_stops_a_long_ik(table1):
     )
     assert not returned
     assert seconds < 2
+
+
+def test_an_unaligned_contiguous_array_is_taken_as_an_aligned_copy():
+    d = stewart.Design.preset("table1")
+    poses = np.array([[0, 0, 70, 0, 0, 0], [3, -2, 72, 5, -4, 10]], dtype=np.float64)
+    raw = np.frombuffer(b"\0" + poses.tobytes(), dtype="<f8", offset=1).reshape(-1, 6)
+    assert raw.flags.c_contiguous and not raw.flags.aligned
+    np.testing.assert_array_equal(stewart.lengths(d, raw), stewart.lengths(d, poses))
+    one = np.frombuffer(b"\0" + poses[1].tobytes(), dtype="<f8", offset=1)
+    assert not one.flags.aligned
+    np.testing.assert_array_equal(stewart.ik(d, one).lengths, stewart.ik(d, poses[1]).lengths)

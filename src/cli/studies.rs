@@ -94,6 +94,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
 
 pub fn merge(a: &MergeArgs) -> Result<()> {
     let r = runner::merge(&a.dirs, &a.out, a.partial)?;
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
     if r.shares {
         let next = if r.units < r.study_units {
             "run the shards again for the next".to_string()
@@ -126,6 +129,14 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
     Ok(())
 }
 
+/// Shows the notes of a run and nothing else.
+struct NotesOnly;
+impl Progress for NotesOnly {
+    fn note(&self, message: &str) {
+        eprintln!("note: {message}");
+    }
+}
+
 pub fn plot(a: &PlotArgs) -> Result<()> {
     let n = runner::redraw(&a.dir)?;
     if n == 0 {
@@ -139,7 +150,7 @@ pub fn plot(a: &PlotArgs) -> Result<()> {
 }
 
 pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
-    let lines = stewart::study::reproduce::reproduce(&a.out, &NoProgress)?;
+    let lines = stewart::study::reproduce::reproduce(&a.out, &NotesOnly)?;
     outln!();
     outln!("{:<42} {:<36} {:<40}", "figure", "paper", "ours");
     for l in &lines {

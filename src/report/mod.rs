@@ -224,6 +224,34 @@ pub fn unit_of(name: &str, length_unit: &str) -> Option<String> {
     if name == "t" || name.ends_with("_seconds") {
         return Some("s".into());
     }
+    if matches!(name, "roll" | "pitch" | "yaw") {
+        return Some("°".into());
+    }
+    if name.ends_with("mode_margin") {
+        return Some(length_unit.into());
+    }
+    // The statics metrics of an optimisation, named without a unit
+    // (`force_worst_max_required`): the unit of their figure.
+    if let Some(base) = name.strip_suffix("_required") {
+        let unit = if base.starts_with("force") {
+            "N"
+        } else if base.starts_with("stiffness_rot") {
+            "N·m/µrad"
+        } else if base.starts_with("stiffness") {
+            "N/µm"
+        } else if base.contains("_rot") {
+            "µrad"
+        } else if base.starts_with("deflection") || base.starts_with("pose_error") {
+            "µm"
+        } else if base.starts_with("payload") {
+            "kg"
+        } else if base.starts_with("strut_speed") {
+            "mm/s"
+        } else {
+            return None;
+        };
+        return Some(unit.into());
+    }
     const SUFFIXES: &[(&str, &str)] = &[
         ("_n_m_per_urad", "N·m/µrad"),
         ("_n_per_um", "N/µm"),
@@ -635,6 +663,27 @@ pub fn cell_f64(t: &Table, column: &str, row: usize) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_from_column_names() {
+        let u = |n: &str| unit_of(n, "mm");
+        assert_eq!(u("lmax").as_deref(), Some("mm"));
+        assert_eq!(u("volume").as_deref(), Some("mm³"));
+        assert_eq!(u("roll").as_deref(), Some("°"));
+        assert_eq!(u("min_mode_margin").as_deref(), Some("mm"));
+        assert_eq!(u("force_worst_max_required").as_deref(), Some("N"));
+        assert_eq!(u("force_worst_max_required_n").as_deref(), Some("N"));
+        assert_eq!(u("stiffness_rot_min_required").as_deref(), Some("N·m/µrad"));
+        assert_eq!(u("stiffness_min_required").as_deref(), Some("N/µm"));
+        assert_eq!(
+            u("deflection_process_rot_max_required").as_deref(),
+            Some("µrad")
+        );
+        assert_eq!(u("pose_error_max_required").as_deref(), Some("µm"));
+        assert_eq!(u("payload_max_required").as_deref(), Some("kg"));
+        assert_eq!(u("condition_max_required"), None);
+        assert_eq!(u("required_coverage"), None);
+    }
 
     #[test]
     fn numbers_go_into_the_page_exactly_and_non_finite_as_text() {

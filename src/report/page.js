@@ -98,7 +98,7 @@
             const p = num(x), q2 = num(y);
             d = Number.isNaN(p) ? (Number.isNaN(q2) ? 0 : 1) : Number.isNaN(q2) ? -1 : p - q2;
             if (Number.isNaN(p) || Number.isNaN(q2)) return d || a - b;
-          } else d = String(x).localeCompare(String(y));
+          } else d = String(x).localeCompare(String(y), undefined, { numeric: true });
           return state.dir * d || a - b;
         });
       }

@@ -111,13 +111,13 @@ pub fn reproduce(out: &Path, progress: &dyn Progress) -> Result<Vec<Comparison>>
         let (_, runs) = run_kind_of::<TrackStudy>(&study, settings, &opts, progress)?;
         lines.extend(runs.iter().filter_map(track_comparison));
     }
-    write_comparison(out, &lines)?;
+    write_comparison(out, &lines, progress)?;
     Ok(lines)
 }
 
 /// The comparison as the table `paper_vs_ours` in `out` (Parquet and CSV)
 /// and the page of `out` that shows it first and links each study's page.
-fn write_comparison(out: &Path, lines: &[Comparison]) -> Result<()> {
+fn write_comparison(out: &Path, lines: &[Comparison], progress: &dyn Progress) -> Result<()> {
     let mut t = crate::table::Table::new(crate::report::PAPER_VS_OURS_TABLE);
     t.col("figure", lines.iter().map(|l| l.figure.as_str()));
     t.col("paper", lines.iter().map(|l| l.paper.as_str()));
@@ -129,7 +129,9 @@ fn write_comparison(out: &Path, lines: &[Comparison]) -> Result<()> {
         &[crate::output::Format::Parquet, crate::output::Format::Csv],
         &[],
     )?;
-    crate::report::write_report(out, None)?;
+    if let Err(e) = crate::report::write_report(out, None) {
+        progress.note(&crate::study::runner::report_failed(out, &e));
+    }
     Ok(())
 }
 

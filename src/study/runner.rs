@@ -538,6 +538,7 @@ where
     }
     let mut meta = RunMeta::new(study, kind.name(), opts.shard, units.len());
     meta.notes = notes.lock().map(|n| n.clone()).unwrap_or_default();
+    let noted = meta.notes.len();
     let files = write_outputs(
         report,
         study,
@@ -554,6 +555,13 @@ where
             Ok((files, skipped))
         },
     )?;
+    // A report page that failed (the last note, after the pictures').
+    if let Some(n) = meta.notes[noted..]
+        .iter()
+        .find(|n| n.starts_with("the report page of"))
+    {
+        ctx.note(n.clone());
+    }
     let run_report = RunReport {
         dir,
         kind: kind.name(),
@@ -819,10 +827,24 @@ fn write_outputs<R: KindReport>(
         .map_err(|e| Error::io("write", &run_json, e))?;
     files.push(run_json);
     if study.file.output.report {
-        // Built from the directory just written, as `stewart report` builds it.
-        files.push(crate::report::write_report(dir, None)?.0);
+        // Built from the directory just written, as `stewart report` builds
+        // it. A page that cannot be written loses nothing: the tables are
+        // there, and the failure is a note (`stewart report DIR` retries).
+        match crate::report::write_report(dir, None) {
+            Ok((page, _)) => files.push(page),
+            Err(e) => meta.notes.push(report_failed(dir, &e)),
+        }
     }
     Ok(files)
+}
+
+/// The note of a report page that could not be written into `dir`.
+pub(crate) fn report_failed(dir: &Path, e: &Error) -> String {
+    format!(
+        "the report page of {} was not written ({e}); the tables are; `stewart report {}` tries again",
+        dir.display(),
+        dir.display()
+    )
 }
 
 /// The lock of an output directory, held for a run: an advisory lock on
@@ -894,6 +916,8 @@ pub struct MergeReport {
     /// The merge added one unit to the journal of `dir` (a study with
     /// [`Sharding::Shares`]), and wrote no tables.
     pub shares: bool,
+    /// Notes of the merge (a report page that could not be written).
+    pub notes: Vec<String>,
 }
 
 /// Merges shard directories (`stewart run --shard K/N` outputs) of one study
@@ -1084,6 +1108,7 @@ fn merge_shares<Row: Serialize + DeserializeOwned>(
         rows: size,
         files: vec![out.join(JOURNAL_FILE)],
         shares: true,
+        notes: Vec::new(),
     })
 }
 
@@ -1229,6 +1254,7 @@ fn merge_kind<R: KindReport>(
     let mut meta = RunMeta::new(study, kind, None, units);
     meta.shard = if complete { "merged" } else { "partial" }.into();
     meta.notes = report.closing_notes(&rows);
+    let noted = meta.notes.len();
     let files = write_outputs(report, study, &rows, out, &mut meta, !complete, || {
         Ok((Vec::new(), Vec::new()))
     })?;
@@ -1240,6 +1266,7 @@ fn merge_kind<R: KindReport>(
         rows: rows.len(),
         files,
         shares: false,
+        notes: meta.notes[noted..].to_vec(),
     })
 }
 

@@ -310,3 +310,22 @@ fn bad_input_exits_2_naming_the_path() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("is a directory"));
 }
+
+#[test]
+fn a_page_that_cannot_be_written_does_not_fail_the_run() {
+    let d = tmpdir("page-fails");
+    let s = write_study(&d, SWEEP);
+    let out = d.join("out");
+    // A directory where the page would go.
+    std::fs::create_dir_all(out.join("report.html")).unwrap();
+    let o = run_cli(&s, &out, &["--progress", "none"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        err.contains("report page") && err.contains("stewart report"),
+        "{err}"
+    );
+    assert!(out.join("designs.parquet").exists() && out.join("run.json").exists());
+    // The summary is still printed.
+    assert!(!o.stdout.is_empty());
+}

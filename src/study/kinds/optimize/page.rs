@@ -70,8 +70,10 @@ pub(crate) fn page(
         objectives
             .iter()
             .map(|o| {
+                let unit = crate::report::unit_of(&o.name, &unit)
+                    .map_or(String::new(), |u| format!(" {u}"));
                 format!(
-                    "{} = {}",
+                    "{} = {}{unit}",
                     o.name,
                     cell_text(t, &o.name, i).unwrap_or_default()
                 )
@@ -147,15 +149,19 @@ pub(crate) fn page(
         )
         .with_key("eval_id"),
     );
-    page.tables.push(
-        PageTable::new(
-            &evaluations,
-            "Every evaluation",
-            "evaluations.parquet",
-            &unit,
-        )
-        .with_key("eval_id"),
+    let every = PageTable::new(
+        &evaluations,
+        "Every evaluation",
+        "evaluations.parquet",
+        &unit,
     );
+    if every.stride > 1 {
+        page.notes.push(format!(
+            "The evaluations table and the convergence and front plots hold every {}th of its {} evaluations (the answer and the front table are from every evaluation); the full table is evaluations.parquet.",
+            every.stride, every.rows_total
+        ));
+    }
+    page.tables.push(every.with_key("eval_id"));
     page.sources
         .push(("Front table, answer".into(), "pareto.parquet".into()));
     page.sources.push((
@@ -220,12 +226,24 @@ pub(crate) fn page(
         ));
     }
     page.plots.extend(convergence);
-    let designs: Vec<DesignGeometry> = (0..front.height().min(MAX_VIEW_DESIGNS))
+    let mut designs: Vec<DesignGeometry> = (0..front.height().min(MAX_VIEW_DESIGNS))
         .filter_map(|i| row_geometry(study, vars, &front, i))
         .collect();
+    // The chosen design is shown wherever it is on the front.
+    if let Some(b) = best_id {
+        let key = b.to_string();
+        if !designs.iter().any(|g| g.key == key) {
+            if let Some(g) = (MAX_VIEW_DESIGNS..front.height())
+                .filter_map(|i| row_geometry(study, vars, &front, i))
+                .find(|g| g.key == key)
+            {
+                designs.push(g);
+            }
+        }
+    }
     if front.height() > MAX_VIEW_DESIGNS {
         page.notes.push(format!(
-            "The 3-D view holds the first {MAX_VIEW_DESIGNS} designs of the front's {}.",
+            "The 3-D view holds the first {MAX_VIEW_DESIGNS} designs of the front's {}, and the chosen one.",
             front.height()
         ));
     }

@@ -116,7 +116,14 @@ pub(crate) fn page(study: &Study, theta: f64, r: &ResultsDir) -> Result<Page> {
             .push((format!("Volume against {key}"), "designs.parquet".into()));
     }
     let mut geometry = Vec::new();
-    for i in 0..designs.height().min(MAX_VIEW_DESIGNS) {
+    // The first designs, and the best one wherever it is.
+    let mut shown: Vec<usize> = (0..designs.height().min(MAX_VIEW_DESIGNS)).collect();
+    if let Some((b, _)) = best {
+        if b >= MAX_VIEW_DESIGNS {
+            shown.push(b);
+        }
+    }
+    for i in shown {
         let id = id_of(i);
         let label = format!("design {id}");
         if let Some(g) = study_design_geometry(study, id as usize, &label) {
@@ -134,7 +141,7 @@ pub(crate) fn page(study: &Study, theta: f64, r: &ResultsDir) -> Result<Page> {
     }
     if designs.height() > MAX_VIEW_DESIGNS {
         page.notes.push(format!(
-            "The 3-D view and the sections hold the first {MAX_VIEW_DESIGNS} of {} designs.",
+            "The 3-D view and the sections hold the first {MAX_VIEW_DESIGNS} of {} designs, and the best.",
             designs.height()
         ));
     }

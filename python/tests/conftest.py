@@ -6,6 +6,7 @@ built with `cargo build --release --bin stewart` when it is missing."""
 import json
 import os
 import pathlib
+import signal
 import subprocess
 
 import numpy as np
@@ -14,6 +15,12 @@ import pytest
 import stewart
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
+
+# The Ctrl-C tests send SIGINT to this process. A shell that starts a job in
+# the background without job control makes it ignore SIGINT, and Python then
+# keeps it ignored: restore Python's own handler so they test the package,
+# not how pytest was started.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")

@@ -393,6 +393,18 @@ pub struct View3d {
     pub length_unit: String,
 }
 
+impl View3d {
+    /// The view of `designs` showing the first one (`None` without designs).
+    pub fn of_first(designs: Vec<DesignGeometry>, length_unit: String) -> Option<Self> {
+        let selected = designs.first()?.key.clone();
+        Some(Self {
+            designs,
+            selected,
+            length_unit,
+        })
+    }
+}
+
 /// A design's joints at its home pose, in the base frame.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignGeometry {

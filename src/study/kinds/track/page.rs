@@ -148,12 +148,6 @@ pub(crate) fn page(study: &Study, r: &ResultsDir) -> Result<Page> {
         .iter()
         .filter_map(|&id| study_design_geometry(study, id as usize, &format!("design {id}")))
         .collect();
-    if let Some(first) = designs.first() {
-        page.view = Some(View3d {
-            selected: first.key.clone(),
-            designs,
-            length_unit: unit,
-        });
-    }
+    page.view = View3d::of_first(designs, unit);
     Ok(page)
 }

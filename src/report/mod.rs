@@ -62,6 +62,10 @@ pub struct Page {
     pub sections: Vec<SectionGrid>,
     /// The 3-D view.
     pub view: Option<View3d>,
+    /// Saved pictures of the chosen design that the page cannot draw from
+    /// a table (the first-failure map, the certified section, the sections
+    /// coloured by a statics figure), embedded as PNG.
+    pub pictures: Vec<PagePicture>,
     /// Where each figure's table is: (figure, file).
     pub sources: Vec<(String, String)>,
     /// Notes said on the page (caps, what is missing).
@@ -382,7 +386,103 @@ impl SectionGrid {
     }
 }
 
-/// The 3-D view: designs at their home pose, one shown at a time.
+/// A saved picture embedded in the page.
+#[derive(Debug, Clone, Serialize)]
+pub struct PagePicture {
+    /// Its heading.
+    pub title: String,
+    /// The file it comes from, relative to the results directory.
+    pub file: String,
+    /// The PNG as a `data:` URI.
+    pub data_uri: String,
+}
+
+/// The pictures of a design's pictures folder `rel` (relative to the
+/// results directory) that the page cannot draw from a table: every
+/// `failures_*`, `certified_*` and coloured `section_*_FIGURE` PNG (a
+/// `section_*` picture with its own table is drawn from the table), by
+/// name; `label` names the design in the headings.
+pub fn design_pictures(r: &ResultsDir, rel: &str, label: &str) -> Result<Vec<PagePicture>> {
+    let dir = r.file(rel);
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Ok(Vec::new());
+    };
+    let mut stems: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".png").map(str::to_string)
+        })
+        .filter(|stem| {
+            ["failures_", "certified_", "section_"]
+                .iter()
+                .any(|p| stem.starts_with(p))
+                && !dir.join(format!("{stem}.parquet")).exists()
+        })
+        .collect();
+    stems.sort();
+    let mut out = Vec::new();
+    for stem in stems {
+        let path = dir.join(format!("{stem}.png"));
+        let bytes = std::fs::read(&path).map_err(|e| Error::io("read", &path, e))?;
+        out.push(PagePicture {
+            title: picture_title(&stem, label),
+            file: format!("{rel}/{stem}.png"),
+            data_uri: format!("data:image/png;base64,{}", base64(&bytes)),
+        });
+    }
+    Ok(out)
+}
+
+/// The heading of a saved picture from its file stem.
+fn picture_title(stem: &str, label: &str) -> String {
+    // `x0`, `z-12.5`: the plane.
+    let plane = |tag: &str| {
+        let mut c = tag.chars();
+        match c.next() {
+            Some(a @ ('x' | 'y' | 'z')) => format!("{a} = {}", c.as_str()),
+            _ => tag.to_string(),
+        }
+    };
+    if let Some(tag) = stem.strip_prefix("failures_") {
+        format!("{label}: the first constraint that fails, section {}", plane(tag))
+    } else if let Some(tag) = stem.strip_prefix("certified_") {
+        format!(
+            "{label}: certified section {} (green proven inside, amber undecided, grey proven outside)",
+            plane(tag)
+        )
+    } else if let Some(rest) = stem.strip_prefix("section_") {
+        match rest.split_once('_') {
+            Some((tag, figure)) => {
+                format!("{label}: section {} coloured by {figure}", plane(tag))
+            }
+            None => format!("{label}: section {}", plane(rest)),
+        }
+    } else {
+        format!("{label}: {stem}")
+    }
+}
+
+/// Standard base64 (RFC 4648, with padding).
+fn base64(bytes: &[u8]) -> String {
+    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ABC[((n >> (18 - 6 * k)) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// The 3-D view: designs at their home pose, one shown at a time, and the
+/// workspace solid of the design shown first.
 #[derive(Debug, Clone, Serialize)]
 pub struct View3d {
     /// The designs.
@@ -391,18 +491,120 @@ pub struct View3d {
     pub selected: String,
     /// The design length unit.
     pub length_unit: String,
+    /// The workspace solid of the design shown first ([`build_page`]
+    /// computes it).
+    pub solid: Option<WorkspaceSolid>,
 }
 
 impl View3d {
-    /// The view of `designs` showing the first one (`None` without designs).
-    pub fn of_first(designs: Vec<DesignGeometry>, length_unit: String) -> Option<Self> {
-        let selected = designs.first()?.key.clone();
-        Some(Self {
+    /// The view of `designs` showing the one keyed `selected`.
+    pub fn new(designs: Vec<DesignGeometry>, selected: String, length_unit: String) -> Self {
+        Self {
             designs,
             selected,
             length_unit,
-        })
+            solid: None,
+        }
     }
+
+    /// The view of `designs` showing the first one (`None` without designs).
+    pub fn of_first(designs: Vec<DesignGeometry>, length_unit: String) -> Option<Self> {
+        let selected = designs.first()?.key.clone();
+        Some(Self::new(designs, selected, length_unit))
+    }
+}
+
+/// The most grid nodes across the largest side of the grid box of a
+/// page's workspace solid: the solid is computed afresh when the page is
+/// written, on the study's grid or one whose step is a multiple of the
+/// study's, so that it costs a fraction of a second and keeps the page
+/// small.
+pub const SOLID_NODES_ACROSS: f64 = 64.0;
+
+/// The workspace of one ϑ level of a design as a closed surface
+/// ([`crate::workspace::surface`]), computed with the study's workspace
+/// settings (every constraint; no certification or statics) on a coarser
+/// grid whose nodes are nodes of the study's grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct WorkspaceSolid {
+    /// The design (the 3-D view's key).
+    pub key: String,
+    /// The level's ϑ, degrees: the study's ϑmax, or the largest level the
+    /// coarse grid reaches.
+    pub theta_deg: f64,
+    /// The step of the solid's grid.
+    pub grid_step: f64,
+    /// The study's grid step.
+    pub study_grid_step: f64,
+    /// The level's grid count on the solid's grid, `count · step³`.
+    pub volume: f64,
+    /// Vertex coordinates, x y z per vertex (rounded to a hundredth of the
+    /// step or finer).
+    pub positions: Vec<f64>,
+    /// Triangles, three vertex indices each, counter-clockwise from outside.
+    pub triangles: Vec<u32>,
+}
+
+/// The workspace solid of `design` keyed `key` with the study's workspace
+/// `settings`, on a grid of at most [`SOLID_NODES_ACROSS`] nodes across
+/// (the study's step times the smallest integer that gives it);
+/// `None` when no level holds a node.
+pub fn workspace_solid(
+    design: &Design,
+    settings: &crate::workspace::WorkspaceSettings,
+    key: &str,
+) -> Result<Option<WorkspaceSolid>> {
+    let mut s = settings.clone();
+    s.certify = false;
+    s.certify_boxes = false;
+    s.statics = false;
+    s.statics_twist = None;
+    s.color_by = None;
+    s.condition = s.max_condition.is_some();
+    let study_box = crate::workspace::grid_box(design, &s);
+    let (nx, ny, nz) = study_box.dims();
+    let across = nx.max(ny).max(nz).saturating_sub(1) as f64 * s.grid_step;
+    // A multiple of the study's step, so that the solid's nodes are nodes
+    // of the study's grid.
+    let k = (across / (SOLID_NODES_ACROSS * s.grid_step)).ceil().max(1.0);
+    s.grid_step *= k;
+    let mut levels: Vec<i8> = Vec::new();
+    let summary = crate::workspace::evaluate(
+        design,
+        &s,
+        |slab| {
+            levels.extend_from_slice(&slab.levels);
+            Ok(())
+        },
+        |_, _| {},
+    )?;
+    let Some(level) = (0..summary.counts.len())
+        .rev()
+        .find(|&k| summary.counts[k] > 0)
+    else {
+        return Ok(None);
+    };
+    let Some(surface) =
+        crate::workspace::surface::level_surface(&summary.grid, &levels, level as i8)
+    else {
+        return Ok(None);
+    };
+    let decimals = (2.0 - s.grid_step.log10().floor()).max(0.0) as i32;
+    let q = 10f64.powi(decimals);
+    Ok(Some(WorkspaceSolid {
+        key: key.into(),
+        theta_deg: summary.rings_deg[level],
+        grid_step: s.grid_step,
+        study_grid_step: settings.grid_step,
+        volume: summary.volumes[level],
+        positions: surface
+            .positions
+            .iter()
+            .flatten()
+            .map(|x| (x * q).round() / q)
+            .collect(),
+        triangles: surface.triangles.iter().flatten().copied().collect(),
+    }))
 }
 
 /// A design's joints at its home pose, in the base frame.
@@ -420,6 +622,9 @@ pub struct DesignGeometry {
     pub guideways: Vec<[[f64; 3]; 2]>,
     /// The tool point.
     pub tool: [f64; 3],
+    /// The design itself (for the workspace solid).
+    #[serde(skip)]
+    pub design: Option<Design>,
 }
 
 impl DesignGeometry {
@@ -440,6 +645,7 @@ impl DesignGeometry {
             platform: ik.struts.iter().map(|s| p(&s.platform_joint)).collect(),
             guideways,
             tool: p(&pose.t),
+            design: Some(design.clone()),
         }
     }
 }
@@ -518,6 +724,7 @@ pub fn build_page(dir: &Path) -> Result<Page> {
         run_json,
     };
     let mut page = kinds::dispatch(&study, Build(&results))?;
+    add_solid(&mut page, &study);
     page.title = study.file.name.clone();
     page.kind = study.file.kind().name().into();
     page.study_yaml = results.meta.study_yaml.clone();
@@ -527,6 +734,33 @@ pub fn build_page(dir: &Path) -> Result<Page> {
         page.notes.extend(results.meta.notes.iter().cloned());
     }
     Ok(page)
+}
+
+/// Computes the workspace solid of the view's chosen design with the
+/// study's workspace settings (a note when it cannot be had).
+fn add_solid(page: &mut Page, study: &Study) {
+    let Some(view) = page.view.as_mut() else {
+        return;
+    };
+    let Some(design) = view
+        .designs
+        .iter()
+        .find(|d| d.key == view.selected)
+        .and_then(|d| d.design.as_ref())
+    else {
+        return;
+    };
+    let settings = study.file.settings.workspace();
+    match workspace_solid(design, &settings, &view.selected) {
+        Ok(Some(solid)) => view.solid = Some(solid),
+        Ok(None) => page.notes.push(
+            "The 3-D view has no workspace solid: the chosen design reaches no grid node."
+                .into(),
+        ),
+        Err(e) => page
+            .notes
+            .push(format!("The 3-D view has no workspace solid: {e}")),
+    }
 }
 
 /// The page of `stewart reproduce`'s directory: the paper-vs-ours table
@@ -733,6 +967,37 @@ mod tests {
         assert_eq!(p.stride, 4);
         assert_eq!(p.rows_embedded(), (3 * MAX_EMBEDDED_ROWS) / 4 + 1);
         assert_eq!(p.columns[0].values[1], Value::from(4u64));
+    }
+
+    #[test]
+    fn base64_matches_rfc_4648() {
+        // RFC 4648 §10's test vectors.
+        let cases = [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ];
+        for (plain, coded) in cases {
+            assert_eq!(base64(plain.as_bytes()), coded);
+        }
+        assert_eq!(base64(&[0xfb, 0xff, 0xfe]), "+//+");
+    }
+
+    #[test]
+    fn picture_titles_name_the_plane_and_the_figure() {
+        assert_eq!(
+            picture_title("section_x0_force_worst_max_n", "design 2"),
+            "design 2: section x = 0 coloured by force_worst_max_n"
+        );
+        assert!(picture_title("certified_y-12.5", "d").starts_with("d: certified section y = -12.5 ("));
+        assert_eq!(
+            picture_title("failures_z40", "d"),
+            "d: the first constraint that fails, section z = 40"
+        );
     }
 
     #[test]

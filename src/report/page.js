@@ -211,6 +211,7 @@
     };
     // eslint-disable-next-line no-undef
     const u = new uPlot(opts, [xs].concat(cols), box);
+    box.uplot = u;
     if (keys.some((k) => k !== null)) {
       u.over.addEventListener("click", () => {
         const i = u.cursor.idx;
@@ -257,10 +258,23 @@
     }
   }
 
+  function drawPictures(list) {
+    const s = section("pictures", "Pictures of the chosen design");
+    s.appendChild(el("p", { class: "muted", text: "The pictures the study saved that no table of the page draws (each with its title, legend and units, as written by the study)." }));
+    const wrap = el("div", { class: "sections" });
+    s.appendChild(wrap);
+    list.forEach((p, k) => {
+      wrap.appendChild(el("div", { class: "section-fig" }, [
+        el("div", { text: p.title }),
+        el("img", { src: p.data_uri, alt: p.title, id: "picture-" + k, class: "picture" }),
+        el("div", { class: "muted", text: p.file })]));
+    });
+  }
+
   // ---- 3-D view -----------------------------------------------------------
   function drawView(view) {
     const s = section("view", "3-D view");
-    s.appendChild(el("p", { class: "muted", text: "The design at its home pose: base (grey), platform (blue), struts (orange)" + (data.sections.length ? ", and its saved workspace section at the chosen ϑ level (green)" : "") + ". Drag to orbit, wheel to zoom; choose a row of a table (or a point of the front) to show its design." }));
+    s.appendChild(el("p", { class: "muted", text: "The design at its home pose: base (grey), platform (blue), struts (orange)" + (view.solid ? ", the workspace solid of the chosen design (translucent green, computed when the page was written)" : "") + (data.sections.length ? ", and its saved workspace section at the chosen ϑ level (green)" : "") + ". Drag to orbit, wheel to zoom; choose a row of a table (or a point of the front) to show its design." }));
     const pick = el("select", { id: "design-select" });
     view.designs.forEach((d) => pick.appendChild(el("option", { value: d.key, text: d.label })));
     const level = el("select", { id: "level-select" });
@@ -271,6 +285,11 @@
       level.value = "0";
       bar.appendChild(el("span", { text: "workspace level" }));
       bar.appendChild(level);
+    }
+    const solidBox = el("input", { type: "checkbox", id: "solid-toggle" });
+    solidBox.checked = true;
+    if (view.solid) {
+      bar.appendChild(el("label", {}, [solidBox, el("span", { text: ` workspace solid, ϑ ≤ ${view.solid.theta_deg}°` })]));
     }
     const caption = el("span", { class: "muted", id: "view-caption" });
     bar.appendChild(caption);
@@ -348,6 +367,18 @@
       g.setAttribute("position", new THREE.Float32BufferAttribute(pos, 3));
       return { mesh: new THREE.Mesh(g, new THREE.MeshBasicMaterial({ color: 0x2ca02c, transparent: true, opacity: 0.45, side: THREE.DoubleSide, depthWrite: false })), cells: pos.length / 18 };
     }
+    let solidMesh = null;
+    function solid() {
+      if (!solidMesh) {
+        const g = new THREE.BufferGeometry();
+        g.setAttribute("position", new THREE.Float32BufferAttribute(view.solid.positions, 3));
+        g.setIndex(view.solid.triangles);
+        g.computeVertexNormals();
+        solidMesh = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: 0x3a9a3a, transparent: true, opacity: 0.35, side: THREE.DoubleSide, depthWrite: false }));
+        g.computeBoundingBox();
+      }
+      return solidMesh;
+    }
     function show(key) {
       const d = view.designs.find((x) => x.key === key);
       if (!d) {
@@ -386,6 +417,17 @@
       } else if (data.sections.length) {
         note += "; no saved section for this design";
       }
+      const hasSolid = view.solid && view.solid.key === key;
+      renderer.domElement.setAttribute("data-solid-triangles", hasSolid && solidBox.checked ? String(view.solid.triangles.length / 3) : "0");
+      if (hasSolid && solidBox.checked) {
+        const m = solid();
+        group.add(m);
+        box3.union(m.geometry.boundingBox);
+        const st = view.solid;
+        note += `; workspace solid at ϑ ≤ ${st.theta_deg}°: V = ${text(st.volume)} ${view.length_unit}³ on a grid of step ${text(st.grid_step)}` + (st.grid_step > st.study_grid_step ? ` (the study's step is ${text(st.study_grid_step)}: the tables hold its volumes)` : "");
+      } else if (view.solid) {
+        note += hasSolid ? "" : `; the workspace solid is drawn for ${view.designs.find((x) => x.key === view.solid.key)?.label || view.solid.key} only`;
+      }
       caption.textContent = note + ` (lengths in ${view.length_unit})`;
       scene.add(group);
       const c = box3.getCenter(new THREE.Vector3());
@@ -399,6 +441,7 @@
     }
     pick.addEventListener("change", () => select(pick.value));
     level.addEventListener("change", () => show(pick.value));
+    solidBox.addEventListener("change", () => show(pick.value));
     listeners.push(show);
     show(view.selected);
   }
@@ -415,6 +458,7 @@
     if (data.tables.length) drawTable(data.tables[0]);
     for (const p of data.plots.slice(1)) drawPlot(p);
     if (data.sections.length) drawSections(data.sections);
+    if (data.pictures.length) drawPictures(data.pictures);
     for (const t of data.tables.slice(1)) drawTable(t);
     document.body.setAttribute("data-ready", "1");
   } catch (e) {

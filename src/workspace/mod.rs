@@ -20,6 +20,7 @@ mod guideway_column;
 pub mod required;
 pub mod required_statics;
 mod section;
+pub mod surface;
 pub mod statics_levels;
 
 pub use directions::{Cone, Direction, Tilt};

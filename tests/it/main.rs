@@ -34,6 +34,7 @@ mod optimize_cluster;
 mod optimize_restarts;
 mod pictures;
 mod report;
+mod report_solid;
 mod required_statics;
 mod shared_joints;
 mod statics;

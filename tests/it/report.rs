@@ -20,7 +20,7 @@ const ALLOWED_URLS: &[&str] = &[
 
 /// The page's text and its JSON data, after checking that it is one
 /// self-contained file.
-fn page(path: &Path) -> (String, serde_json::Value) {
+pub(crate) fn page(path: &Path) -> (String, serde_json::Value) {
     let html = std::fs::read_to_string(path).expect("the page is written");
     assert!(html.starts_with("<!doctype html>"));
     for bad in [

@@ -242,6 +242,19 @@ study_kinds! {
     Optimize = "optimize", optimize::OptimizeSettings => optimize::OptimizeStudy,
 }
 
+impl KindSettings {
+    /// The workspace settings of the study: its `workspace` section for
+    /// the kinds that read one, the defaults for the others (the report
+    /// page's workspace solid uses them).
+    pub(crate) fn workspace(&self) -> crate::workspace::WorkspaceSettings {
+        match self {
+            KindSettings::Workspace(s) => s.workspace.clone(),
+            KindSettings::Optimize(s) => s.workspace.clone(),
+            KindSettings::FkStatic(_) | KindSettings::Track(_) => Default::default(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use std::collections::BTreeMap;

@@ -8,7 +8,7 @@
 use super::report::{EVALUATIONS_TABLE, PARETO_TABLE};
 use crate::error::Result;
 use crate::report::{
-    cell_f64, cell_text, first_section, length_unit, with_unit, Answer, DesignGeometry, Layer,
+    cell_f64, cell_text, design_pictures, first_section, length_unit, with_unit, Answer, DesignGeometry, Layer,
     Page, PageTable, Plot, ResultsDir, SectionGrid, View3d, MAX_VIEW_DESIGNS,
 };
 use crate::study::Study;
@@ -261,12 +261,18 @@ pub(crate) fn page(
         page.sources
             .push(("Workspace section of the chosen design".into(), file));
     }
+    if let Some(id) = best_id {
+        page.pictures = design_pictures(r, "pictures/best", &format!("evaluation {id}"))?;
+        if !page.pictures.is_empty() {
+            page.sources.push((
+                "Pictures of the chosen design".into(),
+                "pictures/best/*.png".into(),
+            ));
+        }
+    }
     if let Some(first) = designs.first() {
-        page.view = Some(View3d {
-            selected: best_id.map_or(first.key.clone(), |b| b.to_string()),
-            designs,
-            length_unit: unit,
-        });
+        let selected = best_id.map_or(first.key.clone(), |b| b.to_string());
+        page.view = Some(View3d::new(designs, selected, unit));
     }
     Ok(page)
 }

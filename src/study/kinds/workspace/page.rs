@@ -1,12 +1,13 @@
 //! The report page of a workspace study: the best design (the largest
 //! volume V(ϑmax) among the designs built) first, the `designs` table (and
 //! `required_worst`), the volume against each swept parameter, every
-//! design's saved section and the 3-D view of the designs.
+//! design's saved section, the best design's other pictures and the 3-D
+//! view of the designs.
 
 use super::report::{DESIGNS_TABLE, VOLUME};
 use crate::error::Result;
 use crate::report::{
-    cell_f64, cell_text, first_section, length_unit, study_design_geometry, with_unit, Answer,
+    cell_f64, cell_text, design_pictures, first_section, length_unit, study_design_geometry, with_unit, Answer,
     Layer, Page, PageTable, Plot, ResultsDir, SectionGrid, View3d, MAX_VIEW_DESIGNS,
 };
 use crate::study::Study;
@@ -151,13 +152,17 @@ pub(crate) fn page(study: &Study, theta: f64, r: &ResultsDir) -> Result<Page> {
             "pictures/design_N/section_*.parquet".into(),
         ));
     }
+    if let Some((b, _)) = best {
+        let rel = format!("pictures/design_{}", id_of(b));
+        page.pictures = design_pictures(r, &rel, &format!("design {}", id_of(b)))?;
+        if !page.pictures.is_empty() {
+            page.sources
+                .push(("Pictures of the best design".into(), format!("{rel}/*.png")));
+        }
+    }
     if let Some(first) = geometry.first() {
         let selected = best.map_or(first.key.clone(), |(i, _)| id_of(i).to_string());
-        page.view = Some(View3d {
-            designs: geometry,
-            selected,
-            length_unit: unit,
-        });
+        page.view = Some(View3d::new(geometry, selected, unit));
     }
     Ok(page)
 }

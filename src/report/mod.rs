@@ -445,7 +445,10 @@ fn picture_title(stem: &str, label: &str) -> String {
         }
     };
     if let Some(tag) = stem.strip_prefix("failures_") {
-        format!("{label}: the first constraint that fails, section {}", plane(tag))
+        format!(
+            "{label}: the first constraint that fails, section {}",
+            plane(tag)
+        )
     } else if let Some(tag) = stem.strip_prefix("certified_") {
         format!(
             "{label}: certified section {} (green proven inside, amber undecided, grey proven outside)",
@@ -468,7 +471,11 @@ fn base64(bytes: &[u8]) -> String {
     const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {
@@ -566,7 +573,9 @@ pub fn workspace_solid(
     let across = nx.max(ny).max(nz).saturating_sub(1) as f64 * s.grid_step;
     // A multiple of the study's step, so that the solid's nodes are nodes
     // of the study's grid.
-    let k = (across / (SOLID_NODES_ACROSS * s.grid_step)).ceil().max(1.0);
+    let k = (across / (SOLID_NODES_ACROSS * s.grid_step))
+        .ceil()
+        .max(1.0);
     s.grid_step *= k;
     let mut levels: Vec<i8> = Vec::new();
     let summary = crate::workspace::evaluate(
@@ -754,8 +763,7 @@ fn add_solid(page: &mut Page, study: &Study) {
     match workspace_solid(design, &settings, &view.selected) {
         Ok(Some(solid)) => view.solid = Some(solid),
         Ok(None) => page.notes.push(
-            "The 3-D view has no workspace solid: the chosen design reaches no grid node."
-                .into(),
+            "The 3-D view has no workspace solid: the chosen design reaches no grid node.".into(),
         ),
         Err(e) => page
             .notes
@@ -993,7 +1001,9 @@ mod tests {
             picture_title("section_x0_force_worst_max_n", "design 2"),
             "design 2: section x = 0 coloured by force_worst_max_n"
         );
-        assert!(picture_title("certified_y-12.5", "d").starts_with("d: certified section y = -12.5 ("));
+        assert!(
+            picture_title("certified_y-12.5", "d").starts_with("d: certified section y = -12.5 (")
+        );
         assert_eq!(
             picture_title("failures_z40", "d"),
             "d: the first constraint that fails, section z = 40"

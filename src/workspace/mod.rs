@@ -20,8 +20,8 @@ mod guideway_column;
 pub mod required;
 pub mod required_statics;
 mod section;
-pub mod surface;
 pub mod statics_levels;
+pub mod surface;
 
 pub use directions::{Cone, Direction, Tilt};
 pub(crate) use eval::{check_grid_size, grid_box};

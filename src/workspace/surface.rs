@@ -127,9 +127,6 @@ pub fn level_surface(grid: &Grid, levels: &[i8], min_level: i8) -> Option<Surfac
                     let p = [i, j, k];
                     let mut q = p;
                     q[a] += 1;
-                    if q[a] >= n[a] + 1 {
-                        continue;
-                    }
                     let (pin, qin) = (inside(p), inside(q));
                     if pin == qin {
                         continue;
@@ -198,7 +195,10 @@ mod tests {
         // Every vertex lies within a cell of the sphere.
         for p in &s.positions {
             let d = ((p[0] - 0.3).powi(2) + (p[1] + 0.2).powi(2) + (p[2] - 1.1).powi(2)).sqrt();
-            assert!((d - r).abs() <= step * 3f64.sqrt(), "a vertex at distance {d}");
+            assert!(
+                (d - r).abs() <= step * 3f64.sqrt(),
+                "a vertex at distance {d}"
+            );
         }
     }
 
@@ -254,6 +254,9 @@ mod tests {
         assert!((both.enclosed_volume() - ball(6.0) - ball(5.0)).abs() < 0.06 * ball(6.0));
         assert!(one.positions.iter().all(|p| p[0] < 0.0));
         assert_eq!(level_surface(&grid, &levels[1..], 0), None);
-        assert!(level_surface(&grid, &levels, 2).unwrap().triangles.is_empty());
+        assert!(level_surface(&grid, &levels, 2)
+            .unwrap()
+            .triangles
+            .is_empty());
     }
 }

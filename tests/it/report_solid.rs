@@ -58,7 +58,10 @@ fn the_optimisation_page_draws_the_workspace_solid_of_its_chosen_design() {
     let (_, data) = page(&out);
     let view = &data["view"];
     let solid = &view["solid"];
-    assert_eq!(solid["key"], view["selected"], "the solid is the chosen design's");
+    assert_eq!(
+        solid["key"], view["selected"],
+        "the solid is the chosen design's"
+    );
     // The study's workspace: grid step 2, ϑmax 20° (its other settings the
     // defaults); the solid's grid a multiple of the study's step.
     assert_eq!(solid["theta_deg"].as_f64(), Some(20.0));
@@ -185,7 +188,13 @@ output: {pictures: true}
     // The shipped statics study: the section coloured by its figure.
     let payload = root().join("results/workspace_payload");
     let html = d.join("payload.html");
-    succeeds(stewart().arg("report").arg(&payload).arg("--out").arg(&html));
+    succeeds(
+        stewart()
+            .arg("report")
+            .arg(&payload)
+            .arg("--out")
+            .arg(&html),
+    );
     let (_, data) = page(&html);
     let coloured = data["pictures"]
         .as_array()

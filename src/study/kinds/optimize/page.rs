@@ -8,8 +8,9 @@
 use super::report::{EVALUATIONS_TABLE, PARETO_TABLE};
 use crate::error::Result;
 use crate::report::{
-    cell_f64, cell_text, design_pictures, first_section, length_unit, with_unit, Answer, DesignGeometry, Layer,
-    Page, PageTable, Plot, ResultsDir, SectionGrid, View3d, MAX_VIEW_DESIGNS,
+    cell_f64, cell_text, design_pictures, first_section, length_unit, with_unit, Answer,
+    DesignGeometry, Layer, Page, PageTable, Plot, ResultsDir, SectionGrid, View3d,
+    MAX_VIEW_DESIGNS,
 };
 use crate::study::Study;
 use crate::table::Table;

@@ -7,8 +7,9 @@
 use super::report::{DESIGNS_TABLE, VOLUME};
 use crate::error::Result;
 use crate::report::{
-    cell_f64, cell_text, design_pictures, first_section, length_unit, study_design_geometry, with_unit, Answer,
-    Layer, Page, PageTable, Plot, ResultsDir, SectionGrid, View3d, MAX_VIEW_DESIGNS,
+    cell_f64, cell_text, design_pictures, first_section, length_unit, study_design_geometry,
+    with_unit, Answer, Layer, Page, PageTable, Plot, ResultsDir, SectionGrid, View3d,
+    MAX_VIEW_DESIGNS,
 };
 use crate::study::Study;
 

@@ -113,6 +113,68 @@ pub(crate) fn read_table(path: &Path) -> Result<Table> {
     Ok(t)
 }
 
+/// Reads a CSV file written by [`write_table`] back into a [`Table`] named
+/// after the file's stem, the types inferred from the text: whole numbers
+/// ≥ 0 as unsigned, other numbers (and `NaN`, `inf`) as floats, `true` /
+/// `false` as booleans, anything else as text; an empty cell is missing.
+pub(crate) fn read_csv_table(path: &Path) -> Result<Table> {
+    let table_error = |e: PolarsError| Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let df = CsvReadOptions::default()
+        .with_has_header(true)
+        .with_infer_schema_length(None)
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .map_err(table_error)?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut t = Table::new(name);
+    for c in df.columns() {
+        let values = match c.dtype() {
+            DataType::Int64 | DataType::Int32 => {
+                let v = c.cast(&DataType::Int64).map_err(table_error)?;
+                let v: Vec<Option<i64>> = v.i64().map_err(table_error)?.iter().collect();
+                if v.iter().flatten().all(|&x| x >= 0) {
+                    Values::U64(v.iter().map(|x| x.map(|x| x as u64)).collect())
+                } else {
+                    Values::F64(v.iter().map(|x| x.map(|x| x as f64)).collect())
+                }
+            }
+            DataType::Float64 | DataType::Float32 => {
+                let v = c.cast(&DataType::Float64).map_err(table_error)?;
+                Values::F64(v.f64().map_err(table_error)?.iter().collect())
+            }
+            DataType::Boolean => Values::Bool(c.bool().map_err(table_error)?.iter().collect()),
+            _ => {
+                let v = c.cast(&DataType::String).map_err(table_error)?;
+                let text: Vec<Option<String>> = v
+                    .str()
+                    .map_err(table_error)?
+                    .iter()
+                    .map(|v| v.map(str::to_string))
+                    .collect();
+                let floats: Option<Vec<Option<f64>>> = text
+                    .iter()
+                    .map(|v| match v {
+                        None => Some(None),
+                        Some(s) => s.parse::<f64>().ok().map(Some),
+                    })
+                    .collect();
+                match floats {
+                    Some(f) if text.iter().any(Option::is_some) => Values::F64(f),
+                    _ => Values::Str(text),
+                }
+            }
+        };
+        t.columns.push((c.name().to_string(), values));
+    }
+    Ok(t)
+}
+
 /// A polars column as [`Values`], by its type.
 fn table_values(c: &Column) -> PolarsResult<Values> {
     Ok(match c.dtype() {

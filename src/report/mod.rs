@@ -670,13 +670,19 @@ pub struct ResultsDir {
 }
 
 impl ResultsDir {
-    /// The table `NAME.parquet`, if the directory has it.
+    /// The table `NAME.parquet`, if the directory has it, else `NAME.csv`
+    /// (a study run with `formats: [csv]`; its types read from the text,
+    /// [`crate::output::tables::read_csv_table`]).
     pub fn table(&self, name: &str) -> Result<Option<Table>> {
         let path = self.dir.join(format!("{name}.parquet"));
-        if !path.exists() {
-            return Ok(None);
+        if path.exists() {
+            return crate::output::tables::read_table(&path).map(Some);
         }
-        crate::output::tables::read_table(&path).map(Some)
+        let csv = self.dir.join(format!("{name}.csv"));
+        if csv.exists() {
+            return crate::output::tables::read_csv_table(&csv).map(Some);
+        }
+        Ok(None)
     }
 
     /// A file's path relative to the directory, as the page names it.
@@ -734,6 +740,7 @@ pub fn build_page(dir: &Path) -> Result<Page> {
     };
     let mut page = kinds::dispatch(&study, Build(&results))?;
     add_solid(&mut page, &study);
+    name_csv_files(&mut page, dir);
     page.title = study.file.name.clone();
     page.kind = study.file.kind().name().into();
     page.study_yaml = results.meta.study_yaml.clone();
@@ -743,6 +750,28 @@ pub fn build_page(dir: &Path) -> Result<Page> {
         page.notes.extend(results.meta.notes.iter().cloned());
     }
     Ok(page)
+}
+
+/// The files a page names as `NAME.parquet` that the directory holds only
+/// as `NAME.csv` (a study run with `formats: [csv]`), named so.
+fn name_csv_files(page: &mut Page, dir: &Path) {
+    let csv_only = |file: &str| {
+        file.strip_suffix(".parquet")
+            .filter(|stem| !dir.join(file).exists() && dir.join(format!("{stem}.csv")).exists())
+            .map(|stem| format!("{stem}.csv"))
+    };
+    for t in &mut page.tables {
+        if let Some(csv) = csv_only(&t.file) {
+            t.file = csv;
+        }
+    }
+    for (_, files) in &mut page.sources {
+        let named: Vec<String> = files
+            .split(", ")
+            .map(|f| csv_only(f).unwrap_or_else(|| f.to_string()))
+            .collect();
+        *files = named.join(", ");
+    }
 }
 
 /// Computes the workspace solid of the view's chosen design with the

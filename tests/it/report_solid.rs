@@ -242,3 +242,47 @@ fn every_committed_page_is_the_page_the_tool_writes_now() {
     }
     assert_eq!(checked, 15, "a shipped results directory has no page");
 }
+
+#[test]
+fn a_csv_only_run_gets_the_page_of_its_parquet_twin() {
+    let d = tmpdir("report_csv");
+    let mut pages = Vec::new();
+    for (tag, extra) in [("parquet", ""), ("csv", "output: {formats: [csv]}\n")] {
+        let dir = d.join(tag);
+        std::fs::create_dir_all(&dir).unwrap();
+        let study = write_study(&dir, &format!("{}{extra}", crate::common::SWEEP));
+        let out = dir.join("out");
+        succeeds(
+            stewart()
+                .arg("run")
+                .arg(&study)
+                .arg("--out")
+                .arg(&out)
+                .args(["--progress", "none"]),
+        );
+        assert_eq!(out.join("designs.parquet").exists(), tag == "parquet");
+        pages.push(page(&out.join("report.html")).1);
+    }
+    let (p, c) = (&pages[0], &pages[1]);
+    assert_eq!(p["answer"], c["answer"]);
+    let (tp, tc) = (&p["tables"][0], &c["tables"][0]);
+    assert_eq!(tp["file"], "designs.parquet");
+    assert_eq!(tc["file"], "designs.csv");
+    assert_eq!(tp["rows_total"], tc["rows_total"]);
+    let cols = |t: &serde_json::Value| {
+        t["columns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| (c["name"].clone(), c["values"].clone()))
+            .collect::<Vec<_>>()
+    };
+    // The same values (the timings apart: each run has its own).
+    for ((np, vp), (nc, vc)) in cols(tp).into_iter().zip(cols(tc)) {
+        assert_eq!(np, nc);
+        if np != "eval_seconds" {
+            assert_eq!(vp, vc, "column {np}");
+        }
+    }
+    assert_eq!(p["view"]["solid"], c["view"]["solid"]);
+}

@@ -16,7 +16,7 @@ pub(crate) fn page(study: &Study, r: &ResultsDir) -> Result<Page> {
     let unit = length_unit(study);
     let mut page = Page::default();
     let Some(summary) = r.table("fk_static_summary")? else {
-        page.answer.headline = "This results directory has no fk_static_summary.parquet: nothing to show (was the study run with formats: [csv] only?)".into();
+        page.answer.headline = "This results directory has no fk_static_summary table (.parquet or .csv): nothing to show".into();
         return Ok(page);
     };
     let key = |i: usize| {

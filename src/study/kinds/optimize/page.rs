@@ -60,7 +60,7 @@ pub(crate) fn page(
     let unit = length_unit(study);
     let mut page = Page::default();
     let (Some(evaluations), pareto) = (r.table(EVALUATIONS_TABLE)?, r.table(PARETO_TABLE)?) else {
-        page.answer.headline = "This results directory has no evaluations.parquet: nothing to show (was the study run with formats: [csv] only?)".into();
+        page.answer.headline = "This results directory has no evaluations table (.parquet or .csv): nothing to show".into();
         return Ok(page);
     };
     let front = pareto.unwrap_or_else(|| Table::new(PARETO_TABLE));

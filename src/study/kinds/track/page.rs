@@ -20,7 +20,7 @@ pub(crate) fn page(study: &Study, r: &ResultsDir) -> Result<Page> {
     let unit = length_unit(study);
     let mut page = Page::default();
     let Some(summary) = r.table(SUMMARY_TABLE)? else {
-        page.answer.headline = format!("This results directory has no {SUMMARY_TABLE}.parquet: nothing to show (was the study run with formats: [csv] only?)");
+        page.answer.headline = format!("This results directory has no {SUMMARY_TABLE} table (.parquet or .csv): nothing to show");
         return Ok(page);
     };
     let n = summary.height();

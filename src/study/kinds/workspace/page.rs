@@ -29,7 +29,7 @@ pub(crate) fn page(study: &Study, theta: f64, r: &ResultsDir) -> Result<Page> {
     let unit = length_unit(study);
     let mut page = Page::default();
     let Some(designs) = r.table(DESIGNS_TABLE)? else {
-        page.answer.headline = format!("This results directory has no {DESIGNS_TABLE}.parquet: nothing to show (was the study run with formats: [csv] only?)");
+        page.answer.headline = format!("This results directory has no {DESIGNS_TABLE} table (.parquet or .csv): nothing to show");
         return Ok(page);
     };
     let swept = study.swept_keys();

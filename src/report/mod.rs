@@ -543,6 +543,9 @@ pub struct WorkspaceSolid {
     pub grid_step: f64,
     /// The study's grid step.
     pub study_grid_step: f64,
+    /// Whether the settings are the study's (`workspace` and `optimize`
+    /// studies) or the defaults (`track`, `fk_static`: they have none).
+    pub from_study: bool,
     /// The level's grid count on the solid's grid, `count · step³`.
     pub volume: f64,
     /// Vertex coordinates, x y z per vertex (rounded to a hundredth of the
@@ -559,6 +562,7 @@ pub struct WorkspaceSolid {
 pub fn workspace_solid(
     design: &Design,
     settings: &crate::workspace::WorkspaceSettings,
+    from_study: bool,
     key: &str,
 ) -> Result<Option<WorkspaceSolid>> {
     let mut s = settings.clone();
@@ -605,6 +609,7 @@ pub fn workspace_solid(
         theta_deg: summary.rings_deg[level],
         grid_step: s.grid_step,
         study_grid_step: settings.grid_step,
+        from_study,
         volume: summary.volumes[level],
         positions: surface
             .positions
@@ -786,10 +791,14 @@ fn add_solid(page: &mut Page, study: &Study) {
         .find(|d| d.key == view.selected)
         .and_then(|d| d.design.as_ref())
     else {
+        page.notes.push(format!(
+            "The 3-D view has no workspace solid: it holds no geometry of the chosen design {}.",
+            view.selected
+        ));
         return;
     };
-    let settings = study.file.settings.workspace();
-    match workspace_solid(design, &settings, &view.selected) {
+    let (settings, from_study) = study.file.settings.workspace();
+    match workspace_solid(design, &settings, from_study, &view.selected) {
         Ok(Some(solid)) => view.solid = Some(solid),
         Ok(None) => page.notes.push(
             "The 3-D view has no workspace solid: the chosen design reaches no grid node.".into(),

@@ -368,6 +368,7 @@
       return { mesh: new THREE.Mesh(g, new THREE.MeshBasicMaterial({ color: 0x2ca02c, transparent: true, opacity: 0.45, side: THREE.DoubleSide, depthWrite: false })), cells: pos.length / 18 };
     }
     let solidMesh = null;
+    let framed = null;          // the design the camera was last set for
     function solid() {
       if (!solidMesh) {
         const g = new THREE.BufferGeometry();
@@ -418,18 +419,26 @@
         note += "; no saved section for this design";
       }
       const hasSolid = view.solid && view.solid.key === key;
-      renderer.domElement.setAttribute("data-solid-triangles", hasSolid && solidBox.checked ? String(view.solid.triangles.length / 3) : "0");
-      if (hasSolid && solidBox.checked) {
+      if (hasSolid) {
+        // The camera frames the solid whether it is shown or not, so that
+        // the switch changes nothing but the solid.
         const m = solid();
-        group.add(m);
         box3.union(m.geometry.boundingBox);
+        if (solidBox.checked) group.add(m);
         const st = view.solid;
-        note += `; workspace solid at ϑ ≤ ${st.theta_deg}°: V = ${text(st.volume)} ${view.length_unit}³ on a grid of step ${text(st.grid_step)}` + (st.grid_step > st.study_grid_step ? ` (the study's step is ${text(st.study_grid_step)}: the tables hold its volumes)` : "");
+        note += `; workspace solid at ϑ ≤ ${st.theta_deg}°: V = ${text(st.volume)} ${view.length_unit}³ on a grid of step ${text(st.grid_step)}` +
+          (!st.from_study ? " with the default workspace settings (the study has none)"
+            : st.grid_step > st.study_grid_step ? ` (the study's grid step is ${text(st.study_grid_step)})` : "");
       } else if (view.solid) {
         note += hasSolid ? "" : `; the workspace solid is drawn for ${view.designs.find((x) => x.key === view.solid.key)?.label || view.solid.key} only`;
       }
       caption.textContent = note + ` (lengths in ${view.length_unit})`;
       scene.add(group);
+      // What the scene holds, for the browser test.
+      const drawn = group.children.find((c) => c === solidMesh);
+      renderer.domElement.setAttribute("data-solid-triangles", drawn ? String(drawn.geometry.index.count / 3) : "0");
+      if (key === framed) { draw(); return; }
+      framed = key;
       const c = box3.getCenter(new THREE.Vector3());
       const span = box3.getSize(new THREE.Vector3()).length() || 1;
       controls.target.copy(c);

@@ -76,7 +76,10 @@ def answer_problems(kind, headline, results_dir):
         t = table("designs")
         vols = [v for v, st in zip(t["volume"], t.get("status", ["ok"] * len(t["volume"])))
                 if st == "ok" and v is not None]
-        if not near(max(vols), nums, 1e-5):
+        if not vols:
+            if not headline.startswith("No design"):
+                fail.append(f"the answer {headline!r} does not say that no design could be built")
+        elif not near(max(vols), nums, 1e-5):
             fail.append(f"the answer {headline!r} does not give the largest volume {max(vols)}")
     elif kind == "optimize":
         e = table("evaluations")
@@ -90,11 +93,14 @@ def answer_problems(kind, headline, results_dir):
         if "Pareto front of" in headline:
             if f"Pareto front of {len(front['eval_id'])} designs" not in headline:
                 fail.append(f"the answer {headline!r} does not count the front's {len(front['eval_id'])} designs")
-        else:
+        elif feasible:
             name = re.search(r"with (\w+) = ", headline).group(1)
-            best = min(e[name][i] for i in feasible)
+            # Minimised or maximised, as the study file says.
+            study = json.load(open(os.path.join(results_dir, "run.json")))["study_yaml"]
+            pick = max if re.search(r"maximi[sz]e:\s*\[?\s*" + name + r"\b", study) else min
+            best = pick(e[name][i] for i in feasible)
             if not near(best, nums, 1e-5):
-                fail.append(f"the answer {headline!r} does not give the smallest feasible {name} {best}")
+                fail.append(f"the answer {headline!r} does not give the best feasible {name} {best}")
     elif kind == "track":
         t = table("track_summary")
         pos = max(max(v for v in t[c] if v is not None) for c in ("max_err_x", "max_err_y", "max_err_z"))
@@ -227,7 +233,7 @@ def check(page, html_path, results_dir, shots):
             else:
                 sorted_ok = True
             break
-        if sorted_ok or fail:
+        if sorted_ok or any("sorting" in f for f in fail):
             break
     sortable = any(len({json.dumps(v) for v in c["values"]}) > 1 for t in data["tables"] for c in t["columns"])
     if sortable and not sorted_ok and not any("sorting" in f for f in fail):
@@ -251,8 +257,9 @@ def check(page, html_path, results_dir, shots):
             page.select_option("#design-select", data["view"]["selected"])
     # The workspace solid: drawn (the canvas changes when it is hidden).
     solid = (data.get("view") or {}).get("solid")
-    if data.get("view") and data["view"]["designs"] and not solid:
-        fail.append("the 3-D view has no workspace solid")
+    if data.get("view") and data["view"]["designs"] and not solid \
+            and not any("no workspace solid" in n for n in data["notes"]):
+        fail.append("the 3-D view has no workspace solid and the page does not say why")
     if solid:
         want = len(solid["triangles"]) // 3
         got = int(page.get_attribute("#view3d-canvas", "data-solid-triangles") or 0)
@@ -300,18 +307,21 @@ SABOTAGE = {
     "a header click that does not sort": ([("        rows.sort((a, b) => {", "        [].sort((a, b) => {")], "sorting"),
     "a row click that does not show the design": ([("tr.addEventListener(\"click\", () => select(key));", "")],
                                                    "did not show its design"),
-    "a hidden workspace solid": ([("        group.add(m);\n        box3.union", "        box3.union")], "workspace solid"),
+    "a hidden workspace solid": ([("if (solidBox.checked) group.add(m);", "")], "workspace solid"),
+    "a picture that does not decode": ([("src: p.data_uri,", "src: \"data:image/png;base64,AAAA\",")], "not shown"),
 }
 
 
 def qualifies(html):
     """Whether a page has everything the doctored copies break: a 3-D view
-    of several designs with its solid, a plot and a picture."""
+    of several designs with its solid, a plot, a picture and a table longer
+    than a page."""
     text = open(html, encoding="utf-8").read()
     m = re.search(r'<script type="application/json" id="report-data">(.*?)</script>', text, re.S)
     data = json.loads(m.group(1))
     view = data.get("view") or {}
-    return len(view.get("designs", [])) > 1 and view.get("solid") and data["plots"] and data["pictures"]
+    long_table = any(t["columns"] and len(t["columns"][0]["values"]) > PAGE_ROWS for t in data["tables"])
+    return len(view.get("designs", [])) > 1 and view.get("solid") and data["plots"] and data["pictures"] and long_table
 
 
 def self_test(browser, html, results_dir, shots):

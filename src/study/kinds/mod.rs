@@ -243,14 +243,14 @@ study_kinds! {
 }
 
 impl KindSettings {
-    /// The workspace settings of the study: its `workspace` section for
-    /// the kinds that read one, the defaults for the others (the report
-    /// page's workspace solid uses them).
-    pub(crate) fn workspace(&self) -> crate::workspace::WorkspaceSettings {
+    /// The workspace settings of the study and whether they are its own:
+    /// its `workspace` section for the kinds that read one, the defaults
+    /// for the others (the report page's workspace solid uses them).
+    pub(crate) fn workspace(&self) -> (crate::workspace::WorkspaceSettings, bool) {
         match self {
-            KindSettings::Workspace(s) => s.workspace.clone(),
-            KindSettings::Optimize(s) => s.workspace.clone(),
-            KindSettings::FkStatic(_) | KindSettings::Track(_) => Default::default(),
+            KindSettings::Workspace(s) => (s.workspace.clone(), true),
+            KindSettings::Optimize(s) => (s.workspace.clone(), true),
+            KindSettings::FkStatic(_) | KindSettings::Track(_) => (Default::default(), false),
         }
     }
 }

@@ -60,7 +60,9 @@ pub(crate) fn page(
     let unit = length_unit(study);
     let mut page = Page::default();
     let (Some(evaluations), pareto) = (r.table(EVALUATIONS_TABLE)?, r.table(PARETO_TABLE)?) else {
-        page.answer.headline = "This results directory has no evaluations table (.parquet or .csv): nothing to show".into();
+        page.answer.headline =
+            "This results directory has no evaluations table (.parquet or .csv): nothing to show"
+                .into();
         return Ok(page);
     };
     let front = pareto.unwrap_or_else(|| Table::new(PARETO_TABLE));
@@ -263,7 +265,12 @@ pub(crate) fn page(
             .push(("Workspace section of the chosen design".into(), file));
     }
     if let Some(id) = best_id {
-        page.pictures = design_pictures(r, "pictures/best", &format!("evaluation {id}"))?;
+        match design_pictures(r, "pictures/best", &format!("evaluation {id}")) {
+            Ok(p) => page.pictures = p,
+            Err(e) => page
+                .notes
+                .push(format!("The saved pictures are not on the page: {e}")),
+        }
         if !page.pictures.is_empty() {
             page.sources.push((
                 "Pictures of the chosen design".into(),

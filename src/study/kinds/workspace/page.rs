@@ -155,7 +155,12 @@ pub(crate) fn page(study: &Study, theta: f64, r: &ResultsDir) -> Result<Page> {
     }
     if let Some((b, _)) = best {
         let rel = format!("pictures/design_{}", id_of(b));
-        page.pictures = design_pictures(r, &rel, &format!("design {}", id_of(b)))?;
+        match design_pictures(r, &rel, &format!("design {}", id_of(b))) {
+            Ok(p) => page.pictures = p,
+            Err(e) => page
+                .notes
+                .push(format!("The saved pictures are not on the page: {e}")),
+        }
         if !page.pictures.is_empty() {
             page.sources
                 .push(("Pictures of the best design".into(), format!("{rel}/*.png")));

@@ -2,9 +2,11 @@
 //!
 //! Items: [`PreparedDesign`], [`cached`].
 //!
-//! A design is prepared once: the generic parameter homotopy (40 paths
-//! from the cached generic instance) solves the design at seeded random
-//! **complex** squared lengths `q²₀`. The finite solutions found there are
+//! A design is prepared once: a parameter homotopy (40 paths from the
+//! cached generic instance, along the straight segment to the design in
+//! parameter space, [`SegmentSystem`], with the Taylor predictor of
+//! [`super::lengths`]) solves the design at seeded random **complex**
+//! squared lengths `q²₀`. The finite solutions found there are
 //! every isolated solution of the design's family (for a general design
 //! 40; fewer for special ones, e.g. 16 for the 3-6 platform), so each new
 //! set of lengths needs only those paths, tracked along the length
@@ -12,7 +14,8 @@
 //!
 //! Certainty of the preparation: a run counts only without failed paths and
 //! without two paths at one root; when fewer than 40 solutions are found a
-//! second run with a fresh gamma must find no new one. A design with a
+//! second run along another route (through a fresh random generic
+//! instance) must find no new one. A design with a
 //! singular endpoint at generic lengths (a positive-dimensional solution
 //! set, or multiple roots for every length) is not prepared: its problems
 //! go to the parameter homotopy, which reports the degeneracy.
@@ -24,13 +27,13 @@ use rayon::prelude::*;
 
 use super::complex::{Vec8, C};
 use super::endgame::{classify, Endpoint};
-use super::formulation::{ParamSystem, Params, QuadSystem};
-use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLegs, TaylorSettings};
+use super::formulation::{generic_params, Params, QuadSystem};
+use super::lengths::{track_taylor, AtEnd, LengthSystem, RealLegs, SegmentSystem, TaylorSettings};
 use super::start::start_data;
-use super::tracker::track;
+use super::tracker::{PathEnd, PathStatus};
 use super::{
-    check_lengths, check_perturbed, finish, settings, solve_general, AllSolutions, Collected,
-    FkAllError, HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
+    check_lengths, check_perturbed, finish, solve_general, AllSolutions, Collected, FkAllError,
+    HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
 };
 use crate::rng::SplitMix64;
 
@@ -40,6 +43,9 @@ const DESIGN_SEED: u64 = 0xD35_1607_0040;
 
 /// Preparation runs at most.
 const PREP_RUNS: usize = 4;
+
+/// Paths per rayon task of a prepared solve.
+const PATHS_PER_TASK: usize = 5;
 
 /// A design with its start solutions: solves many sets of lengths quickly.
 #[derive(Debug, Clone)]
@@ -75,16 +81,28 @@ impl PreparedDesign {
             q2: q0,
         };
         let sys = QuadSystem::new(&params, &sd.patch);
-        let set = settings(Method::Parameter);
+        let set = TaylorSettings::default();
         let mut acc = Collected::default();
         let mut clean_runs = 0;
         let mut start = None;
-        for _ in 0..PREP_RUNS {
-            let hom = ParamSystem::new(&sd.params, &params, &sd.patch, rng.unit_complex());
+        for run in 0..PREP_RUNS {
+            // The first run on the straight segment, the others through a
+            // fresh generic instance (another route, other paths).
+            let via = (run > 0).then(|| generic_params(&mut rng));
+            let legs: Vec<SegmentSystem> = match &via {
+                None => vec![SegmentSystem::new(&sd.params, &params, &sd.patch)],
+                Some(m) => vec![
+                    SegmentSystem::new(&sd.params, m, &sd.patch),
+                    SegmentSystem::new(m, &params, &sd.patch),
+                ],
+            };
             let ends: Vec<Endpoint> = sd
                 .solutions
                 .par_iter()
-                .map(|z| classify(&sys, &track(&hom, z, &set)))
+                .map(|z| match track_route(&legs, z, &set) {
+                    Some(end) => classify(&sys, &end),
+                    None => Endpoint::Failed,
+                })
                 .collect();
             let before = acc.isolated.len();
             let rc = acc.add(&sys, &ends);
@@ -181,11 +199,14 @@ impl PreparedDesign {
             patch: st.patch,
         };
         let sys = QuadSystem::new(&target, &st.patch);
+        // Short paths (4–30 steps): rayon tasks of a few paths each
+        // rather than one per path.
         let tracked: Vec<(usize, Endpoint)> = st
             .solutions
             .par_iter()
+            .with_min_len(PATHS_PER_TASK)
             .map(|z| {
-                let end = track_lengths(&hom, z, set);
+                let end = track_taylor(&hom, z, set);
                 (end.steps, classify(&AtEnd(&hom), &end))
             })
             .collect();
@@ -226,6 +247,21 @@ impl PreparedDesign {
             notes,
         ))
     }
+}
+
+/// Tracks the path from `z0` along the segments `legs` one after the other;
+/// the end of the last, or `None` when an earlier one does not reach its end.
+fn track_route(legs: &[SegmentSystem], z0: &Vec8, set: &TaylorSettings) -> Option<PathEnd> {
+    let (last, first) = legs.split_last()?;
+    let mut z = *z0;
+    for seg in first {
+        let end = track_taylor(seg, &z, set);
+        if end.status != PathStatus::Reached {
+            return None;
+        }
+        z = end.z;
+    }
+    Some(track_taylor(last, &z, set))
 }
 
 type Key = [u64; 36];
@@ -276,6 +312,36 @@ pub(crate) fn cached(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A general design is prepared with 40 start solutions: each a root of
+    /// the design's system at the start lengths (residual of the
+    /// independent quadric form), pairwise distinct, so every root.
+    #[test]
+    fn preparation_finds_every_root_at_the_start_lengths() {
+        for seed in [5u64, 2024] {
+            let (b, p, _) = crate::fk_all::random_problem(seed);
+            let design = PreparedDesign::new(&b, &p).unwrap();
+            let st = design.start.as_ref().expect("prepared");
+            assert_eq!(st.solutions.len(), GENERIC_COUNT);
+            let c3 = |v: &Vector3<f64>| v.map(|e| C::new(e, 0.0));
+            let params = Params {
+                b: std::array::from_fn(|i| c3(&design.norm.bn[i])),
+                p: std::array::from_fn(|i| c3(&design.norm.pn[i])),
+                q2: st.q0,
+            };
+            let a = crate::fk_all::formulation::quadrics(&params);
+            for (k, z) in st.solutions.iter().enumerate() {
+                let scale = 1.0 + z.norm_squared();
+                for m in &a {
+                    assert!((z.transpose() * m * z)[0].norm() < 1e-10 * scale);
+                }
+                assert!((st.patch.dot(z) - C::new(1.0, 0.0)).norm() < 1e-12);
+                for w in &st.solutions[..k] {
+                    assert!((z - w).norm() > 1e-6 * (1.0 + z.norm()));
+                }
+            }
+        }
+    }
 
     /// When the length homotopy fails (here: a step budget of one try per
     /// path), the problem is solved again by the parameter homotopy.

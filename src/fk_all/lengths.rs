@@ -1,9 +1,8 @@
 //! Length homotopy: the assembly modes of one design for many sets of
-//! strut lengths, with a Taylor-series predictor; the same tracker on a
-//! segment of the whole parameter space prepares a design.
+//! strut lengths, with a Taylor-series predictor.
 //!
 //! Items: [`RealLegs`], [`LengthSystem`], [`AtEnd`], [`Taylor`],
-//! [`TaylorHomotopy`], [`SegmentSystem`], [`TaylorSettings`], [`track_taylor`].
+//! [`TaylorSettings`], [`track_lengths`].
 //!
 //! For a fixed design the leg quadrics of [`super::formulation`] depend on
 //! the squared lengths only through the term `−q²·(x·x)`:
@@ -36,12 +35,6 @@
 //! J z_k = −Σ_{a+b=k; a,b≥1} B(z_a, z_b) + Σ_{a+b=k−1} D(z_a, z_b).
 //! ```
 //!
-//! On a segment of the whole parameter space ([`SegmentSystem`], the
-//! preparation of a design) the joints move too, `r_i(s + σ) = r_i + σ M₁ᵢ x`,
-//! which subtracts `2 Σ_{a+b=k−1} r_i(z_a)·M₁ᵢ x_b + Σ_{a+b=k−2} M₁ᵢ x_a·M₁ᵢ x_b`
-//! from leg row `i` of the right-hand side (`taylor_coefficients`); the
-//! factorisation is still the one of `J`.
-//!
 //! The predictor is the Taylor polynomial of degree 4. Its error at step
 //! `h` is estimated as `|z₅| h⁵` with `|z₅| ≈ |z₄|²/|z₃|` (ratio test; the
 //! same ratio `ρ = |z₃|/|z₄|` estimates the distance to the nearest
@@ -57,7 +50,7 @@
 use nalgebra::Vector3;
 
 use super::complex::{Mat8, Vec8, C};
-use super::formulation::{dot4, eval_legs, leg_r, Params};
+use super::formulation::{dot4, eval_legs, leg_r};
 use super::lu8::Lu8;
 use super::tracker::{PathEnd, PathStatus};
 
@@ -85,6 +78,18 @@ impl RealLegs {
             e: std::array::from_fn(|i| std::array::from_fn(|k| b[i][k] + p[i][k])),
         }
     }
+
+    /// `r_i(v) = v_y + M_i v_x`.
+    #[inline(always)]
+    fn r(&self, i: usize, v: &Vec8) -> [C; 4] {
+        leg_r(&self.d[i], &self.e[i], v)
+    }
+
+    /// `r_i(v)` for the six legs.
+    #[inline(always)]
+    fn rs(&self, v: &Vec8) -> [[C; 4]; 6] {
+        std::array::from_fn(|i| self.r(i, v))
+    }
 }
 
 /// The homotopy `H(z, s)`: six legs with `q²(s) = q²₀ + s Δq²`, the Study
@@ -105,257 +110,25 @@ impl LengthSystem {
     fn q(&self, s: f64) -> [C; 6] {
         std::array::from_fn(|i| self.q0[i] + self.dq[i] * s)
     }
-}
 
-/// A homotopy `H(z, s)` linear in `s` in its parameters, whose paths
-/// [`track_taylor`] follows: value, Jacobian and the Taylor coefficients of
-/// the path from one factorisation of the Jacobian.
-pub(crate) trait TaylorHomotopy {
     /// `H` at `(z, s)`.
-    fn value(&self, z: &Vec8, s: f64) -> Vec8;
-    /// `H` and `H_z` at `(z, s)`: leg row `i` is `2 (M_iᵀ r_i − q_i² x, r_i)`.
-    fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8);
-    /// The coefficients `z₁ … z₄` of the path through `(z0, s)`, with `lu`
-    /// the factorisation of `H_z` at `z0` or at a point within the corrector
-    /// tolerance of it; `None` if they are not finite.
-    fn taylor(&self, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Taylor>;
-}
-
-impl TaylorHomotopy for LengthSystem {
-    fn value(&self, z: &Vec8, s: f64) -> Vec8 {
-        legs_value(&self.legs.d, &self.legs.e, &self.q(s), &self.patch, z)
+    pub(crate) fn value(&self, z: &Vec8, s: f64) -> Vec8 {
+        let q = self.q(s);
+        let xx = dot_x(z, z);
+        let mut f = Vec8::zeros();
+        for i in 0..6 {
+            let r = self.legs.r(i, z);
+            f[i] = dot4(&r, &r) - q[i] * xx;
+        }
+        f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
+        f[7] = self.patch.dot(z) - C::new(1.0, 0.0);
+        f
     }
 
-    fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
+    /// `H` and `H_z` at `(z, s)`: leg row `i` is `2 (M_iᵀ r_i − q_i² x, r_i)`.
+    pub(crate) fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
         eval_legs(&self.legs.d, &self.legs.e, &self.q(s), &self.patch, z)
     }
-
-    fn taylor(&self, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Taylor> {
-        let legs = Legs {
-            d: &self.legs.d,
-            e: &self.legs.e,
-            q: self.q(s),
-            dq: self.dq,
-            moving: None,
-        };
-        legs.taylor(lu, z0)
-    }
-}
-
-/// The parameter homotopy on a straight segment of the parameter space,
-/// `P(s) = P₀ + s (P₁ − P₀)` (joints and squared lengths, complex): leg
-/// data `d(s) = d₀ + s d₁`, `e(s) = e₀ + s e₁`, `q²(s) = q²₀ + s q²₁` (see
-/// [`leg_r`]). From a generic complex `P₀` the complex line through `P₀`
-/// and `P₁` meets the discriminant at finitely many points, none of them on
-/// the real segment with probability one (Morgan & Sommese 1989), so no
-/// gamma is needed; a different route goes through a second generic point.
-#[derive(Debug, Clone)]
-pub(crate) struct SegmentSystem {
-    d: [[[C; 3]; 6]; 2],
-    e: [[[C; 3]; 6]; 2],
-    q: [[C; 6]; 2],
-    patch: Vec8,
-}
-
-impl SegmentSystem {
-    /// The segment from `start` to `target` in the chart `patch·z = 1`.
-    pub(crate) fn new(start: &Params, target: &Params, patch: &Vec8) -> Self {
-        let d0: [[C; 3]; 6] = std::array::from_fn(|i| (start.b[i] - start.p[i]).into());
-        let e0: [[C; 3]; 6] = std::array::from_fn(|i| (start.b[i] + start.p[i]).into());
-        let d1: [[C; 3]; 6] =
-            std::array::from_fn(|i| (target.b[i] - target.p[i] - start.b[i] + start.p[i]).into());
-        let e1: [[C; 3]; 6] =
-            std::array::from_fn(|i| (target.b[i] + target.p[i] - start.b[i] - start.p[i]).into());
-        Self {
-            d: [d0, d1],
-            e: [e0, e1],
-            q: [
-                start.q2,
-                std::array::from_fn(|i| target.q2[i] - start.q2[i]),
-            ],
-            patch: *patch,
-        }
-    }
-
-    /// Leg data `d(s)`, `e(s)`, `q²(s)`.
-    #[inline(always)]
-    fn at(&self, s: f64) -> ([[C; 3]; 6], [[C; 3]; 6], [C; 6]) {
-        let lerp = |a: &[[[C; 3]; 6]; 2]| -> [[C; 3]; 6] {
-            std::array::from_fn(|k| std::array::from_fn(|m| a[0][k][m] + a[1][k][m] * s))
-        };
-        (
-            lerp(&self.d),
-            lerp(&self.e),
-            std::array::from_fn(|k| self.q[0][k] + self.q[1][k] * s),
-        )
-    }
-}
-
-impl TaylorHomotopy for SegmentSystem {
-    fn value(&self, z: &Vec8, s: f64) -> Vec8 {
-        let (d, e, q) = self.at(s);
-        legs_value(&d, &e, &q, &self.patch, z)
-    }
-
-    fn eval(&self, z: &Vec8, s: f64) -> (Vec8, Mat8) {
-        let (d, e, q) = self.at(s);
-        eval_legs(&d, &e, &q, &self.patch, z)
-    }
-
-    fn taylor(&self, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Taylor> {
-        let (d, e, q) = self.at(s);
-        let legs = Legs {
-            d: &d,
-            e: &e,
-            q,
-            dq: self.q[1],
-            moving: Some((&self.d[1], &self.e[1])),
-        };
-        legs.taylor(lu, z0)
-    }
-}
-
-/// `H` alone (six legs `r_i·r_i − q_i² x·x`, the Study quadric, the chart).
-#[inline(always)]
-fn legs_value<T: Copy>(d: &[[T; 3]; 6], e: &[[T; 3]; 6], q: &[C; 6], patch: &Vec8, z: &Vec8) -> Vec8
-where
-    C: std::ops::Mul<T, Output = C>,
-{
-    values_of(
-        &std::array::from_fn(|i| leg_r(&d[i], &e[i], z)),
-        q,
-        patch,
-        z,
-    )
-}
-
-/// [`legs_value`] from the leg quaternions `r` at `z`.
-#[inline(always)]
-fn values_of(r: &[[C; 4]; 6], q: &[C; 6], patch: &Vec8, z: &Vec8) -> Vec8 {
-    let xx = dot_x(z, z);
-    let mut f = Vec8::zeros();
-    for i in 0..6 {
-        f[i] = dot4(&r[i], &r[i]) - q[i] * xx;
-    }
-    f[6] = (0..4).map(|i| z[i] * z[i + 4]).sum();
-    f[7] = patch.dot(z) - C::new(1.0, 0.0);
-    f
-}
-
-/// The legs at one point of a homotopy linear in `s`: data `d`, `e` of the
-/// leg maps `r_i`, squared lengths `q` and their rate `dq`, and the rates
-/// `(d₁, e₁)` of the leg data when the joints move (then `r_i(s + σ)(v) =
-/// r_i(v) + σ M₁ᵢ v_x`).
-struct Legs<'a, T> {
-    d: &'a [[T; 3]; 6],
-    e: &'a [[T; 3]; 6],
-    q: [C; 6],
-    dq: [C; 6],
-    moving: Option<(&'a [[C; 3]; 6], &'a [[C; 3]; 6])>,
-}
-
-impl<T: Copy> Legs<'_, T>
-where
-    C: std::ops::Mul<T, Output = C>,
-{
-    /// The Taylor coefficients `z₁ … z₄` (see the module docs).
-    #[inline(always)]
-    fn taylor(&self, lu: &Lu8, z0: &Vec8) -> Option<Taylor> {
-        let rs =
-            |v: &Vec8| -> [[C; 4]; 6] { std::array::from_fn(|i| leg_r(&self.d[i], &self.e[i], v)) };
-        let ms = self
-            .moving
-            .map(|(d1, e1)| move |v: &Vec8| leg_rates(d1, e1, v));
-        taylor_coefficients(rs, ms, &self.q, &self.dq, lu, z0)
-    }
-}
-
-/// `M₁ᵢ v_x` for the leg-data rates `d1`, `e1` (see [`leg_r`]).
-#[inline(always)]
-fn leg_rates(d1: &[[C; 3]; 6], e1: &[[C; 3]; 6], v: &Vec8) -> [[C; 4]; 6] {
-    let mut x = *v;
-    for c in 4..8 {
-        x[c] = C::default();
-    }
-    std::array::from_fn(|i| leg_r(&d1[i], &e1[i], &x))
-}
-
-/// The Taylor coefficients `z₁ … z₄` of the path through `z0` (see the
-/// module docs) with the leg quaternions `rs(v) = (r_i(v))_i`, for moving
-/// joints their rates `ms(v) = (M₁ᵢ v_x)_i`, the squared lengths `q` and
-/// their rates `dq`: the coefficient of `σ^k` of leg `i` is
-///
-/// ```text
-/// Σ_{a+b=k} (r_a·r_b − q x_a·x_b) + 2 Σ_{a+b=k−1} r_a·m_b + Σ_{a+b=k−2} m_a·m_b − dq Σ_{a+b=k−1} x_a·x_b = 0
-/// ```
-///
-/// (`r_a = r_i(z_a)`, `m_a = M₁ᵢ x_a`); the terms in `z_k` are `(J z_k)_i`.
-#[inline(always)]
-fn taylor_coefficients<R, M>(
-    rs: R,
-    ms: Option<M>,
-    q: &[C; 6],
-    dq: &[C; 6],
-    lu: &Lu8,
-    z0: &Vec8,
-) -> Option<Taylor>
-where
-    R: Fn(&Vec8) -> [[C; 4]; 6],
-    M: Fn(&Vec8) -> [[C; 4]; 6],
-{
-    let zero = [[C::default(); 4]; 6];
-    let mut z = [*z0; 5];
-    // `r_i(z_a)` and, for moving joints, `M₁ᵢ x_a`, for `a < 4`.
-    let mut r0 = [zero; 4];
-    let mut r1 = [zero; 4];
-    r0[0] = rs(z0);
-    if let Some(m) = &ms {
-        r1[0] = m(z0);
-    }
-    for k in 1..5 {
-        // Pairs `(a, k − a)` with `a, k − a ≥ 1`, once each by symmetry.
-        let mut sxx = C::default();
-        let mut sxy = C::default();
-        let mut pairs = [C::default(); 6];
-        for a in 1..=k / 2 {
-            let w = if 2 * a == k { 1.0 } else { 2.0 };
-            let (za, zb) = (&z[a], &z[k - a]);
-            sxx += dot_x(za, zb) * w;
-            sxy += (0..4)
-                .map(|c| za[c] * zb[c + 4] + zb[c] * za[c + 4])
-                .sum::<C>()
-                * (0.5 * w);
-            for i in 0..6 {
-                pairs[i] += dot4(&r0[a][i], &r0[k - a][i]) * w;
-            }
-        }
-        let sdx: C = (0..k).map(|a| dot_x(&z[a], &z[k - 1 - a])).sum();
-        let mut rhs = Vec8::zeros();
-        for i in 0..6 {
-            let mut acc = pairs[i] - q[i] * sxx - dq[i] * sdx;
-            if ms.is_some() {
-                for a in 0..k {
-                    acc += dot4(&r0[a][i], &r1[k - 1 - a][i]) * 2.0;
-                }
-                for a in 0..k.saturating_sub(1) {
-                    acc += dot4(&r1[a][i], &r1[k - 2 - a][i]);
-                }
-            }
-            rhs[i] = -acc;
-        }
-        rhs[6] = -sxy;
-        z[k] = lu.solve(&rhs);
-        if k < 4 {
-            r0[k] = rs(&z[k]);
-            if let Some(m) = &ms {
-                r1[k] = m(&z[k]);
-            }
-        }
-    }
-    let c = [z[1], z[2], z[3], z[4]];
-    c.iter()
-        .all(|v| v.iter().all(|e| e.re.is_finite() && e.im.is_finite()))
-        .then_some(Taylor { c })
 }
 
 /// The target system of a [`LengthSystem`] (`s = 1`), for the end game.
@@ -363,7 +136,7 @@ pub(crate) struct AtEnd<'a>(pub &'a LengthSystem);
 
 impl super::endgame::Target for AtEnd<'_> {
     fn eval(&self, z: &Vec8) -> (Vec8, Mat8) {
-        TaylorHomotopy::eval(self.0, z, 1.0)
+        self.0.eval(z, 1.0)
     }
 }
 
@@ -375,6 +148,47 @@ pub(crate) struct Taylor {
 }
 
 impl Taylor {
+    /// The coefficients at a point `z0` of the path (see the module docs),
+    /// with `lu` the factorisation of `H_z` at `z0` or at a point within the
+    /// corrector tolerance of it; `None` if they are not finite.
+    pub(crate) fn from_lu(sys: &LengthSystem, lu: &Lu8, z0: &Vec8, s: f64) -> Option<Self> {
+        let q = sys.q(s);
+        let d = |u: &Vec8, v: &Vec8| {
+            let uv = dot_x(u, v);
+            let mut r = Vec8::zeros();
+            for i in 0..6 {
+                r[i] = sys.dq[i] * uv;
+            }
+            r
+        };
+        // `B(u, v)` with `ru = r_i(u)`, `rv = r_i(v)`.
+        let b = |u: &Vec8, v: &Vec8, ru: &[[C; 4]; 6], rv: &[[C; 4]; 6]| {
+            let uv = dot_x(u, v);
+            let mut r = Vec8::zeros();
+            for i in 0..6 {
+                r[i] = dot4(&ru[i], &rv[i]) - q[i] * uv;
+            }
+            r[6] = (0..4).map(|i| u[i] * v[i + 4] + u[i + 4] * v[i]).sum::<C>() * 0.5;
+            r
+        };
+        let two = C::from(2.0);
+        let z1 = lu.solve(&d(z0, z0));
+        let r1 = sys.legs.rs(&z1);
+        let z2 = lu.solve(&(d(z0, &z1) * two - b(&z1, &z1, &r1, &r1)));
+        let r2 = sys.legs.rs(&z2);
+        let z3 = lu.solve(&((d(z0, &z2) * two + d(&z1, &z1)) - b(&z1, &z2, &r1, &r2) * two));
+        let r3 = sys.legs.rs(&z3);
+        let z4 = lu.solve(
+            &((d(z0, &z3) + d(&z1, &z2)) * two
+                - b(&z1, &z3, &r1, &r3) * two
+                - b(&z2, &z2, &r2, &r2)),
+        );
+        let c = [z1, z2, z3, z4];
+        c.iter()
+            .all(|v| v.iter().all(|e| e.re.is_finite() && e.im.is_finite()))
+            .then_some(Self { c })
+    }
+
     /// `z₀ + Σ z_k h^k`.
     pub(crate) fn predict(&self, z0: &Vec8, h: f64) -> Vec8 {
         let [z1, z2, z3, z4] = &self.c;
@@ -383,7 +197,7 @@ impl Taylor {
     }
 }
 
-/// Step control of [`track_taylor`].
+/// Step control of [`track_lengths`].
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TaylorSettings {
     /// Predictor error the step aims at (relative to `1 + |z|`).
@@ -421,7 +235,7 @@ impl Default for TaylorSettings {
 /// updates contract. Returns the point, the factorisation (for the next
 /// Taylor coefficients) and the first update relative to `1 + |z|` (the
 /// predictor error), or `None` when it does not converge to `tol`.
-fn correct<H: TaylorHomotopy>(sys: &H, z: &Vec8, s: f64, tol: f64) -> (Option<(Vec8, Lu8)>, f64) {
+fn correct(sys: &LengthSystem, z: &Vec8, s: f64, tol: f64) -> (Option<(Vec8, Lu8)>, f64) {
     let (f, j) = sys.eval(z, s);
     let Some(lu) = Lu8::factor(&j) else {
         return (None, f64::INFINITY);
@@ -452,7 +266,7 @@ fn correct<H: TaylorHomotopy>(sys: &H, z: &Vec8, s: f64, tol: f64) -> (Option<(V
 }
 
 /// Tracks the path from `(z0, 0)` to `s = 1` (see the module docs).
-pub(crate) fn track_taylor<H: TaylorHomotopy>(sys: &H, z0: &Vec8, set: &TaylorSettings) -> PathEnd {
+pub(crate) fn track_lengths(sys: &LengthSystem, z0: &Vec8, set: &TaylorSettings) -> PathEnd {
     let mut z = *z0;
     let mut s = 0.0f64;
     let mut steps = 0usize;
@@ -467,7 +281,7 @@ pub(crate) fn track_taylor<H: TaylorHomotopy>(sys: &H, z0: &Vec8, set: &TaylorSe
         return end(z, s, PathStatus::Stalled, steps);
     };
     while s < 1.0 {
-        let Some(tay) = sys.taylor(&lu, &z, s) else {
+        let Some(tay) = Taylor::from_lu(sys, &lu, &z, s) else {
             return end(z, s, PathStatus::Stalled, steps);
         };
         let zn = 1.0 + z.norm();
@@ -558,7 +372,7 @@ mod tests {
     }
 
     /// Newton's method to full precision, `None` without convergence.
-    fn newton<H: TaylorHomotopy>(sys: &H, z: &Vec8, s: f64) -> Option<Vec8> {
+    fn newton(sys: &LengthSystem, z: &Vec8, s: f64) -> Option<Vec8> {
         let mut z = *z;
         for _ in 0..40 {
             let (f, j) = sys.eval(&z, s);
@@ -571,9 +385,9 @@ mod tests {
         (sys.value(&z, s).norm() <= 1e-13).then_some(z)
     }
 
-    fn taylor_at<H: TaylorHomotopy>(sys: &H, z: &Vec8, s: f64) -> Taylor {
+    fn taylor_at(sys: &LengthSystem, z: &Vec8, s: f64) -> Taylor {
         let lu = Lu8::factor(&sys.eval(z, s).1).unwrap();
-        sys.taylor(&lu, z, s).unwrap()
+        Taylor::from_lu(sys, &lu, z, s).unwrap()
     }
 
     /// The Taylor coefficients against derivatives of the path computed by
@@ -582,58 +396,26 @@ mod tests {
     fn taylor_coefficients_match_the_path() {
         let mut rng = SplitMix64::new(11);
         let (sys, _) = random_system(&mut rng);
-        coefficients_match_the_path(&sys, &mut rng);
-    }
-
-    /// The same for a segment in parameter space (moving joints, complex).
-    #[test]
-    fn segment_taylor_coefficients_match_the_path() {
-        let mut rng = SplitMix64::new(12);
-        let start = crate::fk_all::formulation::generic_params(&mut rng);
-        let target = crate::fk_all::formulation::generic_params(&mut rng);
-        let sys = SegmentSystem::new(&start, &target, &random_patch(&mut rng));
-        coefficients_match_the_path(&sys, &mut rng);
-        // Its value and Jacobian are those of the target system at `s = 1`
-        // and of the parameters in between elsewhere.
-        let z = random_patch(&mut rng);
-        let at = |p: &Params| crate::fk_all::formulation::QuadSystem::new(p, &sys.patch).eval(&z);
-        let (f1, j1) = sys.eval(&z, 1.0);
-        let (ft, jt) = at(&target);
-        assert!((f1 - ft).norm() < 1e-12 && (j1 - jt).norm() < 1e-12);
-        let mid = start.lerp(&target, C::from(0.3));
-        let (fm, jm) = at(&mid);
-        let (f3, j3) = sys.eval(&z, 0.3);
-        assert!((f3 - fm).norm() < 1e-12 && (j3 - jm).norm() < 1e-12);
-        assert!((sys.value(&z, 0.3) - fm).norm() < 1e-12);
-    }
-
-    fn coefficients_match_the_path<H: TaylorHomotopy>(sys: &H, rng: &mut SplitMix64) {
         // A point on the path: Newton on H(·, s) from random starts.
         let s = 0.4;
         let z0 = (0..200)
-            .find_map(|_| newton(sys, &random_patch(rng), s))
+            .find_map(|_| newton(&sys, &random_patch(&mut rng), s))
             .expect("a solution of the random system");
-        let tay = taylor_at(sys, &z0, s);
-        let on_path = |t: f64| newton(sys, &tay.predict(&z0, t - s), t).expect("converges");
-        // Steps well inside the convergence radius `|z₃|/|z₄|` of the series.
-        let radius = tay.c[2].norm() / tay.c[3].norm();
-        let e = (0.01 * radius).min(1e-3);
+        let tay = taylor_at(&sys, &z0, s);
+        let on_path = |t: f64| newton(&sys, &tay.predict(&z0, t - s), t).expect("converges");
+        let e = 1e-3;
         let (zp, zm) = (on_path(s + e), on_path(s - e));
         let (zp2, zm2) = (on_path(s + 2.0 * e), on_path(s - 2.0 * e));
-        // Central differences of order 4, 4 and 2 (z₂ = z''/2, z₃ = z'''/6).
-        let d1 = ((zp - zm) * C::from(8.0) - zp2 + zm2) / C::from(12.0 * e);
-        let d2 =
-            ((zp + zm) * C::from(16.0) - z0 * C::from(30.0) - zp2 - zm2) / C::from(24.0 * e * e);
+        let d1 = (zp - zm) / C::from(2.0 * e);
+        let d2 = (zp - z0 * C::from(2.0) + zm) / C::from(2.0 * e * e);
         let d3 = (zp2 - zp * C::from(2.0) + zm * C::from(2.0) - zm2) / C::from(12.0 * e * e * e);
-        // Errors relative to the size of the path point and the coefficient.
         let scale = 1.0 + z0.norm();
-        let rel = |d: Vec8, c: &Vec8| (d - c).norm() / (scale + c.norm());
-        let err = [rel(d1, &tay.c[0]), rel(d2, &tay.c[1]), rel(d3, &tay.c[2])];
-        assert!(err[0] < 1e-6, "z1 {err:?}");
-        assert!(err[1] < 1e-5, "z2 {err:?}");
-        assert!(err[2] < 1e-2, "z3 {err:?}");
+        assert!((d1 - tay.c[0]).norm() < 1e-5 * scale, "z1");
+        assert!((d2 - tay.c[1]).norm() < 1e-4 * scale, "z2");
+        // d3 = z'''/6 = z3.
+        assert!((d3 - tay.c[2]).norm() < 1e-2 * scale, "z3");
         // The degree-4 prediction beats the degree-3 one at a small step.
-        let h = (0.4 * radius).min(0.02);
+        let h = 0.02;
         let exact = on_path(s + h);
         let p4 = tay.predict(&z0, h);
         let p3 = {

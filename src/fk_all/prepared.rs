@@ -2,11 +2,9 @@
 //!
 //! Items: [`PreparedDesign`], [`cached`].
 //!
-//! A design is prepared once: a parameter homotopy (40 paths from the
-//! cached generic instance, along the straight segment to the design in
-//! parameter space, [`SegmentSystem`], with the Taylor predictor of
-//! [`super::lengths`]) solves the design at seeded random **complex**
-//! squared lengths `q²₀`. The finite solutions found there are
+//! A design is prepared once: the generic parameter homotopy (40 paths
+//! from the cached generic instance) solves the design at seeded random
+//! **complex** squared lengths `q²₀`. The finite solutions found there are
 //! every isolated solution of the design's family (for a general design
 //! 40; fewer for special ones, e.g. 16 for the 3-6 platform), so each new
 //! set of lengths needs only those paths, tracked along the length
@@ -14,8 +12,7 @@
 //!
 //! Certainty of the preparation: a run counts only without failed paths and
 //! without two paths at one root; when fewer than 40 solutions are found a
-//! second run along another route (through a fresh random generic
-//! instance) must find no new one. A design with a
+//! second run with a fresh gamma must find no new one. A design with a
 //! singular endpoint at generic lengths (a positive-dimensional solution
 //! set, or multiple roots for every length) is not prepared: its problems
 //! go to the parameter homotopy, which reports the degeneracy.
@@ -27,13 +24,13 @@ use rayon::prelude::*;
 
 use super::complex::{Vec8, C};
 use super::endgame::{classify, Endpoint};
-use super::formulation::{generic_params, Params, QuadSystem};
-use super::lengths::{track_taylor, AtEnd, LengthSystem, RealLegs, SegmentSystem, TaylorSettings};
+use super::formulation::{ParamSystem, Params, QuadSystem};
+use super::lengths::{track_lengths, AtEnd, LengthSystem, RealLegs, TaylorSettings};
 use super::start::start_data;
-use super::tracker::{PathEnd, PathStatus};
+use super::tracker::track;
 use super::{
-    check_lengths, check_perturbed, finish, solve_general, AllSolutions, Collected, FkAllError,
-    HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
+    check_lengths, check_perturbed, finish, settings, solve_general, AllSolutions, Collected,
+    FkAllError, HomotopyOptions, Method, Normalized, Run, GENERIC_COUNT,
 };
 use crate::rng::SplitMix64;
 
@@ -81,28 +78,16 @@ impl PreparedDesign {
             q2: q0,
         };
         let sys = QuadSystem::new(&params, &sd.patch);
-        let set = TaylorSettings::default();
+        let set = settings(Method::Parameter);
         let mut acc = Collected::default();
         let mut clean_runs = 0;
         let mut start = None;
-        for run in 0..PREP_RUNS {
-            // The first run on the straight segment, the others through a
-            // fresh generic instance (another route, other paths).
-            let via = (run > 0).then(|| generic_params(&mut rng));
-            let legs: Vec<SegmentSystem> = match &via {
-                None => vec![SegmentSystem::new(&sd.params, &params, &sd.patch)],
-                Some(m) => vec![
-                    SegmentSystem::new(&sd.params, m, &sd.patch),
-                    SegmentSystem::new(m, &params, &sd.patch),
-                ],
-            };
+        for _ in 0..PREP_RUNS {
+            let hom = ParamSystem::new(&sd.params, &params, &sd.patch, rng.unit_complex());
             let ends: Vec<Endpoint> = sd
                 .solutions
                 .par_iter()
-                .map(|z| match track_route(&legs, z, &set) {
-                    Some(end) => classify(&sys, &end),
-                    None => Endpoint::Failed,
-                })
+                .map(|z| classify(&sys, &track(&hom, z, &set)))
                 .collect();
             let before = acc.isolated.len();
             let rc = acc.add(&sys, &ends);
@@ -206,7 +191,7 @@ impl PreparedDesign {
             .par_iter()
             .with_min_len(PATHS_PER_TASK)
             .map(|z| {
-                let end = track_taylor(&hom, z, set);
+                let end = track_lengths(&hom, z, set);
                 (end.steps, classify(&AtEnd(&hom), &end))
             })
             .collect();
@@ -247,21 +232,6 @@ impl PreparedDesign {
             notes,
         ))
     }
-}
-
-/// Tracks the path from `z0` along the segments `legs` one after the other;
-/// the end of the last, or `None` when an earlier one does not reach its end.
-fn track_route(legs: &[SegmentSystem], z0: &Vec8, set: &TaylorSettings) -> Option<PathEnd> {
-    let (last, first) = legs.split_last()?;
-    let mut z = *z0;
-    for seg in first {
-        let end = track_taylor(seg, &z, set);
-        if end.status != PathStatus::Reached {
-            return None;
-        }
-        z = end.z;
-    }
-    Some(track_taylor(last, &z, set))
 }
 
 type Key = [u64; 36];

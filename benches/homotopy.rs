@@ -1,7 +1,8 @@
 //! Time to compute all assembly modes of one 6-6 instance: the length
 //! homotopy of a prepared design (the default; on all cores and on one),
-//! the preparation itself, the generic parameter homotopy (40 paths, start
-//! solutions cached) and total degree (128 paths).
+//! the preparation itself, a new design (preparation and solve), the
+//! generic parameter homotopy (40 paths, start solutions cached) and total
+//! degree (128 paths).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
@@ -45,6 +46,12 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("prepare_design", |bch| {
         bch.iter(|| PreparedDesign::new(black_box(&b), black_box(&p)))
+    });
+    g.bench_function("new_design_prepare_and_solve", |bch| {
+        bch.iter(|| {
+            PreparedDesign::new(black_box(&b), black_box(&p))
+                .and_then(|d| d.solve(black_box(&q), &lh))
+        })
     });
     let ph = HomotopyOptions {
         method: Method::Parameter,

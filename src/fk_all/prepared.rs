@@ -41,6 +41,9 @@ const DESIGN_SEED: u64 = 0xD35_1607_0040;
 /// Preparation runs at most.
 const PREP_RUNS: usize = 4;
 
+/// Paths per rayon task of a prepared solve.
+const PATHS_PER_TASK: usize = 5;
+
 /// A design with its start solutions: solves many sets of lengths quickly.
 #[derive(Debug, Clone)]
 pub struct PreparedDesign {
@@ -181,9 +184,12 @@ impl PreparedDesign {
             patch: st.patch,
         };
         let sys = QuadSystem::new(&target, &st.patch);
+        // Short paths (4–30 steps): rayon tasks of a few paths each
+        // rather than one per path.
         let tracked: Vec<(usize, Endpoint)> = st
             .solutions
             .par_iter()
+            .with_min_len(PATHS_PER_TASK)
             .map(|z| {
                 let end = track_lengths(&hom, z, set);
                 (end.steps, classify(&AtEnd(&hom), &end))
@@ -276,6 +282,36 @@ pub(crate) fn cached(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A general design is prepared with 40 start solutions: each a root of
+    /// the design's system at the start lengths (residual of the
+    /// independent quadric form), pairwise distinct, so every root.
+    #[test]
+    fn preparation_finds_every_root_at_the_start_lengths() {
+        for seed in [5u64, 2024] {
+            let (b, p, _) = crate::fk_all::random_problem(seed);
+            let design = PreparedDesign::new(&b, &p).unwrap();
+            let st = design.start.as_ref().expect("prepared");
+            assert_eq!(st.solutions.len(), GENERIC_COUNT);
+            let c3 = |v: &Vector3<f64>| v.map(|e| C::new(e, 0.0));
+            let params = Params {
+                b: std::array::from_fn(|i| c3(&design.norm.bn[i])),
+                p: std::array::from_fn(|i| c3(&design.norm.pn[i])),
+                q2: st.q0,
+            };
+            let a = crate::fk_all::formulation::quadrics(&params);
+            for (k, z) in st.solutions.iter().enumerate() {
+                let scale = 1.0 + z.norm_squared();
+                for m in &a {
+                    assert!((z.transpose() * m * z)[0].norm() < 1e-10 * scale);
+                }
+                assert!((st.patch.dot(z) - C::new(1.0, 0.0)).norm() < 1e-12);
+                for w in &st.solutions[..k] {
+                    assert!((z - w).norm() > 1e-6 * (1.0 + z.norm()));
+                }
+            }
+        }
+    }
 
     /// When the length homotopy fails (here: a step budget of one try per
     /// path), the problem is solved again by the parameter homotopy.

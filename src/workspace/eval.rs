@@ -5,6 +5,7 @@
 use nalgebra::Vector3;
 
 mod box_cuts;
+mod box_distance;
 mod box_proof;
 mod exact_column;
 

@@ -15,6 +15,7 @@ mod common;
 
 mod batch_files;
 mod certify;
+mod certify_struts;
 mod cli;
 mod distance_agreement;
 mod docs;

@@ -104,7 +104,7 @@ impl PartVolumes {
 }
 
 /// A half-space `g·δ ≥ t` in box-centred coordinates.
-type Half = (Vector3<f64>, f64);
+pub(super) type Half = (Vector3<f64>, f64);
 
 /// One condition `Q ≥ 0` over the box.
 #[derive(Debug, Clone, Copy)]
@@ -124,6 +124,13 @@ enum Lit {
 /// The affine bracket of `Q(c + δ) = q0 + g·δ + δᵀAδ` over the box of
 /// half-widths `h`, as a [`Lit`]; `s` bounds the magnitudes in Q.
 fn quad(q0: f64, g: Vector3<f64>, a: &Matrix3<f64>, h: &Vector3<f64>, s: f64) -> Lit {
+    let (lo, hi) = quad_range(a, h);
+    bracket(q0, g, lo, hi, h, s)
+}
+
+/// The range `[e_lo, e_hi]` of `δᵀAδ` over the box `|δ_k| ≤ h_k` (see the
+/// module notes).
+pub(super) fn quad_range(a: &Matrix3<f64>, h: &Vector3<f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0, 0.0);
     for j in 0..3 {
         let d = a[(j, j)] * h[j] * h[j];
@@ -135,7 +142,7 @@ fn quad(q0: f64, g: Vector3<f64>, a: &Matrix3<f64>, h: &Vector3<f64>, s: f64) ->
             hi += o;
         }
     }
-    bracket(q0, g, lo, hi, h, s)
+    (lo, hi)
 }
 
 /// An affine condition `q0 + g·δ ≥ 0` (exact bracket).
@@ -201,9 +208,9 @@ fn or(a: Lit, b: Lit) -> Cut {
 /// The cuts of the box by one rotation's conditions, `false` when one
 /// fails everywhere. Inner half-spaces go to `inner` (`None` pushed when a
 /// condition has no inner part), outer ones to `outer`.
-struct Cuts {
-    inner: Vec<Option<Half>>,
-    outer: Vec<Half>,
+pub(super) struct Cuts {
+    pub(super) inner: Vec<Option<Half>>,
+    pub(super) outer: Vec<Half>,
 }
 
 impl Cuts {
@@ -366,10 +373,15 @@ impl Evaluator {
             }
         }
         if self.diameter > 0.0 {
-            match self.prove(b, rot, PAIR_IDS | GUIDE_PAIR_IDS, false).proof {
+            let a = self.prove(b, rot, PAIR_IDS | GUIDE_PAIR_IDS, false);
+            match a.proof {
                 Proof::Inside => {}
                 Proof::Outside => return false,
-                Proof::Undecided => cuts.inner.push(None),
+                Proof::Undecided => {
+                    if !self.distance_cuts(b, rot, a.open, a.guide_open, cuts) {
+                        return false;
+                    }
+                }
             }
         }
         true

@@ -67,7 +67,11 @@ pub(crate) enum Proof {
 pub(super) struct Answer {
     pub(super) proof: Proof,
     hint: Option<Vector3<f64>>,
-    open: u64,
+    /// The undecided constraints (ids as in [`ALL_CONSTRAINTS`]).
+    pub(super) open: u64,
+    /// Model 2: the undecided strut–guideway distances, strut i to
+    /// guideway j at bit `6i + j`.
+    pub(super) guide_open: u64,
 }
 
 /// A box of tool positions by centre and half-widths (≥ 0).
@@ -125,6 +129,8 @@ struct Verdict {
     open: u64,
     /// Sharpen the bounds where that costs more (certification).
     tight: bool,
+    /// The undecided strut–guideway distances (bit `6i + j`).
+    guide_open: u64,
 }
 
 impl Verdict {
@@ -262,6 +268,7 @@ impl Evaluator {
             open: 0,
             // The grid's run proofs want speed, certification tight bounds.
             tight: !inside_only,
+            guide_open: 0,
         };
         macro_rules! done {
             () => {
@@ -269,6 +276,7 @@ impl Evaluator {
                     proof: v.proof,
                     hint: v.hint,
                     open: v.open,
+                    guide_open: v.guide_open,
                 }
             };
         }
@@ -423,6 +431,7 @@ impl Evaluator {
         if self.diameter > 0.0 && v.wants(PAIR_IDS | GUIDE_PAIR_IDS) {
             if !centre_ok {
                 // The distances cannot be bounded: every one stays open.
+                v.guide_open = (1 << 36) - 1;
                 for id in 36..57 {
                     if v.add(id, Proof::Undecided, || b.h) {
                         done!();
@@ -446,12 +455,27 @@ impl Evaluator {
     ) -> bool {
         let dia = self.diameter;
         let scale = |p: &Vector3<f64>| dia + b.c.norm() + p.norm() + 1.0;
+        // The projection of strut i on the unit axis n over the box: that at
+        // the centre widened by how far its ends move.
+        let proj = |n: &Vector3<f64>, i: usize| {
+            let (x, y) = (n.dot(&ends[i].0), n.dot(&ends[i].1));
+            (x.min(y) - moves[i], x.max(y) + moves[i])
+        };
         for (p, &(i, j)) in PAIRS.iter().enumerate() {
             if !v.wants(1 << (36 + p)) {
                 continue;
             }
             let (bi, ai) = &ends[i];
             let (bj, aj) = &ends[j];
+            // Separating-axis shortcut (as in the grid's check): intervals
+            // on the pair's axis at least the diameter apart everywhere.
+            if self.shared[p].is_none() {
+                let n = &self.axes_sep[p];
+                let ((li, hi), (lj, hj)) = (proj(n, i), proj(n, j));
+                if (lj - hi).max(li - hj) - dia >= SLACK * scale(ai) {
+                    continue;
+                }
+            }
             let d = strut_pair_distance_sq(bi, ai, bj, aj, self.shared[p]).sqrt();
             let m = moves[i] + moves[j];
             if v.add(
@@ -473,12 +497,17 @@ impl Evaluator {
                     if j == i {
                         continue;
                     }
+                    let (n, gmin, gmax) = &self.guide_sep[6 * i + j];
+                    let (li, hi) = proj(n, i);
+                    if (gmin - hi).max(li - gmax) - half >= SLACK * scale(ai) {
+                        continue;
+                    }
                     let d = segment_distance_sq(si, ai, &bp[j], &(bp[j] + u[j])).sqrt();
-                    if v.add(
-                        51 + i as u32,
-                        ge(d - moves[i] - half, d + moves[i] - half, scale(ai)),
-                        || b.h,
-                    ) {
+                    let p = ge(d - moves[i] - half, d + moves[i] - half, scale(ai));
+                    if p == Proof::Undecided {
+                        v.guide_open |= 1 << (6 * i + j);
+                    }
+                    if v.add(51 + i as u32, p, || b.h) {
                         return true;
                     }
                 }

@@ -1,7 +1,10 @@
 //! Full workspace evaluations: Table 1 with 5 rings × 12 azimuths, all
 //! constraints, strut diameter 2 (the paper's setting plus collisions), on
 //! all cores; and Table 2. Then the certified bounds within 1 % of both
-//! tables (`certify/…`), beside their grid counts (`…_no_collision`).
+//! tables (`certify/…`), beside their grid counts (`…_no_collision`), and
+//! where strut distances bound the workspace (Table 1 with diameter 12.5,
+//! Table 2 with diameter 2: `certify/…_d…`, beside `workspace/table1_d12_5`
+//! and `workspace/table2_d2`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -16,14 +19,23 @@ fn bench(c: &mut Criterion) {
         strut_diameter: 2.0,
         ..Default::default()
     };
-    for (name, design) in [
-        ("table1_d2", Design::Stewart(StewartDesign::table1())),
-        ("table2_d2", Design::Guideway(GuidewayDesign::table2())),
+    let s12 = WorkspaceSettings {
+        strut_diameter: 12.5,
+        ..Default::default()
+    };
+    for (name, design, s) in [
+        ("table1_d2", Design::Stewart(StewartDesign::table1()), &s),
+        ("table2_d2", Design::Guideway(GuidewayDesign::table2()), &s),
+        (
+            "table1_d12_5",
+            Design::Stewart(StewartDesign::table1()),
+            &s12,
+        ),
     ] {
-        let n = Evaluator::new(&design, &s).unwrap().grid().len();
+        let n = Evaluator::new(&design, s).unwrap().grid().len();
         g.throughput(Throughput::Elements(n));
         g.bench_function(name, |b| {
-            b.iter(|| volume(black_box(&design), black_box(&s)).unwrap())
+            b.iter(|| volume(black_box(&design), black_box(s)).unwrap())
         });
     }
     let s0 = WorkspaceSettings::default();
@@ -57,6 +69,44 @@ fn bench(c: &mut Criterion) {
     ] {
         g.bench_function(name, |b| {
             b.iter(|| certify(black_box(&d), black_box(&s1), KeepBoxes::None, &Unwatched).unwrap())
+        });
+    }
+    // Strut distances bound the workspace (the brackets of
+    // `eval/box_distance.rs`); the grid counts are `workspace/table1_d12_5`
+    // and `workspace/table2_d2`.
+    for (name, d, dia, gap) in [
+        (
+            "table1_d12_5_gap_5pct",
+            Design::Stewart(StewartDesign::table1()),
+            12.5,
+            0.05,
+        ),
+        (
+            "table1_d12_5_gap_1pct",
+            Design::Stewart(StewartDesign::table1()),
+            12.5,
+            0.01,
+        ),
+        (
+            "table2_d2_gap_5pct",
+            Design::Guideway(GuidewayDesign::table2()),
+            2.0,
+            0.05,
+        ),
+        (
+            "table2_d2_gap_1pct",
+            Design::Guideway(GuidewayDesign::table2()),
+            2.0,
+            0.01,
+        ),
+    ] {
+        let s = WorkspaceSettings {
+            strut_diameter: dia,
+            certify_gap: gap,
+            ..Default::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| certify(black_box(&d), black_box(&s), KeepBoxes::None, &Unwatched).unwrap())
         });
     }
     g.finish();

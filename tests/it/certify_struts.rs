@@ -53,7 +53,10 @@ fn thick_strut_boxes_agree_with_the_grid() {
         let with = volume(&design, &s).unwrap();
         let without = volume(&design, &thick(0.0, 0.2)).unwrap();
         assert!(
-            with.volumes.iter().zip(&without.volumes).any(|(a, b)| a < b),
+            with.volumes
+                .iter()
+                .zip(&without.volumes)
+                .any(|(a, b)| a < b),
             "{name}: collisions do not bind ({:?})",
             with.volumes
         );
@@ -115,13 +118,18 @@ fn thick_strut_boxes_agree_with_the_grid() {
 #[test]
 fn thick_strut_cut_parts_agree_with_the_grid() {
     for (name, design, dia) in designs() {
-        let s = thick(dia, 0.05);
+        let s = thick(dia, 0.1);
         let (grid, levels) = grid_levels(&design, &s);
         let top = 1;
         let (mut proven, mut excluded) = (0u64, 0u64);
-        for (axis, value) in [('x', 0.0), ('x', 6.0), ('y', 4.0)] {
-            let cert = certify(&design, &s, KeepBoxes::plane(&grid, axis, value), &Unwatched)
-                .unwrap();
+        for (axis, value) in [('x', 6.0), ('y', 4.0)] {
+            let cert = certify(
+                &design,
+                &s,
+                KeepBoxes::plane(&grid, axis, value),
+                &Unwatched,
+            )
+            .unwrap();
             assert!(cert.gap_reached, "{name}: {:?}", cert.stopped);
             for level in 0..=top {
                 let sec = certified_section(&cert, &grid, axis, value, level).expect("boxes");

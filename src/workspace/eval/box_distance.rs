@@ -117,7 +117,7 @@ fn slider(
     let (e_lo, e_hi) = quad_range(&a_d, h);
     let dmax = g_d.x.abs() * h.x + g_d.y.abs() * h.y + g_d.z.abs() * h.z + e_hi.max(-e_lo);
     let d_min = d_c - dmax;
-    if !(d_min >= SLACK * l * l) {
+    if d_min.is_nan() || d_min < SLACK * l * l {
         return None;
     }
     let sq = d_c.sqrt();
@@ -214,7 +214,7 @@ fn pair_cuts(
     }
     // Inner: the separating-axis bound along the turning direction.
     let dc = d2.sqrt();
-    if !(dc > SLACK * scale) || !(dc > rho * 1e-6) {
+    if dc.is_nan() || dc <= SLACK * scale || dc <= rho * 1e-6 {
         cuts.inner.push(None);
         return true;
     }
@@ -305,7 +305,8 @@ impl Evaluator {
                 }
             }
         }
-        let scale_of = |e: &[&End]| dia + 1.0 + b.c.norm() + e.iter().map(|e| e.x.norm()).fold(0.0, f64::max);
+        let scale_of =
+            |e: &[&End]| dia + 1.0 + b.c.norm() + e.iter().map(|e| e.x.norm()).fold(0.0, f64::max);
         for (p, &(i, j)) in PAIRS.iter().enumerate() {
             if open & (1 << (36 + p)) == 0 {
                 continue;
@@ -422,16 +423,13 @@ mod tests {
                 tries += 1;
                 let mut at = |(a, b): (i64, i64)| rng.range(a as f64, b as f64) * g.step;
                 let c = Vector3::new(at(g.ix), at(g.iy), at(g.iz));
-                let rot = &ev.rots[(rng.range(0.0, ev.rots.len() as f64) as usize).min(ev.rots.len() - 1)];
+                let rot = &ev.rots
+                    [(rng.range(0.0, ev.rots.len() as f64) as usize).min(ev.rots.len() - 1)];
                 let Some(clear_c) = clear(&ev, &c, rot) else {
                     continue;
                 };
                 let w = if straddling % 2 == 0 { 0.25 } else { 2.0 };
-                let h = Vector3::new(
-                    rng.range(0.05, w),
-                    rng.range(0.05, w),
-                    rng.range(0.05, w),
-                );
+                let h = Vector3::new(rng.range(0.05, w), rng.range(0.05, w), rng.range(0.05, w));
                 let b = PoseBox { c, h };
                 // 9³ lattice over the box, its faces included
                 let k = 9usize;
@@ -444,14 +442,15 @@ mod tests {
                     })
                     .collect();
                 let any = |v: bool| pts.iter().any(|p| p.1 == Some(v));
-                if !(any(true) && any(false)) && !(clear_c && tries % 50 == 0) {
+                if !(any(true) && any(false) || clear_c && tries % 50 == 0) {
                     continue;
                 }
                 let mut cuts = Cuts {
                     inner: Vec::new(),
                     outer: Vec::new(),
                 };
-                let ok = ev.distance_cuts(&b, rot, PAIR_IDS | GUIDE_PAIR_IDS, (1 << 36) - 1, &mut cuts);
+                let ok =
+                    ev.distance_cuts(&b, rot, PAIR_IDS | GUIDE_PAIR_IDS, (1 << 36) - 1, &mut cuts);
                 let holds = |(gv, t0): &Half, t: &Vector3<f64>| gv.dot(&(t - c)) >= *t0;
                 let small = h.max() <= 0.25 && any(true) && any(false);
                 for (t, cl) in &pts {
@@ -460,7 +459,10 @@ mod tests {
                         assert!(!cl, "case {n}: clear at {t} in a box said to fail");
                         continue;
                     }
-                    let inside = cuts.inner.iter().all(|i| i.as_ref().is_some_and(|hs| holds(hs, t)));
+                    let inside = cuts
+                        .inner
+                        .iter()
+                        .all(|i| i.as_ref().is_some_and(|hs| holds(hs, t)));
                     if inside {
                         proven += 1;
                         assert!(cl, "case {n}: a collision at {t}, inside every inner cut");
@@ -480,7 +482,10 @@ mod tests {
             }
             let share = small_proven as f64 / small_clear.max(1) as f64;
             eprintln!("case {n}: {straddling} straddling boxes in {tries} tries, {proven} proven points, small boxes: {small_proven} of {small_clear} clear points proven ({share:.3})");
-            assert!(straddling >= 150 && proven > 10_000, "case {n}: {straddling} boxes, {proven} points");
+            assert!(
+                straddling >= 150 && proven > 10_000,
+                "case {n}: {straddling} boxes, {proven} points"
+            );
             assert!(share > 0.8, "case {n}: {share}");
         }
     }

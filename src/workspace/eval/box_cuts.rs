@@ -33,8 +33,11 @@
 //!   for k > 0, `−f ≥ 0` or `k²D − f² ≥ 0`; for k < 0, `−f ≥ 0` and
 //!   `f² − k²D ≥ 0`; for k = 0, `−f ≥ 0`.
 //! * **Base plane**: affine.
-//! * **Strut distances** are not polynomial: a box where one is undecided
-//!   gets no inner part for that direction (and no outer cut).
+//! * **Strut distances** are not polynomial: where the whole-box bound
+//!   leaves one undecided, its half-spaces come from `box_distance` (a
+//!   separating direction turned with the struts; a pair of struts on one
+//!   joint, or a model-2 slider whose root may vanish in the box, gets no
+//!   inner part and no outer cut).
 //!
 //! An "and" cuts by both half-spaces. An "or" whose two parts are both
 //! undecided cuts the inner part by one of them (a subset of the union)

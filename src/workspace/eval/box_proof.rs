@@ -26,7 +26,10 @@
 //!   so every point of a strut moves by at most its δ and the distance of two
 //!   struts (or a strut and a fixed guideway) at the box centre changes by at
 //!   most `δ_i + δ_j` (the distance between sets is 1-Lipschitz in the
-//!   largest point displacement).
+//!   largest point displacement). First, as in the grid's check, the
+//!   projections on the pair's separating axis (unit, from the home pose):
+//!   each strut's interval at the centre widened by its δ; when the two
+//!   are at least the diameter apart, so are the struts everywhere.
 //! * **Base plane** (both models): the platform joint's z is linear in t
 //!   (exact): `z(t + R·a_i) ≥ z0 + d/2`, z0 the lowest base joint (model
 //!   1) or guideway end (model 2), d the strut diameter.

@@ -347,6 +347,7 @@ impl WorkspaceRequest<'_> {
         if let Some(why) = pics.as_ref().and_then(|p| p.solids_skipped()) {
             observer.note(&why);
         }
+        let nodes_needed = writer.is_some() || pics.is_some() || o.keep_slabs;
         let mut slabs = Vec::new();
         // The grid pass alone: certification follows with its own progress.
         let grid_only = WorkspaceSettings {
@@ -375,6 +376,20 @@ impl WorkspaceRequest<'_> {
         };
         let progress = |done, total| observer.grid(done, total);
         let (summary, levels) = match &plan {
+            // Nothing needs the nodes: the summary alone, counted by runs.
+            None if !nodes_needed => (
+                crate::workspace::evaluate_summary(
+                    self.design,
+                    &grid_only,
+                    crate::workspace::certify::KeepBoxes::None,
+                    || match observer.cancelled() {
+                        true => Err(Error::Interrupted("workspace".into())),
+                        false => Ok(()),
+                    },
+                    progress,
+                )?,
+                None,
+            ),
             None => (
                 crate::workspace::evaluate(
                     self.design,

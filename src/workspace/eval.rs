@@ -8,11 +8,13 @@ mod box_cuts;
 mod box_proof;
 mod exact_column;
 
+use exact_column::Run;
+
 pub(crate) use box_cuts::PartVolumes;
 pub(crate) use box_proof::{OpenList, PoseBox};
 
 use super::guideway_column::{GuidewayColumn, Set};
-use super::{Cone, DistanceSolver, Grid, WorkspaceSettings};
+use super::{ColumnTally, Cone, DistanceSolver, Grid, SlabTally, WorkspaceSettings};
 use crate::conditioning::{plucker_condition, Moments};
 use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq, ClarabelDistance};
 use crate::constraints::Failure;
@@ -534,40 +536,16 @@ impl Evaluator {
         } else {
             Vec::new()
         };
-        let s = self.grid.step;
-        let x = ix as f64 * s;
-        let mut ranges = Vec::new();
-        let mut nodes = Vec::new();
+        let x = ix as f64 * self.grid.step;
+        let mut scratch = (Vec::new(), Vec::new());
         for j in 0..ny {
-            let y = (self.grid.iy.0 + j as i64) as f64 * s;
-            if let (Some(scale), true) = (self.exact_scale, self.prefilter) {
-                let col = j * nz..(j + 1) * nz;
-                let (lv, fl) = (&mut levels[col.clone()], &mut failures[col]);
-                if self.exact_column((x, y), &self.rots[0], scale, lv, fl) {
-                    if self.condition {
-                        self.column_condition(x, y, lv, fl, &mut condition[j * nz..(j + 1) * nz]);
-                    }
-                    continue;
-                }
-            }
-            self.column_ranges(x, y, nz, &mut ranges);
-            nodes.clear();
-            for &(k0, k1) in &ranges {
-                self.column_nodes(x, y, k0, k1, &mut nodes);
-            }
-            for (k, mut lev, mut f) in nodes.iter().copied() {
-                let z = (self.grid.iz.0 + k as i64) as f64 * s;
-                let t = Vector3::new(x, y, z);
-                if self.condition && lev >= 0 {
-                    let c = self.condition_at(&t);
-                    condition[j * nz + k] = c as f32;
-                    if self.max_condition.is_some_and(|m| c.is_nan() || c > m) {
-                        (lev, f) = (-1, Failure::Singularity);
-                    }
-                }
-                levels[j * nz + k] = lev;
-                failures[j * nz + k] = f as u8;
-            }
+            let col = j * nz..(j + 1) * nz;
+            let cond = match self.condition {
+                true => &mut condition[col.clone()],
+                false => &mut [][..],
+            };
+            let (lv, fl) = (&mut levels[col.clone()], &mut failures[col]);
+            self.column(x, j, lv, fl, cond, &mut scratch);
         }
         Slab {
             ix,
@@ -575,6 +553,118 @@ impl Evaluator {
             failures,
             condition,
         }
+    }
+
+    /// Level, first failure and (with `condition`) condition number of
+    /// every node of the column of y index `iy0 + j` in the slab at x,
+    /// into arrays of length nz that start as [`Evaluator::slab`] makes
+    /// them (`cond` empty without `condition`); `scratch` is reused
+    /// between columns.
+    #[allow(clippy::type_complexity)]
+    fn column(
+        &self,
+        x: f64,
+        j: usize,
+        levels: &mut [i8],
+        failures: &mut [u8],
+        condition: &mut [f32],
+        (ranges, nodes): &mut (Vec<(usize, usize)>, Vec<(usize, i8, Failure)>),
+    ) {
+        let s = self.grid.step;
+        let nz = levels.len();
+        let y = (self.grid.iy.0 + j as i64) as f64 * s;
+        if let (Some(scale), true) = (self.exact_scale, self.prefilter) {
+            if self.exact_column((x, y), &self.rots[0], scale, levels, failures) {
+                if self.condition {
+                    self.column_condition(x, y, levels, failures, condition);
+                }
+                return;
+            }
+        }
+        self.column_ranges(x, y, nz, ranges);
+        nodes.clear();
+        for &(k0, k1) in ranges.iter() {
+            self.column_nodes(x, y, k0, k1, nodes);
+        }
+        for (k, mut lev, mut f) in nodes.iter().copied() {
+            let z = (self.grid.iz.0 + k as i64) as f64 * s;
+            let t = Vector3::new(x, y, z);
+            if self.condition && lev >= 0 {
+                let c = self.condition_at(&t);
+                condition[k] = c as f32;
+                if self.max_condition.is_some_and(|m| c.is_nan() || c > m) {
+                    (lev, f) = (-1, Failure::Singularity);
+                }
+            }
+            levels[k] = lev;
+            failures[k] = f as u8;
+        }
+    }
+
+    /// The tally of the column at (x, y) from its runs
+    /// ([`Evaluator::column_runs`] with the one rotation), `None` where
+    /// those are not found.
+    fn column_tally_by_runs(
+        &self,
+        (x, y): (f64, f64),
+        scale: f64,
+        nz: usize,
+    ) -> Option<ColumnTally> {
+        let rot = &self.rots[0];
+        let mut col = ColumnTally::new(nz);
+        let exact = self.column_runs((x, y), rot, scale, nz, |a, b, run| match run {
+            Run::All(f) => col.run(a, b, f),
+            Run::Check => {
+                for k in a..b {
+                    col.run(k, k + 1, self.column_check((x, y), k, rot));
+                }
+            }
+        });
+        exact.then_some(col)
+    }
+
+    /// The tally of the column of y index `iy0 + j` in the slab at x from
+    /// its node arrays ([`Evaluator::column`]), one level.
+    fn column_tally_by_nodes(&self, x: f64, j: usize, nz: usize) -> ColumnTally {
+        let (mut lv, mut fl) = (vec![-1i8; nz], vec![Failure::StrutLength as u8; nz]);
+        let mut scratch = (Vec::new(), Vec::new());
+        self.column(x, j, &mut lv, &mut fl, &mut [], &mut scratch);
+        let mut col = ColumnTally::new(nz);
+        for k in 0..nz {
+            let f = match lv[k] >= 0 {
+                true => Failure::None,
+                false => Failure::from_code(fl[k]),
+            };
+            col.run(k, k + 1, f);
+        }
+        col
+    }
+
+    /// Whether [`Evaluator::slab_tally`] counts this evaluator's slabs:
+    /// the exact columns (model 1, one rotation) without condition numbers.
+    pub(crate) fn tallies(&self) -> bool {
+        self.exact_scale.is_some() && self.prefilter && !self.condition
+    }
+
+    /// The summary's figures of one slab of constant x counted from the
+    /// runs of its columns' nodes ([`Evaluator::column_runs`]) without
+    /// node arrays: what [`WorkspaceSummary::add`](super::WorkspaceSummary)
+    /// counts of [`Evaluator::slab`]. A column whose sets exceed their
+    /// capacity is evaluated node by node. `None` unless
+    /// [`Evaluator::tallies`].
+    pub(crate) fn slab_tally(&self, ix: i64) -> Option<SlabTally> {
+        let scale = self.exact_scale.filter(|_| self.tallies())?;
+        let (_, ny, nz) = self.grid.dims();
+        let mut tally = SlabTally::new(&self.grid, ix);
+        let x = ix as f64 * self.grid.step;
+        for j in 0..ny {
+            let y = (self.grid.iy.0 + j as i64) as f64 * self.grid.step;
+            let col = self
+                .column_tally_by_runs((x, y), scale, nz)
+                .unwrap_or_else(|| self.column_tally_by_nodes(x, j, nz));
+            tally.add_column(j, &col);
+        }
+        Some(tally)
     }
 
     /// The condition number of every node of a column whose level is ≥ 0

@@ -393,6 +393,12 @@ impl Grid {
         })
     }
 
+    /// Number of nodes of one slab of constant x.
+    pub(crate) fn slab_len(&self) -> u64 {
+        let (_, b, c) = self.dims();
+        b as u64 * c as u64
+    }
+
     /// Total number of nodes.
     pub fn len(&self) -> u64 {
         let (a, b, c) = self.dims();
@@ -620,6 +626,28 @@ impl WorkspaceSummary {
         }
     }
 
+    /// Adds one slab's figures counted from runs of nodes
+    /// ([`Evaluator::slab_tally`]): what [`WorkspaceSummary::add`] adds for
+    /// the slab's arrays (one level: the exact columns have one rotation).
+    pub(crate) fn add_tally(&mut self, t: &SlabTally) {
+        debug_assert_eq!(self.counts.len(), 1, "a tally has one level");
+        self.grid_points += t.nodes;
+        self.counts[0] += t.inside;
+        for (n, m) in self.failure_counts.iter_mut().zip(&t.failure_counts) {
+            *n += m;
+        }
+        self.face_points += t.face_points;
+        if let Some(p) = t.lowest_point {
+            let lower = match self.lowest_point {
+                None => true,
+                Some(q) => (p[2], p[0], p[1]) < (q[2], q[0], q[1]),
+            };
+            if lower {
+                self.lowest_point = Some(p);
+            }
+        }
+    }
+
     fn finish(&mut self) {
         if !self.conditions.is_empty() {
             let mut v = std::mem::take(&mut self.conditions);
@@ -629,6 +657,119 @@ impl WorkspaceSummary {
         let s3 = self.grid.step.powi(3);
         self.volumes = self.counts.iter().map(|&c| c as f64 * s3).collect();
         self.volume = self.volumes.last().copied().unwrap_or(0.0);
+    }
+}
+
+/// The summary's figures of one slab with one level (level 0 passes every
+/// constraint, −1 fails one), counted a column at a time from runs of nodes
+/// of one outcome ([`ColumnTally`]) rather than from the slab's arrays.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SlabTally {
+    ix: i64,
+    ny: usize,
+    nz: usize,
+    /// On a face of the grid box normal to x.
+    on_x_face: bool,
+    y0: i64,
+    z0: i64,
+    step: f64,
+    nodes: u64,
+    inside: u64,
+    failure_counts: [u64; 7],
+    face_points: u64,
+    lowest_point: Option<[f64; 3]>,
+}
+
+impl SlabTally {
+    pub(crate) fn new(grid: &Grid, ix: i64) -> Self {
+        let (nx, ny, nz) = grid.dims();
+        SlabTally {
+            ix,
+            ny,
+            nz,
+            on_x_face: ix == grid.ix.0 || ix == grid.ix.1 || nx == 1,
+            y0: grid.iy.0,
+            z0: grid.iz.0,
+            step: grid.step,
+            nodes: (ny * nz) as u64,
+            inside: 0,
+            failure_counts: [0; 7],
+            face_points: 0,
+            lowest_point: None,
+        }
+    }
+
+    /// Adds column j (y index `iy0 + j`), as [`WorkspaceSummary::add`]
+    /// counts a column: its workspace nodes, first failures, nodes on a
+    /// face of the grid box, its lowest workspace node.
+    pub(crate) fn add_column(&mut self, j: usize, c: &ColumnTally) {
+        debug_assert_eq!(c.covered, self.nz, "the runs cover the column");
+        self.inside += c.inside;
+        for (n, m) in self.failure_counts.iter_mut().zip(&c.failures) {
+            *n += m;
+        }
+        self.face_points += if self.on_x_face || j == 0 || j + 1 == self.ny {
+            c.inside
+        } else {
+            c.ends.0 as u64 + (self.nz > 1 && c.ends.1) as u64
+        };
+        if let Some(k) = c.first {
+            let s = self.step;
+            let p = [
+                self.ix as f64 * s,
+                (self.y0 + j as i64) as f64 * s,
+                (self.z0 + k as i64) as f64 * s,
+            ];
+            let lower = match self.lowest_point {
+                None => true,
+                Some(q) => (p[2], p[0], p[1]) < (q[2], q[0], q[1]),
+            };
+            if lower {
+                self.lowest_point = Some(p);
+            }
+        }
+    }
+}
+
+/// One column's runs of nodes `[a, b)` of one outcome, added in order of z.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ColumnTally {
+    nz: usize,
+    covered: usize,
+    inside: u64,
+    /// The first workspace node.
+    first: Option<usize>,
+    /// Whether the first and the last node are workspace nodes.
+    ends: (bool, bool),
+    failures: [u64; 7],
+}
+
+impl ColumnTally {
+    pub(crate) fn new(nz: usize) -> Self {
+        ColumnTally {
+            nz,
+            covered: 0,
+            inside: 0,
+            first: None,
+            ends: (false, false),
+            failures: [0; 7],
+        }
+    }
+
+    /// The nodes `a..b` (after every node added so far) fail first with
+    /// `f`, or pass every constraint for [`Failure::None`].
+    #[inline]
+    pub(crate) fn run(&mut self, a: usize, b: usize, f: Failure) {
+        debug_assert!(a == self.covered && a < b && b <= self.nz, "runs in order");
+        let n = (b - a) as u64;
+        self.covered = b;
+        self.failures[f as usize] += n;
+        if f == Failure::None {
+            self.inside += n;
+            self.first.get_or_insert(a);
+            self.ends.0 |= a == 0;
+            self.ends.1 |= b == self.nz;
+        }
     }
 }
 
@@ -660,6 +801,36 @@ pub(crate) fn evaluate_keeping(
     mut sink: impl FnMut(&Slab) -> Result<()>,
     progress: impl Fn(u64, u64),
 ) -> Result<WorkspaceSummary> {
+    evaluate_grid(design, settings, keep, Some(&mut sink), || Ok(()), progress)
+}
+
+/// [`evaluate`] when no sink needs the grid's nodes: the summary alone,
+/// counted from runs of column nodes without node arrays where the exact
+/// columns apply ([`Evaluator::slab_tally`]: model 1 at one orientation,
+/// no condition numbers), else from the slabs. `after_slab` is called
+/// after each slab (an error stops the evaluation, e.g. on Ctrl-C).
+pub(crate) fn evaluate_summary(
+    design: &crate::geometry::Design,
+    settings: &WorkspaceSettings,
+    keep: certify::KeepBoxes,
+    after_slab: impl FnMut() -> Result<()>,
+    progress: impl Fn(u64, u64),
+) -> Result<WorkspaceSummary> {
+    evaluate_grid(design, settings, keep, None, after_slab, progress)
+}
+
+/// The one batch loop of [`evaluate_keeping`] and [`evaluate_summary`]:
+/// slabs handed to `sink` in x order, or (without a sink, where the
+/// evaluator [`tallies`](Evaluator::tallies)) only counted.
+#[allow(clippy::type_complexity)]
+fn evaluate_grid(
+    design: &crate::geometry::Design,
+    settings: &WorkspaceSettings,
+    keep: certify::KeepBoxes,
+    mut sink: Option<&mut dyn FnMut(&Slab) -> Result<()>>,
+    mut after_slab: impl FnMut() -> Result<()>,
+    progress: impl Fn(u64, u64),
+) -> Result<WorkspaceSummary> {
     use rayon::prelude::*;
     let ev = Evaluator::new(design, settings)?;
     let grid = ev.grid();
@@ -667,13 +838,30 @@ pub(crate) fn evaluate_keeping(
     let xs: Vec<i64> = (grid.ix.0..=grid.ix.1).collect();
     let batch = (rayon::current_num_threads() * 4).max(1);
     let total = grid.len();
+    let tally = sink.is_none() && ev.tallies();
     let mut done = 0u64;
     for chunk in xs.chunks(batch) {
-        let slabs: Vec<Slab> = chunk.par_iter().map(|&ix| ev.slab(ix)).collect();
-        for s in &slabs {
-            summary.add(s);
-            sink(s)?;
-            done += s.levels.len() as u64;
+        if tally {
+            let tallies: Vec<Option<SlabTally>> =
+                chunk.par_iter().map(|&ix| ev.slab_tally(ix)).collect();
+            for (t, &ix) in tallies.iter().zip(chunk) {
+                match t {
+                    Some(t) => summary.add_tally(t),
+                    None => summary.add(&ev.slab(ix)),
+                }
+                after_slab()?;
+            }
+            done += grid.slab_len() * chunk.len() as u64;
+        } else {
+            let slabs: Vec<Slab> = chunk.par_iter().map(|&ix| ev.slab(ix)).collect();
+            for s in &slabs {
+                summary.add(s);
+                if let Some(sink) = sink.as_mut() {
+                    sink(s)?;
+                }
+                after_slab()?;
+                done += s.levels.len() as u64;
+            }
         }
         progress(done, total);
     }
@@ -705,12 +893,18 @@ pub fn check_work(design: &crate::geometry::Design, settings: &WorkspaceSettings
     Ok(grid.len())
 }
 
-/// [`evaluate`] without a sink or progress: just the summary.
+/// [`evaluate`] without a sink or progress: just the summary
+/// ([`evaluate_summary`]).
 pub fn volume(
     design: &crate::geometry::Design,
     settings: &WorkspaceSettings,
 ) -> Result<WorkspaceSummary> {
-    evaluate(design, settings, |_| Ok(()), |_, _| {})
+    let keep = if settings.certify_boxes {
+        certify::KeepBoxes::All
+    } else {
+        certify::KeepBoxes::None
+    };
+    evaluate_summary(design, settings, keep, || Ok(()), |_, _| {})
 }
 
 #[cfg(test)]

@@ -144,7 +144,8 @@ impl<const N: usize> ZSet<N> {
                 j += 1;
             }
         }
-        self.iv[..n].copy_from_slice(&tmp[..n]);
+        // The whole array (a fixed-size copy, no call).
+        self.iv = tmp;
         self.n = n;
         true
     }
@@ -280,6 +281,17 @@ fn le_zero(a: f64, b: f64, c: f64, side: f64, scale: f64) -> Option<Few> {
     })
 }
 
+/// The outcome of a run of a column's nodes ([`Evaluator::column_runs`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Run {
+    /// Every node of the run fails first with this constraint (level −1),
+    /// or, for [`Failure::None`], passes (level 0).
+    All(Failure),
+    /// Each node decided by the grid's own check
+    /// ([`Evaluator::column_check`]).
+    Check,
+}
+
 /// Where a run of nodes stands against one constraint's [`Bracket`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Zone {
@@ -401,19 +413,19 @@ impl Evaluator {
         1.0 + 3.0 * ext + joints + base + lmax + self.diameter
     }
 
-    /// Level (0 or −1) and first failure of every node of the column at
-    /// (x, y) with the one rotation `rot` (model 1), written to `levels`
-    /// and `failures` (length nz, which start at −1 and strut length): by
-    /// ranges of nodes from the column's sets, the grid's own check at the
-    /// nodes those leave undecided (see the module documentation). `false`
-    /// (nothing written) for model 2, or a set past [`CAP`] intervals.
-    pub(super) fn exact_column(
+    /// The runs of nodes of the column at (x, y) with the one rotation
+    /// `rot` (model 1), each handed to `emit(k0, k1, run)` in order of z,
+    /// together covering the nodes `0..nz`: by ranges of nodes from the
+    /// column's sets, [`Run::Check`] for the nodes those leave undecided
+    /// (see the module documentation). `false` (nothing emitted) for
+    /// model 2, or a set past [`CAP`] intervals.
+    pub(super) fn column_runs(
         &self,
         (x, y): (f64, f64),
         rot: &Rot,
         scale: f64,
-        levels: &mut [i8],
-        failures: &mut [u8],
+        nz: usize,
+        mut emit: impl FnMut(usize, usize, Run),
     ) -> bool {
         let PreparedModel::Stewart {
             base,
@@ -425,41 +437,86 @@ impl Evaluator {
         else {
             return false;
         };
-        let nz = levels.len();
-        let (tau1, tau2) = (1e-9 * scale, 1e-9 * scale * scale);
-        let mut lengths = Bracket::<CAP>::all();
-        let mut cones = Bracket::<CAP>::all();
-        let c2 = self.cos_psi * self.cos_psi;
-        let with_cones = self.cos_psi >= -1.0;
-        for i in 0..6 {
+        let fail_all = |emit: &mut dyn FnMut(usize, usize, Run)| {
+            if nz > 0 {
+                emit(0, nz, Run::All(Failure::StrutLength));
+            }
+            true
+        };
+        // The strut vectors' horizontal parts, as the check computes them.
+        let mut uvh = [(0.0, 0.0, 0.0); 6];
+        for (i, q) in uvh.iter_mut().enumerate() {
             let u = x + rot.px[i] - base[i].x;
             let v = y + rot.py[i] - base[i].y;
             let h2 = u * u + v * v;
+            // Outside the shell's cylinder: the check's |w|² = h² + ω² is
+            // at least h² in floating point too, so every node fails a
+            // strut length (exact, no margin).
+            if h2 > *lmax2 {
+                return fail_all(&mut emit);
+            }
+            *q = (u, v, h2);
+        }
+        let (tau1, tau2) = (1e-9 * scale, 1e-9 * scale * scale);
+        let mut lengths = Bracket::<CAP>::all();
+        for (i, &(_, _, h2)) in uvh.iter().enumerate() {
             // ω = z + shift, so a set in ω is one in z shifted by −shift.
             let shift = rot.pz[i] - base[i].z;
-            let len: Option<Bracket<3>> = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale)
-                .and(&quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale));
+            let outer_shell = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale);
+            // lmin² − h² − ω² ≤ −2τ for every ω: the inner shell holds
+            // along the whole column (margin ≫ rounding, as for the sets).
+            let len: Option<Bracket<3>> = if lmin2 - h2 <= -2.0 * tau2 {
+                Some(outer_shell)
+            } else {
+                outer_shell.and(&quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale))
+            };
             if !len.is_some_and(|b| lengths.and_in(&b, -shift)) {
                 return false;
             }
             if lengths.outer.is_empty() {
-                return true; // every node fails a strut length first
+                return fail_all(&mut emit); // every node fails a strut length first
             }
-            if !with_cones {
-                continue;
-            }
-            for n in [self.axb[i], Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i])] {
-                let alpha = u * n.x + v * n.y;
-                // w·n ≥ 0, and the squared form.
-                let lin = quadratic(0.0, -n.z, -alpha, tau1, scale);
-                let (qa, qb, qc) = (c2 - n.z * n.z, -2.0 * alpha * n.z, c2 * h2 - alpha * alpha);
-                let cone: Option<Bracket<3>> = if self.cos_psi >= 0.0 {
-                    lin.and(&quadratic(qa, qb, qc, tau2, scale))
-                } else {
-                    lin.or(&quadratic(-qa, -qb, -qc, tau2, scale))
-                };
-                if !cone.is_some_and(|b| cones.and_in(&b, -shift)) {
-                    return false;
+        }
+        let mut cones = Bracket::<CAP>::all();
+        let c2 = self.cos_psi * self.cos_psi;
+        // The z range of the nodes that can pass the strut lengths: the
+        // cone sets matter only there.
+        let outer = lengths.outer.intervals();
+        let hull = (outer[0].0, outer[outer.len() - 1].1);
+        let convex = self.cos_psi >= 0.0 && hull.0.is_finite() && hull.1.is_finite();
+        if self.cos_psi >= -1.0 {
+            for (i, &(u, v, h2)) in uvh.iter().enumerate() {
+                let shift = rot.pz[i] - base[i].z;
+                for n in [self.axb[i], Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i])] {
+                    let alpha = u * n.x + v * n.y;
+                    let (qa, qb, qc) =
+                        (c2 - n.z * n.z, -2.0 * alpha * n.z, c2 * h2 - alpha * alpha);
+                    // For ψ ≤ 90° the cone's inner set, `w·n ≥ τ` and
+                    // `(w·n)² ≥ |w|²·cos²ψ + τ`, is `w·n ≥ √(cos²ψ·|w|² + τ)`
+                    // (an affine function of ω above a convex one), so an
+                    // interval of ω. With both ends of the hull inside it (by
+                    // twice the margins, far above the rounding of these few
+                    // operations) the whole hull is, and the cone holds at
+                    // every node that the lengths leave.
+                    if convex {
+                        let inside = |z: f64| {
+                            let w = z + shift;
+                            -n.z * w - alpha <= -2.0 * tau1 && (qa * w + qb) * w + qc <= -2.0 * tau2
+                        };
+                        if inside(hull.0) && inside(hull.1) {
+                            continue;
+                        }
+                    }
+                    // w·n ≥ 0, and the squared form.
+                    let lin = quadratic(0.0, -n.z, -alpha, tau1, scale);
+                    let cone: Option<Bracket<3>> = if self.cos_psi >= 0.0 {
+                        lin.and(&quadratic(qa, qb, qc, tau2, scale))
+                    } else {
+                        lin.or(&quadratic(-qa, -qb, -qc, tau2, scale))
+                    };
+                    if !cone.is_some_and(|b| cones.and_in(&b, -shift)) {
+                        return false;
+                    }
                 }
             }
         }
@@ -480,39 +537,65 @@ impl Evaluator {
         let (len_in, len_out) = ranges(&lengths);
         let (cone_in, cone_out) = ranges(&cones);
         let (plane_in, plane_out) = ranges(&plane);
-        let check = |a: usize, b: usize, levels: &mut [i8], failures: &mut [u8]| {
-            for k in a..b {
-                let t = Vector3::new(x, y, (iz0 + k as i64) as f64 * step);
-                // As `point` computes them.
-                let nt: [f64; 15] = if self.diameter > 0.0 {
-                    std::array::from_fn(|p| self.axes_sep[p].dot(&t))
-                } else {
-                    [0.0; 15]
-                };
-                let f = self.check(&t, &nt, rot);
-                levels[k] = if f == Failure::None { 0 } else { -1 };
-                failures[k] = f as u8;
-            }
-        };
         zones((0, nz), &len_in, &len_out, |zl, a, b| match zl {
-            Zone::Outside => {}
-            Zone::Undecided => check(a, b, levels, failures),
+            Zone::Outside => emit(a, b, Run::All(Failure::StrutLength)),
+            Zone::Undecided => emit(a, b, Run::Check),
             Zone::Inside => zones((a, b), &cone_in, &cone_out, |zc, a, b| match zc {
-                Zone::Outside => failures[a..b].fill(Failure::JointCone as u8),
-                Zone::Undecided => check(a, b, levels, failures),
+                Zone::Outside => emit(a, b, Run::All(Failure::JointCone)),
+                Zone::Undecided => emit(a, b, Run::Check),
                 // The strut distances are checked node by node.
-                Zone::Inside if self.diameter > 0.0 => check(a, b, levels, failures),
+                Zone::Inside if self.diameter > 0.0 => emit(a, b, Run::Check),
                 Zone::Inside => zones((a, b), &plane_in, &plane_out, |zp, a, b| match zp {
-                    Zone::Outside => failures[a..b].fill(Failure::BaseCollision as u8),
-                    Zone::Undecided => check(a, b, levels, failures),
-                    Zone::Inside => {
-                        levels[a..b].fill(0);
-                        failures[a..b].fill(Failure::None as u8);
-                    }
+                    Zone::Outside => emit(a, b, Run::All(Failure::BaseCollision)),
+                    Zone::Undecided => emit(a, b, Run::Check),
+                    Zone::Inside => emit(a, b, Run::All(Failure::None)),
                 }),
             }),
         });
         true
+    }
+
+    /// The grid's own check ([`Evaluator::check`], as [`Evaluator::point`]
+    /// computes it) at node k of the column at (x, y) with rotation `rot`.
+    pub(super) fn column_check(&self, (x, y): (f64, f64), k: usize, rot: &Rot) -> Failure {
+        let t = Vector3::new(x, y, (self.grid.iz.0 + k as i64) as f64 * self.grid.step);
+        let nt: [f64; 15] = if self.diameter > 0.0 {
+            std::array::from_fn(|p| self.axes_sep[p].dot(&t))
+        } else {
+            [0.0; 15]
+        };
+        self.check(&t, &nt, rot)
+    }
+
+    /// Level (0 or −1) and first failure of every node of the column at
+    /// (x, y) with the one rotation `rot` (model 1), written to `levels`
+    /// and `failures` (length nz, which start at −1 and strut length):
+    /// [`Evaluator::column_runs`], each run filled and each node of a
+    /// [`Run::Check`] checked. `false` (nothing written) where
+    /// `column_runs` is.
+    pub(super) fn exact_column(
+        &self,
+        xy: (f64, f64),
+        rot: &Rot,
+        scale: f64,
+        levels: &mut [i8],
+        failures: &mut [u8],
+    ) -> bool {
+        self.column_runs(xy, rot, scale, levels.len(), |a, b, run| match run {
+            // The arrays start so.
+            Run::All(Failure::StrutLength) => {}
+            Run::All(f) => {
+                levels[a..b].fill(if f == Failure::None { 0 } else { -1 });
+                failures[a..b].fill(f as u8);
+            }
+            Run::Check => {
+                for k in a..b {
+                    let f = self.column_check(xy, k, rot);
+                    levels[k] = if f == Failure::None { 0 } else { -1 };
+                    failures[k] = f as u8;
+                }
+            }
+        })
     }
 }
 
@@ -864,6 +947,121 @@ mod tests {
                 }
             }
             assert!(passed > 100, "case {case}: {passed} passing nodes");
+        }
+    }
+
+    /// The summary counted from the columns' runs without node arrays
+    /// ([`crate::workspace::evaluate_summary`]) equals the one counted from
+    /// the slabs' arrays ([`crate::workspace::evaluate`]): every count,
+    /// first-failure count, face point and lowest point, on designs with
+    /// every constraint active and random ones, with and without a strut
+    /// diameter; model 2 (no runs) through the same call.
+    #[test]
+    fn summary_from_runs_matches_summary_from_nodes() {
+        use crate::geometry::GuidewayDesign;
+        use crate::workspace::{certify::KeepBoxes, evaluate, evaluate_summary};
+        let mut rng = SplitMix64::new(77);
+        let mut cases: Vec<(String, Design, f64)> = vec![
+            (
+                "table 1".into(),
+                Design::Stewart(StewartDesign::table1()),
+                0.0,
+            ),
+            (
+                "base plane".into(),
+                table1_with(55.0, 90.0, None, JointAxis::HomeStrut),
+                0.0,
+            ),
+            (
+                "cones, diameter".into(),
+                table1_with(50.0, 90.0, Some(25.0), JointAxis::HomeStrut),
+                6.0,
+            ),
+            (
+                "table 2".into(),
+                Design::Guideway(GuidewayDesign::table2()),
+                0.0,
+            ),
+            (
+                "table 2, diameter".into(),
+                Design::Guideway(GuidewayDesign::table2()),
+                2.0,
+            ),
+        ];
+        for case in 0..8 {
+            let psi = [None, Some(30.0), Some(60.0), Some(110.0)][case % 4];
+            let d = if case % 3 == 0 {
+                rng.range(1.0, 5.0)
+            } else {
+                0.0
+            };
+            cases.push((
+                format!("random {case}"),
+                perturbed(&mut rng, 6.0, 4.0, psi),
+                d,
+            ));
+        }
+        for (what, design, d) in cases {
+            let s = WorkspaceSettings {
+                grid_step: rng.range(2.0, 3.5),
+                theta_max_deg: 0.0,
+                strut_diameter: d,
+                ..Default::default()
+            };
+            let ev = Evaluator::new(&design, &s).unwrap();
+            assert_eq!(
+                ev.tallies(),
+                matches!(design, Design::Stewart(_)),
+                "{what}: counted by runs"
+            );
+            let mut slabs = 0;
+            let runs = evaluate_summary(&design, &s, KeepBoxes::None, || Ok(()), |_, _| {});
+            let nodes = evaluate(&design, &s, |_| Ok(slabs += 1), |_, _| {}).unwrap();
+            assert_eq!(runs.unwrap(), nodes, "{what}");
+            assert_eq!(slabs, ev.grid().dims().0, "{what}: every slab");
+            assert!(nodes.counts[0] > 100, "{what}: {} nodes", nodes.counts[0]);
+            assert!(nodes.face_points == 0 && nodes.lowest_point.is_some());
+        }
+    }
+
+    /// Each column's tally from its runs equals the one from its node
+    /// arrays (the path of a column whose sets exceed their capacity), on
+    /// every column of designs with every constraint active.
+    #[test]
+    fn column_tallies_by_runs_match_those_by_nodes() {
+        for (design, d) in [
+            (table1_with(55.0, 90.0, None, JointAxis::HomeStrut), 12.5),
+            (
+                table1_with(50.0, 90.0, Some(25.0), JointAxis::HomeStrut),
+                0.0,
+            ),
+            (
+                table1_with(50.0, 90.0, Some(100.0), JointAxis::Vertical),
+                0.0,
+            ),
+        ] {
+            let s = WorkspaceSettings {
+                grid_step: 3.0,
+                theta_max_deg: 0.0,
+                strut_diameter: d,
+                ..Default::default()
+            };
+            let ev = Evaluator::new(&design, &s).unwrap();
+            let scale = ev.exact_scale.unwrap();
+            let g = ev.grid();
+            let (_, ny, nz) = g.dims();
+            let mut inside = 0;
+            for ix in g.ix.0..=g.ix.1 {
+                let x = ix as f64 * g.step;
+                for j in 0..ny {
+                    let y = (g.iy.0 + j as i64) as f64 * g.step;
+                    let runs = ev.column_tally_by_runs((x, y), scale, nz).unwrap();
+                    let nodes = ev.column_tally_by_nodes(x, j, nz);
+                    assert_eq!(runs, nodes, "column ({x}, {y})");
+                    inside += runs.inside;
+                }
+            }
+            assert!(inside > 1000, "{inside} workspace nodes");
         }
     }
 

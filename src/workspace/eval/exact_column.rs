@@ -458,23 +458,56 @@ impl Evaluator {
             *q = (u, v, h2);
         }
         let (tau1, tau2) = (1e-9 * scale, 1e-9 * scale * scale);
-        let mut lengths = Bracket::<CAP>::all();
+        // ω = z + shift, so a set in ω is one in z shifted by −shift.
+        let shift = |i: usize| rot.pz[i] - base[i].z;
+        // The outer shells |w_i| ≤ lmax: each set (a > 0) is empty, one
+        // interval or, undecided, everything; so is their intersection,
+        // found end by end.
+        let (mut inner, mut outer) = (
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::INFINITY),
+        );
+        let meet = |acc: (f64, f64), set: &Few, d: f64| match set.intervals() {
+            [] => (f64::INFINITY, f64::NEG_INFINITY),
+            [iv] => (acc.0.max(iv.0 + d), acc.1.min(iv.1 + d)),
+            _ => unreachable!("a shell's set is one interval"),
+        };
         for (i, &(_, _, h2)) in uvh.iter().enumerate() {
-            // ω = z + shift, so a set in ω is one in z shifted by −shift.
-            let shift = rot.pz[i] - base[i].z;
-            let outer_shell = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale);
+            let shell = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale);
+            inner = meet(inner, &shell.inner, -shift(i));
+            outer = meet(outer, &shell.outer, -shift(i));
+        }
+        if outer.0 > outer.1 {
+            return fail_all(&mut emit); // every node fails a strut length first
+        }
+        let mut lengths = Bracket::<CAP> {
+            inner: ZSet::one(inner.0, inner.1),
+            outer: ZSet::one(outer.0, outer.1),
+        };
+        // The inner shells |w_i| ≥ lmin take holes out of it.
+        for (i, &(_, _, h2)) in uvh.iter().enumerate() {
             // lmin² − h² − ω² ≤ −2τ for every ω: the inner shell holds
             // along the whole column (margin ≫ rounding, as for the sets).
-            let len: Option<Bracket<3>> = if lmin2 - h2 <= -2.0 * tau2 {
-                Some(outer_shell)
-            } else {
-                outer_shell.and(&quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale))
-            };
-            if !len.is_some_and(|b| lengths.and_in(&b, -shift)) {
+            if lmin2 - h2 <= -2.0 * tau2 {
+                continue;
+            }
+            let hole = quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale);
+            // Nothing changes where its inner set holds the whole outer set.
+            let o = lengths.outer.intervals();
+            let (lo, hi) = (o[0].0 + shift(i), o[o.len() - 1].1 + shift(i));
+            if hole
+                .inner
+                .intervals()
+                .iter()
+                .any(|iv| iv.0 <= lo && hi <= iv.1)
+            {
+                continue;
+            }
+            if !lengths.and_in(&hole, -shift(i)) {
                 return false;
             }
             if lengths.outer.is_empty() {
-                return fail_all(&mut emit); // every node fails a strut length first
+                return fail_all(&mut emit);
             }
         }
         let mut cones = Bracket::<CAP>::all();
@@ -486,7 +519,7 @@ impl Evaluator {
         let convex = self.cos_psi >= 0.0 && hull.0.is_finite() && hull.1.is_finite();
         if self.cos_psi >= -1.0 {
             for (i, &(u, v, h2)) in uvh.iter().enumerate() {
-                let shift = rot.pz[i] - base[i].z;
+                let shift = shift(i);
                 for n in [self.axb[i], Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i])] {
                     let alpha = u * n.x + v * n.y;
                     let (qa, qb, qc) =

@@ -113,8 +113,9 @@ fn bench_statics(c: &mut Criterion) {
 /// The constant-orientation workspace (ϑmax = 0) on one thread: every
 /// grid node's full check ([`Evaluator::point`]) against the evaluator's
 /// slabs (model 1: the exact columns; model 2: the guideway column
-/// prefilter), the same grid and the same count:
-/// `cargo bench --bench workspace -- constant_orientation`.
+/// prefilter) and against the summary alone ([`volume`]: model 1 counts
+/// the exact columns' runs without node arrays), the same grid and the
+/// same count: `cargo bench --bench workspace -- constant_orientation`.
 fn bench_constant_orientation(c: &mut Criterion) {
     let mut g = c.benchmark_group("constant_orientation");
     g.sample_size(10);
@@ -142,13 +143,22 @@ fn bench_constant_orientation(c: &mut Criterion) {
                 .map(|ix| ev.slab(ix).levels.iter().filter(|&&l| l >= 0).count() as u64)
                 .sum::<u64>()
         };
+        let one_thread = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let summary_count = || one_thread.install(|| volume(&design, &s).unwrap().counts[0]);
         assert_eq!(point_count(), slab_count(), "{name}: the counts differ");
+        assert_eq!(point_count(), summary_count(), "{name}: the counts differ");
         g.throughput(Throughput::Elements(grid.len()));
         g.bench_function(format!("{name}_point_by_point"), |b| {
             b.iter(|| black_box(point_count()))
         });
         g.bench_function(format!("{name}_columns"), |b| {
             b.iter(|| black_box(slab_count()))
+        });
+        g.bench_function(format!("{name}_summary"), |b| {
+            b.iter(|| black_box(summary_count()))
         });
     }
     g.finish();

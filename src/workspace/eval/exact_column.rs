@@ -992,7 +992,7 @@ mod tests {
     #[test]
     fn summary_from_runs_matches_summary_from_nodes() {
         use crate::geometry::GuidewayDesign;
-        use crate::workspace::{certify::KeepBoxes, evaluate, evaluate_summary};
+        use crate::workspace::{certify::KeepBoxes, evaluate, evaluate_summary, Slab};
         let mut rng = SplitMix64::new(77);
         let mut cases: Vec<(String, Design, f64)> = vec![
             (
@@ -1049,7 +1049,11 @@ mod tests {
             );
             let mut slabs = 0;
             let runs = evaluate_summary(&design, &s, KeepBoxes::None, || Ok(()), |_, _| {});
-            let nodes = evaluate(&design, &s, |_| Ok(slabs += 1), |_, _| {}).unwrap();
+            let count = |_: &Slab| {
+                slabs += 1;
+                Ok(())
+            };
+            let nodes = evaluate(&design, &s, count, |_, _| {}).unwrap();
             assert_eq!(runs.unwrap(), nodes, "{what}");
             assert_eq!(slabs, ev.grid().dims().0, "{what}: every slab");
             assert!(nodes.counts[0] > 100, "{what}: {} nodes", nodes.counts[0]);

@@ -93,6 +93,13 @@ pub(crate) fn frame(t: &Table) -> PolarsResult<DataFrame> {
     DataFrame::new_infer_height(cols)
 }
 
+/// A table's name: its file's stem.
+fn table_name(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// Reads a Parquet file written by [`write_table`] back into a [`Table`]
 /// named after the file's stem (columns of other types are refused).
 pub(crate) fn read_table(path: &Path) -> Result<Table> {
@@ -101,11 +108,7 @@ pub(crate) fn read_table(path: &Path) -> Result<Table> {
         message,
     };
     let df = read_parquet(path).map_err(|e| table_error(e.to_string()))?;
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let mut t = Table::new(name);
+    let mut t = Table::new(table_name(path));
     for c in df.columns() {
         let values = table_values(c).map_err(|e| table_error(e.to_string()))?;
         t.columns.push((c.name().to_string(), values));
@@ -128,11 +131,7 @@ pub(crate) fn read_csv_table(path: &Path) -> Result<Table> {
         .try_into_reader_with_file_path(Some(path.to_path_buf()))
         .and_then(|r| r.finish())
         .map_err(table_error)?;
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let mut t = Table::new(name);
+    let mut t = Table::new(table_name(path));
     for c in df.columns() {
         let values = match c.dtype() {
             DataType::Int64 | DataType::Int32 => {

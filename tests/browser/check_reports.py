@@ -43,17 +43,21 @@ def expected_rows(total):
 
 
 def canvas_pixels(page):
-    """A digest of the 3-D canvas's pixels."""
+    """The 3-D canvas's pixels as (distinct colours among every 7th pixel,
+    a digest of them all); None without a canvas."""
     return page.evaluate("""() => {
         const c = document.getElementById('view3d-canvas');
+        if (!c) return null;
         const d = document.createElement('canvas');
         d.width = c.width; d.height = c.height;
         const x = d.getContext('2d');
         x.drawImage(c, 0, 0);
         const px = x.getImageData(0, 0, d.width, d.height).data;
+        const seen = new Set();
+        for (let i = 0; i < px.length; i += 4 * 7) seen.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
         let h = 0;
         for (let i = 0; i < px.length; i++) h = (h * 31 + px[i]) | 0;
-        return h;
+        return [seen.size, h];
     }""")
 
 
@@ -179,18 +183,8 @@ def check(page, html_path, results_dir, shots):
                 fail.append(f"plot {p['id']} has no points")
     # The 3-D canvas: rendered and not blank.
     if data.get("view"):
-        colours = page.evaluate("""() => {
-            const c = document.getElementById('view3d-canvas');
-            if (!c) return -1;
-            const d = document.createElement('canvas');
-            d.width = c.width; d.height = c.height;
-            const x = d.getContext('2d');
-            x.drawImage(c, 0, 0);
-            const px = x.getImageData(0, 0, d.width, d.height).data;
-            const seen = new Set();
-            for (let i = 0; i < px.length; i += 4 * 7) seen.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
-            return seen.size;
-        }""")
+        pixels = canvas_pixels(page)
+        colours = pixels[0] if pixels else -1
         if colours < 8:
             fail.append(f"the 3-D canvas is blank ({colours} colours)")
     # A header click reorders the rows of the first table with two distinct values in a column.
@@ -263,9 +257,9 @@ def check(page, html_path, results_dir, shots):
     if solid:
         want = len(solid["triangles"]) // 3
         got = int(page.get_attribute("#view3d-canvas", "data-solid-triangles") or 0)
-        with_solid = canvas_pixels(page)
+        with_solid = canvas_pixels(page)[1]
         page.click("#solid-toggle")
-        without = canvas_pixels(page)
+        without = canvas_pixels(page)[1]
         page.click("#solid-toggle")
         if want == 0 or got != want:
             fail.append(f"the workspace solid has {got} triangles drawn of {want}")

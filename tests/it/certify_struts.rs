@@ -37,10 +37,11 @@ fn grid_levels(design: &Design, s: &WorkspaceSettings) -> (Grid, Vec<i8>) {
     (summary.grid, levels)
 }
 
-/// The two designs, with the level at which collisions bind.
+/// The designs, each with a strut diameter at which collisions bind.
 fn designs() -> Vec<(&'static str, Design, f64)> {
     vec![
         ("table1", common::table1(), 12.5),
+        ("table1 d = 12.8", common::table1(), 12.8),
         ("table2", common::table2(), 2.0),
     ]
 }

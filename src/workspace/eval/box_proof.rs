@@ -30,6 +30,14 @@
 //!   projections on the pair's separating axis (unit, from the home pose):
 //!   each strut's interval at the centre widened by its δ; when the two
 //!   are at least the diameter apart, so are the struts everywhere.
+//!   Model 1 (two struts from fixed base joints to the moving platform,
+//!   no shared joint) has a sharper bound, see [`platform_pair_range`]:
+//!   the points of parameters `(s, u)` move apart by `(u − s)·δ`, so the
+//!   distance changes by at most `|u − s|·ρ`, and the tangent plane of the
+//!   convex `|V(s, u)|` at the centre's closest parameters bounds how much
+//!   nearer other parameters start: a pair whose closest points sit at the
+//!   platform joints (distance nearly constant over the box) is decided on
+//!   boxes of any size.
 //! * **Base plane** (both models): the platform joint's z is linear in t
 //!   (exact): `z(t + R·a_i) ≥ z0 + d/2`, z0 the lowest base joint (model
 //!   1) or guideway end (model 2), d the strut diameter.
@@ -49,7 +57,7 @@
 use nalgebra::Vector3;
 
 use super::{Evaluator, PreparedModel, Rot, PAIRS};
-use crate::constraints::distance::{segment_distance_sq, strut_pair_distance_sq};
+use crate::constraints::distance::{closest_params, segment_distance_sq, strut_pair_distance_sq};
 use crate::ik::guideway_roots;
 
 /// Relative safety margin of every decision (see the module notes).
@@ -255,6 +263,54 @@ fn cone(
     ge(lo, hi, scale)
 }
 
+/// Bounds `(lo, hi)` of the distance of the model-1 struts `[b_i, a_i + δ]`
+/// and `[b_j, a_j + δ]` over `|δ| ≤ ρ` (fixed base joints, platform joints
+/// moving with the tool position).
+///
+/// With `X(s) = b_i + s·w_i`, `Y(u) = b_j + u·w_j` (`w` the strut vectors
+/// at the centre) the points of the struts at δ are `X(s) + s·δ` and
+/// `Y(u) + u·δ`, so `V(s, u; δ) = V(s, u) + (u − s)·δ` with
+/// `V = Y(u) − X(s)`:
+///
+/// * **upper**: the distance at δ is at most `|V(s*, u*; δ)| ≤ |V(s*, u*)|
+///   + |u* − s*|·ρ` for the centre's closest parameters `(s*, u*)`;
+/// * **lower**: `|V(s, u; δ)| ≥ |V(s, u)| − |u − s|·ρ`, and `|V(s, u)|` is
+///   convex in `(s, u)` (a norm of an affine map), so it is at least its
+///   tangent plane at `(s*, u*)`, `|V*| + n·(−w_i)(s − s*) + n·w_j(u − u*)`.
+///   The tangent minus `|u − s|·ρ` is affine on each of the triangles
+///   `u ≥ s` and `u ≤ s` of the unit square, whose vertices are its
+///   corners: the least corner value bounds the distance from below.
+///
+/// At interior closest points the lower bound is `|V*| − ρ` (the
+/// Lipschitz bound of a strut whose points move by at most ρ relative to
+/// the other's is ρ, not the 2ρ of two independently moving struts); at
+/// closest points on the platform joints (`s* = u* = 1`) it is `|V*|`
+/// minus what the struts can gain by turning, `max(0, ρ − n·w_i, ρ + n·w_j)`.
+pub(super) fn platform_pair_range(
+    bi: &Vector3<f64>,
+    ai: &Vector3<f64>,
+    bj: &Vector3<f64>,
+    aj: &Vector3<f64>,
+    rho: f64,
+) -> (f64, f64) {
+    let (s, u, _) = closest_params(bi, ai, bj, aj);
+    let (wi, wj) = (ai - bi, aj - bj);
+    let v = (bj + u * wj) - (bi + s * wi);
+    let f = v.norm();
+    let hi = f + (u - s).abs() * rho;
+    if !(f > 0.0) {
+        // No tangent plane at a crossing: the Lipschitz bound alone.
+        return (f - rho, hi);
+    }
+    let n = v / f;
+    let (gs, gu) = (-n.dot(&wi), n.dot(&wj));
+    let lo = [(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (1.0, 1.0)]
+        .iter()
+        .map(|&(cs, cu): &(f64, f64)| f + gs * (cs - s) + gu * (cu - u) - (cu - cs).abs() * rho)
+        .fold(f64::INFINITY, f64::min);
+    (lo, hi)
+}
+
 impl Evaluator {
     /// The proof for one rotation over a box, deciding the constraints of
     /// `want` (the others are known to hold: a part of a box inherits what
@@ -457,6 +513,7 @@ impl Evaluator {
         v: &mut Verdict,
     ) -> bool {
         let dia = self.diameter;
+        let model1 = matches!(self.model, PreparedModel::Stewart { .. });
         let scale = |p: &Vector3<f64>| dia + b.c.norm() + p.norm() + 1.0;
         // The projection of strut i on the unit axis n over the box: that at
         // the centre widened by how far its ends move.
@@ -478,6 +535,14 @@ impl Evaluator {
                 if (lj - hi).max(li - hj) - dia >= SLACK * scale(ai) {
                     continue;
                 }
+            }
+            if model1 && self.shared[p].is_none() {
+                let (lo, hi) = platform_pair_range(bi, ai, bj, aj, b.h.norm());
+                let s = scale(ai) + bi.norm() + bj.norm();
+                if v.add(36 + p as u32, ge(lo - dia, hi - dia, s), || b.h) {
+                    return true;
+                }
+                continue;
             }
             let d = strut_pair_distance_sq(bi, ai, bj, aj, self.shared[p]).sqrt();
             let m = moves[i] + moves[j];
@@ -722,4 +787,69 @@ struct Classify {
     hint: Option<Vector3<f64>>,
     outside_ring: usize,
     first_open: Option<usize>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    fn rand_vec(rng: &mut SplitMix64, a: f64) -> Vector3<f64> {
+        Vector3::new(rng.sym(a), rng.sym(a), rng.sym(a))
+    }
+
+    /// The model-1 pair bounds hold at random displacements within ρ (and
+    /// on its sphere, where they are tightest), for random struts and for
+    /// struts whose closest points are their platform joints; and there
+    /// they are sharper than the Lipschitz bound `d ± 2ρ`.
+    #[test]
+    fn platform_pair_range_brackets_the_distance() {
+        let mut rng = SplitMix64::new(7);
+        let (mut sharper, mut cases) = (0, 0);
+        for n in 0..4000 {
+            let (bi, bj, ai, aj) = if n % 2 == 0 {
+                (
+                    rand_vec(&mut rng, 30.0),
+                    rand_vec(&mut rng, 30.0),
+                    rand_vec(&mut rng, 30.0),
+                    rand_vec(&mut rng, 30.0),
+                )
+            } else {
+                // Platform joints 13 apart, base joints farther apart and
+                // below: the struts diverge from the platform.
+                let a = Vector3::new(rng.sym(20.0), rng.sym(20.0), rng.range(20.0, 60.0));
+                let e = rand_vec(&mut rng, 1.0).normalize();
+                let spread = rng.range(20.0, 60.0);
+                let down = Vector3::new(rng.sym(10.0), rng.sym(10.0), 0.0);
+                let (ai, aj) = (a - 6.5 * e, a + 6.5 * e);
+                let bi =
+                    Vector3::new(ai.x, ai.y, 0.0) - spread * Vector3::new(e.x, e.y, 0.0) + down;
+                let bj =
+                    Vector3::new(aj.x, aj.y, 0.0) + spread * Vector3::new(e.x, e.y, 0.0) + down;
+                (bi, bj, ai, aj)
+            };
+            let rho = rng.range(0.01, 5.0);
+            let (lo, hi) = platform_pair_range(&bi, &ai, &bj, &aj, rho);
+            let d = segment_distance_sq(&bi, &ai, &bj, &aj).sqrt();
+            assert!(lo <= d + 1e-9 && d <= hi + 1e-9, "{lo} {d} {hi}");
+            cases += 1;
+            if lo > d - 2.0 * rho + 1e-9 && hi < d + 2.0 * rho - 1e-9 {
+                sharper += 1;
+            }
+            for k in 0..64 {
+                let mut delta = rand_vec(&mut rng, 1.0);
+                if k % 2 == 0 {
+                    delta = delta.normalize();
+                }
+                let delta = rho * delta / delta.norm().max(1.0);
+                let dd = segment_distance_sq(&bi, &(ai + delta), &bj, &(aj + delta)).sqrt();
+                assert!(
+                    lo - 1e-9 <= dd && dd <= hi + 1e-9,
+                    "case {n}: distance {dd} at |δ| {} outside [{lo}, {hi}]",
+                    delta.norm()
+                );
+            }
+        }
+        assert!(sharper == cases, "{sharper} of {cases} sharper than d ± 2ρ");
+    }
 }

@@ -298,7 +298,7 @@ pub(super) fn platform_pair_range(
     let v = (bj + u * wj) - (bi + s * wi);
     let f = v.norm();
     let hi = f + (u - s).abs() * rho;
-    if !(f > 0.0) {
+    if f.is_nan() || f <= 0.0 {
         // No tangent plane at a crossing: the Lipschitz bound alone.
         return (f - rho, hi);
     }

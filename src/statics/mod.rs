@@ -117,7 +117,7 @@ mod speed;
 mod stiffness;
 mod table;
 #[cfg(test)]
-mod test_support;
+pub(crate) mod test_support;
 mod worst_case;
 
 pub use accuracy::PoseError;

@@ -482,9 +482,11 @@ mod tests {
     }
 
     /// The thresholds change nothing: the per-level worsts (with and
-    /// without node values) and the node values equal those of a plain
-    /// loop that evaluates every figure exactly at every reachable node and
-    /// direction, for both models, an elastic strut and a spin search.
+    /// without node values) and the node values equal, exactly, those of a
+    /// plain loop that evaluates every figure exactly at every reachable
+    /// node and direction: both models with their 6-6 and shared-joint
+    /// layouts, a payload with and without process loads, an elastic strut
+    /// with a spin search, and seeded random model-1 designs.
     #[test]
     fn thresholds_give_the_exhaustive_worsts() {
         assert!(Figure::ALL
@@ -494,19 +496,36 @@ mod tests {
         let mut elastic = inputs();
         elastic.actuators.ea_n = Some(3e6);
         elastic.actuators.max_speed_mm_s = Some(40.0);
-        let cases = [
-            (Design::Stewart(StewartDesign::table1()), inputs(), vec![]),
-            (
-                Design::Stewart(StewartDesign::table1()),
-                elastic,
-                vec![15.0],
-            ),
-            (
-                Design::Guideway(crate::geometry::GuidewayDesign::table2()),
-                inputs(),
-                vec![],
-            ),
-        ];
+        let mut no_process = inputs();
+        if let Some(load) = no_process.load.as_mut() {
+            load.force_n = 0.0;
+            load.moment_n_m = 0.0;
+        }
+        let mut cases = vec![(
+            Design::Stewart(StewartDesign::table1()),
+            elastic,
+            vec![15.0],
+        )];
+        for (_, d) in crate::statics::test_support::cases() {
+            cases.push((d.clone(), inputs(), vec![]));
+            cases.push((d, no_process, vec![]));
+        }
+        let mut rng = crate::rng::SplitMix64::new(31);
+        for _ in 0..3 {
+            let t1 = crate::geometry::StewartParams::table1();
+            let p = crate::geometry::StewartParams {
+                r1: t1.r1 * rng.range(0.9, 1.1),
+                r2: t1.r2 * rng.range(0.9, 1.1),
+                phi_deg: rng.range(0.0, 30.0),
+                theta_deg: rng.range(0.0, 30.0),
+                ..t1
+            };
+            let joint = crate::geometry::JointAxis::HomeStrut;
+            if let Ok(d) = StewartDesign::from_params(&p, joint) {
+                cases.push((Design::Stewart(d), inputs(), vec![]));
+            }
+        }
+        assert!(cases.len() >= 13, "{}", cases.len());
         for (d, inputs, spins) in cases {
             let s = WorkspaceSettings {
                 grid_step: 4.0,

@@ -239,6 +239,69 @@ fn quadratic(a: f64, b: f64, c: f64, tau: f64, scale: f64) -> Bracket<3> {
     }
 }
 
+/// `{ω : ω² + c ≤ 0}` (an outer shell, [`le_zero`] with `a = 1`, `b = 0`)
+/// as one interval `(lo, hi)`, empty when `lo > hi`, the roots `±√(−c)`
+/// moved by `side·1e-9·(scale + |root|)`; `None` (undecided) for `c = 0`,
+/// where the discriminant `−4c` is within its own rounding scale `4|c|`.
+/// No division: the roots in one square root.
+#[inline]
+fn shell(c: f64, side: f64, scale: f64) -> Option<(f64, f64)> {
+    if c == 0.0 {
+        return None;
+    }
+    if c > 0.0 {
+        return Some((f64::INFINITY, f64::NEG_INFINITY));
+    }
+    let r = (-c).sqrt();
+    let w = side * 1e-9 * (scale + r);
+    Some((-r - w, r + w))
+}
+
+/// The two sets of the outer shell `ω² + c ≤ 0` with the margin `tau`
+/// ([`quadratic`] with `a = 1`, `b = 0`, by [`shell`]), each one interval
+/// (empty when its low end is above its high end).
+#[inline]
+fn shell_bracket(c: f64, tau: f64, scale: f64) -> ((f64, f64), (f64, f64)) {
+    let empty = (f64::INFINITY, f64::NEG_INFINITY);
+    let all = (f64::NEG_INFINITY, f64::INFINITY);
+    (
+        shell(c + tau, -1.0, scale).unwrap_or(empty),
+        shell(c - tau, 1.0, scale).unwrap_or(all),
+    )
+}
+
+/// `{ω : c − ω² ≤ 0}` (an inner shell's hole, [`le_zero`] with `a = −1`,
+/// `b = 0`): everything for `c < 0`, else the two half-lines outside the
+/// roots `±√c` moved by `side·1e-9·(scale + |root|)` (everything where
+/// they cross); `None` (undecided) for `c = 0`.
+#[inline]
+fn hole(c: f64, side: f64, scale: f64) -> Option<Few> {
+    if c == 0.0 {
+        return None;
+    }
+    if c < 0.0 {
+        return Some(ZSet::all());
+    }
+    let r = c.sqrt();
+    let w = side * 1e-9 * (scale + r);
+    let (lo, hi) = (-r + w, r - w);
+    Some(if lo >= hi {
+        ZSet::all()
+    } else {
+        ZSet::two((f64::NEG_INFINITY, lo), (hi, f64::INFINITY))
+    })
+}
+
+/// The two sets of an inner shell `c − ω² ≤ 0` with the margin `tau`
+/// ([`quadratic`] with `a = −1`, `b = 0`, by [`hole`]).
+#[inline]
+fn hole_bracket(c: f64, tau: f64, scale: f64) -> Bracket<3> {
+    Bracket {
+        inner: hole(c + tau, -1.0, scale).unwrap_or(ZSet::EMPTY),
+        outer: hole(c - tau, 1.0, scale).unwrap_or_else(ZSet::all),
+    }
+}
+
 /// `{ω : a ω² + b ω + c ≤ 0}` with every root moved by
 /// `side·1e-9·(scale + |root|)` (side +1 widens the set, −1 narrows it);
 /// `None` when the discriminant is too near zero to decide its sign.
@@ -467,16 +530,14 @@ impl Evaluator {
             (f64::NEG_INFINITY, f64::INFINITY),
             (f64::NEG_INFINITY, f64::INFINITY),
         );
-        let meet = |acc: (f64, f64), set: &Few, d: f64| match set.intervals() {
-            [] => (f64::INFINITY, f64::NEG_INFINITY),
-            [iv] => (acc.0.max(iv.0 + d), acc.1.min(iv.1 + d)),
-            _ => unreachable!("a shell's set is one interval"),
-        };
+        let meet =
+            |acc: (f64, f64), iv: (f64, f64), d: f64| (acc.0.max(iv.0 + d), acc.1.min(iv.1 + d));
         for (i, &(_, _, h2)) in uvh.iter().enumerate() {
-            let shell = quadratic(1.0, 0.0, h2 - lmax2, tau2, scale);
-            inner = meet(inner, &shell.inner, -shift(i));
-            outer = meet(outer, &shell.outer, -shift(i));
+            let (s_in, s_out) = shell_bracket(h2 - lmax2, tau2, scale);
+            inner = meet(inner, s_in, -shift(i));
+            outer = meet(outer, s_out, -shift(i));
         }
+        // An empty interval stays empty (its ends only move inwards).
         if outer.0 > outer.1 {
             return fail_all(&mut emit); // every node fails a strut length first
         }
@@ -491,7 +552,7 @@ impl Evaluator {
             if lmin2 - h2 <= -2.0 * tau2 {
                 continue;
             }
-            let hole = quadratic(-1.0, 0.0, lmin2 - h2, tau2, scale);
+            let hole = hole_bracket(lmin2 - h2, tau2, scale);
             // Nothing changes where its inner set holds the whole outer set.
             let o = lengths.outer.intervals();
             let (lo, hi) = (o[0].0 + shift(i), o[o.len() - 1].1 + shift(i));
@@ -510,17 +571,42 @@ impl Evaluator {
                 return fail_all(&mut emit);
             }
         }
+        let (iz0, step) = (self.grid.iz.0, self.grid.step);
+        let ranges = |b: &Bracket<CAP>| {
+            (
+                NodeRanges::of(&b.inner, iz0, step, nz),
+                NodeRanges::of(&b.outer, iz0, step, nz),
+            )
+        };
+        let (len_in, len_out) = ranges(&lengths);
+        // No node surely passes the strut lengths: each fails them or is
+        // checked, whatever the cones and the base plane.
+        if len_in.n == 0 {
+            zones((0, nz), &len_in, &len_out, |zl, a, b| match zl {
+                Zone::Outside => emit(a, b, Run::All(Failure::StrutLength)),
+                _ => emit(a, b, Run::Check),
+            });
+            return true;
+        }
         let mut cones = Bracket::<CAP>::all();
         let c2 = self.cos_psi * self.cos_psi;
-        // The z range of the nodes that can pass the strut lengths: the
-        // cone sets matter only there.
-        let outer = lengths.outer.intervals();
-        let hull = (outer[0].0, outer[outer.len() - 1].1);
-        let convex = self.cos_psi >= 0.0 && hull.0.is_finite() && hull.1.is_finite();
+        // The z range of the nodes that surely pass the strut lengths (the
+        // first and the last node of their ranges): the cone sets matter
+        // only there, as every other node fails the lengths or is checked.
+        // It shrinks to the hull of the cones' outer set as they are
+        // added: a node outside that fails a cone whatever the others.
+        let z_of = |k: usize| (iz0 + k as i64) as f64 * step;
+        let mut hull = (z_of(len_in.r[0].0), z_of(len_in.r[len_in.n - 1].1 - 1));
+        let convex = self.cos_psi >= 0.0;
         if self.cos_psi >= -1.0 {
-            for (i, &(u, v, h2)) in uvh.iter().enumerate() {
+            'cones: for (i, &(u, v, h2)) in uvh.iter().enumerate() {
                 let shift = shift(i);
                 for n in [self.axb[i], Vector3::new(rot.qx[i], rot.qy[i], rot.qz[i])] {
+                    // Every node that the lengths leave fails a cone
+                    // already: the other cones change nothing.
+                    if hull.0 > hull.1 {
+                        break 'cones;
+                    }
                     let alpha = u * n.x + v * n.y;
                     let (qa, qb, qc) =
                         (c2 - n.z * n.z, -2.0 * alpha * n.z, c2 * h2 - alpha * alpha);
@@ -550,6 +636,10 @@ impl Evaluator {
                     if !cone.is_some_and(|b| cones.and_in(&b, -shift)) {
                         return false;
                     }
+                    hull = match cones.outer.intervals() {
+                        [] => (f64::INFINITY, f64::NEG_INFINITY),
+                        o => (hull.0.max(o[0].0), hull.1.min(o[o.len() - 1].1)),
+                    };
                 }
             }
         }
@@ -560,14 +650,6 @@ impl Evaluator {
             inner: ZSet::one(floor + tau1, f64::INFINITY),
             outer: ZSet::one(floor - tau1, f64::INFINITY),
         };
-        let (iz0, step) = (self.grid.iz.0, self.grid.step);
-        let ranges = |b: &Bracket<CAP>| {
-            (
-                NodeRanges::of(&b.inner, iz0, step, nz),
-                NodeRanges::of(&b.outer, iz0, step, nz),
-            )
-        };
-        let (len_in, len_out) = ranges(&lengths);
         let (cone_in, cone_out) = ranges(&cones);
         let (plane_in, plane_out) = ranges(&plane);
         zones((0, nz), &len_in, &len_out, |zl, a, b| match zl {
@@ -1126,6 +1208,42 @@ mod tests {
         assert!(s.iv[0].1 < -2.0 && s.iv[1].0 > 2.0);
         // A tangency is undecided.
         assert!(le_zero(1.0, 2.0, 1.0, 1.0, 1.0).is_none());
+    }
+
+    /// The shells' sets in closed form ([`shell_bracket`], [`hole_bracket`])
+    /// are [`quadratic`]'s with `a = ±1`, `b = 0` to within a few units in
+    /// the last place of their ends, on random constants of both signs,
+    /// tiny ones and zero (undecided: inner empty, outer everything).
+    #[test]
+    fn shells_in_closed_form_match_the_quadratic() {
+        let mut rng = SplitMix64::new(13);
+        let near =
+            |a: f64, b: f64| a == b || (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0);
+        let same = |a: &Few, b: &Few, what: &str| {
+            assert_eq!(a.n, b.n, "{what}: {a:?} vs {b:?}");
+            for (p, q) in a.intervals().iter().zip(b.intervals()) {
+                assert!(near(p.0, q.0) && near(p.1, q.1), "{what}: {a:?} vs {b:?}");
+            }
+        };
+        let (tau, scale) = (1e-9 * 400.0 * 400.0, 400.0);
+        let mut cs: Vec<f64> = vec![0.0, tau, -tau, 2.0 * tau, -2.0 * tau, 1e-300, -1e-300];
+        for _ in 0..2000 {
+            let m = 10f64.powf(rng.range(-6.0, 4.5));
+            cs.push(if rng.range(0.0, 1.0) < 0.5 { m } else { -m });
+        }
+        for &c in &cs {
+            let q = quadratic(1.0, 0.0, c, tau, scale);
+            let (i, o) = shell_bracket(c, tau, scale);
+            same(&Few::one(i.0, i.1), &q.inner, &format!("shell {c}, inner"));
+            same(&Few::one(o.0, o.1), &q.outer, &format!("shell {c}, outer"));
+            let q = quadratic(-1.0, 0.0, c, tau, scale);
+            let h = hole_bracket(c, tau, scale);
+            same(&h.inner, &q.inner, &format!("hole {c}, inner"));
+            same(&h.outer, &q.outer, &format!("hole {c}, outer"));
+        }
+        // Undecided at zero: inner empty, outer everything.
+        assert_eq!(shell(0.0, 1.0, 1.0), None);
+        assert!(hole(0.0, -1.0, 1.0).is_none());
     }
 
     #[test]

@@ -375,7 +375,10 @@ struct NodeRanges {
 impl NodeRanges {
     fn of<const N: usize>(set: &ZSet<N>, iz0: i64, step: f64, nz: usize) -> Self {
         let z = |k: usize| (iz0 + k as i64) as f64 * step;
-        // The first node at or above `v`, the first node above `v`.
+        let per_step = 1.0 / step;
+        // The first node at or above `v`, the first node above `v`: from a
+        // guess (v/step truncated, within a node or two of it; `as`
+        // saturates), moved to the node where the grid's own z crosses v.
         let first = |v: f64, strict: bool| -> usize {
             if v == f64::NEG_INFINITY {
                 return 0;
@@ -383,7 +386,7 @@ impl NodeRanges {
             if v == f64::INFINITY {
                 return nz;
             }
-            let guess = ((v / step).ceil().clamp(-9.0e15, 9.0e15) as i64).saturating_sub(iz0);
+            let guess = ((v * per_step) as i64).saturating_sub(iz0);
             let mut k = guess.clamp(0, nz as i64) as usize;
             let below = |k: usize| if strict { z(k) <= v } else { z(k) < v };
             while k > 0 && !below(k - 1) {
@@ -414,8 +417,41 @@ impl NodeRanges {
 }
 
 /// Calls `f(zone, a, b)` for the runs `[a, b)` of `[k0, k1)` in which every
-/// node has the same zone against `inner` and `outer`, in order.
+/// node has the same zone against `inner` and `outer`, in order. The usual
+/// case, at most one inner range inside one outer range, directly (the
+/// same runs as [`zones_general`]: the five pieces they cut, clipped).
 fn zones(
+    (k0, k1): (usize, usize),
+    inner: &NodeRanges,
+    outer: &NodeRanges,
+    mut f: impl FnMut(Zone, usize, usize),
+) {
+    if outer.n == 1 && inner.n <= 1 {
+        let (o0, o1) = outer.r[0];
+        let (i0, i1) = if inner.n == 1 { inner.r[0] } else { (o0, o0) };
+        if o0 <= i0 && i1 <= o1 {
+            let clip = |c: usize| c.clamp(k0, k1);
+            let (o0, i0, i1, o1) = (clip(o0), clip(i0), clip(i1), clip(o1));
+            for (a, b, zone) in [
+                (k0, o0, Zone::Outside),
+                (o0, i0, Zone::Undecided),
+                (i0, i1, Zone::Inside),
+                (i1, o1, Zone::Undecided),
+                (o1, k1, Zone::Outside),
+            ] {
+                if a < b {
+                    f(zone, a, b);
+                }
+            }
+            return;
+        }
+    }
+    zones_general((k0, k1), inner, outer, f)
+}
+
+/// [`zones`] for any ranges: cut at every end, each piece's zone from its
+/// first node.
+fn zones_general(
     (k0, k1): (usize, usize),
     inner: &NodeRanges,
     outer: &NodeRanges,
@@ -1244,6 +1280,54 @@ mod tests {
         // Undecided at zero: inner empty, outer everything.
         assert_eq!(shell(0.0, 1.0, 1.0), None);
         assert!(hole(0.0, -1.0, 1.0).is_none());
+    }
+
+    /// The direct runs of [`zones`] are those of [`zones_general`], on
+    /// random ranges (nested or not, one or more, empty) and spans.
+    #[test]
+    fn zones_match_the_general_cut() {
+        let mut rng = SplitMix64::new(3);
+        let mut direct = 0;
+        let pick = |rng: &mut SplitMix64, most: usize| {
+            let mut r = NodeRanges {
+                r: [(0, 0); CAP],
+                n: 0,
+            };
+            let mut k = 0;
+            for _ in 0..(rng.range(0.0, most as f64 + 1.0) as usize).min(most) {
+                let a = k + rng.range(0.0, 6.0) as usize;
+                let b = a + 1 + rng.range(0.0, 8.0) as usize;
+                r.r[r.n] = (a, b);
+                r.n += 1;
+                k = b + 1;
+            }
+            r
+        };
+        for case in 0..5000 {
+            let outer = pick(&mut rng, if case % 2 == 0 { 1 } else { 3 });
+            let mut inner = pick(&mut rng, if case % 3 == 0 { 2 } else { 1 });
+            // Nested in most cases: the inner range inside the outer one.
+            if case % 4 != 3 && outer.n == 1 && inner.n == 1 {
+                let (o0, o1) = outer.r[0];
+                let a = o0 + rng.range(0.0, (o1 - o0) as f64) as usize;
+                let b = a + 1 + rng.range(0.0, (o1 - a - 1) as f64 + 0.99) as usize;
+                inner.r[0] = (a, b.min(o1));
+                direct += 1;
+            }
+            let k0 = rng.range(0.0, 10.0) as usize;
+            let k1 = k0 + rng.range(0.0, 30.0) as usize;
+            let (mut p, mut q) = (Vec::new(), Vec::new());
+            zones((k0, k1), &inner, &outer, |z, a, b| p.push((z, a, b)));
+            zones_general((k0, k1), &inner, &outer, |z, a, b| q.push((z, a, b)));
+            assert_eq!(
+                p,
+                q,
+                "case {case}: inner {:?}, outer {:?}, span {k0}..{k1}",
+                &inner.r[..inner.n],
+                &outer.r[..outer.n]
+            );
+        }
+        assert!(direct > 500, "{direct} nested cases");
     }
 
     #[test]

@@ -248,12 +248,9 @@ fn ctrl_c_stops_a_certification_on_the_command_line() {
         .unwrap();
     assert!(kill.success());
     let status = child.wait().unwrap();
-    // Ended by SIGINT, which a shell reports as 130: a run that ignored it
-    // would end by its box budget with exit status 2 and no signal.
+    assert!(t0.elapsed().as_secs() < 5);
+    // Ended by SIGINT, which a shell reports as 130.
     assert_eq!(status.signal(), Some(2), "{status:?}");
-    // Only a guard against a hang: the stop takes milliseconds, but a
-    // machine whose cores are shared can stall a process for seconds.
-    assert!(t0.elapsed().as_secs() < 15, "{:?}", t0.elapsed());
 }
 
 /// A study observer that keeps the status lines and stops the run once a

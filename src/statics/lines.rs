@@ -65,6 +65,19 @@ impl PoseLines {
     /// value that is not finite. Whether the actuators are within their
     /// ranges is not checked (the caller decides which poses count).
     pub fn at(design: &Design, pose: &Pose, unit: LengthUnit) -> Option<Self> {
+        let mut lines = Self::unfactored(design, pose, unit)?;
+        // One factorisation per pose (Gauss–Jordan with partial pivoting),
+        // then the condition number from the two 1-norms.
+        lines.inverse = Inverse::factor(&lines.jacobian, 0.0)
+            .map(|inv| inv.matrix())
+            .filter(|g| norm1(&lines.jacobian) * norm1(g) <= SINGULAR_CONDITION);
+        Some(lines)
+    }
+
+    /// [`PoseLines::at`] without the factorisation (`J⁻¹` left out, as for
+    /// a singular pose): the lines for [`super::lanes`], which inverts
+    /// eight poses at once.
+    pub(crate) fn unfactored(design: &Design, pose: &Pose, unit: LengthUnit) -> Option<Self> {
         let metres = unit.metres();
         let kin = ik(design, pose);
         let platform = design.platform_joints();
@@ -95,14 +108,9 @@ impl PoseLines {
         if !(jacobian.iter().all(|v| v.is_finite()) && drive_cosine.iter().all(|c| c.is_finite())) {
             return None;
         }
-        // One factorisation per pose (Gauss–Jordan with partial pivoting),
-        // then the condition number from the two 1-norms.
-        let inverse = Inverse::factor(&jacobian, 0.0)
-            .map(|inv| inv.matrix())
-            .filter(|g| norm1(&jacobian) * norm1(g) <= SINGULAR_CONDITION);
         Some(Self {
             jacobian,
-            inverse,
+            inverse: None,
             drive_cosine,
             length_m,
             rotation: pose.r,

@@ -112,6 +112,7 @@ pub mod dynamics;
 mod figure;
 mod forces;
 mod inputs;
+pub(crate) mod lanes;
 mod lines;
 mod speed;
 mod stiffness;

@@ -18,7 +18,7 @@
 use super::lines::PoseLines;
 
 /// mm/s per deg/s of a moment arm of one metre: 1000 mm · π/180.
-const MM_S_PER_M_DEG_S: f64 = 1000.0 * std::f64::consts::PI / 180.0;
+pub(crate) const MM_S_PER_M_DEG_S: f64 = 1000.0 * std::f64::consts::PI / 180.0;
 
 /// The size of a tool twist: a translation speed and an angular rate, each
 /// of any direction.

@@ -28,7 +28,7 @@ use super::worst_case::{lambda_max_sym3, worst_deflection};
 use super::{Actuators, Load};
 
 /// N/m in one N/µm (and N·m/rad in one N·m/µrad).
-const PER_UM: f64 = 1e6;
+pub(crate) const PER_UM: f64 = 1e6;
 
 /// The stiffness at one pose: `K = Jᵀ diag(k) J` and its inverse, with
 /// the line stiffnesses `k` of the module docs of [`crate::statics`].

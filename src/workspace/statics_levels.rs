@@ -20,12 +20,15 @@
 //!
 //! Cost: the lines and one factorisation per reachable node and direction
 //! of its rings (fixed-size, no allocation per pose); slabs run in
-//! parallel as [`super::evaluate`] does. The figures that need an
-//! eigenvalue or the duality search (the smallest stiffnesses, the worst
-//! process deflections) are computed only where a cheap bound does not
-//! prove them no worse than what they could change: the node's running
-//! worst and, when no node values are kept, the slab's worst of every
-//! level the pose reaches ([`crate::statics::Beyond`]). The worsts are
+//! parallel as [`super::evaluate`] does. Within a slab the poses go to
+//! [`crate::statics::lanes`] eight at a time (model 1's lines are built
+//! there too), with the same figures, bit for bit, as one pose at a time.
+//! The figures that need an eigenvalue or the duality search (the smallest
+//! stiffnesses, the worst process deflections) are computed only where a
+//! cheap bound does not prove them no worse than what they could change:
+//! the node's running worst and, when no node values are kept, the worst
+//! so far of every level the pose reaches (this slab's, and the slabs'
+//! evaluated before it: [`crate::statics::Beyond`]). The worsts are
 //! therefore the same as with every figure exact (a test checks it against
 //! that loop).
 
@@ -35,6 +38,7 @@ use super::{Evaluator, Slab, WorkspaceSettings, WorkspaceSummary};
 use crate::error::Result;
 use crate::geometry::Design;
 use crate::pose::Pose;
+use crate::statics::lanes::{Batch, LanePlan, LANES};
 use crate::statics::{Beyond, Figure, PoseLines, StaticsInputs, ToolTwist};
 
 /// Number of figures ([`Figure::ALL`]).
@@ -83,6 +87,8 @@ pub struct StaticsPlan {
     largest: [bool; NF],
     /// Per-node values kept ([`StaticsPlan::keep_node_values`]).
     nodes: bool,
+    /// The kernel's plan for eight poses at once.
+    lanes: LanePlan,
 }
 
 impl StaticsPlan {
@@ -91,6 +97,7 @@ impl StaticsPlan {
     pub fn new(design: &Design, inputs: &StaticsInputs, twist: Option<ToolTwist>) -> Self {
         let given = Figure::ALL.map(|f| f.available(inputs, twist.is_some()));
         Self {
+            lanes: LanePlan::new(design, inputs, twist, given),
             design: design.clone(),
             inputs: *inputs,
             twist,
@@ -132,14 +139,7 @@ impl StaticsPlan {
     /// [`crate::statics::Beyond`]).
     #[inline]
     fn row_beyond(&self, pose: &Pose, beyond: &Row) -> Row {
-        let at = |f: Figure| beyond[f as usize];
-        let b = Beyond {
-            stiffness_min_n_per_um: at(Figure::StiffnessMin),
-            stiffness_rot_min_n_m_per_urad: at(Figure::StiffnessRotMin),
-            deflection_process_um: at(Figure::DeflectionProcess),
-            deflection_process_rot_urad: at(Figure::DeflectionProcessRot),
-            cartesian: false,
-        };
+        let b = self::beyond(beyond);
         let pf = match PoseLines::at(&self.design, pose, self.inputs.unit) {
             Some(lines) => lines.figures_beyond(&self.inputs, &b),
             None => crate::statics::pose_figures(&self.design, pose, &self.inputs),
@@ -160,19 +160,26 @@ impl StaticsPlan {
         }
     }
 
-    /// Per figure, the value a pose must beat to change every one of
-    /// `levels` (the least bad of them; NaN if one has none yet).
-    fn level_bar(&self, levels: &[Row]) -> Row {
+    /// Per figure, the value a pose of ring `k` at a node of level `lev`
+    /// must beat to change every one of the levels `k..=lev` (the least
+    /// bad of them, each with its `seed`; NaN if one has none yet).
+    fn level_bar(&self, levels: &[Row], seed: &[Row], k: usize, lev: usize) -> Row {
         let mut bar = EMPTY;
+        if self.nodes {
+            return bar;
+        }
         for i in 0..NF {
             let mut b = f64::NAN;
-            for (j, l) in levels.iter().enumerate() {
-                let v = l[i];
+            for j in k..=lev {
+                let v = match seed.get(j) {
+                    Some(s) => worse(self.largest[i], levels[j][i], s[i]),
+                    None => levels[j][i],
+                };
                 if v.is_nan() {
                     b = f64::NAN;
                     break;
                 }
-                b = if j == 0 {
+                b = if j == k {
                     v
                 } else {
                     worse(!self.largest[i], b, v)
@@ -198,19 +205,35 @@ impl StaticsPlan {
     /// The figures of one evaluated slab: per node of level L ≥ 0, the
     /// worst over the directions of rings `0..=k` for every k ≤ L, merged
     /// per level; and per node its own level's worst.
-    pub fn slab(&self, ev: &Evaluator, slab: &Slab) -> SlabStatics {
+    ///
+    /// `seed` (empty, or one row per level): worsts of poses of each
+    /// level's set already known (the slabs before), which only sharpen
+    /// the thresholds when no node values are kept.
+    ///
+    /// The poses go to [`crate::statics::lanes`] eight at a time, in the
+    /// order of the nodes and their directions; each pose's thresholds are
+    /// those known when it joins a batch (a lower bar than one pose at a
+    /// time would have, so never a different worst).
+    pub fn slab(&self, ev: &Evaluator, slab: &Slab, seed: &[Row]) -> SlabStatics {
         let cone = ev.cone();
         let n_levels = cone.rings_deg.len();
         let nf = self.figures.len();
-        let mut levels = vec![EMPTY; n_levels];
-        let mut nodes = vec![
-            f64::NAN;
-            if self.nodes {
-                slab.levels.len() * nf
-            } else {
-                0
-            }
-        ];
+        let mut st = SlabRun {
+            plan: self,
+            levels: vec![EMPTY; n_levels],
+            nodes: vec![
+                f64::NAN;
+                if self.nodes {
+                    slab.levels.len() * nf
+                } else {
+                    0
+                }
+            ],
+            open: std::collections::VecDeque::new(),
+            batch: Batch::new(),
+            meta: Vec::with_capacity(LANES),
+            rows: [EMPTY; LANES],
+        };
         let grid = ev.grid();
         let positions = grid.slab_positions(slab.ix);
         for (n, (p, &lev)) in positions.zip(&slab.levels).enumerate() {
@@ -218,43 +241,191 @@ impl StaticsPlan {
                 continue;
             }
             let t = Vector3::new(p[0], p[1], p[2]);
-            let mut prefix = EMPTY;
+            let lev = lev as usize;
+            st.open.push_back(OpenNode {
+                n,
+                prefix: EMPTY,
+                pending: 0,
+                complete: false,
+            });
             let mut d = 0usize;
-            for (k, ring) in cone.rings.iter().enumerate().take(lev as usize + 1) {
+            for (k, ring) in cone.rings.iter().enumerate().take(lev + 1) {
                 // A pose of ring k reaches the node's worsts at rings k..=L
-                // and, through them, the slab's level worsts k..=L.
-                let level_bar = self.level_bar(&levels[k..=lev as usize]);
-                for dir in ring {
+                // and, through them, the slab's level worsts k..=L (the
+                // levels as the ring starts: a bar that is never higher).
+                let level_bar = self.level_bar(&st.levels, seed, k, lev);
+                for (a, dir) in ring.iter().enumerate() {
                     let which = if dir.rotations.len() > 1 {
                         ev.passing_rotation(&t, d).unwrap_or(0)
                     } else {
                         0
                     };
-                    let row = self.row_beyond(
-                        &Pose {
-                            t,
-                            r: dir.rotations[which],
-                        },
-                        &self.bar(&prefix, &level_bar),
-                    );
-                    self.merge_into(&mut prefix, &row);
+                    let pose = Pose {
+                        t,
+                        r: dir.rotations[which],
+                    };
+                    let node = st.open.back().map_or(EMPTY, |o| o.prefix);
+                    let bar = self.bar(&node, &level_bar);
+                    st.push(pose, bar, k, a + 1 == ring.len());
                     d += 1;
                 }
-                self.merge_into(&mut levels[k], &prefix);
             }
-            if self.nodes {
-                let out = &mut nodes[n * nf..(n + 1) * nf];
-                for (o, &i) in out.iter_mut().zip(&self.index) {
-                    *o = prefix[i];
-                }
+            if let Some(o) = st.open.back_mut() {
+                o.complete = true;
             }
+            st.settle();
         }
+        st.flush();
         SlabStatics {
             ix: slab.ix,
             n_figures: nf,
-            nodes,
-            levels,
+            nodes: st.nodes,
+            levels: st.levels,
         }
+    }
+}
+
+/// A node whose poses are not all evaluated yet.
+struct OpenNode {
+    /// Its index in the slab.
+    n: usize,
+    /// The worst over its poses evaluated so far.
+    prefix: Row,
+    /// Its poses in the batch.
+    pending: usize,
+    /// Whether every pose of it has joined a batch.
+    complete: bool,
+}
+
+/// A pose waiting for its batch, in order (its node: the open nodes'
+/// pending counts, front to back): the pose and threshold for the
+/// one-pose path, its ring, and whether it ends its ring.
+struct LaneMeta {
+    pose: Pose,
+    bar: Row,
+    ring: usize,
+    ends_ring: bool,
+    /// The row of a pose without lines.
+    row: Option<Row>,
+}
+
+/// The state of [`StaticsPlan::slab`].
+struct SlabRun<'a> {
+    plan: &'a StaticsPlan,
+    levels: Vec<Row>,
+    nodes: Vec<f64>,
+    open: std::collections::VecDeque<OpenNode>,
+    batch: Batch,
+    meta: Vec<LaneMeta>,
+    rows: [Row; LANES],
+}
+
+impl SlabRun<'_> {
+    /// Adds a pose of the last open node; evaluates the batch when full.
+    fn push(&mut self, pose: Pose, bar: Row, ring: usize, ends_ring: bool) {
+        let plan = self.plan;
+        // A pose without lines takes the one-pose path's row (no figure),
+        // in its place in the order.
+        let row = if plan.lanes.builds_lines() {
+            // Model 1: the kernel builds the lines (a pose without them
+            // comes back singular and takes the one-pose path).
+            self.batch.push_pose(&pose, &beyond(&bar));
+            None
+        } else {
+            match PoseLines::unfactored(&plan.design, &pose, plan.inputs.unit) {
+                Some(lines) => {
+                    self.batch.push(&plan.lanes, &lines, &beyond(&bar));
+                    None
+                }
+                None => Some(plan.row_beyond(&pose, &bar)),
+            }
+        };
+        self.meta.push(LaneMeta {
+            pose,
+            bar,
+            ring,
+            ends_ring,
+            row,
+        });
+        if let Some(o) = self.open.back_mut() {
+            o.pending += 1;
+        }
+        if self.batch.is_full() {
+            self.evaluate();
+        }
+    }
+
+    /// Evaluates the batch and merges the rows of the poses in order.
+    fn evaluate(&mut self) {
+        let plan = self.plan;
+        let regular = match self.batch.len() {
+            0 => [false; LANES],
+            _ => plan.lanes.rows(&mut self.batch, &mut self.rows),
+        };
+        let (mut at, mut lane) = (0usize, 0usize);
+        for o in self.open.iter_mut() {
+            while o.pending > 0 {
+                let m = &self.meta[at];
+                let row = match m.row {
+                    Some(r) => r,
+                    None => {
+                        lane += 1;
+                        if regular[lane - 1] {
+                            self.rows[lane - 1]
+                        } else {
+                            plan.row_beyond(&m.pose, &m.bar)
+                        }
+                    }
+                };
+                plan.merge_into(&mut o.prefix, &row);
+                if m.ends_ring {
+                    plan.merge_into(&mut self.levels[m.ring], &o.prefix);
+                }
+                o.pending -= 1;
+                at += 1;
+            }
+        }
+        debug_assert_eq!((at, lane), (self.meta.len(), self.batch.len()));
+        self.batch.clear();
+        self.meta.clear();
+        self.settle();
+    }
+
+    /// Writes and closes the nodes with every pose evaluated.
+    fn settle(&mut self) {
+        while let Some(o) = self.open.front() {
+            if !(o.complete && o.pending == 0) {
+                break;
+            }
+            if self.plan.nodes {
+                let nf = self.plan.figures.len();
+                let out = &mut self.nodes[o.n * nf..(o.n + 1) * nf];
+                for (v, &i) in out.iter_mut().zip(&self.plan.index) {
+                    *v = o.prefix[i];
+                }
+            }
+            self.open.pop_front();
+        }
+    }
+
+    /// Evaluates what is left.
+    fn flush(&mut self) {
+        if !self.meta.is_empty() {
+            self.evaluate();
+        }
+        self.settle();
+    }
+}
+
+/// The thresholds of a bar row ([`crate::statics::Beyond`]).
+fn beyond(bar: &Row) -> Beyond {
+    let at = |f: Figure| bar[f as usize];
+    Beyond {
+        stiffness_min_n_per_um: at(Figure::StiffnessMin),
+        stiffness_rot_min_n_m_per_urad: at(Figure::StiffnessRotMin),
+        deflection_process_um: at(Figure::DeflectionProcess),
+        deflection_process_rot_urad: at(Figure::DeflectionProcessRot),
+        cartesian: false,
     }
 }
 
@@ -372,11 +543,13 @@ pub fn evaluate_statics(
     let total = grid.len();
     let mut done = 0u64;
     for chunk in xs.chunks(batch) {
+        // The worsts of the slabs before sharpen the thresholds.
+        let seed = figures.rows.clone();
         let slabs: Vec<(Slab, SlabStatics)> = chunk
             .par_iter()
             .map(|&ix| {
                 let s = ev.slab(ix);
-                let st = plan.slab(&ev, &s);
+                let st = plan.slab(&ev, &s, &seed);
                 (s, st)
             })
             .collect();

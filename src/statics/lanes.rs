@@ -108,7 +108,8 @@ pub(crate) struct LanePlan {
     joints: Option<Joints>,
 }
 
-/// The inputs of one batch, lane by lane (fill with [`Batch::set`]; an
+/// The inputs of one batch, lane by lane (fill with [`Batch::push`] or
+/// [`Batch::push_pose`]; an
 /// unused lane repeats a used one).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Batch {
@@ -281,8 +282,9 @@ impl LanePlan {
         batch.pad();
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the features were detected at run time.
+            if has_avx512() {
+                // SAFETY: the features the function enables were detected
+                // at run time.
                 return unsafe { rows_avx512(self, batch, rows) };
             }
             if std::is_x86_feature_detected!("avx2") {
@@ -292,6 +294,15 @@ impl LanePlan {
         }
         kernel(self, batch, rows)
     }
+}
+
+/// Whether the processor has every feature [`rows_avx512`] enables.
+#[cfg(target_arch = "x86_64")]
+fn has_avx512() -> bool {
+    std::is_x86_feature_detected!("avx512f")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512vl")
+        && std::is_x86_feature_detected!("avx2")
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -475,11 +486,7 @@ fn rotate(r: &[[L; 3]; 3], v: &Vector3<f64>) -> [L; 3] {
 /// payload wrenches of [`Batch::push`]. The mask is false where a length
 /// is zero or a value not finite (no lines: the caller's one-pose path).
 #[inline(always)]
-fn build_lines(
-    plan: &LanePlan,
-    (base, platform): &Joints,
-    b: &mut Batch,
-) -> Mask {
+fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mask {
     let metres = plan.inputs.unit.metres();
     let mut good: Mask = [!0; LANES];
     let mut length_m = [splat(0.0); 6];
@@ -864,7 +871,8 @@ mod tests {
     /// beyond the strokes, where the lines still exist), four input sets
     /// (a stiff actuator, `EA/l`, no process loads, a twist), and
     /// thresholds that are NaN, that skip and that do not; batches of
-    /// every length.
+    /// every length; every kernel the processor can run (the baseline
+    /// one always).
     #[test]
     fn lanes_give_the_one_pose_rows_bit_for_bit() {
         let mut rng = crate::rng::SplitMix64::new(71);
@@ -934,24 +942,50 @@ mod tests {
                     if poses.is_empty() {
                         continue;
                     }
-                    let regular = plan.rows(&mut batch, &mut rows);
-                    for (l, (pose, beyond)) in poses.iter().enumerate() {
-                        let want =
-                            one_pose_row(&design, pose, &inputs, tw.as_ref(), &given, beyond);
-                        assert_eq!(regular[l], want.is_some(), "{name} lane {l}");
-                        let Some(want) = want else {
-                            singular += 1;
-                            continue;
-                        };
-                        for i in 0..NF {
-                            let (g, w) = (rows[l][i], want[i]);
-                            assert!(
-                                g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
-                                "{name} lane {l} {:?}: {g:e} vs {w:e}",
-                                Figure::ALL[i]
-                            );
+                    // Every kernel this processor can run, each against
+                    // the one-pose path.
+                    batch.pad();
+                    let mut kernels = vec![{
+                        let mut b = batch;
+                        let regular = kernel(&plan, &mut b, &mut rows);
+                        (regular, rows)
+                    }];
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        if std::is_x86_feature_detected!("avx2") {
+                            let mut b = batch;
+                            // SAFETY: the feature was detected.
+                            let regular = unsafe { rows_avx2(&plan, &mut b, &mut rows) };
+                            kernels.push((regular, rows));
                         }
-                        compared += 1;
+                        if has_avx512() {
+                            let mut b = batch;
+                            // SAFETY: as above.
+                            let regular = unsafe { rows_avx512(&plan, &mut b, &mut rows) };
+                            kernels.push((regular, rows));
+                        }
+                    }
+                    let widest = plan.rows(&mut batch, &mut rows);
+                    assert_eq!(widest, kernels.last().unwrap().0);
+                    for (regular, rows) in &kernels {
+                        for (l, (pose, beyond)) in poses.iter().enumerate() {
+                            let want =
+                                one_pose_row(&design, pose, &inputs, tw.as_ref(), &given, beyond);
+                            assert_eq!(regular[l], want.is_some(), "{name} lane {l}");
+                            let Some(want) = want else {
+                                singular += 1;
+                                continue;
+                            };
+                            for i in 0..NF {
+                                let (g, w) = (rows[l][i], want[i]);
+                                assert!(
+                                    g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                                    "{name} lane {l} {:?}: {g:e} vs {w:e}",
+                                    Figure::ALL[i]
+                                );
+                            }
+                            compared += 1;
+                        }
                     }
                 }
             }
@@ -1016,7 +1050,9 @@ mod tests {
                 black_box(l.figures_beyond(black_box(&inputs), &none));
             }
         });
-        println!("lanes {lanes:.1} ns/pose (with the inverse), one at a time {one:.1} ns/pose (without)");
+        println!(
+            "lanes {lanes:.1} ns/pose (with the inverse), one at a time {one:.1} ns/pose (without)"
+        );
         let groups: [(&str, &[Figure]); 5] = [
             ("none", &[]),
             ("speeds", &[Figure::ToolSpeedMax, Figure::ToolRateMax]),

@@ -819,28 +819,7 @@ fn kernel(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::statics::test_support::{cases, near_home, UNIT};
-    use crate::statics::{Actuators, Load};
-
-    fn full_inputs() -> StaticsInputs {
-        StaticsInputs {
-            unit: UNIT,
-            load: Some(Load {
-                mass_kg: 20.0,
-                com: Vector3::new(0.0, 0.0, 15.0),
-                force_n: 100.0,
-                moment_n_m: 5.0,
-                ..Load::default()
-            }),
-            actuators: Actuators {
-                stiffness_n_per_um: Some(50.0),
-                ea_n: None,
-                max_force_n: Some(500.0),
-                max_speed_mm_s: Some(50.0),
-                resolution_um: Some(0.5),
-            },
-        }
-    }
+    use crate::statics::test_support::{cases, full_inputs, near_home, UNIT};
 
     /// The one-pose path's row: [`PoseLines::at`], its figures with the
     /// thresholds, [`Figure::value`].

@@ -15,6 +15,29 @@ use crate::rng::SplitMix64;
 /// The length unit of the test designs (the paper's are in mm).
 pub(crate) const UNIT: LengthUnit = LengthUnit::Mm;
 
+/// Every datasheet input: a 20 kg payload off the tool point with process
+/// loads of 100 N and 5 N·m, actuators of 50 N/µm, 500 N, 50 mm/s and
+/// ±0.5 µm.
+pub(crate) fn full_inputs() -> super::StaticsInputs {
+    super::StaticsInputs {
+        unit: UNIT,
+        load: Some(super::Load {
+            mass_kg: 20.0,
+            com: Vector3::new(0.0, 0.0, 15.0),
+            force_n: 100.0,
+            moment_n_m: 5.0,
+            ..super::Load::default()
+        }),
+        actuators: super::Actuators {
+            stiffness_n_per_um: Some(50.0),
+            ea_n: None,
+            max_force_n: Some(500.0),
+            max_speed_mm_s: Some(50.0),
+            resolution_um: Some(0.5),
+        },
+    }
+}
+
 /// Finite-difference steps: translation (m) and rotation (rad).
 const STEP_M: f64 = 1e-6;
 const STEP_RAD: f64 = 1e-5;

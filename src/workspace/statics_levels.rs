@@ -38,11 +38,8 @@ use super::{Evaluator, Slab, WorkspaceSettings, WorkspaceSummary};
 use crate::error::Result;
 use crate::geometry::Design;
 use crate::pose::Pose;
-use crate::statics::lanes::{Batch, LanePlan, LANES};
+use crate::statics::lanes::{Batch, LanePlan, Row, LANES, NF};
 use crate::statics::{Beyond, Figure, PoseLines, StaticsInputs, ToolTwist};
-
-/// Number of figures ([`Figure::ALL`]).
-const NF: usize = Figure::ALL.len();
 
 /// The name of a figure's worst over a set of poses with its unit: the
 /// per-level columns of `stewart workspace --statics` and the summary
@@ -66,9 +63,8 @@ fn worse(f_largest: bool, a: f64, b: f64) -> f64 {
     }
 }
 
-/// Worst values of every figure of [`Figure::ALL`], NaN where none.
-type Row = [f64; NF];
-
+/// Worst values of every figure of [`Figure::ALL`] ([`Row`]), NaN where
+/// none.
 const EMPTY: Row = [f64::NAN; NF];
 
 /// What to compute over a workspace: the design, the inputs, the twist and
@@ -131,17 +127,16 @@ impl StaticsPlan {
     /// The figures at one pose, as a row over [`Figure::ALL`].
     #[cfg(test)]
     fn row(&self, pose: &Pose) -> Row {
-        self.row_beyond(pose, &EMPTY)
+        self.row_beyond(pose, &beyond(&EMPTY))
     }
 
     /// The figures at one pose, as a row over [`Figure::ALL`], each exact
     /// or NaN where a bound proves it no worse than `beyond` (see
     /// [`crate::statics::Beyond`]).
     #[inline]
-    fn row_beyond(&self, pose: &Pose, beyond: &Row) -> Row {
-        let b = self::beyond(beyond);
+    fn row_beyond(&self, pose: &Pose, beyond: &Beyond) -> Row {
         let pf = match PoseLines::at(&self.design, pose, self.inputs.unit) {
-            Some(lines) => lines.figures_beyond(&self.inputs, &b),
+            Some(lines) => lines.figures_beyond(&self.inputs, beyond),
             None => crate::statics::pose_figures(&self.design, pose, &self.inputs),
         };
         let mut r = EMPTY;
@@ -265,7 +260,7 @@ impl StaticsPlan {
                         r: dir.rotations[which],
                     };
                     let node = st.open.back().map_or(EMPTY, |o| o.prefix);
-                    let bar = self.bar(&node, &level_bar);
+                    let bar = beyond(&self.bar(&node, &level_bar));
                     st.push(pose, bar, k, a + 1 == ring.len());
                     d += 1;
                 }
@@ -302,7 +297,7 @@ struct OpenNode {
 /// one-pose path, its ring, and whether it ends its ring.
 struct LaneMeta {
     pose: Pose,
-    bar: Row,
+    bar: Beyond,
     ring: usize,
     ends_ring: bool,
     /// The row of a pose without lines.
@@ -322,19 +317,19 @@ struct SlabRun<'a> {
 
 impl SlabRun<'_> {
     /// Adds a pose of the last open node; evaluates the batch when full.
-    fn push(&mut self, pose: Pose, bar: Row, ring: usize, ends_ring: bool) {
+    fn push(&mut self, pose: Pose, bar: Beyond, ring: usize, ends_ring: bool) {
         let plan = self.plan;
         // A pose without lines takes the one-pose path's row (no figure),
         // in its place in the order.
         let row = if plan.lanes.builds_lines() {
             // Model 1: the kernel builds the lines (a pose without them
             // comes back singular and takes the one-pose path).
-            self.batch.push_pose(&pose, &beyond(&bar));
+            self.batch.push_pose(&pose, &bar);
             None
         } else {
             match PoseLines::unfactored(&plan.design, &pose, plan.inputs.unit) {
                 Some(lines) => {
-                    self.batch.push(&plan.lanes, &lines, &beyond(&bar));
+                    self.batch.push(&plan.lanes, &lines, &bar);
                     None
                 }
                 None => Some(plan.row_beyond(&pose, &bar)),

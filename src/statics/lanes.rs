@@ -292,7 +292,7 @@ impl LanePlan {
                 return unsafe { rows_avx2(self, batch, rows) };
             }
         }
-        kernel(self, batch, rows)
+        kernel::<BASELINE>(self, batch, rows)
     }
 }
 
@@ -312,14 +312,19 @@ unsafe fn rows_avx512(
     batch: &mut Batch,
     rows: &mut [Row; LANES],
 ) -> [bool; LANES] {
-    kernel(plan, batch, rows)
+    kernel::<AVX512>(plan, batch, rows)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn rows_avx2(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
-    kernel(plan, batch, rows)
+    kernel::<AVX2>(plan, batch, rows)
 }
+
+/// The instruction sets [`kernel`] is compiled for.
+const BASELINE: u8 = 0;
+const AVX2: u8 = 1;
+const AVX512: u8 = 2;
 
 /// A lane mask: all ones (true) or zero, per lane.
 type Mask = [u64; LANES];
@@ -568,7 +573,11 @@ fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mas
 
 /// The figures of every lane (see the module docs).
 #[inline(always)]
-fn kernel(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
+fn kernel<const ISA: u8>(
+    plan: &LanePlan,
+    batch: &mut Batch,
+    rows: &mut [Row; LANES],
+) -> [bool; LANES] {
     let act = &plan.inputs.actuators;
     let mut assembled: Mask = [!0; LANES];
     if let (true, Some(joints)) = (batch.posed, &plan.joints) {
@@ -682,23 +691,7 @@ fn kernel(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool;
 
     // Stiffness and deflections (super::stiffness): C = G diag(1/k) Gᵀ.
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
-        let mut gk: M6 = [[splat(0.0); 6]; 6];
-        for r in 0..6 {
-            gk[r] = six(|i| lanes(|l| g[r][i][l] / b.k[i][l]));
-        }
-        let mut c: M6 = [[splat(0.0); 6]; 6];
-        for a in 0..6 {
-            for bcol in a..6 {
-                let mut s = splat(0.0);
-                for i in 0..6 {
-                    for l in 0..LANES {
-                        s[l] += gk[a][i][l] * g[bcol][i][l];
-                    }
-                }
-                c[a][bcol] = s;
-                c[bcol][a] = s;
-            }
-        }
+        let c = compliance::<ISA>(&g, &b.k);
         let block = |l: usize, r0: usize, c0: usize| -> Matrix3<f64> {
             Matrix3::from_fn(|i, k| c[r0 + i][c0 + k][l])
         };
@@ -777,43 +770,103 @@ fn kernel(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool;
     // Pose error (super::accuracy::pose_error): the 32 vertices in Gray-code
     // order.
     if let Some(r) = act.resolution_um {
-        let mut cols: [[L; 6]; 6] = [[splat(0.0); 6]; 6];
-        for (jc, col) in cols.iter_mut().enumerate() {
-            let s: L = lanes(|l| b.c[jc][l] * r);
-            *col = six(|row| lanes(|l| g[row][jc][l] * s[l]));
-        }
-        let mut v: [L; 6] = six(|row| {
-            let mut s = splat(0.0);
-            for col in &cols {
-                for l in 0..LANES {
-                    s[l] += col[row][l];
-                }
-            }
-            s
-        });
-        let mut sign = [1.0f64; 6];
-        let mut t2 = splat(0.0);
-        let mut r2 = splat(0.0);
-        for k in 0..32u32 {
-            if k > 0 {
-                let jc = k.trailing_zeros() as usize + 1;
-                let f = 2.0 * sign[jc];
-                for row in 0..6 {
-                    for l in 0..LANES {
-                        v[row][l] -= cols[jc][row][l] * f;
-                    }
-                }
-                sign[jc] = -sign[jc];
-            }
-            for l in 0..LANES {
-                t2[l] = t2[l].max(v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]);
-                r2[l] = r2[l].max(v[3][l] * v[3][l] + v[4][l] * v[4][l] + v[5][l] * v[5][l]);
-            }
-        }
+        let (t2, r2) = pose_error_sizes::<ISA>(&g, &b.c, r);
         set(rows, Figure::PoseError, &lanes(|l| t2[l].sqrt()));
         set(rows, Figure::PoseErrorRot, &lanes(|l| r2[l].sqrt()));
     }
     regular
+}
+
+/// The pose error's largest squared translational and rotational sizes
+/// per lane (super::accuracy::pose_error): the columns `g_j c_j r`, from
+/// their sum the 32 vertices in Gray-code order (vertex k flips the sign
+/// of column `trailing_zeros(k) + 1`). With the vector instructions of
+/// `ISA` where there are some ([`super::lanes_x86`]: the same operations
+/// in the same order).
+#[inline(always)]
+fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if ISA == AVX512 {
+            // SAFETY: this instantiation runs only in `rows_avx512`, whose
+            // features were detected at run time.
+            return unsafe { super::lanes_x86::pose_error_avx512(g, c, r) };
+        }
+        if ISA == AVX2 {
+            // SAFETY: as above, in `rows_avx2`.
+            return unsafe { super::lanes_x86::pose_error_avx2(g, c, r) };
+        }
+    }
+    let mut cols: [[L; 6]; 6] = [[splat(0.0); 6]; 6];
+    for (jc, col) in cols.iter_mut().enumerate() {
+        let s: L = lanes(|l| c[jc][l] * r);
+        *col = six(|row| lanes(|l| g[row][jc][l] * s[l]));
+    }
+    let mut v: [L; 6] = six(|row| {
+        let mut s = splat(0.0);
+        for col in &cols {
+            for l in 0..LANES {
+                s[l] += col[row][l];
+            }
+        }
+        s
+    });
+    let mut sign = [1.0f64; 6];
+    let mut t2 = splat(0.0);
+    let mut r2 = splat(0.0);
+    for k in 0..32u32 {
+        if k > 0 {
+            let jc = k.trailing_zeros() as usize + 1;
+            let f = 2.0 * sign[jc];
+            for row in 0..6 {
+                for l in 0..LANES {
+                    v[row][l] -= cols[jc][row][l] * f;
+                }
+            }
+            sign[jc] = -sign[jc];
+        }
+        for l in 0..LANES {
+            t2[l] = t2[l].max(v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]);
+            r2[l] = r2[l].max(v[3][l] * v[3][l] + v[4][l] * v[4][l] + v[5][l] * v[5][l]);
+        }
+    }
+    (t2, r2)
+}
+
+/// The compliance `C = (G diag(1/k)) Gᵀ` per lane (super::stiffness),
+/// each entry summed over the lines in order, the lower triangle
+/// mirrored; with the vector instructions of `ISA` where there are some.
+#[inline(always)]
+fn compliance<const ISA: u8>(g: &M6, k: &[L; 6]) -> M6 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if ISA == AVX512 {
+            // SAFETY: as in `pose_error_sizes`.
+            return unsafe { super::lanes_x86::compliance_avx512(g, k) };
+        }
+        if ISA == AVX2 {
+            // SAFETY: as above.
+            return unsafe { super::lanes_x86::compliance_avx2(g, k) };
+        }
+    }
+    let mut gk: M6 = [[splat(0.0); 6]; 6];
+    for r in 0..6 {
+        gk[r] = six(|i| lanes(|l| g[r][i][l] / k[i][l]));
+    }
+    let mut c: M6 = [[splat(0.0); 6]; 6];
+    for a in 0..6 {
+        for bcol in a..6 {
+            let mut s = splat(0.0);
+            for i in 0..6 {
+                for l in 0..LANES {
+                    s[l] += gk[a][i][l] * g[bcol][i][l];
+                }
+            }
+            c[a][bcol] = s;
+            c[bcol][a] = s;
+        }
+    }
+    c
 }
 
 #[cfg(test)]
@@ -926,7 +979,7 @@ mod tests {
                     batch.pad();
                     let mut kernels = vec![{
                         let mut b = batch;
-                        let regular = kernel(&plan, &mut b, &mut rows);
+                        let regular = kernel::<BASELINE>(&plan, &mut b, &mut rows);
                         (regular, rows)
                     }];
                     #[cfg(target_arch = "x86_64")]

@@ -113,6 +113,8 @@ mod figure;
 mod forces;
 mod inputs;
 pub(crate) mod lanes;
+#[cfg(target_arch = "x86_64")]
+mod lanes_x86;
 mod lines;
 mod speed;
 mod stiffness;

@@ -386,7 +386,7 @@ fn step<const K: usize>(left: &mut M6, right: &mut M6, ok: &mut Mask) {
         best = blend(&gt, &v, &best);
         p = blend(&gt, &splat(i as f64), &p);
     }
-    let good = mask(|l| best[l].is_finite() & (best[l] > 0.0));
+    let good = mask(|l| (best[l] < f64::INFINITY) & (best[l] > 0.0));
     for l in 0..LANES {
         ok[l] &= good[l];
     }
@@ -521,19 +521,19 @@ fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mas
         b.j[i][..3].copy_from_slice(&u);
         b.j[i][3..].copy_from_slice(&moment);
         length_m[i] = lanes(|l| len[l] * metres);
-        let fine = mask(|l| {
-            let row = [
-                u[0][l],
-                u[1][l],
-                u[2][l],
-                moment[0][l],
-                moment[1][l],
-                moment[2][l],
-            ];
-            len[l].is_finite() & (len[l] > 0.0) & row.iter().all(|v| v.is_finite())
-        });
+        // A positive finite length and finite lines (`|x| < ∞`, false for
+        // NaN), without a branch per lane.
+        for x in [
+            &len, &u[0], &u[1], &u[2], &moment[0], &moment[1], &moment[2],
+        ] {
+            let fine = mask(|l| x[l].abs() < f64::INFINITY);
+            for l in 0..LANES {
+                good[l] &= fine[l];
+            }
+        }
+        let positive = mask(|l| len[l] > 0.0);
         for l in 0..LANES {
-            good[l] &= fine[l];
+            good[l] &= positive[l];
         }
         b.c[i] = splat(1.0);
     }

@@ -52,11 +52,8 @@ pub fn level_column(f: Figure) -> String {
 /// The worse of two values of figure `f` (NaN: no value).
 #[inline]
 fn worse(f_largest: bool, a: f64, b: f64) -> f64 {
-    if a.is_nan() {
-        b
-    } else if b.is_nan() {
-        a
-    } else if f_largest {
+    // `f64::max` and `min` return the other value where one is NaN.
+    if f_largest {
         a.max(b)
     } else {
         a.min(b)
@@ -127,7 +124,7 @@ impl StaticsPlan {
     /// The figures at one pose, as a row over [`Figure::ALL`].
     #[cfg(test)]
     fn row(&self, pose: &Pose) -> Row {
-        self.row_beyond(pose, &beyond(&EMPTY))
+        self.row_beyond(pose, &self.bar(&EMPTY, &[f64::NAN; THRESHOLDS.len()]))
     }
 
     /// The figures at one pose, as a row over [`Figure::ALL`], each exact
@@ -155,46 +152,55 @@ impl StaticsPlan {
         }
     }
 
-    /// Per figure, the value a pose of ring `k` at a node of level `lev`
-    /// must beat to change every one of the levels `k..=lev` (the least
-    /// bad of them, each with its `seed`; NaN if one has none yet).
-    fn level_bar(&self, levels: &[Row], seed: &[Row], k: usize, lev: usize) -> Row {
-        let mut bar = EMPTY;
+    /// Per threshold figure ([`THRESHOLDS`]), the value a pose of ring `k`
+    /// at a node of level `lev` must beat to change every one of the
+    /// levels `k..=lev` (the least bad of them, each with its `seed`; NaN
+    /// if one has none yet, and always NaN when node values are kept).
+    fn level_bar(&self, levels: &[Row], seed: &[Row], k: usize, lev: usize) -> Bar {
+        let mut bar = [f64::NAN; THRESHOLDS.len()];
         if self.nodes {
             return bar;
         }
-        for i in 0..NF {
+        for (out, f) in bar.iter_mut().zip(THRESHOLDS) {
+            let (i, largest) = (f as usize, self.largest[f as usize]);
             let mut b = f64::NAN;
             for j in k..=lev {
                 let v = match seed.get(j) {
-                    Some(s) => worse(self.largest[i], levels[j][i], s[i]),
+                    Some(s) => worse(largest, levels[j][i], s[i]),
                     None => levels[j][i],
                 };
                 if v.is_nan() {
                     b = f64::NAN;
                     break;
                 }
-                b = if j == k {
-                    v
-                } else {
-                    worse(!self.largest[i], b, v)
-                };
+                b = if j == k { v } else { worse(!largest, b, v) };
             }
-            bar[i] = b;
+            *out = b;
         }
         bar
     }
 
-    /// The threshold of a pose with the node's running worst `prefix` and
+    /// The thresholds of a pose with the node's running worst `prefix` and
     /// the levels' `level_bar`: a value no worse than the node's worst
     /// changes nothing; without node values, neither does one no worse
     /// than every level it reaches.
     #[inline]
-    fn bar(&self, prefix: &Row, level_bar: &Row) -> Row {
-        if self.nodes {
-            return *prefix;
+    fn bar(&self, prefix: &Row, level_bar: &Bar) -> Beyond {
+        let at = |n: usize| {
+            let i = THRESHOLDS[n] as usize;
+            if self.nodes {
+                prefix[i]
+            } else {
+                worse(self.largest[i], prefix[i], level_bar[n])
+            }
+        };
+        Beyond {
+            stiffness_min_n_per_um: at(0),
+            stiffness_rot_min_n_m_per_urad: at(1),
+            deflection_process_um: at(2),
+            deflection_process_rot_urad: at(3),
+            cartesian: false,
         }
-        std::array::from_fn(|i| worse(self.largest[i], prefix[i], level_bar[i]))
     }
 
     /// The figures of one evaluated slab: per node of level L ≥ 0, the
@@ -259,8 +265,10 @@ impl StaticsPlan {
                         t,
                         r: dir.rotations[which],
                     };
-                    let node = st.open.back().map_or(EMPTY, |o| o.prefix);
-                    let bar = beyond(&self.bar(&node, &level_bar));
+                    let bar = match st.open.back() {
+                        Some(o) => self.bar(&o.prefix, &level_bar),
+                        None => self.bar(&EMPTY, &level_bar),
+                    };
                     st.push(pose, bar, k, a + 1 == ring.len());
                     d += 1;
                 }
@@ -300,8 +308,9 @@ struct LaneMeta {
     bar: Beyond,
     ring: usize,
     ends_ring: bool,
-    /// The row of a pose without lines.
-    row: Option<Row>,
+    /// The row of a pose without lines (rare: boxed, to keep the batch's
+    /// bookkeeping small).
+    row: Option<Box<Row>>,
 }
 
 /// The state of [`StaticsPlan::slab`].
@@ -332,7 +341,7 @@ impl SlabRun<'_> {
                     self.batch.push(&plan.lanes, &lines, &bar);
                     None
                 }
-                None => Some(plan.row_beyond(&pose, &bar)),
+                None => Some(Box::new(plan.row_beyond(&pose, &bar))),
             }
         };
         self.meta.push(LaneMeta {
@@ -361,8 +370,8 @@ impl SlabRun<'_> {
         for o in self.open.iter_mut() {
             while o.pending > 0 {
                 let m = &self.meta[at];
-                let row = match m.row {
-                    Some(r) => r,
+                let row = match &m.row {
+                    Some(r) => **r,
                     None => {
                         lane += 1;
                         if regular[lane - 1] {
@@ -412,17 +421,17 @@ impl SlabRun<'_> {
     }
 }
 
-/// The thresholds of a bar row ([`crate::statics::Beyond`]).
-fn beyond(bar: &Row) -> Beyond {
-    let at = |f: Figure| bar[f as usize];
-    Beyond {
-        stiffness_min_n_per_um: at(Figure::StiffnessMin),
-        stiffness_rot_min_n_m_per_urad: at(Figure::StiffnessRotMin),
-        deflection_process_um: at(Figure::DeflectionProcess),
-        deflection_process_rot_urad: at(Figure::DeflectionProcessRot),
-        cartesian: false,
-    }
-}
+/// The figures whose thresholds [`crate::statics::Beyond`] holds, in its
+/// order: only these can skip work.
+const THRESHOLDS: [Figure; 4] = [
+    Figure::StiffnessMin,
+    Figure::StiffnessRotMin,
+    Figure::DeflectionProcess,
+    Figure::DeflectionProcessRot,
+];
+
+/// A value per [`THRESHOLDS`] figure.
+type Bar = [f64; THRESHOLDS.len()];
 
 /// The statics figures of one slab.
 #[derive(Debug, Clone, PartialEq)]

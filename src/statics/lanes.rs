@@ -23,8 +23,12 @@
 //! baseline) and the widest the processor has is chosen at run time; its
 //! loops have fixed bounds (one Gauss–Jordan step per column, as a
 //! constant) and call nothing outside it, so that they stay in vector
-//! registers. About 0.3 µs a pose with every figure, against about 0.65 µs
-//! one pose at a time (`tests::timing_of_the_lanes_against_one_pose_at_a_time`).
+//! registers. The two loops the compiler vectorised across the rows
+//! instead of the lanes (the pose error's vertices, the compliance) are
+//! written with the x86 vector instructions in [`super::lanes_x86`], the
+//! same operations in the same order. About 0.45× the time of one pose at
+//! a time with every figure (0.15 against 0.34 µs a pose on a quiet
+//! machine; `tests::timing_of_the_lanes_against_one_pose_at_a_time`).
 //!
 //! A lane whose lines are singular (a zero pivot, or a condition number
 //! above [`super::SINGULAR_CONDITION`]) or missing (a strut of zero

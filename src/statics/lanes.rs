@@ -22,10 +22,10 @@
 //! **Speed.** The kernel is compiled three times (AVX-512, AVX2, the
 //! baseline) and the widest the processor has is chosen at run time; its
 //! loops have fixed bounds (one Gauss–Jordan step per column, as a
-//! constant) and call nothing outside it, so that they stay in vector
-//! registers. The two loops the compiler vectorised across the rows
+//! constant) and call nothing outside it but the inlined vector forms
+//! below, so that they stay in vector registers. The two loops the compiler vectorised across the rows
 //! instead of the lanes (the pose error's vertices, the compliance) are
-//! written with the x86 vector instructions in [`super::lanes_x86`], the
+//! written with the x86 vector instructions in `super::lanes_x86`, the
 //! same operations in the same order. About 0.45× the time of one pose at
 //! a time with every figure (0.15 against 0.34 µs a pose on a quiet
 //! machine; `tests::timing_of_the_lanes_against_one_pose_at_a_time`).
@@ -296,7 +296,8 @@ impl LanePlan {
                 return unsafe { rows_avx2(self, batch, rows) };
             }
         }
-        kernel::<BASELINE>(self, batch, rows)
+        // SAFETY: the baseline kernel needs no feature.
+        unsafe { kernel::<BASELINE>(self, batch, rows) }
     }
 }
 
@@ -316,18 +317,26 @@ unsafe fn rows_avx512(
     batch: &mut Batch,
     rows: &mut [Row; LANES],
 ) -> [bool; LANES] {
-    kernel::<AVX512>(plan, batch, rows)
+    // SAFETY: the caller detected the features of this function, which
+    // are those `kernel::<AVX512>` needs.
+    unsafe { kernel::<AVX512>(plan, batch, rows) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn rows_avx2(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
-    kernel::<AVX2>(plan, batch, rows)
+    // SAFETY: as above, AVX2.
+    unsafe { kernel::<AVX2>(plan, batch, rows) }
 }
 
-/// The instruction sets [`kernel`] is compiled for.
+/// The instruction sets [`kernel`] is compiled for: no feature beyond the
+/// target's ...
 const BASELINE: u8 = 0;
+/// ... AVX2 ...
+#[cfg(target_arch = "x86_64")]
 const AVX2: u8 = 1;
+/// ... and AVX-512 (F, DQ, VL).
+#[cfg(target_arch = "x86_64")]
 const AVX512: u8 = 2;
 
 /// A lane mask: all ones (true) or zero, per lane.
@@ -576,8 +585,13 @@ fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mas
 }
 
 /// The figures of every lane (see the module docs).
+///
+/// # Safety
+/// With `ISA` other than [`BASELINE`] the kernel runs the vector
+/// instructions of that set (`pose_error_sizes`, `compliance`): call it
+/// only where they were detected (`rows_avx512`, `rows_avx2`).
 #[inline(always)]
-fn kernel<const ISA: u8>(
+unsafe fn kernel<const ISA: u8>(
     plan: &LanePlan,
     batch: &mut Batch,
     rows: &mut [Row; LANES],
@@ -695,7 +709,8 @@ fn kernel<const ISA: u8>(
 
     // Stiffness and deflections (super::stiffness): C = G diag(1/k) Gᵀ.
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
-        let c = compliance::<ISA>(&g, &b.k);
+        // SAFETY: the caller's (`kernel`'s contract).
+        let c = unsafe { compliance::<ISA>(&g, &b.k) };
         let block = |l: usize, r0: usize, c0: usize| -> Matrix3<f64> {
             Matrix3::from_fn(|i, k| c[r0 + i][c0 + k][l])
         };
@@ -774,7 +789,8 @@ fn kernel<const ISA: u8>(
     // Pose error (super::accuracy::pose_error): the 32 vertices in Gray-code
     // order.
     if let Some(r) = act.resolution_um {
-        let (t2, r2) = pose_error_sizes::<ISA>(&g, &b.c, r);
+        // SAFETY: as above.
+        let (t2, r2) = unsafe { pose_error_sizes::<ISA>(&g, &b.c, r) };
         set(rows, Figure::PoseError, &lanes(|l| t2[l].sqrt()));
         set(rows, Figure::PoseErrorRot, &lanes(|l| r2[l].sqrt()));
     }
@@ -787,17 +803,19 @@ fn kernel<const ISA: u8>(
 /// of column `trailing_zeros(k) + 1`). With the vector instructions of
 /// `ISA` where there are some ([`super::lanes_x86`]: the same operations
 /// in the same order).
+///
+/// # Safety
+/// As [`kernel`]: the features of `ISA` must have been detected.
 #[inline(always)]
-fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
+unsafe fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
     #[cfg(target_arch = "x86_64")]
     {
         if ISA == AVX512 {
-            // SAFETY: this instantiation runs only in `rows_avx512`, whose
-            // features were detected at run time.
+            // SAFETY: the caller detected AVX-512 (this function's contract).
             return unsafe { super::lanes_x86::pose_error_avx512(g, c, r) };
         }
         if ISA == AVX2 {
-            // SAFETY: as above, in `rows_avx2`.
+            // SAFETY: as above, AVX2.
             return unsafe { super::lanes_x86::pose_error_avx2(g, c, r) };
         }
     }
@@ -840,12 +858,15 @@ fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
 /// The compliance `C = (G diag(1/k)) Gᵀ` per lane (super::stiffness),
 /// each entry summed over the lines in order, the lower triangle
 /// mirrored; with the vector instructions of `ISA` where there are some.
+///
+/// # Safety
+/// As [`kernel`].
 #[inline(always)]
-fn compliance<const ISA: u8>(g: &M6, k: &[L; 6]) -> M6 {
+unsafe fn compliance<const ISA: u8>(g: &M6, k: &[L; 6]) -> M6 {
     #[cfg(target_arch = "x86_64")]
     {
         if ISA == AVX512 {
-            // SAFETY: as in `pose_error_sizes`.
+            // SAFETY: the caller detected AVX-512 (this function's contract).
             return unsafe { super::lanes_x86::compliance_avx512(g, k) };
         }
         if ISA == AVX2 {
@@ -900,6 +921,99 @@ mod tests {
             }
         }
         Some(row)
+    }
+
+    /// The vector forms of the pose error and the compliance equal the
+    /// portable loops bit for bit (NaN where they give NaN) on values that
+    /// differ per lane, with zeros of both signs, infinities and NaN among
+    /// them; on every instruction set the processor has.
+    #[test]
+    fn vector_loops_equal_the_portable_ones() {
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let specials = [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e-300,
+        ];
+        let same = |a: f64, b: f64| (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits();
+        let mut compared = 0;
+        for round in 0..400 {
+            let mut value = |l: usize| {
+                // Rounds ≥ 200 put a special value in some lanes.
+                if round >= 200 && rng.range(0.0, 1.0) < 0.05 {
+                    specials[(rng.range(0.0, 6.0) as usize).min(5)]
+                } else {
+                    rng.sym(2.0) * (1.0 + l as f64)
+                }
+            };
+            let mut g: M6 = [[splat(0.0); 6]; 6];
+            let (mut c, mut k) = ([splat(0.0); 6], [splat(0.0); 6]);
+            for l in 0..LANES {
+                for row in g.iter_mut() {
+                    for x in row.iter_mut() {
+                        x[l] = value(l);
+                    }
+                }
+                for i in 0..6 {
+                    c[i][l] = value(l);
+                    k[i][l] = value(l).abs() + 0.5;
+                }
+            }
+            let r = 0.5 + round as f64 / 400.0;
+            // SAFETY: the baseline forms need no feature.
+            let want = unsafe {
+                (
+                    pose_error_sizes::<BASELINE>(&g, &c, r),
+                    compliance::<BASELINE>(&g, &k),
+                )
+            };
+            let mut got = Vec::new();
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the feature was detected.
+                    got.push(unsafe {
+                        (
+                            pose_error_sizes::<AVX2>(&g, &c, r),
+                            compliance::<AVX2>(&g, &k),
+                        )
+                    });
+                }
+                if has_avx512() {
+                    // SAFETY: as above.
+                    got.push(unsafe {
+                        (
+                            pose_error_sizes::<AVX512>(&g, &c, r),
+                            compliance::<AVX512>(&g, &k),
+                        )
+                    });
+                }
+            }
+            for ((t2, r2), cm) in &got {
+                for l in 0..LANES {
+                    assert!(
+                        same(t2[l], want.0 .0[l]),
+                        "round {round} lane {l}: {} against {}",
+                        t2[l],
+                        want.0 .0[l]
+                    );
+                    assert!(same(r2[l], want.0 .1[l]), "round {round} lane {l}");
+                    for a in 0..6 {
+                        for b in 0..6 {
+                            assert!(
+                                same(cm[a][b][l], want.1[a][b][l]),
+                                "round {round} C[{a}][{b}] lane {l}"
+                            );
+                        }
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        println!("{compared} lanes compared");
     }
 
     /// Every lane's row equals the one-pose path's, bit for bit: every
@@ -983,7 +1097,8 @@ mod tests {
                     batch.pad();
                     let mut kernels = vec![{
                         let mut b = batch;
-                        let regular = kernel::<BASELINE>(&plan, &mut b, &mut rows);
+                        // SAFETY: the baseline kernel needs no feature.
+                        let regular = unsafe { kernel::<BASELINE>(&plan, &mut b, &mut rows) };
                         (regular, rows)
                     }];
                     #[cfg(target_arch = "x86_64")]

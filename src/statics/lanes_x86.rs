@@ -224,6 +224,7 @@ macro_rules! compliance_body {
 ///
 /// # Safety
 /// The processor must have AVX-512F.
+#[inline]
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn pose_error_avx512(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
     // SAFETY: the caller guarantees the feature.
@@ -234,6 +235,7 @@ pub(super) unsafe fn pose_error_avx512(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
 ///
 /// # Safety
 /// The processor must have AVX2.
+#[inline]
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn pose_error_avx2(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
     // SAFETY: as above.
@@ -244,6 +246,7 @@ pub(super) unsafe fn pose_error_avx2(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
 ///
 /// # Safety
 /// The processor must have AVX-512F.
+#[inline]
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn compliance_avx512(g: &M6, k: &[L; 6]) -> M6 {
     // SAFETY: as above.
@@ -254,6 +257,7 @@ pub(super) unsafe fn compliance_avx512(g: &M6, k: &[L; 6]) -> M6 {
 ///
 /// # Safety
 /// The processor must have AVX2.
+#[inline]
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn compliance_avx2(g: &M6, k: &[L; 6]) -> M6 {
     // SAFETY: as above.

@@ -124,7 +124,11 @@ impl StaticsPlan {
     /// The figures at one pose, as a row over [`Figure::ALL`].
     #[cfg(test)]
     fn row(&self, pose: &Pose) -> Row {
-        self.row_beyond(pose, &self.bar(&EMPTY, &[f64::NAN; THRESHOLDS.len()]))
+        let none = Beyond {
+            cartesian: false,
+            ..Beyond::NONE
+        };
+        self.row_beyond(pose, &none)
     }
 
     /// The figures at one pose, as a row over [`Figure::ALL`], each exact

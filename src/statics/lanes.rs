@@ -553,11 +553,12 @@ fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mas
     // super::stiffness::line_stiffness with c = 1.
     let act = &plan.inputs.actuators;
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
+        // The drive's compliance, the same for every lane and line.
+        let drive = act
+            .stiffness_n_per_um
+            .map_or(0.0, |k| 1.0 * 1.0 / (k * PER_UM));
         for i in 0..6 {
             b.k[i] = lanes(|l| {
-                let drive = act
-                    .stiffness_n_per_um
-                    .map_or(0.0, |k| 1.0 * 1.0 / (k * PER_UM));
                 let strut = act.ea_n.map_or(0.0, |ea| length_m[i][l] / ea);
                 1.0 / (drive + strut)
             });
@@ -833,19 +834,16 @@ unsafe fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) 
         }
         s
     });
-    let mut sign = [1.0f64; 6];
     let mut t2 = splat(0.0);
     let mut r2 = splat(0.0);
     for k in 0..32u32 {
         if k > 0 {
-            let jc = k.trailing_zeros() as usize + 1;
-            let f = 2.0 * sign[jc];
+            let (jc, f) = gray_step(k);
             for row in 0..6 {
                 for l in 0..LANES {
                     v[row][l] -= cols[jc][row][l] * f;
                 }
             }
-            sign[jc] = -sign[jc];
         }
         for l in 0..LANES {
             t2[l] = t2[l].max(v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]);
@@ -853,6 +851,16 @@ unsafe fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) 
         }
     }
     (t2, r2)
+}
+
+/// Vertex `k`'s step of the pose error's Gray-code walk (1 ≤ k < 32): the
+/// column whose sign flips, `trailing_zeros(k) + 1`, and the factor `2 s`
+/// of `v -= 2 s col`, `s` its sign before the flip (+1 on its first,
+/// third, … flip, −1 on its second, fourth, …).
+#[inline(always)]
+pub(super) fn gray_step(k: u32) -> (usize, f64) {
+    let jc = (k.trailing_zeros() + 1) as usize;
+    (jc, if (k >> jc) & 1 == 0 { 2.0 } else { -2.0 })
 }
 
 /// The compliance `C = (G diag(1/k)) Gᵀ` per lane (super::stiffness),

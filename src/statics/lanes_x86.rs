@@ -130,20 +130,12 @@ vector_ops!(
     _mm256_max_pd
 );
 
-/// The sign factor of vertex `k`'s step (1 ≤ k < 32) and its column: `2 s`,
-/// `s` the sign of column `trailing_zeros(k) + 1` before it flips (+1 on
-/// its first, third, … flip).
-#[inline(always)]
-fn gray_step(k: u32) -> (usize, f64) {
-    let jc = (k.trailing_zeros() + 1) as usize;
-    (jc, if (k >> jc) & 1 == 0 { 2.0 } else { -2.0 })
-}
-
 /// The body of the pose-error functions over one instruction set's
 /// operations: the columns `g_j c_j r`, their sum, and the walk over the
 /// 32 vertices in Gray-code order (`super::lanes::pose_error_sizes`).
 macro_rules! pose_error_body {
     ($m:ident, $g:expr, $c:expr, $r:expr) => {{
+        use super::lanes::gray_step;
         use $m::*;
         let (g, c, r): (&M6, &[L; 6], f64) = ($g, $c, $r);
         let mut out = ([0.0; 8], [0.0; 8]);

@@ -38,6 +38,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::figure::Figure;
+use super::lane_ops::{LaneOps, Portable, L};
+#[cfg(target_arch = "x86_64")]
+use super::lanes_x86::{Avx2, Avx512};
 use super::lines::PoseLines;
 use super::speed::MM_S_PER_M_DEG_S;
 use super::stiffness::{Beyond, PER_UM};
@@ -48,9 +51,6 @@ use crate::pose::Pose;
 
 /// Poses per batch.
 pub(crate) const LANES: usize = 8;
-
-/// One value per lane.
-type L = [f64; LANES];
 
 /// A design's base and platform joints.
 type Joints = ([Vector3<f64>; 6], [Vector3<f64>; 6]);
@@ -69,36 +69,6 @@ fn splat(v: f64) -> L {
     [v; LANES]
 }
 
-// The helpers below loop explicitly: `std::array::from_fn` and
-// `array::map` are not always inlined, and a call out of the kernel runs
-// without its vector instructions.
-
-/// `f(l)` for every lane.
-#[inline(always)]
-fn lanes(f: impl Fn(usize) -> f64) -> L {
-    let mut out = [0.0; LANES];
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = f(l);
-    }
-    out
-}
-
-/// `f(i)` for six rows.
-#[inline(always)]
-fn six(f: impl Fn(usize) -> L) -> [L; 6] {
-    let mut out = [[0.0; LANES]; 6];
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = f(i);
-    }
-    out
-}
-
-/// Column `i` of a per-lane matrix.
-#[inline(always)]
-fn column(m: &M6, i: usize) -> [&L; 6] {
-    [&m[0][i], &m[1][i], &m[2][i], &m[3][i], &m[4][i], &m[5][i]]
-}
-
 /// What the kernel computes, from the design's inputs: the same for every
 /// batch of a search.
 #[derive(Debug, Clone, Copy)]
@@ -110,6 +80,8 @@ pub(crate) struct LanePlan {
     /// Model 1's base and platform joints: its lines are built in the
     /// kernel from the poses ([`Batch::push_pose`]).
     joints: Option<Joints>,
+    /// The instruction set the batches run with.
+    isa: Isa,
 }
 
 /// The inputs of one batch, lane by lane (fill with [`Batch::push`] or
@@ -253,6 +225,32 @@ impl Batch {
     }
 }
 
+/// The instruction set a plan's batches run with: the widest the
+/// processor has, detected once.
+#[derive(Debug, Clone, Copy)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512(Avx512),
+    #[cfg(target_arch = "x86_64")]
+    Avx2(Avx2),
+    Portable,
+}
+
+impl Isa {
+    fn widest() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(s) = Avx512::new() {
+                return Isa::Avx512(s);
+            }
+            if let Some(s) = Avx2::new() {
+                return Isa::Avx2(s);
+            }
+        }
+        Isa::Portable
+    }
+}
+
 impl LanePlan {
     /// The plan for `inputs`, a tool twist, and the figures asked for
     /// (per [`Figure::ALL`] index).
@@ -270,6 +268,7 @@ impl LanePlan {
                 Design::Stewart(d) => Some((d.base, d.platform)),
                 Design::Guideway(_) => None,
             },
+            isa: Isa::widest(),
         }
     }
 
@@ -284,102 +283,339 @@ impl LanePlan {
     /// written: evaluate it on the one-pose path).
     pub(crate) fn rows(&self, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
         batch.pad();
-        #[cfg(target_arch = "x86_64")]
-        {
-            if has_avx512() {
-                // SAFETY: the features the function enables were detected
-                // at run time.
-                return unsafe { rows_avx512(self, batch, rows) };
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: as above.
-                return unsafe { rows_avx2(self, batch, rows) };
-            }
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `s` exists only where its features were detected,
+            // and they are those the function enables.
+            Isa::Avx512(s) => unsafe { rows_avx512(s, self, batch, rows) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Isa::Avx2(s) => unsafe { rows_avx2(s, self, batch, rows) },
+            Isa::Portable => kernel(Portable, self, batch, rows),
         }
-        // SAFETY: the baseline kernel needs no feature.
-        unsafe { kernel::<BASELINE>(self, batch, rows) }
     }
 }
 
-/// Whether the processor has every feature [`rows_avx512`] enables.
+/// [`kernel`] compiled with AVX-512, so that each of its operations is one
+/// instruction.
+///
+/// # Safety
+/// The processor must have the features enabled (`s` proves it).
 #[cfg(target_arch = "x86_64")]
-fn has_avx512() -> bool {
-    std::is_x86_feature_detected!("avx512f")
-        && std::is_x86_feature_detected!("avx512dq")
-        && std::is_x86_feature_detected!("avx512vl")
-        && std::is_x86_feature_detected!("avx2")
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+#[target_feature(enable = "avx512f,avx2")]
 unsafe fn rows_avx512(
+    s: Avx512,
     plan: &LanePlan,
-    batch: &mut Batch,
+    batch: &Batch,
     rows: &mut [Row; LANES],
 ) -> [bool; LANES] {
-    // SAFETY: the caller detected the features of this function, which
-    // are those `kernel::<AVX512>` needs.
-    unsafe { kernel::<AVX512>(plan, batch, rows) }
+    kernel(s, plan, batch, rows)
 }
 
+/// [`kernel`] compiled with AVX2.
+///
+/// # Safety
+/// As [`rows_avx512`], AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rows_avx2(plan: &LanePlan, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
-    // SAFETY: as above, AVX2.
-    unsafe { kernel::<AVX2>(plan, batch, rows) }
+unsafe fn rows_avx2(
+    s: Avx2,
+    plan: &LanePlan,
+    batch: &Batch,
+    rows: &mut [Row; LANES],
+) -> [bool; LANES] {
+    kernel(s, plan, batch, rows)
 }
 
-/// The instruction sets [`kernel`] is compiled for: no feature beyond the
-/// target's ...
-const BASELINE: u8 = 0;
-/// ... AVX2 ...
-#[cfg(target_arch = "x86_64")]
-const AVX2: u8 = 1;
-/// ... and AVX-512 (F, DQ, VL).
-#[cfg(target_arch = "x86_64")]
-const AVX512: u8 = 2;
+/// A 6×6 matrix, `W` lanes per entry.
+type Mv<S> = [[<S as LaneOps>::V; 6]; 6];
 
-/// A lane mask: all ones (true) or zero, per lane.
-type Mask = [u64; LANES];
+/// Six values, `W` lanes each.
+type Sv<S> = [<S as LaneOps>::V; 6];
 
-/// The mask of `f(l)`.
+/// What the vector part of the kernel leaves for the rest, per lane.
+struct Out {
+    /// Per [`Figure::ALL`] index (NaN where not computed here).
+    fig: [L; NF],
+    /// Lanes that are regular (bit per lane).
+    regular: u32,
+    /// Per [`crate::statics::Beyond`] threshold: the lanes whose figure
+    /// must be computed exactly (regular, and the bound does not skip).
+    exact: [u32; 4],
+    /// The compliance, when the stiffness figures are asked for.
+    c: M6,
+}
+
+/// The figures of every lane (see the module docs): the vector part
+/// ([`chunk`]) `S::W` lanes at a time, then the eigenvalues and duality
+/// searches that the bounds do not skip, one lane at a time.
 #[inline(always)]
-fn mask(f: impl Fn(usize) -> bool) -> Mask {
-    let mut out = [0u64; LANES];
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = if f(l) { !0 } else { 0 };
+fn kernel<S: LaneOps>(
+    s: S,
+    plan: &LanePlan,
+    batch: &Batch,
+    rows: &mut [Row; LANES],
+) -> [bool; LANES] {
+    let mut out = Out {
+        fig: [splat(f64::NAN); NF],
+        regular: 0,
+        exact: [0; 4],
+        c: [[splat(0.0); 6]; 6],
+    };
+    let mut at = 0;
+    while at < LANES {
+        chunk(s, plan, batch, at, &mut out);
+        at += S::W;
+    }
+    per_lane(plan, &out, rows)
+}
+
+/// The rows from [`Out`], with the eigenvalues of the stiffness figures
+/// and the duality searches of the worst process deflections where
+/// [`Out::exact`] asks for them; the regular lanes.
+fn per_lane(plan: &LanePlan, out: &Out, rows: &mut [Row; LANES]) -> [bool; LANES] {
+    let c = &out.c;
+    let block = |l: usize, r0: usize, c0: usize| -> Matrix3<f64> {
+        Matrix3::from_fn(|i, k| c[r0 + i][c0 + k][l])
+    };
+    let mut regular = [false; LANES];
+    for (l, row) in rows.iter_mut().enumerate() {
+        for (f, v) in row.iter_mut().enumerate() {
+            *v = if plan.given[f] {
+                out.fig[f][l]
+            } else {
+                f64::NAN
+            };
+        }
+        regular[l] = out.regular >> l & 1 == 1;
+    }
+    // super::stiffness::smallest_stiffness.
+    for (fig, at, bi) in [
+        (Figure::StiffnessMin, 0usize, 0usize),
+        (Figure::StiffnessRotMin, 3, 1),
+    ] {
+        if plan.given[fig as usize] {
+            for (l, row) in rows.iter_mut().enumerate() {
+                if out.exact[bi] >> l & 1 == 1 {
+                    row[fig as usize] = 1.0 / lambda_max_sym3(&block(l, at, at)) / PER_UM;
+                }
+            }
+        }
+    }
+    // super::stiffness::deflection_beyond.
+    if let Some(load) = &plan.inputs.load {
+        for (fig, r0, bi) in [
+            (Figure::DeflectionProcess, 0usize, 2usize),
+            (Figure::DeflectionProcessRot, 3, 3),
+        ] {
+            if plan.given[fig as usize] {
+                for (l, row) in rows.iter_mut().enumerate() {
+                    if out.exact[bi] >> l & 1 == 1 {
+                        row[fig as usize] = worst_deflection(
+                            &block(l, r0, 0),
+                            &block(l, r0, 3),
+                            load.force_n,
+                            load.moment_n_m,
+                        ) * PER_UM;
+                    }
+                }
+            }
+        }
+    }
+    regular
+}
+
+/// A pose's lines and what goes with them, `W` lanes at a time.
+struct Lines<S: LaneOps> {
+    /// `J`, SI.
+    j: Mv<S>,
+    /// Drive cosines `c_i`.
+    c: Sv<S>,
+    /// Line stiffnesses (1 without a stiffness input).
+    k: Sv<S>,
+    /// The payload wrench and the wrench of 1 kg (0 without a load).
+    w: Sv<S>,
+    w_kg: Sv<S>,
+    /// Lanes with lines: positive lengths and finite values.
+    fine: S::K,
+}
+
+/// The lines of lanes `at..at + W` of `b`: given ([`Batch::push`]) or,
+/// for model 1, built from the poses ([`build_lines`]).
+#[inline(always)]
+fn lines_of<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize) -> Lines<S> {
+    if let (true, Some(joints)) = (b.posed, &plan.joints) {
+        return build_lines(s, plan, joints, b, at);
+    }
+    let six = |x: &[L; 6]| -> Sv<S> {
+        let mut out = [s.splat(0.0); 6];
+        for (o, x) in out.iter_mut().zip(x) {
+            *o = s.ld(x, at);
+        }
+        out
+    };
+    let mut j = [[s.splat(0.0); 6]; 6];
+    for (row, src) in j.iter_mut().zip(&b.j) {
+        *row = six(src);
+    }
+    let zero = s.splat(0.0);
+    Lines {
+        j,
+        c: six(&b.c),
+        k: six(&b.k),
+        w: six(&b.w),
+        w_kg: six(&b.w_kg),
+        fine: s.eq(zero, zero),
+    }
+}
+
+/// `√((a² + b²) + c²)`.
+#[inline(always)]
+fn norm3<S: LaneOps>(s: S, a: S::V, b: S::V, c: S::V) -> S::V {
+    s.sqrt(s.add(s.add(s.mul(a, a), s.mul(b, b)), s.mul(c, c)))
+}
+
+/// `Σ_i x_i y_i`, summed in order from 0.
+#[inline(always)]
+fn dot6<S: LaneOps>(s: S, x: [S::V; 6], y: &Sv<S>) -> S::V {
+    let mut sum = s.splat(0.0);
+    for i in 0..6 {
+        sum = s.add(sum, s.mul(x[i], y[i]));
+    }
+    sum
+}
+
+/// `R v`, row by row: `(R_a0 v_0 + R_a1 v_1) + R_a2 v_2`.
+#[inline(always)]
+fn rotate<S: LaneOps>(s: S, r: &[[S::V; 3]; 3], v: &Vector3<f64>) -> [S::V; 3] {
+    let mut out = [s.splat(0.0); 3];
+    for (o, ra) in out.iter_mut().zip(r) {
+        let (v0, v1, v2) = (s.splat(v[0]), s.splat(v[1]), s.splat(v[2]));
+        *o = s.add(s.add(s.mul(ra[0], v0), s.mul(ra[1], v1)), s.mul(ra[2], v2));
     }
     out
 }
 
-/// `yes` where `m`, else `no`, bit for bit (bit operations, which the
-/// compiler keeps in vector registers where a branch per lane would not).
+/// Model 1's lines from the poses of `b`, as [`PoseLines::at`] builds
+/// them with [`crate::ik::ik`]: `A_i = t + R p_i`, `u_i = (A_i − B_i) / l_i`,
+/// the moment `(R p_i · metres) × u_i`; with the line stiffnesses of
+/// [`super::stiffness::line_stiffness`] and the payload wrenches of
+/// [`super::forces::payload_wrench`]. [`Lines::fine`] is false where a
+/// length is zero or a value not finite (no lines: the caller's one-pose
+/// path).
 #[inline(always)]
-fn blend(m: &Mask, yes: &L, no: &L) -> L {
-    lanes(|l| f64::from_bits((yes[l].to_bits() & m[l]) | (no[l].to_bits() & !m[l])))
+fn build_lines<S: LaneOps>(
+    s: S,
+    plan: &LanePlan,
+    (base, platform): &Joints,
+    b: &Batch,
+    at: usize,
+) -> Lines<S> {
+    let metres = s.splat(plan.inputs.unit.metres());
+    let (zero, one, inf) = (s.splat(0.0), s.splat(1.0), s.splat(f64::INFINITY));
+    let t = [s.ld(&b.t[0], at), s.ld(&b.t[1], at), s.ld(&b.t[2], at)];
+    let mut r = [[zero; 3]; 3];
+    for (ra, src) in r.iter_mut().zip(&b.r) {
+        *ra = [s.ld(&src[0], at), s.ld(&src[1], at), s.ld(&src[2], at)];
+    }
+    let mut fine = s.eq(zero, zero);
+    let mut j = [[zero; 6]; 6];
+    let mut length_m = [zero; 6];
+    for i in 0..6 {
+        let rp = rotate(s, &r, &platform[i]);
+        let mut w = [zero; 3];
+        for (a, x) in w.iter_mut().enumerate() {
+            *x = s.sub(s.add(t[a], rp[a]), s.splat(base[i][a]));
+        }
+        let len = norm3(s, w[0], w[1], w[2]);
+        let u = [s.div(w[0], len), s.div(w[1], len), s.div(w[2], len)];
+        let arm = [
+            s.mul(rp[0], metres),
+            s.mul(rp[1], metres),
+            s.mul(rp[2], metres),
+        ];
+        let moment = [
+            s.sub(s.mul(arm[1], u[2]), s.mul(arm[2], u[1])),
+            s.sub(s.mul(arm[2], u[0]), s.mul(arm[0], u[2])),
+            s.sub(s.mul(arm[0], u[1]), s.mul(arm[1], u[0])),
+        ];
+        j[i] = [u[0], u[1], u[2], moment[0], moment[1], moment[2]];
+        length_m[i] = s.mul(len, metres);
+        // A positive finite length and finite lines (`|x| < ∞`, false for
+        // NaN).
+        for x in [len, u[0], u[1], u[2], moment[0], moment[1], moment[2]] {
+            fine = s.and(fine, s.lt(s.abs(x), inf));
+        }
+        fine = s.and(fine, s.gt(len, zero));
+    }
+    // super::stiffness::line_stiffness with c = 1.
+    let act = &plan.inputs.actuators;
+    let mut k = [one; 6];
+    if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
+        // The drive's compliance, the same for every lane and line.
+        let drive = s.splat(
+            act.stiffness_n_per_um
+                .map_or(0.0, |k| 1.0 * 1.0 / (k * PER_UM)),
+        );
+        for (ki, len) in k.iter_mut().zip(length_m) {
+            let strut = act.ea_n.map_or(zero, |ea| s.div(len, s.splat(ea)));
+            *ki = s.div(one, s.add(drive, strut));
+        }
+    }
+    // super::forces::payload_wrench: (m g, (R com · metres) × m g).
+    let (mut w, mut w_kg) = ([zero; 6], [zero; 6]);
+    if let Some(load) = &plan.inputs.load {
+        let rc = rotate(s, &r, &load.com);
+        let arm = [
+            s.mul(rc[0], metres),
+            s.mul(rc[1], metres),
+            s.mul(rc[2], metres),
+        ];
+        for (wrench, mass) in [(&mut w, load.mass_kg), (&mut w_kg, 1.0)] {
+            let f = load.gravity_m_s2 * mass;
+            let (fx, fy, fz) = (s.splat(f.x), s.splat(f.y), s.splat(f.z));
+            *wrench = [
+                fx,
+                fy,
+                fz,
+                s.sub(s.mul(arm[1], fz), s.mul(arm[2], fy)),
+                s.sub(s.mul(arm[2], fx), s.mul(arm[0], fz)),
+                s.sub(s.mul(arm[0], fy), s.mul(arm[1], fx)),
+            ];
+        }
+    }
+    Lines {
+        j,
+        c: [one; 6],
+        k,
+        w,
+        w_kg,
+        fine,
+    }
 }
 
-/// `J⁻¹` per lane by the Gauss–Jordan elimination of
+/// `J⁻¹` by the Gauss–Jordan elimination of
 /// [`crate::fk::lu::Inverse::factor`] (tolerance 0): the same pivots, row
 /// exchanges and row operations; the mask is false where a pivot is zero
 /// or not finite.
 #[inline(always)]
-fn invert(j: &M6) -> (M6, Mask) {
+fn invert<S: LaneOps>(s: S, j: &Mv<S>) -> (Mv<S>, S::K) {
+    let (zero, one) = (s.splat(0.0), s.splat(1.0));
     // Row i of [A | I] as `left[i]` and `right[i]`.
     let mut left = *j;
-    let mut right: M6 = [[splat(0.0); 6]; 6];
+    let mut right = [[zero; 6]; 6];
     for (i, row) in right.iter_mut().enumerate() {
-        row[i] = splat(1.0);
+        row[i] = one;
     }
-    let mut ok: Mask = [!0; LANES];
+    let mut ok = s.eq(zero, zero);
     // One step per column, each with its column as a constant, so that
     // every loop has fixed bounds.
-    step::<0>(&mut left, &mut right, &mut ok);
-    step::<1>(&mut left, &mut right, &mut ok);
-    step::<2>(&mut left, &mut right, &mut ok);
-    step::<3>(&mut left, &mut right, &mut ok);
-    step::<4>(&mut left, &mut right, &mut ok);
-    step::<5>(&mut left, &mut right, &mut ok);
+    step::<S, 0>(s, &mut left, &mut right, &mut ok);
+    step::<S, 1>(s, &mut left, &mut right, &mut ok);
+    step::<S, 2>(s, &mut left, &mut right, &mut ok);
+    step::<S, 3>(s, &mut left, &mut right, &mut ok);
+    step::<S, 4>(s, &mut left, &mut right, &mut ok);
+    step::<S, 5>(s, &mut left, &mut right, &mut ok);
     (right, ok)
 }
 
@@ -387,242 +623,110 @@ fn invert(j: &M6) -> (M6, Mask) {
 /// step has used it, so the step works on the columns right of `K` only;
 /// the values it leaves are those of the one-pose elimination.
 #[inline(always)]
-fn step<const K: usize>(left: &mut M6, right: &mut M6, ok: &mut Mask) {
-    let k = K;
+fn step<S: LaneOps, const K: usize>(s: S, left: &mut Mv<S>, right: &mut Mv<S>, ok: &mut S::K) {
     // The pivot: the first largest |a_ik|, i ≥ k (a later row only if
     // larger), per lane.
-    let mut p = splat(k as f64);
-    let mut best: L = lanes(|l| left[k][k][l].abs());
-    for (i, row) in left.iter().enumerate().skip(k + 1) {
-        let v = lanes(|l| row[k][l].abs());
-        let gt = mask(|l| v[l] > best[l]);
-        best = blend(&gt, &v, &best);
-        p = blend(&gt, &splat(i as f64), &p);
+    let mut p = s.splat(K as f64);
+    let mut best = s.abs(left[K][K]);
+    for (i, row) in left.iter().enumerate().skip(K + 1) {
+        let v = s.abs(row[K]);
+        let gt = s.gt(v, best);
+        best = s.sel(gt, v, best);
+        p = s.sel(gt, s.splat(i as f64), p);
     }
-    let good = mask(|l| (best[l] < f64::INFINITY) & (best[l] > 0.0));
-    for l in 0..LANES {
-        ok[l] &= good[l];
-    }
+    let good = s.and(s.lt(best, s.splat(f64::INFINITY)), s.gt(best, s.splat(0.0)));
+    *ok = s.and(*ok, good);
     // The pivot row, exchanged into row k, divided by the pivot.
-    let (mut pl, mut pr) = (left[k], right[k]);
-    let mut at = [[0u64; LANES]; 6];
-    for i in k + 1..6 {
-        at[i] = mask(|l| p[l] == i as f64);
-        for c in k..6 {
-            pl[c] = blend(&at[i], &left[i][c], &pl[c]);
+    let from = |i: usize| s.eq(p, s.splat(i as f64));
+    let (mut pl, mut pr) = (left[K], right[K]);
+    for i in K + 1..6 {
+        let m = from(i);
+        for c in K..6 {
+            pl[c] = s.sel(m, left[i][c], pl[c]);
         }
         for c in 0..6 {
-            pr[c] = blend(&at[i], &right[i][c], &pr[c]);
+            pr[c] = s.sel(m, right[i][c], pr[c]);
         }
     }
-    let inv: L = lanes(|l| 1.0 / pl[k][l]);
-    for c in k + 1..6 {
-        pl[c] = lanes(|l| pl[c][l] * inv[l]);
+    let inv = s.div(s.splat(1.0), pl[K]);
+    for x in &mut pl[K + 1..] {
+        *x = s.mul(*x, inv);
     }
-    for c in 0..6 {
-        pr[c] = lanes(|l| pr[c][l] * inv[l]);
+    for x in &mut pr {
+        *x = s.mul(*x, inv);
     }
     // Every other row, the old row k where the pivot came from, minus
     // its multiple of the pivot row.
-    let (old_l, old_r) = (left[k], right[k]);
+    let (old_l, old_r) = (left[K], right[K]);
     for i in 0..6 {
-        if i == k {
+        if i == K {
             continue;
         }
         let (mut rl, mut rr) = (left[i], right[i]);
-        if i > k {
-            for c in k..6 {
-                rl[c] = blend(&at[i], &old_l[c], &rl[c]);
+        if i > K {
+            let m = from(i);
+            for c in K..6 {
+                rl[c] = s.sel(m, old_l[c], rl[c]);
             }
             for c in 0..6 {
-                rr[c] = blend(&at[i], &old_r[c], &rr[c]);
+                rr[c] = s.sel(m, old_r[c], rr[c]);
             }
         }
-        let m = rl[k];
-        for c in k + 1..6 {
-            rl[c] = lanes(|l| rl[c][l] - m[l] * pl[c][l]);
+        let m = rl[K];
+        for c in K + 1..6 {
+            rl[c] = s.sub(rl[c], s.mul(m, pl[c]));
         }
         for c in 0..6 {
-            rr[c] = lanes(|l| rr[c][l] - m[l] * pr[c][l]);
+            rr[c] = s.sub(rr[c], s.mul(m, pr[c]));
         }
         left[i] = rl;
         right[i] = rr;
     }
-    left[k] = pl;
-    right[k] = pr;
+    left[K] = pl;
+    right[K] = pr;
 }
 
-/// `‖m‖₁` per lane: the largest column sum of magnitudes.
+/// `‖m‖₁`: the largest column sum of magnitudes, each summed in row order.
 #[inline(always)]
-fn norm1(m: &M6) -> L {
-    let mut out = splat(0.0);
+fn norm1<S: LaneOps>(s: S, m: &Mv<S>) -> S::V {
+    let mut out = s.splat(0.0);
     for c in 0..6 {
-        let mut s = splat(0.0);
+        let mut sum = s.splat(0.0);
         for row in m {
-            for l in 0..LANES {
-                s[l] += row[c][l].abs();
-            }
+            sum = s.add(sum, s.abs(row[c]));
         }
-        for l in 0..LANES {
-            out[l] = out[l].max(s[l]);
-        }
+        out = s.max(sum, out);
     }
     out
 }
 
-/// `√((a² + b²) + c²)` per lane.
+/// The vector part of the kernel for lanes `at..at + W`: the lines, the
+/// inverse `G = J⁻¹`, the condition number, and every figure but the
+/// eigenvalues and duality searches (their bounds decide which lanes
+/// need those), into `out`.
 #[inline(always)]
-fn norm3(a: &L, b: &L, c: &L) -> L {
-    lanes(|l| (a[l] * a[l] + b[l] * b[l] + c[l] * c[l]).sqrt())
-}
-
-/// `Σ_i x_i y_i` per lane, summed in order.
-#[inline(always)]
-fn dot6(x: [&L; 6], y: &[L; 6]) -> L {
-    let mut s = splat(0.0);
-    for i in 0..6 {
-        for l in 0..LANES {
-            s[l] += x[i][l] * y[i][l];
-        }
-    }
-    s
-}
-
-/// `R v` per lane, row by row: `(R_a0 v_0 + R_a1 v_1) + R_a2 v_2`.
-#[inline(always)]
-fn rotate(r: &[[L; 3]; 3], v: &Vector3<f64>) -> [L; 3] {
-    let mut out = [splat(0.0); 3];
-    for (a, o) in out.iter_mut().enumerate() {
-        *o = lanes(|l| r[a][0][l] * v[0] + r[a][1][l] * v[1] + r[a][2][l] * v[2]);
-    }
-    out
-}
-
-/// Model 1's lines from the poses of `b`, as [`PoseLines::at`] builds
-/// them with [`crate::ik::ik`]: `A_i = t + R p_i`, `u_i = (A_i − B_i) / l_i`,
-/// the moment `(R p_i · metres) × u_i`; with the line stiffnesses and the
-/// payload wrenches of [`Batch::push`]. The mask is false where a length
-/// is zero or a value not finite (no lines: the caller's one-pose path).
-#[inline(always)]
-fn build_lines(plan: &LanePlan, (base, platform): &Joints, b: &mut Batch) -> Mask {
-    let metres = plan.inputs.unit.metres();
-    let mut good: Mask = [!0; LANES];
-    let mut length_m = [splat(0.0); 6];
-    for i in 0..6 {
-        let rp = rotate(&b.r, &platform[i]);
-        let w: [L; 3] = [
-            lanes(|l| b.t[0][l] + rp[0][l] - base[i][0]),
-            lanes(|l| b.t[1][l] + rp[1][l] - base[i][1]),
-            lanes(|l| b.t[2][l] + rp[2][l] - base[i][2]),
-        ];
-        let len = norm3(&w[0], &w[1], &w[2]);
-        let u: [L; 3] = [
-            lanes(|l| w[0][l] / len[l]),
-            lanes(|l| w[1][l] / len[l]),
-            lanes(|l| w[2][l] / len[l]),
-        ];
-        let arm: [L; 3] = [
-            lanes(|l| rp[0][l] * metres),
-            lanes(|l| rp[1][l] * metres),
-            lanes(|l| rp[2][l] * metres),
-        ];
-        let moment: [L; 3] = [
-            lanes(|l| arm[1][l] * u[2][l] - arm[2][l] * u[1][l]),
-            lanes(|l| arm[2][l] * u[0][l] - arm[0][l] * u[2][l]),
-            lanes(|l| arm[0][l] * u[1][l] - arm[1][l] * u[0][l]),
-        ];
-        b.j[i][..3].copy_from_slice(&u);
-        b.j[i][3..].copy_from_slice(&moment);
-        length_m[i] = lanes(|l| len[l] * metres);
-        // A positive finite length and finite lines (`|x| < ∞`, false for
-        // NaN), without a branch per lane.
-        for x in [
-            &len, &u[0], &u[1], &u[2], &moment[0], &moment[1], &moment[2],
-        ] {
-            let fine = mask(|l| x[l].abs() < f64::INFINITY);
-            for l in 0..LANES {
-                good[l] &= fine[l];
-            }
-        }
-        let positive = mask(|l| len[l] > 0.0);
-        for l in 0..LANES {
-            good[l] &= positive[l];
-        }
-        b.c[i] = splat(1.0);
-    }
-    // super::stiffness::line_stiffness with c = 1.
+fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out) {
     let act = &plan.inputs.actuators;
-    if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
-        // The drive's compliance, the same for every lane and line.
-        let drive = act
-            .stiffness_n_per_um
-            .map_or(0.0, |k| 1.0 * 1.0 / (k * PER_UM));
-        for i in 0..6 {
-            b.k[i] = lanes(|l| {
-                let strut = act.ea_n.map_or(0.0, |ea| length_m[i][l] / ea);
-                1.0 / (drive + strut)
-            });
-        }
-    }
-    // super::forces::payload_wrench: (m g, (R com · metres) × m g).
-    if let Some(load) = &plan.inputs.load {
-        let rc = rotate(&b.r, &load.com);
-        let arm: [L; 3] = [
-            lanes(|l| rc[0][l] * metres),
-            lanes(|l| rc[1][l] * metres),
-            lanes(|l| rc[2][l] * metres),
-        ];
-        for (wrench, mass) in [(&mut b.w, load.mass_kg), (&mut b.w_kg, 1.0)] {
-            let f = load.gravity_m_s2 * mass;
-            wrench[0] = splat(f.x);
-            wrench[1] = splat(f.y);
-            wrench[2] = splat(f.z);
-            wrench[3] = lanes(|l| arm[1][l] * f.z - arm[2][l] * f.y);
-            wrench[4] = lanes(|l| arm[2][l] * f.x - arm[0][l] * f.z);
-            wrench[5] = lanes(|l| arm[0][l] * f.y - arm[1][l] * f.x);
-        }
-    }
-    good
-}
-
-/// The figures of every lane (see the module docs).
-///
-/// # Safety
-/// With `ISA` other than [`BASELINE`] the kernel runs the vector
-/// instructions of that set (`pose_error_sizes`, `compliance`): call it
-/// only where they were detected (`rows_avx512`, `rows_avx2`).
-#[inline(always)]
-unsafe fn kernel<const ISA: u8>(
-    plan: &LanePlan,
-    batch: &mut Batch,
-    rows: &mut [Row; LANES],
-) -> [bool; LANES] {
-    let act = &plan.inputs.actuators;
-    let mut assembled: Mask = [!0; LANES];
-    if let (true, Some(joints)) = (batch.posed, &plan.joints) {
-        assembled = build_lines(plan, joints, batch);
-    }
-    let b = &*batch;
-    let (g, ok) = invert(&b.j);
-    let kappa: L = {
-        let (nj, ng) = (norm1(&b.j), norm1(&g));
-        lanes(|l| nj[l] * ng[l])
-    };
-    let mut regular = [false; LANES];
-    for l in 0..LANES {
-        regular[l] = ok[l] != 0 && assembled[l] != 0 && kappa[l] <= SINGULAR_CONDITION;
-    }
-    for row in rows.iter_mut() {
-        *row = [f64::NAN; NF];
-    }
-    let set = |rows: &mut [Row; LANES], f: Figure, v: &L| {
+    let (zero, one) = (s.splat(0.0), s.splat(1.0));
+    let mut put = |f: Figure, v: S::V| {
         if plan.given[f as usize] {
-            for l in 0..LANES {
-                rows[l][f as usize] = v[l];
-            }
+            s.st(&mut out.fig[f as usize], at, v);
         }
     };
-    let absc: [L; 6] = six(|i| lanes(|l| b.c[i][l].abs()));
+    let lines = lines_of(s, plan, b, at);
+    let (j, c) = (&lines.j, &lines.c);
+    let (g, ok) = invert(s, j);
+    let kappa = s.mul(norm1(s, j), norm1(s, &g));
+    let regular = s.and(
+        s.and(ok, lines.fine),
+        s.le(kappa, s.splat(SINGULAR_CONDITION)),
+    );
+    out.regular |= s.bits(regular) << at;
+    let mut absc = [zero; 6];
+    for (a, x) in absc.iter_mut().zip(c) {
+        *a = s.abs(*x);
+    }
+    let column = |i: usize| [g[0][i], g[1][i], g[2][i], g[3][i], g[4][i], g[5][i]];
 
     // Speeds (super::speed::speeds): the row sizes of J over |c|.
     if plan.given[Figure::StrutSpeedMax as usize]
@@ -630,132 +734,110 @@ unsafe fn kernel<const ISA: u8>(
         || plan.given[Figure::ToolRateMax as usize]
     {
         // |a| / |c| with 0 / 0 = 0 (super::speed::speeds).
-        let ratio = |a: &L, c: &L| {
-            let q: L = lanes(|l| a[l] / c[l]);
-            blend(&mask(|l| a[l] == 0.0), &splat(0.0), &q)
-        };
+        let ratio = |a: S::V, c: S::V| s.sel(s.eq(a, zero), zero, s.div(a, c));
         // 0 · ∞ is 0: no motion needs no speed (Speeds::actuator_worst_mm_s).
-        let term = |size: f64, gain: &L| -> L {
+        let term = |size: f64, gain: S::V| {
             if size == 0.0 {
-                splat(0.0)
+                zero
             } else {
-                lanes(|l| size * gain[l])
+                s.mul(s.splat(size), gain)
             }
         };
-        let mut gv = splat(0.0);
-        let mut gw = splat(0.0);
-        let mut worst = splat(0.0);
+        let (mut gv, mut gw, mut worst) = (zero, zero, zero);
         for i in 0..6 {
-            let lin = norm3(&b.j[i][0], &b.j[i][1], &b.j[i][2]);
-            let ang = norm3(&b.j[i][3], &b.j[i][4], &b.j[i][5]);
-            let v = ratio(&lin, &absc[i]);
-            let w = ratio(&ang, &absc[i]);
-            let w = lanes(|l| w[l] * MM_S_PER_M_DEG_S);
-            for l in 0..LANES {
-                gv[l] = gv[l].max(v[l]);
-                gw[l] = gw[l].max(w[l]);
-            }
+            let lin = norm3(s, j[i][0], j[i][1], j[i][2]);
+            let ang = norm3(s, j[i][3], j[i][4], j[i][5]);
+            let v = ratio(lin, absc[i]);
+            let w = s.mul(ratio(ang, absc[i]), s.splat(MM_S_PER_M_DEG_S));
+            gv = s.max(v, gv);
+            gw = s.max(w, gw);
             if let Some(t) = &plan.twist {
-                let (tv, tw) = (term(t.speed_mm_s, &v), term(t.rate_deg_s, &w));
-                for l in 0..LANES {
-                    worst[l] = worst[l].max(tv[l] + tw[l]);
-                }
+                worst = s.max(s.add(term(t.speed_mm_s, v), term(t.rate_deg_s, w)), worst);
             }
         }
-        set(rows, Figure::StrutSpeedMax, &worst);
-        if let Some(s) = act.max_speed_mm_s {
-            set(rows, Figure::ToolSpeedMax, &lanes(|l| s / gv[l]));
-            set(rows, Figure::ToolRateMax, &lanes(|l| s / gw[l]));
+        put(Figure::StrutSpeedMax, worst);
+        if let Some(speed) = act.max_speed_mm_s {
+            put(Figure::ToolSpeedMax, s.div(s.splat(speed), gv));
+            put(Figure::ToolRateMax, s.div(s.splat(speed), gw));
         }
     }
 
     // Forces (super::forces::forces): column i of G is [a_i, b_i].
     if let Some(load) = &plan.inputs.load {
-        let mut max = splat(0.0);
-        let mut worst_max = splat(0.0);
-        let mut mass = splat(f64::INFINITY);
-        let mut zero: Mask = [0; LANES];
+        let (force, moment) = (s.splat(load.force_n), s.splat(load.moment_n_m));
+        let (mut max, mut worst_max) = (zero, zero);
+        let mut mass = s.splat(f64::INFINITY);
+        let mut none = s.not(s.eq(zero, zero));
         for i in 0..6 {
-            let col = column(&g, i);
-            let a = norm3(col[0], col[1], col[2]);
-            let bb = norm3(col[3], col[4], col[5]);
-            let tau = dot6(col, &b.w);
-            let process: L = lanes(|l| load.force_n * a[l] + load.moment_n_m * bb[l]);
-            for l in 0..LANES {
-                let actuator = b.c[i][l] * tau[l];
-                let strut_worst = tau[l].abs() + process[l];
-                max[l] = max[l].max(actuator.abs());
-                worst_max[l] = worst_max[l].max(absc[i][l] * strut_worst);
-            }
+            let col = column(i);
+            let a = norm3(s, col[0], col[1], col[2]);
+            let bb = norm3(s, col[3], col[4], col[5]);
+            let tau = dot6(s, col, &lines.w);
+            let process = s.add(s.mul(force, a), s.mul(moment, bb));
+            let actuator = s.mul(c[i], tau);
+            let strut_worst = s.add(s.abs(tau), process);
+            max = s.max(s.abs(actuator), max);
+            worst_max = s.max(s.mul(absc[i], strut_worst), worst_max);
             if let Some(limit) = act.max_force_n {
                 // super::forces::load_capacity, one actuator at a time: 0
                 // once some room is negative (or NaN).
-                let tau_kg = dot6(col, &b.w_kg);
-                let per_kg: L = lanes(|l| (b.c[i][l] * tau_kg[l]).abs());
-                let room: L = lanes(|l| limit - process[l] * absc[i][l]);
-                let none = mask(|l| room[l].is_nan() | (room[l] < 0.0));
-                for l in 0..LANES {
-                    zero[l] |= none[l];
-                }
-                let fits: L = lanes(|l| mass[l].min(room[l] / per_kg[l]));
-                mass = blend(&mask(|l| per_kg[l] > 0.0), &fits, &mass);
+                let per_kg = s.abs(s.mul(c[i], dot6(s, col, &lines.w_kg)));
+                let room = s.sub(s.splat(limit), s.mul(process, absc[i]));
+                none = s.or(none, s.not(s.ge(room, zero)));
+                let fits = s.min(s.div(room, per_kg), mass);
+                mass = s.sel(s.gt(per_kg, zero), fits, mass);
             }
         }
-        set(rows, Figure::ForceMax, &max);
-        set(rows, Figure::ForceWorstMax, &worst_max);
+        put(Figure::ForceMax, max);
+        put(Figure::ForceWorstMax, worst_max);
         if act.max_force_n.is_some() {
-            set(rows, Figure::PayloadMax, &blend(&zero, &splat(0.0), &mass));
+            put(Figure::PayloadMax, s.sel(none, zero, mass));
         }
     }
 
     // Stiffness and deflections (super::stiffness): C = G diag(1/k) Gᵀ.
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
-        // SAFETY: the caller's (`kernel`'s contract).
-        let c = unsafe { compliance::<ISA>(&g, &b.k) };
-        let block = |l: usize, r0: usize, c0: usize| -> Matrix3<f64> {
-            Matrix3::from_fn(|i, k| c[r0 + i][c0 + k][l])
-        };
-        // super::stiffness::smallest_stiffness per lane.
-        for (fig, at, bi) in [
+        let cm = compliance(s, &g, &lines.k);
+        for (row, src) in out.c.iter_mut().zip(&cm) {
+            for (x, v) in row.iter_mut().zip(src) {
+                s.st(x, at, *v);
+            }
+        }
+        let beyond = |bi: usize| s.ld(&b.beyond[bi], at);
+        let margin = s.splat(1.0 + 1e-12);
+        // super::stiffness::smallest_stiffness: the smaller of the largest
+        // Gershgorin row sum and the trace bounds λmax from above, with a
+        // margin for the eigenvalue's rounding.
+        for (fig, a, bi) in [
             (Figure::StiffnessMin, 0usize, 0usize),
             (Figure::StiffnessRotMin, 3, 1),
         ] {
             if !plan.given[fig as usize] {
                 continue;
             }
-            // The smaller of the largest Gershgorin row sum and the trace
-            // bounds λmax from above, with a margin for the eigenvalue's
-            // rounding (super::stiffness::smallest_stiffness).
-            let row = |i: usize| -> L {
-                lanes(|l| {
-                    c[at + i][at][l].abs() + c[at + i][at + 1][l].abs() + c[at + i][at + 2][l].abs()
-                })
-            };
+            let row = |i: usize| abs_sum3(s, &cm[a + i], a);
             let (r0, r1, r2) = (row(0), row(1), row(2));
-            let low: L = lanes(|l| {
-                let trace = c[at][at][l] + c[at + 1][at + 1][l] + c[at + 2][at + 2][l];
-                1.0 / (r0[l].max(r1[l]).max(r2[l]).min(trace) * (1.0 + 1e-12)) / PER_UM
-            });
-            for l in 0..LANES {
-                rows[l][fig as usize] = f64::NAN;
-                // Exact unless the bound proves it no lower than the
-                // threshold (a NaN threshold proves nothing).
-                let skip = low[l] >= b.beyond[bi][l];
-                if regular[l] && !skip {
-                    rows[l][fig as usize] = 1.0 / lambda_max_sym3(&block(l, at, at)) / PER_UM;
-                }
-            }
+            let largest = s.max(r2, s.max(r1, r0));
+            let trace = s.add(s.add(cm[a][a], cm[a + 1][a + 1]), cm[a + 2][a + 2]);
+            let low = s.div(
+                s.div(one, s.mul(s.min(trace, largest), margin)),
+                s.splat(PER_UM),
+            );
+            // Exact unless the bound proves it no lower than the threshold
+            // (a NaN threshold proves nothing).
+            let skip = s.ge(low, beyond(bi));
+            out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
         }
         if let Some(load) = &plan.inputs.load {
             // super::stiffness::deflection_beyond.
-            let d: [L; 6] = six(|r| {
-                let row = [&c[r][0], &c[r][1], &c[r][2], &c[r][3], &c[r][4], &c[r][5]];
-                let v = dot6(row, &b.w);
-                lanes(|l| v[l] * PER_UM)
-            });
-            set(rows, Figure::Deflection, &norm3(&d[0], &d[1], &d[2]));
-            set(rows, Figure::DeflectionRot, &norm3(&d[3], &d[4], &d[5]));
-            let (f, m) = (load.force_n, load.moment_n_m);
+            let per_um = s.splat(PER_UM);
+            let mut d = [zero; 6];
+            for (x, row) in d.iter_mut().zip(&cm) {
+                *x = s.mul(dot6(s, *row, &lines.w), per_um);
+            }
+            put(Figure::Deflection, norm3(s, d[0], d[1], d[2]));
+            put(Figure::DeflectionRot, norm3(s, d[3], d[4], d[5]));
+            let (f, m) = (s.splat(load.force_n), s.splat(load.moment_n_m));
             for (fig, r0, bi) in [
                 (Figure::DeflectionProcess, 0usize, 2usize),
                 (Figure::DeflectionProcessRot, 3, 3),
@@ -764,91 +846,77 @@ unsafe fn kernel<const ISA: u8>(
                     continue;
                 }
                 // The Frobenius norms of the blocks A = C[r0.., 0..3] and
-                // B = C[r0.., 3..6], column by column.
-                let frob = |c0: usize, l: usize| {
-                    let col = |k: usize| {
-                        let (x, y, z) =
-                            (c[r0][c0 + k][l], c[r0 + 1][c0 + k][l], c[r0 + 2][c0 + k][l]);
-                        x * x + y * y + z * z
-                    };
-                    (col(0) + col(1) + col(2)).sqrt()
-                };
-                let bound: L =
-                    lanes(|l| (f * frob(0, l) + m * frob(3, l)) * PER_UM * (1.0 + 1e-12));
-                for l in 0..LANES {
-                    rows[l][fig as usize] = f64::NAN;
-                    let skip = bound[l] <= b.beyond[bi][l];
-                    if regular[l] && !skip {
-                        rows[l][fig as usize] =
-                            worst_deflection(&block(l, r0, 0), &block(l, r0, 3), f, m) * PER_UM;
-                    }
-                }
+                // B = C[r0.., 3..6].
+                let (fa, fb) = (frobenius3(s, &cm, r0, 0), frobenius3(s, &cm, r0, 3));
+                let bound = s.mul(s.mul(s.add(s.mul(f, fa), s.mul(m, fb)), per_um), margin);
+                let skip = s.le(bound, beyond(bi));
+                out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
             }
         }
     }
 
-    // Pose error (super::accuracy::pose_error): the 32 vertices in Gray-code
-    // order.
+    // Pose error (super::accuracy::pose_error).
     if let Some(r) = act.resolution_um {
-        // SAFETY: as above.
-        let (t2, r2) = unsafe { pose_error_sizes::<ISA>(&g, &b.c, r) };
-        set(rows, Figure::PoseError, &lanes(|l| t2[l].sqrt()));
-        set(rows, Figure::PoseErrorRot, &lanes(|l| r2[l].sqrt()));
+        let (t2, r2) = pose_error_sizes(s, &g, c, r);
+        put(Figure::PoseError, s.sqrt(t2));
+        put(Figure::PoseErrorRot, s.sqrt(r2));
     }
-    regular
+}
+
+/// `(|r_a| + |r_(a+1)|) + |r_(a+2)|`: a row sum of a 3×3 block.
+#[inline(always)]
+fn abs_sum3<S: LaneOps>(s: S, r: &Sv<S>, a: usize) -> S::V {
+    s.add(s.add(s.abs(r[a]), s.abs(r[a + 1])), s.abs(r[a + 2]))
+}
+
+/// The Frobenius norm of the block `m[r0..r0 + 3][c0..c0 + 3]`, column by
+/// column: `√((|col 0|² + |col 1|²) + |col 2|²)`, each `(x² + y²) + z²`.
+#[inline(always)]
+fn frobenius3<S: LaneOps>(s: S, m: &Mv<S>, r0: usize, c0: usize) -> S::V {
+    let mut sum = s.splat(0.0);
+    for k in 0..3 {
+        let (x, y, z) = (m[r0][c0 + k], m[r0 + 1][c0 + k], m[r0 + 2][c0 + k]);
+        let col = s.add(s.add(s.mul(x, x), s.mul(y, y)), s.mul(z, z));
+        sum = if k == 0 { col } else { s.add(sum, col) };
+    }
+    s.sqrt(sum)
 }
 
 /// The pose error's largest squared translational and rotational sizes
-/// per lane (super::accuracy::pose_error): the columns `g_j c_j r`, from
-/// their sum the 32 vertices in Gray-code order (vertex k flips the sign
-/// of column `trailing_zeros(k) + 1`). With the vector instructions of
-/// `ISA` where there are some ([`super::lanes_x86`]: the same operations
-/// in the same order).
-///
-/// # Safety
-/// As [`kernel`]: the features of `ISA` must have been detected.
+/// (super::accuracy::pose_error): the columns `g_j c_j r`, from their sum
+/// the 32 vertices in Gray-code order (vertex k flips the sign of column
+/// `trailing_zeros(k) + 1`).
 #[inline(always)]
-unsafe fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if ISA == AVX512 {
-            // SAFETY: the caller detected AVX-512 (this function's contract).
-            return unsafe { super::lanes_x86::pose_error_avx512(g, c, r) };
-        }
-        if ISA == AVX2 {
-            // SAFETY: as above, AVX2.
-            return unsafe { super::lanes_x86::pose_error_avx2(g, c, r) };
-        }
-    }
-    let mut cols: [[L; 6]; 6] = [[splat(0.0); 6]; 6];
+fn pose_error_sizes<S: LaneOps>(s: S, g: &Mv<S>, c: &Sv<S>, r: f64) -> (S::V, S::V) {
+    let zero = s.splat(0.0);
+    let mut cols = [[zero; 6]; 6];
     for (jc, col) in cols.iter_mut().enumerate() {
-        let s: L = lanes(|l| c[jc][l] * r);
-        *col = six(|row| lanes(|l| g[row][jc][l] * s[l]));
-    }
-    let mut v: [L; 6] = six(|row| {
-        let mut s = splat(0.0);
-        for col in &cols {
-            for l in 0..LANES {
-                s[l] += col[row][l];
-            }
+        let f = s.mul(c[jc], s.splat(r));
+        for (row, x) in col.iter_mut().enumerate() {
+            *x = s.mul(g[row][jc], f);
         }
-        s
-    });
-    let mut t2 = splat(0.0);
-    let mut r2 = splat(0.0);
+    }
+    let mut v = [zero; 6];
+    for (row, x) in v.iter_mut().enumerate() {
+        let mut sum = zero;
+        for col in &cols {
+            sum = s.add(sum, col[row]);
+        }
+        *x = sum;
+    }
+    let (mut t2, mut r2) = (zero, zero);
     for k in 0..32u32 {
         if k > 0 {
             let (jc, f) = gray_step(k);
-            for row in 0..6 {
-                for l in 0..LANES {
-                    v[row][l] -= cols[jc][row][l] * f;
-                }
+            let f = s.splat(f);
+            for (x, col) in v.iter_mut().zip(&cols[jc]) {
+                *x = s.sub(*x, s.mul(*col, f));
             }
         }
-        for l in 0..LANES {
-            t2[l] = t2[l].max(v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]);
-            r2[l] = r2[l].max(v[3][l] * v[3][l] + v[4][l] * v[4][l] + v[5][l] * v[5][l]);
-        }
+        // Sums of squares: never −0; NaN keeps the worst so far.
+        let sq = |a: S::V, b: S::V, c: S::V| s.add(s.add(s.mul(a, a), s.mul(b, b)), s.mul(c, c));
+        t2 = s.max(sq(v[0], v[1], v[2]), t2);
+        r2 = s.max(sq(v[3], v[4], v[5]), r2);
     }
     (t2, r2)
 }
@@ -858,45 +926,31 @@ unsafe fn pose_error_sizes<const ISA: u8>(g: &M6, c: &[L; 6], r: f64) -> (L, L) 
 /// of `v -= 2 s col`, `s` its sign before the flip (+1 on its first,
 /// third, … flip, −1 on its second, fourth, …).
 #[inline(always)]
-pub(super) fn gray_step(k: u32) -> (usize, f64) {
+fn gray_step(k: u32) -> (usize, f64) {
     let jc = (k.trailing_zeros() + 1) as usize;
     (jc, if (k >> jc) & 1 == 0 { 2.0 } else { -2.0 })
 }
 
-/// The compliance `C = (G diag(1/k)) Gᵀ` per lane (super::stiffness),
-/// each entry summed over the lines in order, the lower triangle
-/// mirrored; with the vector instructions of `ISA` where there are some.
-///
-/// # Safety
-/// As [`kernel`].
+/// The compliance `C = (G diag(1/k)) Gᵀ` (super::stiffness), each entry
+/// summed over the lines in order from 0, the lower triangle mirrored.
 #[inline(always)]
-unsafe fn compliance<const ISA: u8>(g: &M6, k: &[L; 6]) -> M6 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if ISA == AVX512 {
-            // SAFETY: the caller detected AVX-512 (this function's contract).
-            return unsafe { super::lanes_x86::compliance_avx512(g, k) };
-        }
-        if ISA == AVX2 {
-            // SAFETY: as above.
-            return unsafe { super::lanes_x86::compliance_avx2(g, k) };
+fn compliance<S: LaneOps>(s: S, g: &Mv<S>, k: &Sv<S>) -> Mv<S> {
+    let zero = s.splat(0.0);
+    let mut gk = [[zero; 6]; 6];
+    for (row, src) in gk.iter_mut().zip(g) {
+        for i in 0..6 {
+            row[i] = s.div(src[i], k[i]);
         }
     }
-    let mut gk: M6 = [[splat(0.0); 6]; 6];
-    for r in 0..6 {
-        gk[r] = six(|i| lanes(|l| g[r][i][l] / k[i][l]));
-    }
-    let mut c: M6 = [[splat(0.0); 6]; 6];
+    let mut c = [[zero; 6]; 6];
     for a in 0..6 {
-        for bcol in a..6 {
-            let mut s = splat(0.0);
+        for bc in a..6 {
+            let mut sum = zero;
             for i in 0..6 {
-                for l in 0..LANES {
-                    s[l] += gk[a][i][l] * g[bcol][i][l];
-                }
+                sum = s.add(sum, s.mul(gk[a][i], g[bc][i]));
             }
-            c[a][bcol] = s;
-            c[bcol][a] = s;
+            c[a][bc] = sum;
+            c[bc][a] = sum;
         }
     }
     c
@@ -931,12 +985,35 @@ mod tests {
         Some(row)
     }
 
-    /// The vector forms of the pose error and the compliance equal the
-    /// portable loops bit for bit (NaN where they give NaN) on values that
-    /// differ per lane, with zeros of both signs, infinities and NaN among
-    /// them; on every instruction set the processor has.
+    /// Every kernel this processor can run, on `batch` (padded): its
+    /// regular lanes and rows, the portable one first.
+    fn every_kernel(plan: &LanePlan, batch: &Batch) -> Vec<([bool; LANES], [Row; LANES])> {
+        let mut b = *batch;
+        b.pad();
+        let mut rows = [[0.0; NF]; LANES];
+        let mut out = vec![(kernel(Portable, plan, &b, &mut rows), rows)];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(s) = Avx2::new() {
+                // SAFETY: `s` proves the feature.
+                let regular = unsafe { rows_avx2(s, plan, &b, &mut rows) };
+                out.push((regular, rows));
+            }
+            if let Some(s) = Avx512::new() {
+                // SAFETY: as above.
+                let regular = unsafe { rows_avx512(s, plan, &b, &mut rows) };
+                out.push((regular, rows));
+            }
+        }
+        out
+    }
+
+    /// Every instruction set's kernel gives the same bits (NaN where the
+    /// portable one gives NaN) on lines that differ per lane, with zeros
+    /// of both signs, infinities and NaN among them, and on thresholds
+    /// that skip and that do not: every figure, regular or not.
     #[test]
-    fn vector_loops_equal_the_portable_ones() {
+    fn every_instruction_set_gives_the_same_bits() {
         let mut rng = crate::rng::SplitMix64::new(5);
         let specials = [
             0.0,
@@ -947,6 +1024,17 @@ mod tests {
             1e-300,
         ];
         let same = |a: f64, b: f64| (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits();
+        let inputs = full_inputs();
+        let twist = ToolTwist {
+            speed_mm_s: 10.0,
+            rate_deg_s: 5.0,
+        };
+        let given = Figure::ALL.map(|f| f.available(&inputs, true));
+        let (_, design) = cases()
+            .into_iter()
+            .find(|(_, d)| matches!(d, Design::Guideway(_)))
+            .unwrap();
+        let plan = LanePlan::new(&design, &inputs, Some(twist), given);
         let mut compared = 0;
         for round in 0..400 {
             let mut value = |l: usize| {
@@ -957,65 +1045,37 @@ mod tests {
                     rng.sym(2.0) * (1.0 + l as f64)
                 }
             };
-            let mut g: M6 = [[splat(0.0); 6]; 6];
-            let (mut c, mut k) = ([splat(0.0); 6], [splat(0.0); 6]);
+            let mut b = Batch::new();
             for l in 0..LANES {
-                for row in g.iter_mut() {
+                for row in b.j.iter_mut() {
                     for x in row.iter_mut() {
                         x[l] = value(l);
                     }
                 }
                 for i in 0..6 {
-                    c[i][l] = value(l);
-                    k[i][l] = value(l).abs() + 0.5;
+                    b.c[i][l] = value(l);
+                    b.k[i][l] = value(l).abs() + 0.5;
+                    b.w[i][l] = value(l);
+                    b.w_kg[i][l] = value(l);
+                }
+                for t in b.beyond.iter_mut() {
+                    t[l] = value(l).abs() * 10.0;
                 }
             }
-            let r = 0.5 + round as f64 / 400.0;
-            // SAFETY: the baseline forms need no feature.
-            let want = unsafe {
-                (
-                    pose_error_sizes::<BASELINE>(&g, &c, r),
-                    compliance::<BASELINE>(&g, &k),
-                )
-            };
-            let mut got = Vec::new();
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the feature was detected.
-                    got.push(unsafe {
-                        (
-                            pose_error_sizes::<AVX2>(&g, &c, r),
-                            compliance::<AVX2>(&g, &k),
-                        )
-                    });
-                }
-                if has_avx512() {
-                    // SAFETY: as above.
-                    got.push(unsafe {
-                        (
-                            pose_error_sizes::<AVX512>(&g, &c, r),
-                            compliance::<AVX512>(&g, &k),
-                        )
-                    });
-                }
-            }
-            for ((t2, r2), cm) in &got {
+            b.used = LANES;
+            let kernels = every_kernel(&plan, &b);
+            let (want_regular, want) = kernels[0];
+            for (regular, rows) in &kernels[1..] {
+                assert_eq!(*regular, want_regular, "round {round}");
                 for l in 0..LANES {
-                    assert!(
-                        same(t2[l], want.0 .0[l]),
-                        "round {round} lane {l}: {} against {}",
-                        t2[l],
-                        want.0 .0[l]
-                    );
-                    assert!(same(r2[l], want.0 .1[l]), "round {round} lane {l}");
-                    for a in 0..6 {
-                        for b in 0..6 {
-                            assert!(
-                                same(cm[a][b][l], want.1[a][b][l]),
-                                "round {round} C[{a}][{b}] lane {l}"
-                            );
-                        }
+                    for i in 0..NF {
+                        assert!(
+                            same(rows[l][i], want[l][i]),
+                            "round {round} lane {l} {:?}: {} against {}",
+                            Figure::ALL[i],
+                            rows[l][i],
+                            want[l][i]
+                        );
                     }
                     compared += 1;
                 }
@@ -1102,28 +1162,7 @@ mod tests {
                     }
                     // Every kernel this processor can run, each against
                     // the one-pose path.
-                    batch.pad();
-                    let mut kernels = vec![{
-                        let mut b = batch;
-                        // SAFETY: the baseline kernel needs no feature.
-                        let regular = unsafe { kernel::<BASELINE>(&plan, &mut b, &mut rows) };
-                        (regular, rows)
-                    }];
-                    #[cfg(target_arch = "x86_64")]
-                    {
-                        if std::is_x86_feature_detected!("avx2") {
-                            let mut b = batch;
-                            // SAFETY: the feature was detected.
-                            let regular = unsafe { rows_avx2(&plan, &mut b, &mut rows) };
-                            kernels.push((regular, rows));
-                        }
-                        if has_avx512() {
-                            let mut b = batch;
-                            // SAFETY: as above.
-                            let regular = unsafe { rows_avx512(&plan, &mut b, &mut rows) };
-                            kernels.push((regular, rows));
-                        }
-                    }
+                    let kernels = every_kernel(&plan, &batch);
                     let widest = plan.rows(&mut batch, &mut rows);
                     assert_eq!(widest, kernels.last().unwrap().0);
                     for (regular, rows) in &kernels {

@@ -1,257 +1,204 @@
-//! The loops of [`super::lanes`]'s kernel that the compiler does not keep
-//! along the lanes on its own (it vectorises them across the six rows,
-//! with gathers, or splits the lanes into pairs), written with the x86
-//! vector instructions: the pose error's vertices and the compliance.
+//! The kernel's vector operations ([`super::lane_ops::LaneOps`]) with the
+//! x86 vector instructions: [`Avx512`] (the eight lanes in one register)
+//! and [`Avx2`] (four at a time).
 //!
-//! Items: [`pose_error_avx512`], [`pose_error_avx2`],
-//! [`compliance_avx512`], [`compliance_avx2`].
+//! Items: [`Avx512`], [`Avx2`].
 //!
-//! Each function does the operations of the portable loops in
-//! [`super::lanes`] in the same order, one correctly rounded addition,
-//! subtraction, multiplication or division at a time (no fused
-//! multiply–adds), so the values are the same bit for bit; the kernel's
-//! bit-for-bit test runs every instruction set the processor has.
-//!
-//! The AVX-512 forms take the eight lanes in one register, the AVX2 forms
-//! in two halves of four.
+//! A value of either type exists only where the processor has the
+//! instructions (`new` detects them at run time), which makes the
+//! operations safe to call. Each is one correctly rounded instruction per
+//! lane; `max` and `min` are the instructions themselves, whose results
+//! with NaN or equal operands are what [`super::lane_ops::LaneOps`]
+//! specifies. The kernel's functions that use them are compiled with the
+//! features enabled (`super::lanes`), so that every operation becomes one
+//! instruction.
 
-/// One value per lane (as in [`super::lanes`]).
-type L = [f64; 8];
+use std::arch::x86_64::*;
 
-/// A 6×6 matrix per lane, `m[row][col][lane]`.
-type M6 = [[L; 6]; 6];
+use super::lane_ops::{LaneOps, L};
 
-/// The vector operations of one instruction set; `W` lanes per register.
-macro_rules! vector_ops {
-    ($name:ident, $feature:literal, $v:ty, $w:literal,
-     $load:ident, $store:ident, $set1:ident, $zero:ident,
-     $add:ident, $sub:ident, $mul:ident, $div:ident, $max:ident) => {
-        mod $name {
-            use std::arch::x86_64::*;
+/// AVX-512F (with AVX2): eight lanes in one register.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Avx512(());
 
-            pub(super) type V = $v;
-            pub(super) const W: usize = $w;
+impl Avx512 {
+    /// The operations, if the processor has them.
+    pub(crate) fn new() -> Option<Self> {
+        (std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx2"))
+            .then_some(Self(()))
+    }
+}
 
-            /// Lanes `at..at + W` of `x`.
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn ld(x: &super::L, at: usize) -> V {
-                debug_assert!(at + W <= x.len());
-                // SAFETY: `at + W` lanes are in `x`.
-                unsafe { $load(x.as_ptr().add(at)) }
+/// AVX2: four lanes at a time.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Avx2(());
+
+impl Avx2 {
+    /// The operations, if the processor has them.
+    pub(crate) fn new() -> Option<Self> {
+        std::is_x86_feature_detected!("avx2").then_some(Self(()))
+    }
+}
+
+/// The operations of one instruction set, each an intrinsic call that is
+/// safe because a value of `$t` proves the feature was detected.
+macro_rules! lane_ops {
+    ($t:ty, $v:ty, $k:ty, $w:literal, $load:ident, $store:ident, $set1:ident,
+     $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $max:ident, $min:ident,
+     { abs($a:ident) $abs:expr; cmp::<$p:ident>($x:ident, $y:ident) $cmp:expr;
+                  and($ka:ident, $kb:ident) $and:expr; or $or:expr; not($kn:ident) $not:expr;
+                  sel($kk:ident, $yes:ident, $no:ident) $sel:expr; bits($kb2:ident) $bits:expr; }) => {
+        impl $t {
+            #[inline(always)]
+            fn compare<const $p: i32>(self, $x: $v, $y: $v) -> $k {
+                // SAFETY: `self` proves the feature (see the module docs).
+                unsafe { $cmp }
             }
+        }
 
-            /// Stores `v` in lanes `at..at + W` of `x`.
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn st(x: &mut super::L, at: usize, v: V) {
-                debug_assert!(at + W <= x.len());
+        impl LaneOps for $t {
+            type V = $v;
+            type K = $k;
+            const W: usize = $w;
+
+            #[inline(always)]
+            fn ld(self, x: &L, at: usize) -> $v {
+                let x = &x[at..at + $w];
+                // SAFETY: the feature (as above); `W` values at `x`.
+                unsafe { $load(x.as_ptr()) }
+            }
+            #[inline(always)]
+            fn st(self, x: &mut L, at: usize, v: $v) {
+                let x = &mut x[at..at + $w];
                 // SAFETY: as in `ld`.
-                unsafe { $store(x.as_mut_ptr().add(at), v) }
+                unsafe { $store(x.as_mut_ptr(), v) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn splat(a: f64) -> V {
-                $set1(a)
+            #[inline(always)]
+            fn splat(self, a: f64) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $set1(a) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn zero() -> V {
-                $zero()
+            #[inline(always)]
+            fn add(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $add(a, b) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn add(a: V, b: V) -> V {
-                $add(a, b)
+            #[inline(always)]
+            fn sub(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $sub(a, b) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn sub(a: V, b: V) -> V {
-                $sub(a, b)
+            #[inline(always)]
+            fn mul(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $mul(a, b) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn mul(a: V, b: V) -> V {
-                $mul(a, b)
+            #[inline(always)]
+            fn div(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $div(a, b) }
             }
-
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn div(a: V, b: V) -> V {
-                $div(a, b)
+            #[inline(always)]
+            fn sqrt(self, a: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $sqrt(a) }
             }
-
-            /// `b.max(a)` as `f64::max` gives it where `b` is never NaN
-            /// and the two are never zeros of opposite signs: the
-            /// instruction returns its second operand when the first is
-            /// NaN or the two are equal.
-            #[inline]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn max_into(a: V, b: V) -> V {
-                $max(a, b)
+            #[inline(always)]
+            fn abs(self, $a: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $abs }
+            }
+            #[inline(always)]
+            fn max(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $max(a, b) }
+            }
+            #[inline(always)]
+            fn min(self, a: $v, b: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $min(a, b) }
+            }
+            #[inline(always)]
+            fn gt(self, a: $v, b: $v) -> $k {
+                self.compare::<_CMP_GT_OQ>(a, b)
+            }
+            #[inline(always)]
+            fn ge(self, a: $v, b: $v) -> $k {
+                self.compare::<_CMP_GE_OQ>(a, b)
+            }
+            #[inline(always)]
+            fn lt(self, a: $v, b: $v) -> $k {
+                self.compare::<_CMP_LT_OQ>(a, b)
+            }
+            #[inline(always)]
+            fn le(self, a: $v, b: $v) -> $k {
+                self.compare::<_CMP_LE_OQ>(a, b)
+            }
+            #[inline(always)]
+            fn eq(self, a: $v, b: $v) -> $k {
+                self.compare::<_CMP_EQ_OQ>(a, b)
+            }
+            #[inline(always)]
+            #[allow(unused_unsafe)]
+            fn and(self, $ka: $k, $kb: $k) -> $k {
+                // SAFETY: the feature (as above).
+                unsafe { $and }
+            }
+            #[inline(always)]
+            #[allow(unused_unsafe)]
+            fn or(self, $ka: $k, $kb: $k) -> $k {
+                // SAFETY: the feature (as above).
+                unsafe { $or }
+            }
+            #[inline(always)]
+            #[allow(unused_unsafe)]
+            fn not(self, $kn: $k) -> $k {
+                // SAFETY: the feature (as above).
+                unsafe { $not }
+            }
+            #[inline(always)]
+            fn sel(self, $kk: $k, $yes: $v, $no: $v) -> $v {
+                // SAFETY: the feature (as above).
+                unsafe { $sel }
+            }
+            #[inline(always)]
+            #[allow(unused_unsafe)]
+            fn bits(self, $kb2: $k) -> u32 {
+                // SAFETY: the feature (as above).
+                unsafe { $bits }
             }
         }
     };
 }
 
-vector_ops!(
-    v512,
-    "avx512f",
-    __m512d,
-    8,
-    _mm512_loadu_pd,
-    _mm512_storeu_pd,
-    _mm512_set1_pd,
-    _mm512_setzero_pd,
-    _mm512_add_pd,
-    _mm512_sub_pd,
-    _mm512_mul_pd,
-    _mm512_div_pd,
-    _mm512_max_pd
-);
-vector_ops!(
-    v256,
-    "avx2",
-    __m256d,
-    4,
-    _mm256_loadu_pd,
-    _mm256_storeu_pd,
-    _mm256_set1_pd,
-    _mm256_setzero_pd,
-    _mm256_add_pd,
-    _mm256_sub_pd,
-    _mm256_mul_pd,
-    _mm256_div_pd,
-    _mm256_max_pd
+lane_ops!(
+    Avx512, __m512d, __mmask8, 8,
+    _mm512_loadu_pd, _mm512_storeu_pd, _mm512_set1_pd,
+    _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
+    _mm512_max_pd, _mm512_min_pd,
+    {
+        abs(a) _mm512_abs_pd(a);
+        cmp::<P>(x, y) _mm512_cmp_pd_mask::<P>(x, y);
+        and(a, b) a & b;
+        or a | b;
+        not(a) !a;
+        sel(k, yes, no) _mm512_mask_blend_pd(k, no, yes);
+        bits(k) k as u32;
+    }
 );
 
-/// The body of the pose-error functions over one instruction set's
-/// operations: the columns `g_j c_j r`, their sum, and the walk over the
-/// 32 vertices in Gray-code order (`super::lanes::pose_error_sizes`).
-macro_rules! pose_error_body {
-    ($m:ident, $g:expr, $c:expr, $r:expr) => {{
-        use super::lanes::gray_step;
-        use $m::*;
-        let (g, c, r): (&M6, &[L; 6], f64) = ($g, $c, $r);
-        let mut out = ([0.0; 8], [0.0; 8]);
-        for at in (0..8).step_by(W) {
-            let rr = splat(r);
-            let mut cols = [[zero(); 6]; 6];
-            for (jc, col) in cols.iter_mut().enumerate() {
-                let s = mul(ld(&c[jc], at), rr);
-                for (row, x) in col.iter_mut().enumerate() {
-                    *x = mul(ld(&g[row][jc], at), s);
-                }
-            }
-            let mut v = [zero(); 6];
-            for (row, x) in v.iter_mut().enumerate() {
-                let mut s = zero();
-                for col in &cols {
-                    s = add(s, col[row]);
-                }
-                *x = s;
-            }
-            let sq = |a: V, b: V, c: V| add(add(mul(a, a), mul(b, b)), mul(c, c));
-            let (mut t2, mut r2) = (zero(), zero());
-            for k in 0..32u32 {
-                if k > 0 {
-                    let (jc, f) = gray_step(k);
-                    let f = splat(f);
-                    for (x, col) in v.iter_mut().zip(&cols[jc]) {
-                        *x = sub(*x, mul(*col, f));
-                    }
-                }
-                // Sums of squares: never −0; NaN keeps the worst so far.
-                t2 = max_into(sq(v[0], v[1], v[2]), t2);
-                r2 = max_into(sq(v[3], v[4], v[5]), r2);
-            }
-            st(&mut out.0, at, t2);
-            st(&mut out.1, at, r2);
-        }
-        out
-    }};
-}
-
-/// The body of the compliance functions: `C = (G diag(1/k)) Gᵀ`, each
-/// entry summed over i in order from 0, the lower triangle mirrored
-/// (`super::lanes::compliance`).
-macro_rules! compliance_body {
-    ($m:ident, $g:expr, $k:expr) => {{
-        use $m::*;
-        let (g, k): (&M6, &[L; 6]) = ($g, $k);
-        let mut c: M6 = [[[0.0; 8]; 6]; 6];
-        for at in (0..8).step_by(W) {
-            let mut gk = [[zero(); 6]; 6];
-            let mut gv = [[zero(); 6]; 6];
-            for r in 0..6 {
-                for i in 0..6 {
-                    gv[r][i] = ld(&g[r][i], at);
-                    gk[r][i] = div(gv[r][i], ld(&k[i], at));
-                }
-            }
-            for a in 0..6 {
-                for b in a..6 {
-                    let mut s = zero();
-                    for i in 0..6 {
-                        s = add(s, mul(gk[a][i], gv[b][i]));
-                    }
-                    st(&mut c[a][b], at, s);
-                    if b != a {
-                        st(&mut c[b][a], at, s);
-                    }
-                }
-            }
-        }
-        c
-    }};
-}
-
-/// The pose error's largest squared translational and rotational sizes
-/// per lane, AVX-512.
-///
-/// # Safety
-/// The processor must have AVX-512F.
-#[inline]
-#[target_feature(enable = "avx512f")]
-pub(super) unsafe fn pose_error_avx512(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
-    // SAFETY: the caller guarantees the feature.
-    unsafe { pose_error_body!(v512, g, c, r) }
-}
-
-/// [`pose_error_avx512`] with AVX2.
-///
-/// # Safety
-/// The processor must have AVX2.
-#[inline]
-#[target_feature(enable = "avx2")]
-pub(super) unsafe fn pose_error_avx2(g: &M6, c: &[L; 6], r: f64) -> (L, L) {
-    // SAFETY: as above.
-    unsafe { pose_error_body!(v256, g, c, r) }
-}
-
-/// The compliance per lane, AVX-512.
-///
-/// # Safety
-/// The processor must have AVX-512F.
-#[inline]
-#[target_feature(enable = "avx512f")]
-pub(super) unsafe fn compliance_avx512(g: &M6, k: &[L; 6]) -> M6 {
-    // SAFETY: as above.
-    unsafe { compliance_body!(v512, g, k) }
-}
-
-/// [`compliance_avx512`] with AVX2.
-///
-/// # Safety
-/// The processor must have AVX2.
-#[inline]
-#[target_feature(enable = "avx2")]
-pub(super) unsafe fn compliance_avx2(g: &M6, k: &[L; 6]) -> M6 {
-    // SAFETY: as above.
-    unsafe { compliance_body!(v256, g, k) }
-}
+lane_ops!(
+    Avx2, __m256d, __m256d, 4,
+    _mm256_loadu_pd, _mm256_storeu_pd, _mm256_set1_pd,
+    _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
+    _mm256_max_pd, _mm256_min_pd,
+    {
+        abs(a) _mm256_andnot_pd(_mm256_set1_pd(-0.0), a);
+        cmp::<P>(x, y) _mm256_cmp_pd::<P>(x, y);
+        and(a, b) _mm256_and_pd(a, b);
+        or _mm256_or_pd(a, b);
+        not(a) _mm256_xor_pd(a, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+        sel(k, yes, no) _mm256_blendv_pd(no, yes, k);
+        bits(k) _mm256_movemask_pd(k) as u32;
+    }
+);

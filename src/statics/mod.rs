@@ -112,6 +112,7 @@ pub mod dynamics;
 mod figure;
 mod forces;
 mod inputs;
+mod lane_ops;
 pub(crate) mod lanes;
 #[cfg(target_arch = "x86_64")]
 mod lanes_x86;

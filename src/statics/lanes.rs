@@ -362,9 +362,22 @@ fn kernel<S: LaneOps>(
         exact: [0; 4],
         c: [[splat(0.0); 6]; 6],
     };
+    let (zero, one) = (s.splat(0.0), s.splat(1.0));
+    let mut work = Work::<S> {
+        lines: Lines {
+            j: [[zero; 6]; 6],
+            c: [one; 6],
+            k: [one; 6],
+            w: [zero; 6],
+            w_kg: [zero; 6],
+            fine: s.eq(zero, zero),
+        },
+        g: [[zero; 6]; 6],
+        cm: [[zero; 6]; 6],
+    };
     let mut at = 0;
     while at < LANES {
-        chunk(s, plan, batch, at, &mut out);
+        chunk(s, plan, batch, at, &mut out, &mut work);
         at += S::W;
     }
     per_lane(plan, &out, rows)
@@ -440,33 +453,38 @@ struct Lines<S: LaneOps> {
     fine: S::K,
 }
 
+/// The kernel's matrices for `W` lanes, in one place (filled and
+/// overwritten in place, never copied).
+struct Work<S: LaneOps> {
+    /// The lines; the inverse eliminates their `J`.
+    lines: Lines<S>,
+    /// `G = J⁻¹`.
+    g: Mv<S>,
+    /// The compliance.
+    cm: Mv<S>,
+}
+
 /// The lines of lanes `at..at + W` of `b`: given ([`Batch::push`]) or,
 /// for model 1, built from the poses ([`build_lines`]).
 #[inline(always)]
-fn lines_of<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize) -> Lines<S> {
+fn lines_of<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Lines<S>) {
     if let (true, Some(joints)) = (b.posed, &plan.joints) {
-        return build_lines(s, plan, joints, b, at);
+        return build_lines(s, plan, joints, b, at, out);
     }
-    let six = |x: &[L; 6]| -> Sv<S> {
-        let mut out = [s.splat(0.0); 6];
+    let six = |out: &mut Sv<S>, x: &[L; 6]| {
         for (o, x) in out.iter_mut().zip(x) {
             *o = s.ld(x, at);
         }
-        out
     };
-    let mut j = [[s.splat(0.0); 6]; 6];
-    for (row, src) in j.iter_mut().zip(&b.j) {
-        *row = six(src);
+    for (row, src) in out.j.iter_mut().zip(&b.j) {
+        six(row, src);
     }
+    six(&mut out.c, &b.c);
+    six(&mut out.k, &b.k);
+    six(&mut out.w, &b.w);
+    six(&mut out.w_kg, &b.w_kg);
     let zero = s.splat(0.0);
-    Lines {
-        j,
-        c: six(&b.c),
-        k: six(&b.k),
-        w: six(&b.w),
-        w_kg: six(&b.w_kg),
-        fine: s.eq(zero, zero),
-    }
+    out.fine = s.eq(zero, zero);
 }
 
 /// `√((a² + b²) + c²)`.
@@ -510,7 +528,8 @@ fn build_lines<S: LaneOps>(
     (base, platform): &Joints,
     b: &Batch,
     at: usize,
-) -> Lines<S> {
+    out: &mut Lines<S>,
+) {
     let metres = s.splat(plan.inputs.unit.metres());
     let (zero, one, inf) = (s.splat(0.0), s.splat(1.0), s.splat(f64::INFINITY));
     let t = [s.ld(&b.t[0], at), s.ld(&b.t[1], at), s.ld(&b.t[2], at)];
@@ -519,7 +538,6 @@ fn build_lines<S: LaneOps>(
         *ra = [s.ld(&src[0], at), s.ld(&src[1], at), s.ld(&src[2], at)];
     }
     let mut fine = s.eq(zero, zero);
-    let mut j = [[zero; 6]; 6];
     let mut length_m = [zero; 6];
     for i in 0..6 {
         let rp = rotate(s, &r, &platform[i]);
@@ -539,7 +557,7 @@ fn build_lines<S: LaneOps>(
             s.sub(s.mul(arm[2], u[0]), s.mul(arm[0], u[2])),
             s.sub(s.mul(arm[0], u[1]), s.mul(arm[1], u[0])),
         ];
-        j[i] = [u[0], u[1], u[2], moment[0], moment[1], moment[2]];
+        out.j[i] = [u[0], u[1], u[2], moment[0], moment[1], moment[2]];
         length_m[i] = s.mul(len, metres);
         // A positive finite length and finite lines (`|x| < ∞`, false for
         // NaN).
@@ -550,20 +568,18 @@ fn build_lines<S: LaneOps>(
     }
     // super::stiffness::line_stiffness with c = 1.
     let act = &plan.inputs.actuators;
-    let mut k = [one; 6];
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
         // The drive's compliance, the same for every lane and line.
         let drive = s.splat(
             act.stiffness_n_per_um
                 .map_or(0.0, |k| 1.0 * 1.0 / (k * PER_UM)),
         );
-        for (ki, len) in k.iter_mut().zip(length_m) {
+        for (ki, len) in out.k.iter_mut().zip(length_m) {
             let strut = act.ea_n.map_or(zero, |ea| s.div(len, s.splat(ea)));
             *ki = s.div(one, s.add(drive, strut));
         }
     }
     // super::forces::payload_wrench: (m g, (R com · metres) × m g).
-    let (mut w, mut w_kg) = ([zero; 6], [zero; 6]);
     if let Some(load) = &plan.inputs.load {
         let rc = rotate(s, &r, &load.com);
         let arm = [
@@ -571,7 +587,7 @@ fn build_lines<S: LaneOps>(
             s.mul(rc[1], metres),
             s.mul(rc[2], metres),
         ];
-        for (wrench, mass) in [(&mut w, load.mass_kg), (&mut w_kg, 1.0)] {
+        for (wrench, mass) in [(&mut out.w, load.mass_kg), (&mut out.w_kg, 1.0)] {
             let f = load.gravity_m_s2 * mass;
             let (fx, fy, fz) = (s.splat(f.x), s.splat(f.y), s.splat(f.z));
             *wrench = [
@@ -584,39 +600,33 @@ fn build_lines<S: LaneOps>(
             ];
         }
     }
-    Lines {
-        j,
-        c: [one; 6],
-        k,
-        w,
-        w_kg,
-        fine,
-    }
+    out.c = [one; 6];
+    out.fine = fine;
 }
 
-/// `J⁻¹` by the Gauss–Jordan elimination of
+/// `right = J⁻¹` from `left = J` (eliminated) by the Gauss–Jordan elimination of
 /// [`crate::fk::lu::Inverse::factor`] (tolerance 0): the same pivots, row
 /// exchanges and row operations; the mask is false where a pivot is zero
 /// or not finite.
 #[inline(always)]
-fn invert<S: LaneOps>(s: S, j: &Mv<S>) -> (Mv<S>, S::K) {
+fn invert<S: LaneOps>(s: S, left: &mut Mv<S>, right: &mut Mv<S>) -> S::K {
     let (zero, one) = (s.splat(0.0), s.splat(1.0));
     // Row i of [A | I] as `left[i]` and `right[i]`.
-    let mut left = *j;
-    let mut right = [[zero; 6]; 6];
     for (i, row) in right.iter_mut().enumerate() {
-        row[i] = one;
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = if c == i { one } else { zero };
+        }
     }
     let mut ok = s.eq(zero, zero);
     // One step per column, each with its column as a constant, so that
     // every loop has fixed bounds.
-    step::<S, 0>(s, &mut left, &mut right, &mut ok);
-    step::<S, 1>(s, &mut left, &mut right, &mut ok);
-    step::<S, 2>(s, &mut left, &mut right, &mut ok);
-    step::<S, 3>(s, &mut left, &mut right, &mut ok);
-    step::<S, 4>(s, &mut left, &mut right, &mut ok);
-    step::<S, 5>(s, &mut left, &mut right, &mut ok);
-    (right, ok)
+    step::<S, 0>(s, left, right, &mut ok);
+    step::<S, 1>(s, left, right, &mut ok);
+    step::<S, 2>(s, left, right, &mut ok);
+    step::<S, 3>(s, left, right, &mut ok);
+    step::<S, 4>(s, left, right, &mut ok);
+    step::<S, 5>(s, left, right, &mut ok);
+    ok
 }
 
 /// Step `K` of [`invert`]. Column `K` of the left half is dead once the
@@ -705,7 +715,14 @@ fn norm1<S: LaneOps>(s: S, m: &Mv<S>) -> S::V {
 /// eigenvalues and duality searches (their bounds decide which lanes
 /// need those), into `out`.
 #[inline(always)]
-fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out) {
+fn chunk<S: LaneOps>(
+    s: S,
+    plan: &LanePlan,
+    b: &Batch,
+    at: usize,
+    out: &mut Out,
+    work: &mut Work<S>,
+) {
     let act = &plan.inputs.actuators;
     let (zero, one) = (s.splat(0.0), s.splat(1.0));
     let mut put = |f: Figure, v: S::V| {
@@ -713,20 +730,14 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
             s.st(&mut out.fig[f as usize], at, v);
         }
     };
-    let lines = lines_of(s, plan, b, at);
-    let (j, c) = (&lines.j, &lines.c);
-    let (g, ok) = invert(s, j);
-    let kappa = s.mul(norm1(s, j), norm1(s, &g));
-    let regular = s.and(
-        s.and(ok, lines.fine),
-        s.le(kappa, s.splat(SINGULAR_CONDITION)),
-    );
-    out.regular |= s.bits(regular) << at;
+    lines_of(s, plan, b, at, &mut work.lines);
+    let Work { lines, g, cm } = work;
+    let c = &lines.c;
+    let norm_j = norm1(s, &lines.j);
     let mut absc = [zero; 6];
     for (a, x) in absc.iter_mut().zip(c) {
         *a = s.abs(*x);
     }
-    let column = |i: usize| [g[0][i], g[1][i], g[2][i], g[3][i], g[4][i], g[5][i]];
 
     // Speeds (super::speed::speeds): the row sizes of J over |c|.
     if plan.given[Figure::StrutSpeedMax as usize]
@@ -745,6 +756,7 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
         };
         let (mut gv, mut gw, mut worst) = (zero, zero, zero);
         for i in 0..6 {
+            let j = &lines.j;
             let lin = norm3(s, j[i][0], j[i][1], j[i][2]);
             let ang = norm3(s, j[i][3], j[i][4], j[i][5]);
             let v = ratio(lin, absc[i]);
@@ -761,6 +773,17 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
             put(Figure::ToolRateMax, s.div(s.splat(speed), gw));
         }
     }
+
+    // The inverse (J is not needed after it), the condition number.
+    let ok = invert(s, &mut lines.j, g);
+    let g = &*g;
+    let kappa = s.mul(norm_j, norm1(s, g));
+    let regular = s.and(
+        s.and(ok, lines.fine),
+        s.le(kappa, s.splat(SINGULAR_CONDITION)),
+    );
+    out.regular |= s.bits(regular) << at;
+    let column = |i: usize| [g[0][i], g[1][i], g[2][i], g[3][i], g[4][i], g[5][i]];
 
     // Forces (super::forces::forces): column i of G is [a_i, b_i].
     if let Some(load) = &plan.inputs.load {
@@ -797,8 +820,9 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
 
     // Stiffness and deflections (super::stiffness): C = G diag(1/k) Gᵀ.
     if act.stiffness_n_per_um.is_some() || act.ea_n.is_some() {
-        let cm = compliance(s, &g, &lines.k);
-        for (row, src) in out.c.iter_mut().zip(&cm) {
+        compliance(s, g, &lines.k, cm);
+        let cm = &*cm;
+        for (row, src) in out.c.iter_mut().zip(cm) {
             for (x, v) in row.iter_mut().zip(src) {
                 s.st(x, at, *v);
             }
@@ -832,7 +856,7 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
             // super::stiffness::deflection_beyond.
             let per_um = s.splat(PER_UM);
             let mut d = [zero; 6];
-            for (x, row) in d.iter_mut().zip(&cm) {
+            for (x, row) in d.iter_mut().zip(cm) {
                 *x = s.mul(dot6(s, *row, &lines.w), per_um);
             }
             put(Figure::Deflection, norm3(s, d[0], d[1], d[2]));
@@ -847,7 +871,7 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
                 }
                 // The Frobenius norms of the blocks A = C[r0.., 0..3] and
                 // B = C[r0.., 3..6].
-                let (fa, fb) = (frobenius3(s, &cm, r0, 0), frobenius3(s, &cm, r0, 3));
+                let (fa, fb) = (frobenius3(s, cm, r0, 0), frobenius3(s, cm, r0, 3));
                 let bound = s.mul(s.mul(s.add(s.mul(f, fa), s.mul(m, fb)), per_um), margin);
                 let skip = s.le(bound, beyond(bi));
                 out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
@@ -857,7 +881,7 @@ fn chunk<S: LaneOps>(s: S, plan: &LanePlan, b: &Batch, at: usize, out: &mut Out)
 
     // Pose error (super::accuracy::pose_error).
     if let Some(r) = act.resolution_um {
-        let (t2, r2) = pose_error_sizes(s, &g, c, r);
+        let (t2, r2) = pose_error_sizes(s, g, c, r);
         put(Figure::PoseError, s.sqrt(t2));
         put(Figure::PoseErrorRot, s.sqrt(r2));
     }
@@ -934,7 +958,7 @@ fn gray_step(k: u32) -> (usize, f64) {
 /// The compliance `C = (G diag(1/k)) Gᵀ` (super::stiffness), each entry
 /// summed over the lines in order from 0, the lower triangle mirrored.
 #[inline(always)]
-fn compliance<S: LaneOps>(s: S, g: &Mv<S>, k: &Sv<S>) -> Mv<S> {
+fn compliance<S: LaneOps>(s: S, g: &Mv<S>, k: &Sv<S>, c: &mut Mv<S>) {
     let zero = s.splat(0.0);
     let mut gk = [[zero; 6]; 6];
     for (row, src) in gk.iter_mut().zip(g) {
@@ -942,7 +966,6 @@ fn compliance<S: LaneOps>(s: S, g: &Mv<S>, k: &Sv<S>) -> Mv<S> {
             row[i] = s.div(src[i], k[i]);
         }
     }
-    let mut c = [[zero; 6]; 6];
     for a in 0..6 {
         for bc in a..6 {
             let mut sum = zero;
@@ -953,7 +976,6 @@ fn compliance<S: LaneOps>(s: S, g: &Mv<S>, k: &Sv<S>) -> Mv<S> {
             c[bc][a] = sum;
         }
     }
-    c
 }
 
 #[cfg(test)]

@@ -37,6 +37,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::bounds::{
+    process_ceiling, process_ceiling_cheap, stiffness_floor, stiffness_floor_cheap, M3,
+};
 use super::figure::Figure;
 use super::lane_ops::{LaneOps, Portable, L};
 #[cfg(target_arch = "x86_64")]
@@ -724,7 +727,7 @@ fn chunk<S: LaneOps>(
     work: &mut Work<S>,
 ) {
     let act = &plan.inputs.actuators;
-    let (zero, one) = (s.splat(0.0), s.splat(1.0));
+    let zero = s.splat(0.0);
     let mut put = |f: Figure, v: S::V| {
         if plan.given[f as usize] {
             s.st(&mut out.fig[f as usize], at, v);
@@ -828,29 +831,29 @@ fn chunk<S: LaneOps>(
             }
         }
         let beyond = |bi: usize| s.ld(&b.beyond[bi], at);
-        let margin = s.splat(1.0 + 1e-12);
-        // super::stiffness::smallest_stiffness: the smaller of the largest
-        // Gershgorin row sum and the trace bounds λmax from above, with a
-        // margin for the eigenvalue's rounding.
+        let block = |r0: usize, c0: usize| -> M3<S> {
+            let mut m = [[zero; 3]; 3];
+            for (i, row) in m.iter_mut().enumerate() {
+                row.copy_from_slice(&cm[r0 + i][c0..c0 + 3]);
+            }
+            m
+        };
+        // super::stiffness::smallest_stiffness: exact unless the bound
+        // proves it no lower than the threshold (a NaN threshold proves
+        // nothing).
         for (fig, a, bi) in [
             (Figure::StiffnessMin, 0usize, 0usize),
             (Figure::StiffnessRotMin, 3, 1),
         ] {
-            if !plan.given[fig as usize] {
-                continue;
+            if plan.given[fig as usize] {
+                let c3 = block(a, a);
+                let mut skip = s.ge(stiffness_floor_cheap(s, &c3), beyond(bi));
+                // The tight bound only where the cheap one does not skip.
+                if s.bits(s.and(regular, s.not(skip))) != 0 {
+                    skip = s.or(skip, s.ge(stiffness_floor(s, &c3), beyond(bi)));
+                }
+                out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
             }
-            let row = |i: usize| abs_sum3(s, &cm[a + i], a);
-            let (r0, r1, r2) = (row(0), row(1), row(2));
-            let largest = s.max(r2, s.max(r1, r0));
-            let trace = s.add(s.add(cm[a][a], cm[a + 1][a + 1]), cm[a + 2][a + 2]);
-            let low = s.div(
-                s.div(one, s.mul(s.min(trace, largest), margin)),
-                s.splat(PER_UM),
-            );
-            // Exact unless the bound proves it no lower than the threshold
-            // (a NaN threshold proves nothing).
-            let skip = s.ge(low, beyond(bi));
-            out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
         }
         if let Some(load) = &plan.inputs.load {
             // super::stiffness::deflection_beyond.
@@ -861,20 +864,19 @@ fn chunk<S: LaneOps>(
             }
             put(Figure::Deflection, norm3(s, d[0], d[1], d[2]));
             put(Figure::DeflectionRot, norm3(s, d[3], d[4], d[5]));
-            let (f, m) = (s.splat(load.force_n), s.splat(load.moment_n_m));
             for (fig, r0, bi) in [
                 (Figure::DeflectionProcess, 0usize, 2usize),
                 (Figure::DeflectionProcessRot, 3, 3),
             ] {
-                if !plan.given[fig as usize] {
-                    continue;
+                if plan.given[fig as usize] {
+                    let (a, bb) = (block(r0, 0), block(r0, 3));
+                    let (f, m) = (load.force_n, load.moment_n_m);
+                    let mut skip = s.le(process_ceiling_cheap(s, &a, &bb, f, m), beyond(bi));
+                    if s.bits(s.and(regular, s.not(skip))) != 0 {
+                        skip = s.or(skip, s.le(process_ceiling(s, &a, &bb, f, m), beyond(bi)));
+                    }
+                    out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
                 }
-                // The Frobenius norms of the blocks A = C[r0.., 0..3] and
-                // B = C[r0.., 3..6].
-                let (fa, fb) = (frobenius3(s, cm, r0, 0), frobenius3(s, cm, r0, 3));
-                let bound = s.mul(s.mul(s.add(s.mul(f, fa), s.mul(m, fb)), per_um), margin);
-                let skip = s.le(bound, beyond(bi));
-                out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
             }
         }
     }
@@ -885,25 +887,6 @@ fn chunk<S: LaneOps>(
         put(Figure::PoseError, s.sqrt(t2));
         put(Figure::PoseErrorRot, s.sqrt(r2));
     }
-}
-
-/// `(|r_a| + |r_(a+1)|) + |r_(a+2)|`: a row sum of a 3×3 block.
-#[inline(always)]
-fn abs_sum3<S: LaneOps>(s: S, r: &Sv<S>, a: usize) -> S::V {
-    s.add(s.add(s.abs(r[a]), s.abs(r[a + 1])), s.abs(r[a + 2]))
-}
-
-/// The Frobenius norm of the block `m[r0..r0 + 3][c0..c0 + 3]`, column by
-/// column: `√((|col 0|² + |col 1|²) + |col 2|²)`, each `(x² + y²) + z²`.
-#[inline(always)]
-fn frobenius3<S: LaneOps>(s: S, m: &Mv<S>, r0: usize, c0: usize) -> S::V {
-    let mut sum = s.splat(0.0);
-    for k in 0..3 {
-        let (x, y, z) = (m[r0][c0 + k], m[r0 + 1][c0 + k], m[r0 + 2][c0 + k]);
-        let col = s.add(s.add(s.mul(x, x), s.mul(y, y)), s.mul(z, z));
-        sum = if k == 0 { col } else { s.add(sum, col) };
-    }
-    s.sqrt(sum)
 }
 
 /// The pose error's largest squared translational and rotational sizes

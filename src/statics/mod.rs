@@ -108,6 +108,7 @@
 //! measures it).
 
 mod accuracy;
+mod bounds;
 pub mod dynamics;
 mod figure;
 mod forces;

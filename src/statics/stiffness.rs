@@ -23,6 +23,9 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+use super::bounds::{
+    process_ceiling, process_ceiling_cheap, stiffness_floor, stiffness_floor_cheap, Scalar,
+};
 use super::lines::PoseLines;
 use super::worst_case::{lambda_max_sym3, worst_deflection};
 use super::{Actuators, Load};
@@ -141,18 +144,20 @@ impl Beyond {
 }
 
 /// `1/λmax(c)/PER_UM` for a symmetric positive semi-definite 3×3
-/// compliance block, or NaN when it is provably not below `beyond`: the
-/// smaller of the trace and the largest Gershgorin row sum bounds `λmax`
-/// from above, hence the stiffness from below.
+/// compliance block, or NaN when it is provably not below `beyond`
+/// ([`super::bounds::stiffness_floor`]: λmax from above, hence the
+/// stiffness from below).
 fn smallest_stiffness(c: &Matrix3<f64>, beyond: f64) -> f64 {
-    let row = |i: usize| c[(i, 0)].abs() + c[(i, 1)].abs() + c[(i, 2)].abs();
-    // With a margin for the rounding of `lambda_max_sym3` (exact bounds for
-    // a diagonal block).
-    let lambda_upper = row(0).max(row(1)).max(row(2)).min(c.trace()) * (1.0 + 1e-12);
-    if 1.0 / lambda_upper / PER_UM >= beyond {
+    let c3 = block3(c);
+    if stiffness_floor_cheap(Scalar, &c3) >= beyond || stiffness_floor(Scalar, &c3) >= beyond {
         return f64::NAN;
     }
     1.0 / lambda_max_sym3(c) / PER_UM
+}
+
+/// `m` as rows.
+fn block3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])
 }
 
 /// [`stiffness`] with the thresholds of `beyond` (see [`Beyond`]).
@@ -209,10 +214,12 @@ pub(crate) fn deflection(stiffness: &Stiffness, load: &Load, payload: &Vector6<f
 }
 
 /// `max |A f + B m|` over the process loads, µm (or µrad), or NaN when
-/// `F ‖A‖_F + M ‖B‖_F` (at least `F σmax(A) + M σmax(B)`, which bounds the
-/// worst case) is not above `beyond`.
+/// the bound of [`super::bounds::process_ceiling`] is not above `beyond`.
 fn process_worst(a: &Matrix3<f64>, b: &Matrix3<f64>, f: f64, m: f64, beyond: f64) -> f64 {
-    if (f * a.norm() + m * b.norm()) * PER_UM * (1.0 + 1e-12) <= beyond {
+    let (a3, b3) = (block3(a), block3(b));
+    if process_ceiling_cheap(Scalar, &a3, &b3, f, m) <= beyond
+        || process_ceiling(Scalar, &a3, &b3, f, m) <= beyond
+    {
         return f64::NAN;
     }
     worst_deflection(a, b, f, m) * PER_UM

@@ -19,16 +19,19 @@
 //! a time on the same values. Row exchanges and other choices per lane are
 //! bit masks, not branches.
 //!
-//! **Speed.** The kernel is compiled three times (AVX-512, AVX2, the
-//! baseline) and the widest the processor has is chosen at run time; its
-//! loops have fixed bounds (one Gauss–Jordan step per column, as a
-//! constant) and call nothing outside it but the inlined vector forms
-//! below, so that they stay in vector registers. The two loops the compiler vectorised across the rows
-//! instead of the lanes (the pose error's vertices, the compliance) are
-//! written with the x86 vector instructions in `super::lanes_x86`, the
-//! same operations in the same order. About 0.45× the time of one pose at
-//! a time with every figure (0.15 against 0.34 µs a pose on a quiet
-//! machine; `tests::timing_of_the_lanes_against_one_pose_at_a_time`).
+//! **Speed.** The kernel is written once over the vector operations of
+//! [`super::lane_ops::LaneOps`] and compiled for each instruction set:
+//! AVX-512 (eight lanes in one register) and AVX2 (four) from
+//! `super::lanes_x86`, and a portable form (two); the widest the processor
+//! has is chosen once per plan. Each operation is one instruction on
+//! every lane at once, so the inverse's row operations, the norms and the
+//! dot products stay along the lanes (left to itself the compiler
+//! vectorised some loops across the six rows instead, with gathers). Its
+//! matrices are filled in place, not copied. The smallest stiffnesses and
+//! the worst process deflections first try the cheap bounds of
+//! [`super::bounds`] and then, where those do not skip, the tight ones.
+//! About 0.3–0.4× the time of one pose at a time with every figure
+//! (`tests::timing_of_the_lanes_against_one_pose_at_a_time`).
 //!
 //! A lane whose lines are singular (a zero pivot, or a condition number
 //! above [`super::SINGULAR_CONDITION`]) or missing (a strut of zero

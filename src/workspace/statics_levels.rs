@@ -800,4 +800,40 @@ mod tests {
             assert!(plan.figures().contains(&Figure::StrutSpeedMax));
         }
     }
+
+    /// The bench's comparison (`workspace_statics`: Table 1 at grid step 3
+    /// with the figures of `examples/payload.yaml`, per-level worsts only,
+    /// against the plain [`super::super::volume`]) with the two alternated
+    /// in one process, the best of 25 runs each, which a shared machine's
+    /// load disturbs less than two separate timings. By hand:
+    /// `cargo test --release --lib statics_levels::tests::timing --
+    /// --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing, run by hand"]
+    fn timing_of_the_levels_against_the_plain_grid() {
+        use std::hint::black_box;
+        use std::time::Instant;
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/payload.yaml");
+        let file = crate::DesignSpec::load_file_with_inputs(&path).unwrap();
+        let s = WorkspaceSettings {
+            grid_step: 3.0,
+            ..Default::default()
+        };
+        let plan = StaticsPlan::new(&file.design, &file.inputs, None).keep_node_values(false);
+        let (mut plain, mut statics) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..25 {
+            let t = Instant::now();
+            black_box(super::super::volume(&file.design, &s).unwrap());
+            plain = plain.min(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            black_box(evaluate_statics(&file.design, &s, &plan, |_, _| Ok(()), |_, _| {}).unwrap());
+            statics = statics.min(t.elapsed().as_secs_f64());
+        }
+        println!(
+            "plain {:.2} ms, statics {:.2} ms: {:.2}x",
+            plain * 1e3,
+            statics * 1e3,
+            statics / plain
+        );
+    }
 }

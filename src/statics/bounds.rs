@@ -1,4 +1,4 @@
-//! Cheap proven bounds on the two figures that need an eigenvalue or the
+//! Proven bounds on the two figures that need an eigenvalue or the
 //! duality search (the smallest stiffness and the worst process
 //! deflection), for the thresholds of a search over many poses
 //! ([`super::Beyond`]): a pose whose bound is no worse than the threshold
@@ -17,7 +17,7 @@
 //! end it just below, so the result `μ` (with a relative 1e-10 added) is
 //! proven: the `LDLᵀ` factorisation of `μI − C` with positive pivots
 //! makes `μI − C + E` positive definite, with `‖E‖₂ ≤ 3γ₃ tr(μI − C) ≤
-//! 3·10⁻¹⁵ μ` (N. J. Higham, *Accuracy and Stability of Numerical
+//! 3·10⁻¹⁵ μ` for a positive semi-definite `C` (N. J. Higham, *Accuracy and Stability of Numerical
 //! Algorithms*, 2nd ed., 2002, th. 10.3 and its `LDLᵀ` form), so `λmax ≤
 //! μ (1 + 10⁻¹³)`. Where a pivot is not positive (or not a number) the
 //! starting bound stands.
@@ -27,9 +27,12 @@
 //! [`super::worst_case`]); `t = σ_A F / (σ_A F + σ_B M)`, from Newton
 //! estimates of `σ²`, is the minimiser when the top singular vectors
 //! coincide and near it otherwise, where the dual function is flat. The
-//! exact path's value is within its search's accuracy (1e-12 certified,
-//! about 1e-9 by Brent's method) of the minimum over `t`, so this bound
-//! counts only with a relative margin of 1e-6, and never above the
+//! exact path's value is within its search's accuracy of the minimum over
+//! `t` (1e-12 where the ascent certifies it; where Brent's method decides,
+//! about one pose in a hundred, its bracket of about 6e-8 in `t` keeps the
+//! excess near 1e-7 even at a kink of the dual function: an estimate of
+//! that method's accuracy, not a proof), so this bound counts only with a
+//! relative margin of 1e-6, and never above the
 //! Frobenius bound `F ‖A‖_F + M ‖B‖_F` that the exact path never exceeds.
 //!
 //! Each bound has a cheap form (the Gershgorin–trace bound, the Frobenius
@@ -166,13 +169,14 @@ fn gershgorin_trace<S: LaneOps>(s: S, c: &M3<S>) -> S::V {
     let [c00, c01, c02, c11, c12, c22] = upper::<S>(c);
     let row = |a: S::V, b: S::V, c: S::V| s.add(s.add(s.abs(a), s.abs(b)), s.abs(c));
     let trace = s.add(s.add(c00, c11), c22);
-    s.min(
-        trace,
-        s.max(
-            row(c02, c12, c22),
-            s.max(row(c01, c11, c12), row(c00, c01, c02)),
-        ),
-    )
+    let (r0, r1, r2) = (row(c00, c01, c02), row(c01, c11, c12), row(c02, c12, c22));
+    let bound = s.min(trace, s.max(r2, s.max(r1, r0)));
+    // `max` and `min` would drop a NaN operand: NaN (no bound) then.
+    let numbers = s.and(
+        s.and(s.eq(trace, trace), s.eq(r0, r0)),
+        s.and(s.eq(r1, r1), s.eq(r2, r2)),
+    );
+    s.sel(numbers, bound, s.splat(f64::NAN))
 }
 
 /// Newton's iterate from the Gershgorin–trace bound towards `λmax` of the
@@ -217,9 +221,17 @@ fn newton_lambda<S: LaneOps>(s: S, c: &M3<S>) -> (S::V, S::V) {
 #[inline(always)]
 pub(crate) fn lambda_max_upper<S: LaneOps>(s: S, c: &M3<S>) -> S::V {
     let (lambda, start) = newton_lambda(s, c);
+    let mu = s.mul(lambda, s.splat(1.0 + 1e-10));
+    let bound = s.min(s.mul(mu, s.splat(1.0 + 1e-13)), start);
+    s.sel(certified(s, c, mu), bound, start)
+}
+
+/// Whether the `LDLᵀ` factorisation of `μI − C` has positive pivots, which
+/// proves `λmax(C) ≤ μ (1 + 10⁻¹³)` (module docs).
+#[inline(always)]
+fn certified<S: LaneOps>(s: S, c: &M3<S>, mu: S::V) -> S::K {
     let [c00, c01, c02, c11, c12, c22] = upper::<S>(c);
     let zero = s.splat(0.0);
-    let mu = s.mul(lambda, s.splat(1.0 + 1e-10));
     // LDLᵀ of μI − C.
     let d0 = s.sub(mu, c00);
     let d1 = s.sub(s.sub(mu, c11), s.div(s.mul(c01, c01), d0));
@@ -228,9 +240,7 @@ pub(crate) fn lambda_max_upper<S: LaneOps>(s: S, c: &M3<S>) -> S::V {
         s.sub(s.sub(mu, c22), s.div(s.mul(c02, c02), d0)),
         s.div(s.mul(e, e), d1),
     );
-    let proven = s.and(s.and(s.gt(d0, zero), s.gt(d1, zero)), s.gt(d2, zero));
-    let bound = s.min(s.mul(mu, s.splat(1.0 + 1e-13)), start);
-    s.sel(proven, bound, start)
+    s.and(s.and(s.gt(d0, zero), s.gt(d1, zero)), s.gt(d2, zero))
 }
 
 /// `1/(λ (1 + 1e-12))/PER_UM`: the stiffness bound of a bound `λ` on
@@ -289,8 +299,9 @@ fn frobenius<S: LaneOps>(s: S, m: &M3<S>) -> S::V {
 
 /// An upper bound on the worst process deflection `max |A f + B m|` over
 /// `|f| ≤ F`, `|m| ≤ M` in µm (or µrad) as the exact path
-/// (`super::worst_case::worst_deflection`) computes it, with a margin of
-/// 1e-12 for its rounding (module docs).
+/// (`super::worst_case::worst_deflection`) computes it: the dual bound
+/// with a margin of 1e-6 for the exact path's search, capped by the
+/// Frobenius bound, then a margin of 1e-12 for its rounding (module docs).
 #[inline(always)]
 pub(crate) fn process_ceiling<S: LaneOps>(
     s: S,
@@ -409,6 +420,21 @@ mod tests {
         assert!(near > n * 9 / 10, "{near} of {n} within 0.1 %");
     }
 
+    /// The certificate accepts `μ` just above the largest eigenvalue and
+    /// refuses it just below, so the bound's proof can fail.
+    #[test]
+    fn the_certificate_refuses_a_value_below_the_largest_eigenvalue() {
+        let mut rng = SplitMix64::new(17);
+        for i in 0..2000 {
+            let top = rng.range(1e-6, 1e3);
+            let l = [top, top * rng.range(0.0, 0.99), top * rng.range(0.0, 0.5)];
+            let c = with_eigenvalues(&mut rng, l);
+            let exact = c.symmetric_eigenvalues().max();
+            assert!(certified(Scalar, &sym3(&c), exact * (1.0 + 1e-8)), "{i}");
+            assert!(!certified(Scalar, &sym3(&c), exact * (1.0 - 1e-8)), "{i}");
+        }
+    }
+
     /// The process ceiling is never below the exact worst deflection and
     /// is within 1 % of it for most blocks.
     #[test]
@@ -417,11 +443,16 @@ mod tests {
         let mut near = 0;
         let n = 2000;
         for i in 0..n {
-            let a = Matrix3::from_fn(|_, _| rng.sym(1.0)) * rng.range(1e-8, 1e-5);
+            let mut a = Matrix3::from_fn(|_, _| rng.sym(1.0)) * rng.range(1e-8, 1e-5);
             let b = Matrix3::from_fn(|_, _| rng.sym(1.0)) * rng.range(1e-8, 1e-5);
             let (f, m) = match i % 4 {
                 0 => (0.0, 5.0),
                 1 => (100.0, 0.0),
+                2 if i % 8 == 2 => {
+                    // A zero block with both loads.
+                    a = Matrix3::zeros();
+                    (50.0, 2.0)
+                }
                 _ => (rng.range(1.0, 200.0), rng.range(0.1, 20.0)),
             };
             let exact = worst_deflection(&a, &b, f, m) * PER_UM;

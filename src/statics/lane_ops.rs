@@ -2,7 +2,8 @@
 //! written with, once, over one trait ([`LaneOps`]) with an implementation
 //! per instruction set: [`Portable`] here (two lanes at a time in plain
 //! arrays, which the compiler maps to whatever vector unit the target has),
-//! and AVX-512 and AVX2 in `super::lanes_x86`.
+//! AVX-512 and AVX2 in `super::lanes_x86`, and one lane at a time
+//! (`super::bounds::Scalar`, for the one-pose path's bounds).
 //!
 //! Items: [`LaneOps`], [`Portable`].
 //!

@@ -285,8 +285,8 @@ impl LanePlan {
     }
 
     /// The rows of the first [`Batch::len`] lanes of `batch` into `rows`;
-    /// `regular[l]` false where lane `l` is singular (its row is then not
-    /// written: evaluate it on the one-pose path).
+    /// `regular[l]` false where lane `l` is singular (its row is then of
+    /// no use: evaluate it on the one-pose path).
     pub(crate) fn rows(&self, batch: &mut Batch, rows: &mut [Row; LANES]) -> [bool; LANES] {
         batch.pad();
         match self.isa {
@@ -850,10 +850,12 @@ fn chunk<S: LaneOps>(
         ] {
             if plan.given[fig as usize] {
                 let c3 = block(a, a);
-                let mut skip = s.ge(stiffness_floor_cheap(s, &c3), beyond(bi));
-                // The tight bound only where the cheap one does not skip.
-                if s.bits(s.and(regular, s.not(skip))) != 0 {
-                    skip = s.or(skip, s.ge(stiffness_floor(s, &c3), beyond(bi)));
+                let bar = beyond(bi);
+                let mut skip = s.ge(stiffness_floor_cheap(s, &c3), bar);
+                // The tight bound only where the cheap one does not skip
+                // and there is a threshold (not NaN) to beat.
+                if s.bits(s.and(s.and(regular, s.not(skip)), s.eq(bar, bar))) != 0 {
+                    skip = s.or(skip, s.ge(stiffness_floor(s, &c3), bar));
                 }
                 out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
             }
@@ -874,9 +876,10 @@ fn chunk<S: LaneOps>(
                 if plan.given[fig as usize] {
                     let (a, bb) = (block(r0, 0), block(r0, 3));
                     let (f, m) = (load.force_n, load.moment_n_m);
-                    let mut skip = s.le(process_ceiling_cheap(s, &a, &bb, f, m), beyond(bi));
-                    if s.bits(s.and(regular, s.not(skip))) != 0 {
-                        skip = s.or(skip, s.le(process_ceiling(s, &a, &bb, f, m), beyond(bi)));
+                    let bar = beyond(bi);
+                    let mut skip = s.le(process_ceiling_cheap(s, &a, &bb, f, m), bar);
+                    if s.bits(s.and(s.and(regular, s.not(skip)), s.eq(bar, bar))) != 0 {
+                        skip = s.or(skip, s.le(process_ceiling(s, &a, &bb, f, m), bar));
                     }
                     out.exact[bi] |= s.bits(s.and(regular, s.not(skip))) << at;
                 }
@@ -1073,6 +1076,10 @@ mod tests {
             b.used = LANES;
             let kernels = every_kernel(&plan, &b);
             let (want_regular, want) = kernels[0];
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                assert!(kernels.len() > 1, "no vector kernel ran");
+            }
             for (regular, rows) in &kernels[1..] {
                 assert_eq!(*regular, want_regular, "round {round}");
                 for l in 0..LANES {

@@ -115,7 +115,8 @@ pub(crate) fn stiffness(lines: &PoseLines, actuators: &Actuators) -> Option<Stif
 /// ([`crate::workspace::statics_levels`]): a figure that needs an
 /// eigenvalue or the duality search is left NaN where a cheap bound proves
 /// it no worse than its threshold (not below it for a stiffness, not above
-/// it for a deflection), since it could not change the worst. NaN
+/// it for a deflection; [`super::bounds`]: a cheap bound, then a tight
+/// one), since it could not change the worst. NaN
 /// thresholds: every figure exact.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Beyond {
@@ -149,7 +150,11 @@ impl Beyond {
 /// stiffness from below).
 fn smallest_stiffness(c: &Matrix3<f64>, beyond: f64) -> f64 {
     let c3 = block3(c);
-    if stiffness_floor_cheap(Scalar, &c3) >= beyond || stiffness_floor(Scalar, &c3) >= beyond {
+    // The tight bound only where the cheap one does not skip and there is
+    // a threshold to beat.
+    if stiffness_floor_cheap(Scalar, &c3) >= beyond
+        || (!beyond.is_nan() && stiffness_floor(Scalar, &c3) >= beyond)
+    {
         return f64::NAN;
     }
     1.0 / lambda_max_sym3(c) / PER_UM
@@ -218,7 +223,7 @@ pub(crate) fn deflection(stiffness: &Stiffness, load: &Load, payload: &Vector6<f
 fn process_worst(a: &Matrix3<f64>, b: &Matrix3<f64>, f: f64, m: f64, beyond: f64) -> f64 {
     let (a3, b3) = (block3(a), block3(b));
     if process_ceiling_cheap(Scalar, &a3, &b3, f, m) <= beyond
-        || process_ceiling(Scalar, &a3, &b3, f, m) <= beyond
+        || (!beyond.is_nan() && process_ceiling(Scalar, &a3, &b3, f, m) <= beyond)
     {
         return f64::NAN;
     }

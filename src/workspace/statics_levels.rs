@@ -25,7 +25,8 @@
 //! there too), with the same figures, bit for bit, as one pose at a time.
 //! The figures that need an eigenvalue or the duality search (the smallest
 //! stiffnesses, the worst process deflections) are computed only where a
-//! cheap bound does not prove them no worse than what they could change:
+//! proven bound (`crate::statics::bounds`: a cheap one, then a tight one)
+//! does not show them no worse than what they could change:
 //! the node's running worst and, when no node values are kept, the worst
 //! so far of every level the pose reaches (this slab's, and the slabs'
 //! evaluated before it: [`crate::statics::Beyond`]). The worsts are
